@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.22)
+project(tunesim VERSION 0.1.0 LANGUAGES C CXX)
+
+option(TUNESIM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(TUNESIM_BENCH "Build the benchmark programs in bench/" ON)
+option(TUNESIM_TESTS "Build the tests in tests/" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+# Determinism: no fused multiply-add contraction, no fast-math, same flags everywhere.
+set(TUNESIM_FP_FLAGS -ffp-contract=off -fno-fast-math)
+add_compile_options(${TUNESIM_FP_FLAGS} -Wall -Wextra -Wno-unused-parameter)
+if(TUNESIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+
+# Build fingerprint recorded in replay files: compiler, version, flags, source revision.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE TUNESIM_GIT_REVISION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT TUNESIM_GIT_REVISION)
+  set(TUNESIM_GIT_REVISION "unknown")
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+set(TUNESIM_BUILD_FINGERPRINT
+  "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}; ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} ${TUNESIM_FP_FLAGS}; rev ${TUNESIM_GIT_REVISION}")
+
+# Every module directory owns its CMakeLists.txt; sources are globbed so a new file needs no edit here.
+foreach(dir
+    msgs
+    sim_server/core sim_server/physics sim_server/tuning sim_server/config sim_server/driver
+    sim_server/replay sim_server/render sim_server/transport sim_server/app
+    clients/cli bench)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    if(dir STREQUAL "bench" AND NOT TUNESIM_BENCH)
+      continue()
+    endif()
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(TUNESIM_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

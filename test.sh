@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs every test; exits non-zero on any failure.
+set -euo pipefail
+cd "$(dirname "$0")"
+./scripts/deps.sh
+./scripts/build.sh
+build_dir=${TUNESIM_BUILD_DIR:-build}
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 600
