@@ -1,0 +1,69 @@
+#pragma once
+// Offscreen frames of the simulation: an OSMesa context on its own render thread, fed with
+// copies of the world, so rendering never delays a tick. Thread-safe request(); one callback
+// per request, on the render thread.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim_server/core/math.hpp"
+#include "sim_server/core/world.hpp"
+#include "sim_server/physics/track.hpp"
+
+namespace tunesim {
+
+enum class CameraKind : uint8_t { Chase = 0, Orbit = 1, TopDown = 2, Free = 3 };
+enum class FrameFormat : uint8_t { Png = 0, RawRgba = 1 };
+constexpr int kMaxFrameWidth = 1920;
+constexpr int kMaxFrameHeight = 1080;
+
+struct FrameParams {
+  int width = 640;    // [16, 1920]
+  int height = 360;   // [16, 1080]
+  CameraKind camera = CameraKind::Chase;
+  FrameFormat format = FrameFormat::Png;
+  double orbit_angle_rad = 0;            // Orbit: angle around the car
+  Vec3 eye_m{0, 0, 10}, target_m{0, 0, 0};  // Free camera
+  bool hud = true;
+};
+
+// What a frame shows besides the world (HUD text).
+struct FrameOverlay {
+  bool paused = false;
+  bool replaying = false;
+};
+
+struct FrameResult {
+  bool ok = false;
+  std::string error;          // names the field / cause when !ok
+  uint64_t tick = 0;          // the tick the frame shows
+  int width = 0, height = 0;
+  FrameFormat format = FrameFormat::Png;
+  std::vector<uint8_t> bytes; // PNG file bytes, or width*height*4 RGBA rows top to bottom
+  double render_ms = 0;       // time spent rendering + encoding
+};
+
+// Empty when valid; otherwise names the field, value and allowed range.
+std::string validate_frame_params(const FrameParams& p);
+
+class FrameService {
+ public:
+  explicit FrameService(const Track& track);
+  ~FrameService();
+  // Creates the OSMesa context and compiles shaders on the render thread. Empty on success,
+  // else a clear error (no OSMesa, context creation failed, shader error).
+  std::string start();
+  void stop();
+  // Non-blocking; the world is copied. done runs on the render thread.
+  void request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
+               std::function<void(FrameResult)> done);
+  size_t queue_depth() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tunesim
