@@ -1,0 +1,8 @@
+# Replay: snapshots, history, CRC-verified replay, desync localisation, replay files.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/build_fingerprint.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/sim_server/replay/build_fingerprint.hpp @ONLY)
+file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(tunesim_replay STATIC ${_srcs})
+target_include_directories(tunesim_replay PUBLIC ${CMAKE_SOURCE_DIR}
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(tunesim_replay PUBLIC tunesim_core)
