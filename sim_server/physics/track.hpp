@@ -106,6 +106,9 @@ class Track {
   // Start pose for the car: position on the surface and heading at u = 0.
   Vec3 start_position_m() const;
   double start_heading_rad() const;
+  // How far the end of the last segment misses the start (loops must close).
+  double closure_error_m() const { return closure_error_m_; }
+  double closure_heading_error_rad() const { return closure_heading_error_rad_; }
 
  private:
   struct SegmentFrame {  // centreline state at a segment's start
@@ -122,6 +125,8 @@ class Track {
   std::vector<Bollard> bollards_;
   std::vector<WallPiece> wall_pieces_;
   double length_m_ = 0;
+  double closure_error_m_ = 0;
+  double closure_heading_error_rad_ = 0;
 };
 
 }  // namespace tunesim

@@ -1,0 +1,66 @@
+#include "sim_server/core/world_step.hpp"
+
+#include "sim_server/physics/car_physics.hpp"
+
+namespace tunesim {
+
+const char* to_string(SimEventKind k) {
+  switch (k) {
+    case SimEventKind::GearShift: return "gear_shift";
+    case SimEventKind::BlockerHit: return "blocker_hit";
+    case SimEventKind::GripLost: return "grip_lost";
+    case SimEventKind::GripRegained: return "grip_regained";
+    case SimEventKind::DamperClamp: return "damper_clamp";
+    case SimEventKind::NewtonNotConverged: return "newton_not_converged";
+    case SimEventKind::CarReset: return "car_reset";
+    case SimEventKind::TuningApplied: return "tuning_applied";
+  }
+  return "unknown";
+}
+
+World make_world(const Track& track, const PhysicsParams& params) {
+  World w;
+  w.params = params;
+  reset_car(w, track);
+  return w;
+}
+
+void reset_car(World& world, const Track& track) {
+  world.car = car_at_rest(world.params, track, track.start_position_m(), track.start_heading_rad());
+}
+
+namespace {
+void record_trails(World& world) {
+  TrailState& t = world.trails;
+  for (int i = 0; i < kWheelCount; ++i) {
+    const WheelState& w = world.car.wheels[i];
+    TrailPoint& pt = t.points[i][t.next];
+    pt.airborne = !w.in_contact;
+    pt.position_m = w.contact_point_m;
+  }
+  t.next = (t.next + 1) % kTrailCapacity;
+  if (t.count < kTrailCapacity) ++t.count;
+}
+}  // namespace
+
+void step_world(World& world, const Track& track, const TickInputs& inputs, TickReport& report) {
+  report.events.clear();
+  if (inputs.tuning) {
+    world.params = *inputs.tuning;
+    report.events.push_back({SimEventKind::TuningApplied, -1, 0});
+  }
+  for (InputEvent e : inputs.events) {
+    if (e == InputEvent::ResetCar) {
+      reset_car(world, track);
+      report.events.push_back({SimEventKind::CarReset, -1, 0});
+    } else {
+      apply_car_event(world.car, world.params, e, report);
+    }
+  }
+  world.input = inputs.values;
+  step_car(world.car, world.params, track, world.input, world.params.tick_dt_s, report);
+  ++world.tick;
+  if (world.tick % kTrailSampleTicks == 0) record_trails(world);
+}
+
+}  // namespace tunesim

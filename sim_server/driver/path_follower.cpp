@@ -1,0 +1,66 @@
+#include "sim_server/driver/path_follower.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tunesim {
+
+PathFollower::PathFollower(const Track& track, DriverSettings settings)
+    : track_(track), settings_(settings) {}
+
+double PathFollower::target_speed_at(double u_m) const {
+  // Cornering speed from the curvature; a banked surface adds g tan(bank) of lateral capacity.
+  const CentrelineSample c = track_.centreline(u_m);
+  const double k = std::abs(c.curvature_per_m);
+  if (k < 1e-9) return settings_.max_speed_m_per_s;
+  const double a = settings_.max_lateral_accel_m_per_s2 + 9.81 * std::tan(std::abs(c.bank_rad));
+  return std::min(settings_.max_speed_m_per_s, std::sqrt(a / k));
+}
+
+InputValues PathFollower::drive(const DriverObservation& obs) {
+  InputValues in;
+  if (!track_.is_loop()) {  // flat ground: hold a straight line along +x
+    in.throttle = obs.speed_m_per_s < settings_.max_speed_m_per_s ? 0.5 : 0.0;
+    return in;
+  }
+  const ClosestPoint cp = track_.closest_point(obs.position_m, u_m_, 0.0, 1e-6, 8);
+  double du = cp.u_m - u_m_;
+  const double L = track_.length_m();
+  if (du > 0.5 * L) du -= L;
+  if (du < -0.5 * L) du += L;
+  progress_m_ += du;
+  u_m_ = cp.u_m;
+
+  const double speed = std::max(0.0, obs.speed_m_per_s);
+  const double lookahead = settings_.lookahead_base_m + settings_.lookahead_per_speed_s * speed;
+  const Vec3 target = track_.centreline(u_m_ + lookahead).position_m;
+  const double dx_w = target.x() - obs.position_m.x(), dy_w = target.y() - obs.position_m.y();
+  const double cy = std::cos(obs.yaw_rad), sy = std::sin(obs.yaw_rad);
+  const double dx = cy * dx_w + sy * dy_w, dy = -sy * dx_w + cy * dy_w;
+  const double curvature = 2 * dy / std::max(dx * dx + dy * dy, 1e-6);  // pure pursuit
+  const double steer_angle = std::atan(settings_.wheelbase_m * curvature);
+  in.steer = std::clamp(steer_angle / settings_.max_steer_angle_rad, -1.0, 1.0);
+
+  // Slowest speed needed ahead, reachable with the braking deceleration.
+  double target_speed = settings_.max_speed_m_per_s;
+  const double horizon = speed * speed / (2 * settings_.braking_decel_m_per_s2) + 10.0;
+  for (double d = 0; d <= horizon; d += 2.0) {
+    const double v_corner = target_speed_at(u_m_ + d);
+    target_speed = std::min(target_speed, std::sqrt(v_corner * v_corner + 2 * settings_.braking_decel_m_per_s2 * d));
+  }
+  const double err = target_speed - speed;
+  in.throttle = std::clamp(settings_.speed_gain * err, 0.0, 1.0);
+  in.brake = std::clamp(-settings_.speed_gain * err, 0.0, 1.0);
+  return in;
+}
+
+DriverObservation observe(const CarState& car) {
+  DriverObservation o;
+  o.position_m = car.chassis.position_m;
+  const Vec3 fwd = car.chassis.orientation * Vec3::UnitX();
+  o.yaw_rad = std::atan2(fwd.y(), fwd.x());
+  o.speed_m_per_s = car.chassis.velocity_m_per_s.dot(fwd);
+  return o;
+}
+
+}  // namespace tunesim
