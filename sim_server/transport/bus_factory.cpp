@@ -1,0 +1,33 @@
+#include "sim_server/transport/bus_factory.hpp"
+
+#include "sim_server/transport/dds_bus.hpp"
+#include "sim_server/transport/dds_config.hpp"
+#include "sim_server/transport/lcm_bus.hpp"
+
+namespace tunesim::transport {
+
+std::string validate_transport_options(const TransportOptions& o) {
+  if (o.transport != "lcm" && o.transport != "dds")
+    return "transport = '" + o.transport + "' is not one of: lcm, dds";
+  if (o.transport == "dds" && (o.dds_domain < 0 || o.dds_domain > kMaxDdsDomain))
+    return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]";
+  if (o.transport == "lcm" && !o.lcm_url.empty() && o.lcm_url.find("://") == std::string::npos)
+    return "lcm-url = '" + o.lcm_url + "' is not a URL (e.g. udpm://239.255.76.67:7667?ttl=0)";
+  return "";
+}
+
+std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
+  std::string err = validate_transport_options(o);
+  if (err.empty()) {
+    std::unique_ptr<Bus> bus;
+    if (o.transport == "lcm")
+      bus = std::make_unique<LcmBus>(o.lcm_url, &err);
+    else
+      bus = std::make_unique<DdsBus>(o.dds_domain, &err);
+    if (err.empty()) return bus;
+  }
+  if (error) *error = err;
+  return nullptr;
+}
+
+}  // namespace tunesim::transport

@@ -1,0 +1,22 @@
+#pragma once
+// Creates the Bus a server or client asked for on its command line (--transport lcm|dds,
+// --lcm-url, --dds-domain).
+#include <memory>
+#include <string>
+
+#include "sim_server/transport/bus.hpp"
+
+namespace tunesim::transport {
+
+struct TransportOptions {
+  std::string transport = "lcm";  // "lcm" or "dds"
+  std::string lcm_url;            // empty = default_lcm_url()
+  int dds_domain = 0;             // [0, 230]
+};
+
+// Empty when valid; otherwise names the field, the value and the allowed values.
+std::string validate_transport_options(const TransportOptions& o);
+// nullptr with *error set when the options are invalid or the bus cannot be created.
+std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error);
+
+}  // namespace tunesim::transport

@@ -1,0 +1,226 @@
+#include "sim_server/transport/dds_bus.hpp"
+
+#include <dds/dds.h>
+
+#include <cstdlib>
+
+#include "sim_server/transport/dds_config.hpp"
+#include "tunesim_envelope.h"
+
+namespace tunesim::transport {
+
+namespace {
+std::string dds_error(const char* what, dds_return_t rc) {
+  return std::string("dds: ") + what + " failed: " + dds_strretcode(rc);
+}
+
+dds_qos_t* make_qos(DdsQosClass c) {
+  dds_qos_t* q = dds_create_qos();
+  switch (c) {
+    case DdsQosClass::Reliable:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+      dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+      break;
+    case DdsQosClass::BestEffort:
+      dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 32);
+      dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+      break;
+    case DdsQosClass::Latched:
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);  // per channel (the key)
+      dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+      break;
+  }
+  return q;
+}
+}  // namespace
+
+DdsBus::DdsBus(int domain_id, std::string* error) : domain_id_(domain_id) {
+  auto fail = [&](std::string msg) {
+    if (error) *error = std::move(msg);
+  };
+  if (domain_id < 0 || domain_id > kMaxDdsDomain) {
+    fail("dds: domain = " + std::to_string(domain_id) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]");
+    return;
+  }
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri == nullptr || *uri == '\0') {
+    // Creating an existing domain (a second bus in this process) fails harmlessly.
+    const dds_entity_t dom = dds_create_domain(static_cast<dds_domainid_t>(domain_id), dds_loopback_config_xml().c_str());
+    (void)dom;
+  }
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+  if (participant_ < 0) {
+    fail(dds_error("create participant", participant_));
+    participant_ = 0;
+    return;
+  }
+  for (int i = 0; i < kDdsQosClassCount; ++i) {
+    const auto c = static_cast<DdsQosClass>(i);
+    dds_qos_t* q = make_qos(c);
+    topics_[i] = dds_create_topic(participant_, &tunesim_dds_Envelope_desc, dds_topic_name(c), q, nullptr);
+    if (topics_[i] < 0) {
+      fail(dds_error("create topic", topics_[i]));
+      dds_delete_qos(q);
+      return;
+    }
+    writers_[i] = dds_create_writer(participant_, topics_[i], q, nullptr);
+    dds_delete_qos(q);
+    if (writers_[i] < 0) {
+      fail(dds_error("create writer", writers_[i]));
+      return;
+    }
+  }
+  waitset_ = dds_create_waitset(participant_);
+  guard_ = dds_create_guardcondition(participant_);
+  if (waitset_ < 0 || guard_ < 0) {
+    fail("dds: cannot create waitset");
+    return;
+  }
+  dds_waitset_attach(waitset_, guard_, guard_);
+}
+
+DdsBus::~DdsBus() {
+  stop();
+  if (participant_ > 0) dds_delete(participant_);  // deletes every child entity
+}
+
+std::string DdsBus::publish(std::string_view channel, const void* data, size_t size) {
+  const int c = static_cast<int>(dds_qos_class_for_channel(channel));
+  if (participant_ <= 0 || writers_[c] <= 0) return "dds: not connected";
+  if (size > 0xffffffffu) return "dds: message too large";
+  const std::string ch(channel);
+  tunesim_dds_Envelope e{};
+  e.channel = const_cast<char*>(ch.c_str());
+  e.payload._maximum = static_cast<uint32_t>(size);
+  e.payload._length = static_cast<uint32_t>(size);
+  e.payload._buffer = static_cast<uint8_t*>(const_cast<void*>(data));
+  e.payload._release = false;
+  const dds_return_t rc = dds_write(writers_[c], &e);
+  if (rc != DDS_RETCODE_OK) return dds_error(("write on '" + ch + "'").c_str(), rc);
+  return "";
+}
+
+void DdsBus::ensure_reader(DdsQosClass c) {
+  const int i = static_cast<int>(c);
+  if (readers_[i] > 0 || participant_ <= 0) return;
+  dds_qos_t* q = make_qos(c);
+  const dds_entity_t r = dds_create_reader(participant_, topics_[i], q, nullptr);
+  dds_delete_qos(q);
+  if (r < 0) return;
+  dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS);
+  readers_[i] = r;
+  dds_waitset_attach(waitset_, r, r);
+}
+
+SubscriptionId DdsBus::add(std::unique_ptr<Subscription> sub, int qos_mask) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (participant_ <= 0) return -1;
+  for (int i = 0; i < kDdsQosClassCount; ++i)
+    if (qos_mask & (1 << i)) ensure_reader(static_cast<DdsQosClass>(i));
+  const SubscriptionId id = next_id_++;
+  subs_[id] = std::move(sub);
+  ++generation_;
+  return id;
+}
+
+SubscriptionId DdsBus::subscribe(const std::string& channel, Handler handler) {
+  auto sub = std::make_unique<Subscription>();
+  sub->handler = std::move(handler);
+  sub->exact = true;
+  sub->channel = channel;
+  return add(std::move(sub), 1 << static_cast<int>(dds_qos_class_for_channel(channel)));
+}
+
+SubscriptionId DdsBus::subscribe_pattern(const std::string& pattern, Handler handler) {
+  auto sub = std::make_unique<Subscription>();
+  sub->handler = std::move(handler);
+  sub->exact = false;
+  try {
+    sub->pattern = std::regex(pattern);
+  } catch (const std::regex_error&) {
+    return -1;
+  }
+  return add(std::move(sub), (1 << kDdsQosClassCount) - 1);
+}
+
+void DdsBus::unsubscribe(SubscriptionId id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = subs_.find(id);
+  if (it == subs_.end()) return;
+  it->second->active = false;
+  ++generation_;
+}
+
+std::string DdsBus::start() {
+  if (participant_ <= 0) return "dds: not connected";
+  if (thread_.joinable()) return "";
+  stop_ = false;
+  dds_set_guardcondition(guard_, false);
+  thread_ = std::thread([this] { run(); });
+  return "";
+}
+
+void DdsBus::stop() {
+  stop_ = true;
+  if (guard_ > 0) dds_set_guardcondition(guard_, true);
+  if (thread_.joinable()) thread_.join();
+}
+
+void DdsBus::dispatch(const char* channel, const uint8_t* data, size_t size) {
+  std::vector<Subscription*> targets;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& entry = match_cache_[channel];
+    if (entry.first != generation_ + 1) {  // +1 so a fresh entry (0) is never taken as valid
+      entry.second.clear();
+      for (auto& [id, sub] : subs_) {
+        if (!sub->active) continue;
+        const bool match = sub->exact ? sub->channel == channel : std::regex_match(channel, sub->pattern);
+        if (match) entry.second.push_back(sub.get());
+      }
+      entry.first = generation_ + 1;
+    }
+    targets = entry.second;
+  }
+  ReceivedMessage m;
+  m.channel = channel;
+  m.data = data;
+  m.size = size;
+  m.receive_time_ns = monotonic_ns();
+  for (Subscription* s : targets)
+    if (s->active) s->handler(m);
+}
+
+void DdsBus::run() {
+  constexpr int kBatch = 64;
+  while (!stop_.load()) {
+    dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(100));
+    if (stop_.load()) break;
+    for (int i = 0; i < kDdsQosClassCount; ++i) {
+      dds_entity_t r;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        r = readers_[i];
+      }
+      if (r <= 0) continue;
+      for (;;) {
+        void* samples[kBatch] = {nullptr};
+        dds_sample_info_t infos[kBatch];
+        const int n = dds_take(r, samples, infos, kBatch, kBatch);
+        if (n <= 0) break;
+        for (int k = 0; k < n; ++k) {
+          if (!infos[k].valid_data) continue;
+          const auto* e = static_cast<const tunesim_dds_Envelope*>(samples[k]);
+          dispatch(e->channel ? e->channel : "", e->payload._buffer, e->payload._length);
+        }
+        dds_return_loan(r, samples, n);
+        if (n < kBatch) break;
+      }
+    }
+  }
+}
+
+}  // namespace tunesim::transport

@@ -1,0 +1,22 @@
+#include "sim_server/transport/dds_qos.hpp"
+
+namespace tunesim::transport {
+
+DdsQosClass dds_qos_class_for_channel(std::string_view channel) {
+  const size_t slash = channel.rfind('/');
+  const std::string_view last = slash == std::string_view::npos ? channel : channel.substr(slash + 1);
+  if (last == "STATE") return DdsQosClass::BestEffort;
+  if (last == "STATUS" || last == "TUNING") return DdsQosClass::Latched;
+  return DdsQosClass::Reliable;
+}
+
+const char* dds_topic_name(DdsQosClass c) {
+  switch (c) {
+    case DdsQosClass::Reliable: return "tunesim_reliable";
+    case DdsQosClass::BestEffort: return "tunesim_best_effort";
+    case DdsQosClass::Latched: return "tunesim_latched";
+  }
+  return "tunesim_reliable";
+}
+
+}  // namespace tunesim::transport

@@ -1,0 +1,136 @@
+#include "sim_server/transport/lcm_bus.hpp"
+
+#include <lcm/lcm.h>
+#include <time.h>
+
+#include <fstream>
+#include <regex>
+
+namespace tunesim::transport {
+
+int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+namespace {
+int recv_buf_bytes() {
+  long rmem_max = 0;
+  std::ifstream f("/proc/sys/net/core/rmem_max");
+  if (f >> rmem_max && rmem_max > 0 && rmem_max < kDefaultLcmRecvBufBytes) return static_cast<int>(rmem_max);
+  return kDefaultLcmRecvBufBytes;
+}
+// LCM subscriptions are regexes; an exact channel name must have its metacharacters escaped.
+std::string regex_escape(const std::string& s) {
+  static const std::string meta = R"(\^$.|?*+()[]{})";
+  std::string out;
+  for (char c : s) {
+    if (meta.find(c) != std::string::npos) out.push_back('\\');
+    out.push_back(c);
+  }
+  return out;
+}
+}  // namespace
+
+std::string lcm_url_for_port(int port) {
+  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0&recv_buf_size=" + std::to_string(recv_buf_bytes());
+}
+std::string default_lcm_url() { return lcm_url_for_port(7667); }
+
+struct LcmBus::Subscription {
+  Handler handler;
+  lcm_subscription_t* lcm_sub = nullptr;
+  std::atomic<bool> active{true};
+};
+
+namespace {
+void on_lcm_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+  auto* sub = static_cast<LcmBus::Subscription*>(user);
+  if (!sub->active.load()) return;
+  ReceivedMessage m;
+  m.channel = channel;
+  m.data = static_cast<const uint8_t*>(rbuf->data);
+  m.size = rbuf->data_size;
+  m.receive_time_ns = monotonic_ns();
+  sub->handler(m);
+}
+}  // namespace
+
+LcmBus::LcmBus(const std::string& url, std::string* error) : url_(url.empty() ? default_lcm_url() : url) {
+  lcm_ = lcm_create(url_.c_str());
+  if (lcm_ == nullptr && error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
+}
+
+LcmBus::~LcmBus() {
+  stop();
+  if (lcm_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [id, sub] : subs_)
+      if (sub->lcm_sub) lcm_unsubscribe(lcm_, sub->lcm_sub);
+    lcm_destroy(lcm_);
+  }
+}
+
+std::string LcmBus::publish(std::string_view channel, const void* data, size_t size) {
+  if (!lcm_) return "lcm: not connected";
+  const std::string ch(channel);
+  if (size > static_cast<size_t>(INT32_MAX)) return "lcm: message too large";
+  if (lcm_publish(lcm_, ch.c_str(), data, static_cast<unsigned int>(size)) != 0)
+    return "lcm: publish on '" + ch + "' failed";
+  return "";
+}
+
+SubscriptionId LcmBus::subscribe(const std::string& channel, Handler handler) {
+  return subscribe_pattern(regex_escape(channel), std::move(handler));
+}
+
+SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler handler) {
+  if (!lcm_) return -1;
+  try {
+    std::regex check(pattern);
+  } catch (const std::regex_error&) {
+    return -1;
+  }
+  auto sub = std::make_unique<Subscription>();
+  sub->handler = std::move(handler);
+  // Not under mutex_: LCM holds its own handler lock while dispatching, and a handler may subscribe.
+  sub->lcm_sub = lcm_subscribe(lcm_, pattern.c_str(), &on_lcm_message, sub.get());
+  if (!sub->lcm_sub) return -1;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const SubscriptionId id = next_id_++;
+  subs_[id] = std::move(sub);
+  return id;
+}
+
+void LcmBus::unsubscribe(SubscriptionId id) {
+  lcm_subscription_t* lcm_sub = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = subs_.find(id);
+    if (it == subs_.end()) return;
+    it->second->active = false;
+    lcm_sub = it->second->lcm_sub;
+    it->second->lcm_sub = nullptr;
+  }
+  if (lcm_sub) lcm_unsubscribe(lcm_, lcm_sub);
+}
+
+std::string LcmBus::start() {
+  if (!lcm_) return "lcm: not connected";
+  if (thread_.joinable()) return "";
+  stop_ = false;
+  thread_ = std::thread([this] { run(); });
+  return "";
+}
+
+void LcmBus::stop() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void LcmBus::run() {
+  while (!stop_.load()) lcm_handle_timeout(lcm_, 50);
+}
+
+}  // namespace tunesim::transport
