@@ -4,6 +4,7 @@
 // any valid tuning. Deterministic (no hidden state but the lap progress it tracks).
 #include "sim_server/core/input.hpp"
 #include "sim_server/core/math.hpp"
+#include "sim_server/physics/car_state.hpp"
 #include "sim_server/physics/track.hpp"
 
 namespace tunesim {

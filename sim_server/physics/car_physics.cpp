@@ -275,9 +275,14 @@ void update_drivetrain(CarState& car, const PhysicsParams& p, const InputValues&
   const double ratio = gear_ratio(d, ds.gear);
   const double wheel_rpm = std::abs(rear_spin) * 60.0 / (2 * kPi);
   ds.engine_rpm = std::clamp(wheel_rpm * std::abs(ratio), d.idle_rpm, d.redline_rpm * 1.05);
+  // The automatic gearbox decides on the engine speed at the car's road speed, so wheelspin
+  // at launch does not make it hunt between gears.
   if (ds.auto_gearbox && ds.shift_timer_s == 0 && ds.gear >= 1) {
-    if (ds.engine_rpm > d.shift_up_rpm && ds.gear < d.gear_count) begin_shift(ds, d, ds.gear + 1);
-    else if (ds.engine_rpm < d.shift_down_rpm && ds.gear > 1) begin_shift(ds, d, ds.gear - 1);
+    const Vec3 fwd = car.chassis.orientation * Vec3::UnitX();
+    const double road_spin = std::abs(car.chassis.velocity_m_per_s.dot(fwd)) / p.tyre.radius_m;
+    const double road_rpm = road_spin * std::abs(ratio) * 60.0 / (2 * kPi);
+    if (road_rpm > d.shift_up_rpm && ds.gear < d.gear_count) begin_shift(ds, d, ds.gear + 1);
+    else if (road_rpm < d.shift_down_rpm && ds.gear > 1) begin_shift(ds, d, ds.gear - 1);
   }
   double wheel_torque = 0;
   if (ds.shift_timer_s == 0 && ds.gear != 0)
