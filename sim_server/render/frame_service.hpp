@@ -48,15 +48,19 @@ struct FrameResult {
 // Empty when valid; otherwise names the field, value and allowed range.
 std::string validate_frame_params(const FrameParams& p);
 
+struct FrameServiceOptions;  // sim_server/render/frame_service_options.hpp
+
 class FrameService {
  public:
   explicit FrameService(const Track& track);
+  FrameService(const Track& track, const FrameServiceOptions& options);
   ~FrameService();
   // Creates the OSMesa context and compiles shaders on the render thread. Empty on success,
   // else a clear error (no OSMesa, context creation failed, shader error).
   std::string start();
   void stop();
-  // Non-blocking; the world is copied. done runs on the render thread.
+  // Non-blocking; the world is copied. done runs on the render thread (also for refusals:
+  // invalid params, queue full); only when the service is not running does it run here.
   void request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
                std::function<void(FrameResult)> done);
   size_t queue_depth() const;

@@ -1,0 +1,17 @@
+# Writes OUT: a C++ source holding the text of every SOURCES file ('|'-separated paths),
+# looked up by file name through tunesim::shader_source().
+string(REPLACE "|" ";" _files "${SOURCES}")
+set(_body "// Generated at build time from sim_server/render/shaders/*.glsl; do not edit.\n")
+string(APPEND _body "#include \"sim_server/render/shader_sources.hpp\"\n\n#include <cstring>\n\nnamespace tunesim {\nnamespace {\nstruct EmbeddedShader { const char* name; const char* text; };\nconst EmbeddedShader kShaders[] = {\n")
+foreach(_f ${_files})
+  get_filename_component(_name ${_f} NAME)
+  file(READ ${_f} _text)
+  string(FIND "${_text}" ")glsl\"" _bad)
+  if(NOT _bad EQUAL -1)
+    message(FATAL_ERROR "${_f} contains the raw-string terminator )glsl\"")
+  endif()
+  string(APPEND _body "  {\"${_name}\", R\"glsl(${_text})glsl\"},\n")
+endforeach()
+string(APPEND _body "};\n}  // namespace\n\nconst char* shader_source(std::string_view file_name) {\n  for (const auto& s : kShaders)\n    if (file_name == s.name) return s.text;\n  return nullptr;\n}\n\n}  // namespace tunesim\n")
+file(WRITE ${OUT}.tmp "${_body}")
+file(COPY_FILE ${OUT}.tmp ${OUT} ONLY_IF_DIFFERENT)

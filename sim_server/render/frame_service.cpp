@@ -1,0 +1,167 @@
+#include "sim_server/render/frame_service.hpp"
+
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include "sim_server/render/frame_service_options.hpp"
+#include "sim_server/render/renderer.hpp"
+#include "sim_server/render/scene_geometry.hpp"
+
+namespace tunesim {
+
+struct FrameService::Impl {
+  struct Job {
+    World world;
+    FrameOverlay overlay;
+    FrameParams params;
+    std::function<void(FrameResult)> done;
+  };
+  struct Rejection {
+    FrameResult result;
+    std::function<void(FrameResult)> done;
+  };
+
+  FrameServiceOptions options;
+  SceneGeometry geometry;
+  std::thread thread;
+  mutable std::mutex mutex;
+  std::condition_variable cv;
+  std::deque<Job> queue;
+  std::deque<Rejection> rejections;  // answered on the render thread, ahead of jobs
+  bool started = false;
+  bool stopping = false;
+  std::string start_error;
+
+  void run(std::promise<std::string> ready);
+};
+
+void FrameService::Impl::run(std::promise<std::string> ready) {
+  Renderer renderer(options.renderer);
+  std::string error = renderer.init();
+  if (error.empty()) renderer.set_scene(geometry);
+  ready.set_value(error);
+  for (;;) {
+    Job job;
+    Rejection rejection;
+    bool have_job = false, have_rejection = false;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      cv.wait(lock, [&] { return stopping || !queue.empty() || !rejections.empty(); });
+      if (!rejections.empty()) {
+        rejection = std::move(rejections.front());
+        rejections.pop_front();
+        have_rejection = true;
+      } else if (!queue.empty() && !stopping) {
+        job = std::move(queue.front());
+        queue.pop_front();
+        have_job = true;
+      } else if (stopping) {
+        break;
+      }
+    }
+    if (have_rejection) {
+      if (rejection.done) rejection.done(std::move(rejection.result));
+    } else if (have_job) {
+      FrameResult r = error.empty() ? renderer.render(job.world, job.overlay, job.params) : FrameResult{};
+      if (!error.empty()) {
+        r.tick = job.world.tick;
+        r.format = job.params.format;
+        r.error = "renderer unavailable: " + error;
+      }
+      if (job.done) job.done(std::move(r));
+    }
+  }
+  // Stopped: every request still queued gets its one reply.
+  std::deque<Job> left;
+  std::deque<Rejection> left_rejections;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    left.swap(queue);
+    left_rejections.swap(rejections);
+  }
+  for (auto& rj : left_rejections)
+    if (rj.done) rj.done(std::move(rj.result));
+  for (auto& j : left) {
+    FrameResult r;
+    r.tick = j.world.tick;
+    r.format = j.params.format;
+    r.error = "frame service stopped before the frame was rendered";
+    if (j.done) j.done(std::move(r));
+  }
+}
+
+FrameService::FrameService(const Track& track) : FrameService(track, FrameServiceOptions{}) {}
+
+FrameService::FrameService(const Track& track, const FrameServiceOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->geometry = build_scene_geometry(track, options.geometry);
+}
+
+FrameService::~FrameService() { stop(); }
+
+std::string FrameService::start() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (impl_->started) return impl_->start_error;
+    impl_->started = true;
+    impl_->stopping = false;
+  }
+  std::promise<std::string> ready;
+  std::future<std::string> result = ready.get_future();
+  impl_->thread = std::thread([this, p = std::move(ready)]() mutable { impl_->run(std::move(p)); });
+  std::string error = result.get();
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->start_error = error;
+  return error;
+}
+
+void FrameService::stop() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (!impl_->started) return;
+    impl_->stopping = true;
+  }
+  impl_->cv.notify_all();
+  if (impl_->thread.joinable()) impl_->thread.join();
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->started = false;
+}
+
+void FrameService::request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
+                           std::function<void(FrameResult)> done) {
+  FrameResult rejected;
+  rejected.tick = world.tick;
+  rejected.format = params.format;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (!impl_->started || impl_->stopping) {
+      rejected.error = "frame service is not running (start() not called or stopped)";
+    } else if (std::string e = validate_frame_params(params); !e.empty()) {
+      rejected.error = e;
+    } else if (impl_->queue.size() >= impl_->options.max_queue_depth) {
+      rejected.error = "frame queue full (" + std::to_string(impl_->queue.size()) + " of " +
+                       std::to_string(impl_->options.max_queue_depth) + " requests pending); retry later";
+    } else {
+      impl_->queue.push_back(Impl::Job{world, overlay, params, std::move(done)});
+      impl_->cv.notify_one();
+      return;
+    }
+    if (impl_->started && !impl_->stopping) {
+      impl_->rejections.push_back(Impl::Rejection{std::move(rejected), std::move(done)});
+      impl_->cv.notify_one();
+      return;
+    }
+  }
+  // No render thread to answer on: answer here.
+  if (done) done(std::move(rejected));
+}
+
+size_t FrameService::queue_depth() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->queue.size();
+}
+
+}  // namespace tunesim

@@ -1,0 +1,55 @@
+#pragma once
+// Synchronous offscreen renderer: owns an OSMesa GL context (current on the thread that called
+// init(), which must be the only thread using it) and draws one World per render() call:
+// sky (cube map, cached), track / ground, blockers, debug shapes, HUD; then reads back,
+// flips to top-to-bottom rows and encodes. FrameService drives one on its render thread.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "sim_server/render/frame_service.hpp"
+#include "sim_server/render/gl_context.hpp"
+#include "sim_server/render/png_codec.hpp"
+#include "sim_server/render/scene_geometry.hpp"
+#include "sim_server/render/sky_params.hpp"
+
+namespace tunesim {
+
+struct RendererOptions {
+  GlContextOptions context;
+  SkyParams sky;
+  PngEncodeOptions png;
+  double fog_distance_m = 450;  // distance at which fog reaches 1 - 1/e
+};
+
+class Renderer {
+ public:
+  explicit Renderer(RendererOptions options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Creates the context, compiles the shaders, uploads the primitive meshes. Empty on success,
+  // else a clear error (no OSMesa, context creation failed, shader error).
+  std::string init();
+  bool ready() const;
+  std::string gl_description() const;
+
+  // Uploads the static scene (track, ground, blockers). Without one, only the sky is drawn.
+  void set_scene(const SceneGeometry& geometry);
+  // Validated; the cube map is redrawn at the next frame only if the parameters changed.
+  std::string set_sky(const SkyParams& sky);
+  const SkyParams& sky() const;
+  uint64_t sky_renders() const;  // times the cube map was drawn
+
+  FrameResult render(const World& world, const FrameOverlay& overlay, const FrameParams& params);
+
+ private:
+  struct Gpu;
+  RendererOptions options_;
+  std::unique_ptr<Gpu> gpu_;
+  std::unique_ptr<SceneGeometry> scene_;
+  std::string init_error_ = "renderer not initialised";
+};
+
+}  // namespace tunesim

@@ -1,0 +1,46 @@
+#pragma once
+// The static part of the scene as plain CPU data: the track surface mesh sampled from
+// Track::surface(u, v), the ground under a loop, and the blockers. Built once per track.
+#include <cstdint>
+#include <vector>
+
+#include "sim_server/core/math.hpp"
+#include "sim_server/physics/track.hpp"
+
+namespace tunesim {
+
+struct SurfaceVertex {
+  float position[3];  // world, m
+  float normal[3];    // unit
+  float uv[2];        // track coordinates (u along the centreline, v lateral), m
+};
+
+struct SurfaceMesh {
+  std::vector<SurfaceVertex> vertices;
+  std::vector<uint32_t> indices;  // triangles
+};
+
+struct SceneGeometry {
+  bool flat_plane = true;      // the surface is the infinite plane z = 0 (no ground drawn)
+  double half_width_m = 6.0;   // drivable half width; kerbs are drawn beyond it
+  SurfaceMesh surface;         // track (or plane) mesh
+  SurfaceMesh ground;          // dark ground plane under a loop (empty for planes)
+  std::vector<Bollard> bollards;
+  std::vector<WallPiece> walls;
+  Vec3 centre_m{0, 0, 0};      // centre of the track's bounding box
+  double radius_m = 50;        // half diagonal of that box
+};
+
+struct SceneGeometryOptions {
+  double u_step_m = 1.0;         // sampling step along the loop, (0, 10]
+  int v_samples = 14;            // lateral samples across the surface (>= 2)
+  double kerb_width_m = 1.0;     // extra width past the drivable half width each side
+  double plane_half_size_m = 2000;  // flat plane / ground extent
+};
+
+SceneGeometry build_scene_geometry(const Track& track, const SceneGeometryOptions& options = {});
+
+// A square of side 2 * half_size_m at height z_m, uv = world xy; used for planes and ground.
+SurfaceMesh make_plane_mesh(double centre_x_m, double centre_y_m, double z_m, double half_size_m);
+
+}  // namespace tunesim
