@@ -1,0 +1,113 @@
+// tunesim-bench: ticks per second of the car running as fast as possible on the gym circuit
+// (driven by the path follower at 100 Hz, like a scripted client), and the cost per tick split
+// into contact, forces and integration. Prints figures; asserts nothing.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <variant>
+#include <vector>
+
+#include "sim_server/config/track_file.hpp"
+#include "sim_server/config/tuning_file.hpp"
+#include "sim_server/core/world_step.hpp"
+#include "sim_server/driver/path_follower.hpp"
+#include "sim_server/physics/car_physics.hpp"
+#include "sim_server/tuning/solver.hpp"
+
+using namespace tunesim;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct RunFigures {
+  double ticks_per_s = 0;
+  PhysicsTimings split;
+};
+
+RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, bool split) {
+  World w = make_world(track, params);
+  PathFollower driver(track);
+  TickInputs in;
+  TickReport report;
+  RunFigures f;
+  double stepping_s = 0;
+  for (uint64_t done = 0; done < ticks;) {
+    if (done % 10 == 0) in.values = driver.drive(observe(w.car));
+    const uint64_t burst = std::min<uint64_t>(10, ticks - done);
+    const auto t0 = Clock::now();
+    for (uint64_t i = 0; i < burst; ++i) {
+      if (split) {
+        step_car(w.car, w.params, track, in.values, w.params.tick_dt_s, report, &f.split);
+        ++w.tick;
+        report.events.clear();
+      } else {
+        step_world(w, track, in, report);
+      }
+    }
+    stepping_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    done += burst;
+    if (driver.lap_completed()) { w = make_world(track, params); driver = PathFollower(track); }
+  }
+  f.ticks_per_s = ticks / stepping_s;
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Measure simulation speed: ticks/s as fast as possible on the gym circuit, and cost per tick."};
+  std::string track_path = "data/tracks/gym.toml", tuning_path = "data/tunings/default.toml";
+  uint64_t ticks = 300000;
+  int repeats = 5;
+  bool json = false;
+  app.add_option("--track", track_path, "track file")->capture_default_str();
+  app.add_option("--tuning", tuning_path, "tuning file")->capture_default_str();
+  app.add_option("--ticks", ticks, "ticks per run")->check(CLI::Range(1000, 100000000))->capture_default_str();
+  app.add_option("--repeats", repeats, "runs; the median is reported")->check(CLI::Range(1, 100))->capture_default_str();
+  app.add_flag("--json", json, "print one JSON object");
+  CLI11_PARSE(app, argc, argv);
+
+  auto track_or = load_track_file(track_path);
+  if (auto* e = std::get_if<TrackFileError>(&track_or)) { std::cerr << "error: " << e->message << "\n"; return 2; }
+  auto designer_or = load_tuning_file(tuning_path);
+  if (auto* e = std::get_if<TuningFileError>(&designer_or)) { std::cerr << "error: " << e->message << "\n"; return 2; }
+  const SolveResult solved = solve(std::get<DesignerParams>(designer_or));
+  if (!solved.ok) { std::cerr << "error: " << solved.errors[0].message << "\n"; return 2; }
+  const Track& track = std::get<Track>(track_or);
+
+  std::vector<double> rates, contact, forces, integration;
+  for (int r = 0; r < repeats; ++r) {
+    if (!json) std::fprintf(stderr, "run %d/%d ...\n", r + 1, repeats);
+    rates.push_back(run(track, solved.physics, ticks, false).ticks_per_s);
+    const RunFigures s = run(track, solved.physics, ticks, true);
+    contact.push_back(s.split.contact_ns / double(ticks));
+    forces.push_back(s.split.forces_ns / double(ticks));
+    integration.push_back(s.split.integration_ns / double(ticks));
+  }
+  auto median = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; };
+  const double tps = median(rates);
+  if (json) {
+    nlohmann::json j;
+    j["ticks_per_s"] = tps;
+    j["real_time_factor"] = tps * solved.physics.tick_dt_s;
+    j["tick_cost_us"] = 1e6 / tps;
+    j["contact_ns_per_tick"] = median(contact);
+    j["forces_ns_per_tick"] = median(forces);
+    j["integration_ns_per_tick"] = median(integration);
+    j["ticks_per_run"] = ticks;
+    j["runs"] = repeats;
+    j["min_ticks_per_s"] = *std::min_element(rates.begin(), rates.end());
+    j["max_ticks_per_s"] = *std::max_element(rates.begin(), rates.end());
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("ticks/s (median of %d runs of %llu ticks): %.0f  (%.0fx real time, %.2f us/tick)\n", repeats,
+                static_cast<unsigned long long>(ticks), tps, tps * solved.physics.tick_dt_s, 1e6 / tps);
+    std::printf("  range: %.0f .. %.0f\n", *std::min_element(rates.begin(), rates.end()), *std::max_element(rates.begin(), rates.end()));
+    std::printf("cost per tick (median, timed run): contact %.0f ns, forces %.0f ns, integration %.0f ns\n",
+                median(contact), median(forces), median(integration));
+  }
+  return 0;
+}

@@ -1,0 +1,113 @@
+// The tick pipeline with an injected clock: rate, pause / play / step, run modes, commands,
+// events pre-processed while paused, acknowledgements naming the applying tick.
+#include <gtest/gtest.h>
+
+#include "sim_server/core/sim_loop.hpp"
+#include "sim_server/core/world_step.hpp"
+#include "sim_server/tuning/solver.hpp"
+
+namespace tunesim {
+namespace {
+
+struct LoopFixture : ::testing::Test {
+  Track track = Track::flat_ground();
+  ManualClock clock;
+  SimLoop loop{make_world(track, solve(default_designer_params()).physics), track, clock};
+
+  // Advances wall time by dt_ns per update, n updates; returns ticks simulated.
+  int run_updates(int n, int64_t dt_ns) {
+    int ticks = 0;
+    for (int i = 0; i < n; ++i) {
+      clock.advance_ns(dt_ns);
+      ticks += loop.update();
+    }
+    return ticks;
+  }
+};
+
+TEST_F(LoopFixture, RealTimeRunsOneTickPerMillisecond) {
+  run_updates(1, 0);
+  const uint64_t start = loop.world().tick;
+  run_updates(10000, 100000);  // 1 s of wall time in 0.1 ms updates
+  EXPECT_NEAR(static_cast<double>(loop.world().tick - start), 1000.0, 1.0);
+}
+
+TEST_F(LoopFixture, SpeedFactorQuarterRunsAQuarterOfTheTicks) {
+  loop.set_run_mode(RunMode::Factor, 0.25);
+  run_updates(1, 0);
+  const uint64_t start = loop.world().tick;
+  run_updates(10000, 100000);
+  EXPECT_NEAR(static_cast<double>(loop.world().tick - start), 250.0, 1.0);
+}
+
+TEST_F(LoopFixture, AsFastAsPossibleTicksEveryUpdate) {
+  loop.set_run_mode(RunMode::AsFastAsPossible);
+  EXPECT_EQ(run_updates(500, 0), 500);
+}
+
+TEST_F(LoopFixture, PauseStopsTicksAndStepAdvancesExactlyN) {
+  loop.post([](SimLoop& l) { l.pause(); });
+  run_updates(2, 1000000);
+  const uint64_t paused_at = loop.world().tick;
+  EXPECT_EQ(run_updates(100, 1000000), 0);
+  EXPECT_EQ(loop.world().tick, paused_at);
+  loop.post([](SimLoop& l) { l.step(37); });
+  run_updates(200, 1000000);
+  EXPECT_EQ(loop.world().tick, paused_at + 37);
+  EXPECT_TRUE(loop.paused());
+  loop.post([](SimLoop& l) { l.play(); });
+  EXPECT_GT(run_updates(10, 1000000), 5);
+}
+
+TEST_F(LoopFixture, EventsArePreprocessedWhilePausedAndAppliedOnTheNextTick) {
+  loop.post([](SimLoop& l) { l.pause(); });
+  run_updates(1, 1000000);
+  loop.post([](SimLoop& l) { l.live_inputs().events.push_back(InputEvent::ToggleAutoGearbox); });
+  run_updates(5, 1000000);
+  EXPECT_EQ(loop.live_inputs().events.size(), 1u) << "held while paused";
+  EXPECT_TRUE(loop.world().car.drivetrain.auto_gearbox) << "not applied while paused";
+  loop.post([](SimLoop& l) { l.step(1); });
+  run_updates(3, 1000000);
+  EXPECT_FALSE(loop.world().car.drivetrain.auto_gearbox);
+  EXPECT_TRUE(loop.live_inputs().events.empty());
+}
+
+TEST_F(LoopFixture, AcknowledgementNamesTheTickThatAppliedTheInput) {
+  loop.set_run_mode(RunMode::AsFastAsPossible);
+  run_updates(10, 0);
+  uint64_t acked = 0;
+  loop.post([&](SimLoop& l) {
+    l.live_inputs().values.throttle = 1.0;
+    l.after_next_tick([&](uint64_t t) { acked = t; });
+  });
+  run_updates(1, 0);
+  EXPECT_EQ(acked, loop.world().tick);
+  EXPECT_EQ(loop.world().input.throttle, 1.0);
+}
+
+TEST_F(LoopFixture, FallingFarBehindReanchorsInsteadOfBursting) {
+  run_updates(1, 0);
+  clock.advance_ns(2'000'000'000);  // the process was stopped for 2 s
+  EXPECT_EQ(loop.update(), 1);
+  EXPECT_EQ(loop.stats().deadline_resets, 1u);
+  EXPECT_EQ(run_updates(10, 100000), 1) << "no catch-up burst after re-anchoring";
+}
+
+TEST(Input, ValidationNamesFieldValueAndRange) {
+  InputValues v;
+  v.steer = 1.5;
+  const std::string msg = validate_input_values(v);
+  EXPECT_NE(msg.find("steer"), std::string::npos);
+  EXPECT_NE(msg.find("1.5"), std::string::npos);
+  EXPECT_NE(msg.find("[-1, 1]"), std::string::npos);
+  v.steer = 0;
+  v.throttle = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(validate_input_values(v).find("throttle"), std::string::npos);
+  EXPECT_TRUE(validate_input_values(InputValues{}).empty());
+  EXPECT_FALSE(validate_input_event(9).empty());
+  EXPECT_TRUE(validate_input_event(2).empty());
+  EXPECT_EQ(input_event_from_string("shift_up"), InputEvent::ShiftUp);
+}
+
+}  // namespace
+}  // namespace tunesim
