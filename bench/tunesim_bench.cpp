@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -29,13 +30,13 @@ struct RunFigures {
 
 RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, bool split) {
   World w = make_world(track, params);
-  PathFollower driver(track);
+  std::optional<PathFollower> driver(std::in_place, track);
   TickInputs in;
   TickReport report;
   RunFigures f;
   double stepping_s = 0;
   for (uint64_t done = 0; done < ticks;) {
-    if (done % 10 == 0) in.values = driver.drive(observe(w.car));
+    if (done % 10 == 0) in.values = driver->drive(observe(w.car));
     const uint64_t burst = std::min<uint64_t>(10, ticks - done);
     const auto t0 = Clock::now();
     for (uint64_t i = 0; i < burst; ++i) {
@@ -49,7 +50,7 @@ RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, 
     }
     stepping_s += std::chrono::duration<double>(Clock::now() - t0).count();
     done += burst;
-    if (driver.lap_completed()) { w = make_world(track, params); driver = PathFollower(track); }
+    if (driver->lap_completed()) { w = make_world(track, params); driver.emplace(track); }
   }
   f.ticks_per_s = ticks / stepping_s;
   return f;
