@@ -1,0 +1,189 @@
+#include "sim_server/config/tuning_file.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include <toml++/toml.h>
+
+#include "sim_server/tuning/parameter_table.hpp"
+#include "sim_server/tuning/validation.hpp"
+
+namespace tunesim {
+namespace {
+
+std::string where(const std::string& origin, const toml::node& node) {
+  const auto& src = node.source();
+  if (src.begin.line == 0) return origin;
+  return origin + ":" + std::to_string(src.begin.line);
+}
+
+std::string node_text(const toml::node& node) {
+  std::ostringstream out;
+  if (auto s = node.as_string()) {
+    out << '"' << s->get() << '"';
+  } else if (node.is_table()) {
+    out << "a table";
+  } else {
+    node.visit([&](const auto& n) { out << n; });
+  }
+  return out.str();
+}
+
+bool read_number(const toml::node& node, double& value) {
+  if (!node.is_number()) return false;
+  value = node.value<double>().value_or(0.0);
+  return true;
+}
+
+void read_parameter(const ParameterInfo& info, const toml::node& node, const std::string& origin,
+                    DesignerParams& out, std::vector<std::string>& problems) {
+  const std::string unit = info.unit == "1" ? "" : " " + info.unit;
+  if (info.kind == ParameterKind::kScalar) {
+    double v = 0;
+    if (!read_number(node, v)) {
+      problems.push_back(where(origin, node) + ": " + info.key() + " = " + node_text(node) +
+                         " is not a number; allowed " + info.range_text() + unit);
+      return;
+    }
+    info.scalar(out) = v;
+    return;
+  }
+  const toml::array* arr = node.as_array();
+  if (!arr) {
+    problems.push_back(where(origin, node) + ": " + info.key() + " = " + node_text(node) +
+                       " is not an array of numbers; allowed " + std::to_string(info.min_count) + " to " +
+                       std::to_string(info.max_count) + " numbers in " + info.range_text() + unit);
+    return;
+  }
+  std::vector<double> values;
+  for (size_t i = 0; i < arr->size(); ++i) {
+    double v = 0;
+    if (!read_number(*arr->get(i), v)) {
+      problems.push_back(where(origin, *arr->get(i)) + ": " + info.key() + "[" + std::to_string(i) +
+                         "] = " + node_text(*arr->get(i)) + " is not a number; allowed " + info.range_text() + unit);
+      return;
+    }
+    values.push_back(v);
+  }
+  info.array(out) = values;
+}
+
+bool known_section(const std::string& name) {
+  for (const auto& s : parameter_sections()) {
+    if (s == name) return true;
+  }
+  return false;
+}
+
+std::string section_keys(const std::string& section) {
+  std::string keys;
+  for (const auto& info : parameter_table()) {
+    if (info.section == section) keys += (keys.empty() ? "" : ", ") + info.name;
+  }
+  return keys;
+}
+
+TuningFileError make_error(std::vector<std::string> problems) {
+  TuningFileError e;
+  e.problems = std::move(problems);
+  for (const auto& p : e.problems) e.message += (e.message.empty() ? "" : "\n") + p;
+  return e;
+}
+
+}  // namespace
+
+std::variant<DesignerParams, TuningFileError> parse_tuning_toml(const std::string& text, const std::string& origin) {
+  toml::table root;
+#if TOML_EXCEPTIONS
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& err) {
+    return make_error({origin + ":" + std::to_string(err.source().begin.line) + ": TOML syntax error: " +
+                       std::string(err.description())});
+  }
+#else
+  toml::parse_result parsed = toml::parse(text, origin);
+  if (!parsed) {
+    return make_error({origin + ":" + std::to_string(parsed.error().source().begin.line) +
+                       ": TOML syntax error: " + std::string(parsed.error().description())});
+  }
+  root = std::move(parsed).table();
+#endif
+  DesignerParams params = default_designer_params();
+  std::vector<std::string> problems;
+  for (const auto& [section_key, section_node] : root) {
+    const std::string section(section_key.str());
+    if (!known_section(section)) {
+      problems.push_back(where(origin, section_node) + ": unknown section or key '" + section +
+                         "'; allowed sections: body, suspension, tyre, drivetrain");
+      continue;
+    }
+    const toml::table* table = section_node.as_table();
+    if (!table) {
+      problems.push_back(where(origin, section_node) + ": '" + section + "' must be a table [" + section + "]");
+      continue;
+    }
+    for (const auto& [key, node] : *table) {
+      const std::string full = section + "." + std::string(key.str());
+      const ParameterInfo* info = find_parameter(full);
+      if (!info) {
+        problems.push_back(where(origin, node) + ": unknown key '" + full + "'; allowed keys in [" + section +
+                           "]: " + section_keys(section));
+        continue;
+      }
+      read_parameter(*info, node, origin, params, problems);
+    }
+  }
+  if (problems.empty()) {
+    for (const auto& e : validate(params)) {
+      const std::string key = e.parameter.substr(0, e.parameter.find('['));
+      const toml::node_view<const toml::node> node = std::as_const(root).at_path(key);
+      problems.push_back((node ? where(origin, *node.node()) : origin) + ": " + e.message);
+    }
+  }
+  if (!problems.empty()) return make_error(std::move(problems));
+  return params;
+}
+
+std::variant<DesignerParams, TuningFileError> load_tuning_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error({path + ": cannot open tuning file"});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_tuning_toml(text.str(), path);
+}
+
+std::string tuning_to_toml(const DesignerParams& params) {
+  std::ostringstream out;
+  out << "# tunesim tuning: designer parameters (see tunesim-tune --help for the table).\n";
+  for (const auto& section : parameter_sections()) {
+    out << "\n[" << section << "]\n";
+    for (const auto& info : parameter_table()) {
+      if (info.section != section) continue;
+      out << "# " << info.description << "; unit " << info.unit << ", range " << info.range_text();
+      if (info.kind == ParameterKind::kArray) {
+        out << ", " << info.min_count << " to " << info.max_count << " values\n";
+        out << info.name << " = [";
+        const auto& values = info.get_array(params);
+        for (size_t i = 0; i < values.size(); ++i) out << (i ? ", " : "") << format_number(values[i]);
+        out << "]\n";
+      } else {
+        out << ", default " << format_number(info.default_value) << "\n";
+        out << info.name << " = " << format_number(info.get(params)) << "\n";
+      }
+    }
+  }
+  return out.str();
+}
+
+std::string save_tuning_file(const std::string& path, const DesignerParams& params) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) return path + ": cannot write tuning file";
+  out << tuning_to_toml(params);
+  out.close();
+  if (!out) return path + ": write failed";
+  return "";
+}
+
+}  // namespace tunesim

@@ -1,0 +1,27 @@
+#pragma once
+// Tuning files: designer parameters as TOML, one table per section ([body], [suspension],
+// [tyre], [drivetrain]) with the keys of parameter_table(); missing keys take their defaults,
+// unknown sections or keys are errors. Parsing validates (tuning/validation.hpp) too.
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "sim_server/tuning/designer_params.hpp"
+
+namespace tunesim {
+
+struct TuningFileError {
+  std::string message;              // all problems, one per line, each naming file, key, value, range
+  std::vector<std::string> problems;
+};
+
+std::variant<DesignerParams, TuningFileError> load_tuning_file(const std::string& path);
+// origin names the text in messages (a file path, "request", ...).
+std::variant<DesignerParams, TuningFileError> parse_tuning_toml(const std::string& text, const std::string& origin);
+
+// Every parameter, commented with unit, range and description; parse_tuning_toml round-trips it.
+std::string tuning_to_toml(const DesignerParams& params);
+// Writes tuning_to_toml to path; empty string on success, else the error.
+std::string save_tuning_file(const std::string& path, const DesignerParams& params);
+
+}  // namespace tunesim
