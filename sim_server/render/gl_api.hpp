@@ -12,7 +12,7 @@ namespace tunesim {
   X(PFNGLGETFLOATVPROC, GetFloatv) X(PFNGLGETERRORPROC, GetError)                        \
   X(PFNGLVIEWPORTPROC, Viewport) X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARPROC, Clear) \
   X(PFNGLENABLEPROC, Enable) X(PFNGLDISABLEPROC, Disable) X(PFNGLDEPTHFUNCPROC, DepthFunc)  \
-  X(PFNGLDEPTHMASKPROC, DepthMask) X(PFNGLBLENDFUNCPROC, BlendFunc)                       \
+  X(PFNGLDEPTHMASKPROC, DepthMask) X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)                       \
   X(PFNGLCULLFACEPROC, CullFace) X(PFNGLLINEWIDTHPROC, LineWidth) X(PFNGLFINISHPROC, Finish) \
   X(PFNGLREADPIXELSPROC, ReadPixels) X(PFNGLPIXELSTOREIPROC, PixelStorei)                 \
   X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)                                              \

@@ -408,7 +408,7 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
   // Translucent chassis: back faces, then front faces, blended, no depth writes.
   gl.UseProgram(g.solid.id());
   gl.Enable(GL_BLEND);
-  gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);  // alpha stays 1
   gl.DepthMask(GL_FALSE);
   gl.Enable(GL_CULL_FACE);
   gl.CullFace(GL_FRONT);

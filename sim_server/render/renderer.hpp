@@ -19,7 +19,7 @@ struct RendererOptions {
   GlContextOptions context;
   SkyParams sky;
   PngEncodeOptions png;
-  double fog_distance_m = 450;  // distance at which fog reaches 1 - 1/e
+  double fog_distance_m = 300;  // distance at which fog reaches 1 - 1/e
 };
 
 class Renderer {

@@ -1,0 +1,45 @@
+#pragma once
+// Shared set-up for the render tests: the gym track, the default tuning, a settled world.
+#include <string>
+#include <variant>
+
+#include <gtest/gtest.h>
+
+#include "sim_server/config/track_file.hpp"
+#include "sim_server/config/tuning_file.hpp"
+#include "sim_server/core/world_step.hpp"
+#include "sim_server/physics/track.hpp"
+#include "sim_server/render/png_codec.hpp"
+#include "sim_server/tuning/solver.hpp"
+
+namespace tunesim::test {
+
+inline Track load_gym() {
+  auto t = load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml");
+  if (auto* e = std::get_if<TrackFileError>(&t)) ADD_FAILURE() << e->message;
+  return std::get<Track>(std::move(t));
+}
+
+inline PhysicsParams default_physics() {
+  auto d = load_tuning_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tunings/default.toml");
+  if (auto* e = std::get_if<TuningFileError>(&d)) ADD_FAILURE() << e->message;
+  SolveResult s = solve(std::get<DesignerParams>(d));
+  EXPECT_TRUE(s.ok);
+  return s.physics;
+}
+
+// A world driven for ticks with constant throttle so the car moves and trails fill.
+inline World driven_world(const Track& track, int ticks, double throttle = 0.4) {
+  World w = make_world(track, default_physics());
+  TickInputs in;
+  in.values.throttle = throttle;
+  TickReport report;
+  for (int i = 0; i < ticks; ++i) step_world(w, track, in, report);
+  return w;
+}
+
+inline const uint8_t* pixel(const DecodedImage& img, int x, int y) {
+  return &img.rgba[(static_cast<size_t>(y) * img.width + x) * 4];
+}
+
+}  // namespace tunesim::test
