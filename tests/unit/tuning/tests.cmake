@@ -1,0 +1,3 @@
+target_link_libraries(${test_target} PRIVATE tunesim_tuning tunesim_config nlohmann_json::nlohmann_json)
+# tool_test.cpp runs the real tunesim-tune binary.
+add_dependencies(${test_target} tunesim-tune)

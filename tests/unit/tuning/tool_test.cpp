@@ -1,0 +1,253 @@
+// Runs the real tunesim-tune binary and checks its output: every formula is recomputed from the
+// --json object alone (designer params in, derived params out), exit status, error messages.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_helpers.hpp"
+
+namespace tunesim {
+namespace {
+
+using nlohmann::json;
+
+struct RunResult {
+  int exit_status = -1;
+  std::string out;
+  std::string err;
+};
+
+RunResult run_tool(const std::string& args) {
+  const std::string err_path = "/tmp/tunesim_tune_test_" + std::to_string(::getpid()) + ".err";
+  const std::string cmd = std::string(TUNESIM_BIN_DIR) + "/tunesim-tune " + args + " 2>" + err_path;
+  RunResult r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream err(err_path);
+  std::stringstream ss;
+  ss << err.rdbuf();
+  r.err = ss.str();
+  std::remove(err_path.c_str());
+  return r;
+}
+
+std::string tuning(const std::string& name) { return test::source_path("data/tunings/" + name + ".toml"); }
+
+void expect_rel(double actual, double expected, const std::string& what) {
+  EXPECT_NEAR(actual, expected, 1e-12 * std::max(1.0, std::abs(expected))) << what;
+}
+
+// Every derived number recomputed from the designer numbers in the same JSON object.
+void check_formulas(const json& j) {
+  const json& d = j.at("designer");
+  const json& out = j.at("derived");
+  const json& phys = j.at("physics");
+  const double dt = j.at("tick_dt_s"), g = j.at("gravity_m_per_s2");
+  const double M = d["body"]["car_mass_kg"], mw = d["body"]["wheel_mass_kg"];
+  const json& s = d["suspension"];
+  const double rest = s["max_length_m"].get<double>() / (1 - s["min_compression_ratio"].get<double>());
+  const double k = M * g / (4 * (rest - s["grounded_length_m"].get<double>()));
+  const double v = s["max_collision_speed_m_per_s"], pen = s["max_penetration_m"];
+  const double kc = mw * v * v / (pen * pen);
+  const double c = s["damping_factor"].get<double>() * 2 * std::sqrt(k * M / 4);
+  const double cc = s["compressed_damping_factor"].get<double>() * 2 * std::sqrt(kc * M / 4);
+  const double kt = d["tyre"]["contact_stiffness_n_per_m"], r = d["tyre"]["radius_m"];
+  const double ct = d["tyre"]["contact_damping_factor"].get<double>() * 2 * std::sqrt(kt * mw);
+  const double m_eff = (M / 4 * mw) / (M / 4 + mw);
+  expect_rel(out["rest_length_m"], rest, "rest_length_m");
+  expect_rel(out["elasticity_n_per_m"], k, "elasticity_n_per_m");
+  expect_rel(out["compressed_elasticity_n_per_m"], kc, "compressed_elasticity_n_per_m");
+  expect_rel(out["requested_damper_n_s_per_m"], c, "requested_damper_n_s_per_m");
+  expect_rel(out["requested_compressed_damper_n_s_per_m"], cc, "requested_compressed_damper_n_s_per_m");
+  expect_rel(out["requested_contact_damper_n_s_per_m"], ct, "requested_contact_damper_n_s_per_m");
+  expect_rel(out["suspension_reduced_mass_kg"], m_eff, "suspension_reduced_mass_kg");
+  expect_rel(out["damper_n_s_per_m"], std::min(c, m_eff / dt), "damper_n_s_per_m");
+  expect_rel(out["compressed_damper_n_s_per_m"], std::min(cc, m_eff / dt), "compressed_damper_n_s_per_m");
+  expect_rel(out["contact_damper_n_s_per_m"], std::min(ct, mw / dt), "contact_damper_n_s_per_m");
+  expect_rel(out["spin_inertia_kg_m2"], 0.5 * mw * r * r, "spin_inertia_kg_m2");
+  const double L = d["body"]["body_length_m"], W = d["body"]["body_width_m"], H = d["body"]["body_height_m"];
+  expect_rel(out["inertia_kg_m2"][0], M / 12 * (W * W + H * H), "inertia x");
+  expect_rel(out["inertia_kg_m2"][1], M / 12 * (L * L + H * H), "inertia y");
+  expect_rel(out["inertia_kg_m2"][2], M / 12 * (L * L + W * W), "inertia z");
+  expect_rel(out["mount_positions_m"][0][0], d["body"]["wheelbase_m"].get<double>() / 2, "mount x");
+  expect_rel(out["mount_positions_m"][3][1], -d["body"]["track_width_m"].get<double>() / 2, "mount y");
+  expect_rel(out["max_steer_angle_rad"], d["drivetrain"]["max_steer_angle_deg"].get<double>() * M_PI / 180, "steer");
+  // The physics block is what the simulation gets: the effective values.
+  expect_rel(phys["suspension.elasticity_n_per_m"], k, "physics elasticity");
+  expect_rel(phys["suspension.damper_n_s_per_m"], out["damper_n_s_per_m"], "physics damper");
+  expect_rel(phys["suspension.compressed_damper_n_s_per_m"], out["compressed_damper_n_s_per_m"], "physics cdamper");
+  expect_rel(phys["tyre.contact_damper_n_s_per_m"], out["contact_damper_n_s_per_m"], "physics contact");
+  expect_rel(phys["suspension.rest_length_m"], rest, "physics rest");
+  expect_rel(phys["tick_dt_s"], dt, "physics dt");
+  EXPECT_EQ(phys["drivetrain.gear_count"], d["drivetrain"]["gear_ratios"].size());
+  // Damper clamps: binds exactly when requested exceeds m_eff / dt.
+  for (const json& cl : j.at("damper_clamps")) {
+    const double limit = cl["effective_mass_kg"].get<double>() / dt;
+    expect_rel(cl["limit_n_s_per_m"], limit, "clamp limit");
+    EXPECT_EQ(cl["binds"].get<bool>(), cl["requested_n_s_per_m"].get<double>() > limit);
+    EXPECT_LE(cl["effective_n_s_per_m"].get<double>() * dt / cl["effective_mass_kg"].get<double>(), 1.0 + 1e-12);
+  }
+  // Stability: every mode's |R(lambda dt)| recomputed, and the verdicts follow from it.
+  for (const char* set : {"requested", "effective"}) {
+    bool set_stable = true;
+    for (const char* regime : {"normal", "compressed"}) {
+      const json& rr = j["stability"][set][regime];
+      bool stable = true;
+      for (const json& m : rr["modes"]) {
+        const std::complex<double> z(m["lambda_dt_re"].get<double>(), m["lambda_dt_im"].get<double>());
+        const double amp = std::abs(1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0);
+        EXPECT_NEAR(m["rk4_amplification"].get<double>(), amp, 1e-12 * std::max(1.0, amp));
+        EXPECT_EQ(m["stable"].get<bool>(), amp <= 1.0);
+        EXPECT_NEAR(m["lambda_dt_re"].get<double>(), m["eigenvalue_re_per_s"].get<double>() * dt, 1e-12);
+        stable = stable && amp <= 1.0;
+      }
+      EXPECT_EQ(rr["stable"].get<bool>(), stable) << set << " " << regime;
+      for (const json& u : rr["naive_undamped_modes"]) {
+        EXPECT_EQ(u["passes"].get<bool>(), u["dt_2pi_over_period"].get<double>() < 2.828427);
+      }
+      set_stable = set_stable && stable;
+    }
+    EXPECT_EQ(j["stability"][set]["stable"].get<bool>(), set_stable);
+  }
+  EXPECT_GT(out["ride_frequency_hz"].get<double>(), 0.3);
+  EXPECT_LT(out["ride_frequency_hz"].get<double>(), 5.0);
+}
+
+TEST(TunesimTuneTool, JsonOfShippedTuningsSatisfiesEveryFormula) {
+  for (const char* name : {"default", "soft", "stiff", "light_wheels"}) {
+    const RunResult r = run_tool("--json " + tuning(name));
+    ASSERT_EQ(r.exit_status, 0) << name << ": " << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_TRUE(j["ok"].get<bool>());
+    EXPECT_FALSE(j["forced"].get<bool>());
+    EXPECT_TRUE(j["errors"].empty());
+    SCOPED_TRACE(name);
+    check_formulas(j);
+  }
+}
+
+TEST(TunesimTuneTool, DesignerParamsAreReportedWithDefaultsFilledIn) {
+  const RunResult r = run_tool("--json " + tuning("soft"));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["designer"]["suspension"]["grounded_length_m"].get<double>(), 0.2);  // from the file
+  EXPECT_EQ(j["designer"]["body"]["car_mass_kg"].get<double>(), 1200.0);           // default
+  EXPECT_EQ(j["designer"]["drivetrain"]["torque_curve_nm"].size(), 7u);
+}
+
+TEST(TunesimTuneTool, LightWheelsReportTheBindingClamp) {
+  const RunResult r = run_tool("--json " + tuning("light_wheels"));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_TRUE(j["damper_clamps"][0]["binds"].get<bool>());
+  EXPECT_GT(j["damper_clamps"][0]["requested_n_s_per_m"].get<double>(), j["derived"]["damper_n_s_per_m"].get<double>());
+  ASSERT_FALSE(j["binding_limits"].empty());
+  const RunResult human = run_tool(tuning("light_wheels"));
+  EXPECT_EQ(human.exit_status, 0);
+  EXPECT_NE(human.out.find("BINDS"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("rest_length_m"), std::string::npos);
+  EXPECT_NE(human.out.find("ride (body mode): frequency"), std::string::npos);
+}
+
+TEST(TunesimTuneTool, OtherTickDtChangesTheClamps) {
+  const RunResult r = run_tool("--json --dt 0.002 " + tuning("light_wheels"));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["tick_dt_s"].get<double>(), 0.002);
+  check_formulas(j);
+}
+
+TEST(TunesimTuneTool, UnstableTuningIsRefusedUnlessForced) {
+  const RunResult r = run_tool("--json " + tuning("unstable_example"));
+  EXPECT_EQ(r.exit_status, 2);
+  const json j = json::parse(r.out);
+  EXPECT_FALSE(j["ok"].get<bool>());
+  EXPECT_FALSE(j["stability"]["effective"]["stable"].get<bool>());
+  ASSERT_FALSE(j["errors"].empty());
+  EXPECT_EQ(j["errors"][0]["parameter"], "stability.effective.compressed.wheel");
+  EXPECT_NE(r.err.find("unstable"), std::string::npos) << r.err;
+  check_formulas(j);
+
+  const RunResult forced = run_tool("--json --force " + tuning("unstable_example"));
+  EXPECT_EQ(forced.exit_status, 0);
+  const json f = json::parse(forced.out);
+  EXPECT_TRUE(f["ok"].get<bool>());
+  EXPECT_TRUE(f["forced"].get<bool>());
+
+  const RunResult fine = run_tool("--dt 0.0001 " + tuning("unstable_example"));
+  EXPECT_EQ(fine.exit_status, 0) << fine.err;
+  EXPECT_NE(fine.out.find("verdict: stable"), std::string::npos);
+}
+
+TEST(TunesimTuneTool, InvalidInputExitsOneWithTheMessage) {
+  const std::string path = "/tmp/tunesim_tune_bad_" + std::to_string(::getpid()) + ".toml";
+  {
+    std::ofstream f(path);
+    f << "[suspension]\ndamping_factor = 1.4\n";
+  }
+  const RunResult r = run_tool(path);
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_NE(r.err.find(path + ":2: suspension.damping_factor = 1.4 is not allowed: must be in [0, 1]"),
+            std::string::npos)
+      << r.err;
+  const RunResult j = run_tool("--json " + path);
+  EXPECT_EQ(j.exit_status, 1);
+  EXPECT_FALSE(json::parse(j.out)["ok"].get<bool>());
+  {
+    std::ofstream f(path);
+    f << "[suspension]\nspring_rate = 3\n";
+  }
+  const RunResult unknown = run_tool(path);
+  EXPECT_EQ(unknown.exit_status, 1);
+  EXPECT_NE(unknown.err.find("unknown key 'suspension.spring_rate'"), std::string::npos) << unknown.err;
+  std::remove(path.c_str());
+
+  const RunResult missing = run_tool("/nonexistent.toml");
+  EXPECT_EQ(missing.exit_status, 1);
+  EXPECT_NE(missing.err.find("/nonexistent.toml: cannot open tuning file"), std::string::npos);
+
+  const RunResult bad_dt = run_tool("--dt 0 " + tuning("default"));
+  EXPECT_EQ(bad_dt.exit_status, 1);
+  EXPECT_NE(bad_dt.err.find("tick_dt_s = 0 is not allowed: must be in (0, 0.05] s"), std::string::npos) << bad_dt.err;
+
+  const RunResult bad_set = run_tool("--set body.car_mass_kg=10 " + tuning("default"));
+  EXPECT_EQ(bad_set.exit_status, 1);
+  EXPECT_NE(bad_set.err.find("body.car_mass_kg = 10 is not allowed: must be in [300, 5000] kg"), std::string::npos);
+}
+
+TEST(TunesimTuneTool, SetOverridesAndPrintTomlRoundTrips) {
+  const RunResult r = run_tool("--json --set suspension.damping_factor=0.9 " + tuning("default"));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["designer"]["suspension"]["damping_factor"].get<double>(), 0.9);
+  const RunResult toml = run_tool("--print-toml " + tuning("default"));
+  ASSERT_EQ(toml.exit_status, 0);
+  std::ifstream f(tuning("default"));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(toml.out, ss.str());  // default.toml is the writer's output for the defaults
+}
+
+TEST(TunesimTuneTool, HelpListsTheParameterTable) {
+  const RunResult r = run_tool("--help");
+  EXPECT_EQ(r.exit_status, 0);
+  EXPECT_NE(r.out.find("suspension.grounded_length_m"), std::string::npos);
+  EXPECT_NE(r.out.find("[0, 1)"), std::string::npos);
+  EXPECT_NE(r.out.find("--json"), std::string::npos);
+  EXPECT_NE(r.out.find("Exit status"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tunesim
