@@ -6,3 +6,7 @@ add_library(tunesim_replay STATIC ${_srcs})
 target_include_directories(tunesim_replay PUBLIC ${CMAKE_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(tunesim_replay PUBLIC tunesim_core)
+
+# tunesim-replay: offline verify / info of replay files (links the track loader).
+add_executable(tunesim-replay ${CMAKE_CURRENT_SOURCE_DIR}/tool/main.cpp)
+target_link_libraries(tunesim-replay PRIVATE tunesim_replay tunesim_config CLI11::CLI11 nlohmann_json::nlohmann_json)

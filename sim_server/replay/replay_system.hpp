@@ -59,6 +59,8 @@ struct HistoryInfo {
   uint32_t snapshot_interval_ticks = 0;
   uint64_t snapshots_compared = 0;  // this replay so far
   bool journal_open = false;
+  uint64_t journal_bytes = 0;
+  std::string journal_error;        // last journal write / open error, empty if none
 };
 
 class ReplaySystem final : public TickHook {

@@ -43,8 +43,8 @@ class SnapshotProcessor {
   // Fields whose bit patterns differ between two images of byte_size() bytes.
   virtual std::vector<FieldDiff> diff(std::span<const uint8_t> recorded,
                                       std::span<const uint8_t> replayed) const = 0;
-  // Fault injection: changes one field by the smallest visible amount (next representable
-  // double, +1 for integers, toggles bools). False when the field does not exist.
+  // Fault injection: changes one field by a small amount that survives integration
+  // (v + |v| 1e-9 + 1e-12 for doubles, +1 for integers, toggles bools). False if no such field.
   virtual bool perturb(World& world, std::string_view field) const = 0;
 };
 

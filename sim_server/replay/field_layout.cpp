@@ -1,0 +1,137 @@
+#include "sim_server/replay/field_layout.hpp"
+
+#include <bit>
+#include <cassert>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+
+namespace tunesim {
+
+static_assert(std::endian::native == std::endian::little, "images are little-endian; port the byte order");
+
+size_t field_type_size(FieldType t) {
+  switch (t) {
+    case FieldType::F64: return 8;
+    case FieldType::F32: return 4;
+    case FieldType::Bool: return 1;
+    case FieldType::I32: return 4;
+    case FieldType::U32: return 4;
+    case FieldType::U64: return 8;
+    case FieldType::U8: return 1;
+  }
+  return 0;
+}
+
+void FieldLayout::add(const std::string& name, size_t object_offset, FieldType type, size_t object_size) {
+  const size_t size = field_type_size(type);
+  assert(object_offset + size <= object_size && "field outside its component object");
+  (void)object_size;
+  fields_.push_back(FieldEntry{name, object_offset, image_size_, type});
+  names_.push_back(name);
+  image_size_ += size;
+}
+
+int FieldLayout::find(std::string_view name) const {
+  for (size_t i = 0; i < fields_.size(); ++i)
+    if (fields_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+void FieldLayout::save(const void* obj, std::vector<uint8_t>& out) const {
+  const size_t start = out.size();
+  out.resize(start + image_size_);
+  uint8_t* dst = out.data() + start;
+  const auto* src = static_cast<const unsigned char*>(obj);
+  for (const auto& f : fields_) {
+    if (f.type == FieldType::Bool) {
+      bool b;
+      std::memcpy(&b, src + f.object_offset, 1);
+      dst[f.image_offset] = b ? 1 : 0;
+    } else {
+      std::memcpy(dst + f.image_offset, src + f.object_offset, field_type_size(f.type));
+    }
+  }
+}
+
+std::string FieldLayout::check(std::span<const uint8_t> image) const {
+  if (image.size() != image_size_)
+    return "image is " + std::to_string(image.size()) + " bytes, expected " + std::to_string(image_size_);
+  for (const auto& f : fields_)
+    if (f.type == FieldType::Bool && image[f.image_offset] > 1)
+      return "field " + f.name + " at image offset " + std::to_string(f.image_offset) + ": bool byte is " +
+             std::to_string(image[f.image_offset]) + ", allowed 0 or 1";
+  return {};
+}
+
+void FieldLayout::load(std::span<const uint8_t> image, void* obj) const {
+  auto* dst = static_cast<unsigned char*>(obj);
+  for (const auto& f : fields_) {
+    if (f.type == FieldType::Bool) {
+      const bool b = image[f.image_offset] != 0;
+      std::memcpy(dst + f.object_offset, &b, 1);
+    } else {
+      std::memcpy(dst + f.object_offset, image.data() + f.image_offset, field_type_size(f.type));
+    }
+  }
+}
+
+namespace {
+template <class T>
+T read_as(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+}  // namespace
+
+std::string FieldLayout::format(std::span<const uint8_t> image, const FieldEntry& f) const {
+  const uint8_t* p = image.data() + f.image_offset;
+  char buf[64];
+  switch (f.type) {
+    case FieldType::F64: std::snprintf(buf, sizeof buf, "%.17g", read_as<double>(p)); break;
+    case FieldType::F32: std::snprintf(buf, sizeof buf, "%.9g", double(read_as<float>(p))); break;
+    case FieldType::Bool: return p[0] ? "true" : "false";
+    case FieldType::I32: std::snprintf(buf, sizeof buf, "%" PRId32, read_as<int32_t>(p)); break;
+    case FieldType::U32: std::snprintf(buf, sizeof buf, "%" PRIu32, read_as<uint32_t>(p)); break;
+    case FieldType::U64: std::snprintf(buf, sizeof buf, "%" PRIu64, read_as<uint64_t>(p)); break;
+    case FieldType::U8: std::snprintf(buf, sizeof buf, "%u", unsigned(p[0])); break;
+  }
+  return buf;
+}
+
+bool FieldLayout::same(std::span<const uint8_t> a, std::span<const uint8_t> b, const FieldEntry& f) const {
+  return std::memcmp(a.data() + f.image_offset, b.data() + f.image_offset, field_type_size(f.type)) == 0;
+}
+
+void FieldLayout::perturb(void* obj, const FieldEntry& f) const {
+  auto* p = static_cast<unsigned char*>(obj) + f.object_offset;
+  switch (f.type) {
+    case FieldType::F64: {
+      double v = read_as<double>(p);
+      v = v + std::fabs(v) * 1e-9 + 1e-12;
+      std::memcpy(p, &v, 8);
+      break;
+    }
+    case FieldType::F32: {
+      float v = read_as<float>(p);
+      v = v + std::fabs(v) * 1e-6f + 1e-9f;
+      std::memcpy(p, &v, 4);
+      break;
+    }
+    case FieldType::Bool: {
+      bool b = read_as<bool>(p);
+      b = !b;
+      std::memcpy(p, &b, 1);
+      break;
+    }
+    case FieldType::I32: { int32_t v = read_as<int32_t>(p) + 1; std::memcpy(p, &v, 4); break; }
+    case FieldType::U32: { uint32_t v = read_as<uint32_t>(p) + 1; std::memcpy(p, &v, 4); break; }
+    case FieldType::U64: { uint64_t v = read_as<uint64_t>(p) + 1; std::memcpy(p, &v, 8); break; }
+    case FieldType::U8: { uint8_t v = uint8_t(p[0] + 1); p[0] = v; break; }
+  }
+}
+
+}  // namespace tunesim

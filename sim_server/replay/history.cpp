@@ -1,0 +1,253 @@
+#include "sim_server/replay/history.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cstring>
+
+#include "sim_server/replay/tick_codec.hpp"
+
+namespace tunesim {
+
+TickHash tick_hash_of(const SnapshotCrc& crc) {
+  TickHash h;
+  h.whole = crc.whole;
+  h.components.reserve(crc.components.size());
+  for (uint32_t c : crc.components) h.components.push_back(static_cast<uint16_t>(c & 0xFFFF));
+  return h;
+}
+
+void History::clear() {
+  active_ = false;
+  first_tick_ = tick_count_ = 0;
+  component_count_ = 0;
+  stream_.clear();
+  index_.clear();
+  index_.shrink_to_fit();
+  hash_segments_.clear();
+  snapshot_crcs_.clear();
+  snapshot_crcs_.shrink_to_fit();
+}
+
+void History::reset(uint64_t first_tick, const InputValues& values_at_first, const TickHash& hash_at_first) {
+  clear();
+  active_ = true;
+  first_tick_ = first_tick;
+  component_count_ = hash_at_first.components.size();
+  values_first_ = values_last_ = values_at_first;
+  uint8_t* slot = hash_slot(0);
+  std::memcpy(slot, &hash_at_first.whole, 4);
+  for (size_t i = 0; i < component_count_; ++i) std::memcpy(slot + 4 + 2 * i, &hash_at_first.components[i], 2);
+}
+
+uint8_t* History::hash_slot(uint64_t index) {
+  const uint64_t per = SegmentedBytes::kSegmentBytes / hash_record_size();
+  const uint64_t seg = index / per;
+  while (hash_segments_.size() <= seg) hash_segments_.push_back(std::make_unique<uint8_t[]>(SegmentedBytes::kSegmentBytes));
+  return hash_segments_[seg].get() + (index % per) * hash_record_size();
+}
+
+const uint8_t* History::hash_slot(uint64_t index) const {
+  const uint64_t per = SegmentedBytes::kSegmentBytes / hash_record_size();
+  return hash_segments_[index / per].get() + (index % per) * hash_record_size();
+}
+
+TickHash History::hash_at(uint64_t tick) const {
+  assert(tick >= first_tick_ && tick <= last_tick());
+  const uint8_t* slot = hash_slot(tick - first_tick_);
+  TickHash h;
+  std::memcpy(&h.whole, slot, 4);
+  h.components.resize(component_count_);
+  for (size_t i = 0; i < component_count_; ++i) std::memcpy(&h.components[i], slot + 4 + 2 * i, 2);
+  return h;
+}
+
+uint32_t History::whole_hash_at(uint64_t tick) const {
+  uint32_t w;
+  std::memcpy(&w, hash_slot(tick - first_tick_), 4);
+  return w;
+}
+
+void History::append(const TickInputs& inputs, const TickHash& hash_after) {
+  assert(active_ && hash_after.components.size() == component_count_);
+  scratch_.clear();
+  TickCodec::instance().encode(values_last_, inputs, scratch_);
+  if (tick_count_ % kIndexEveryTicks == 0)
+    index_.push_back(IndexEntry{last_tick() + 1, stream_.reserve_record(scratch_.size()), values_last_});
+  stream_.append(scratch_.data(), scratch_.size());
+  values_last_ = inputs.values;
+  ++tick_count_;
+  uint8_t* slot = hash_slot(tick_count_);
+  std::memcpy(slot, &hash_after.whole, 4);
+  for (size_t i = 0; i < component_count_; ++i) std::memcpy(slot + 4 + 2 * i, &hash_after.components[i], 2);
+}
+
+std::string History::append_encoded(const uint8_t* record, size_t size, const TickHash& hash_after) {
+  if (hash_after.components.size() != component_count_) return "tick hash has the wrong component count";
+  TickInputs in;
+  std::string err;
+  const size_t n = TickCodec::instance().decode(record, size, values_last_, in, err);
+  if (n == 0) return err;
+  if (n != size) return "tick record is " + std::to_string(size) + " bytes, decoded " + std::to_string(n);
+  append(in, hash_after);
+  return {};
+}
+
+uint64_t History::record_end(uint64_t pos) const { return stream_.segment_data_end(pos); }
+
+History::Cursor History::cursor_at(uint64_t tick) const {
+  assert(tick > first_tick_ && tick <= last_tick() + 1);
+  Cursor c;
+  if (tick == last_tick() + 1) {
+    c.next_tick_ = tick;
+    c.pos_ = stream_.end();
+    c.values_ = values_last_;
+    return c;
+  }
+  const IndexEntry& e = index_[(tick - first_tick_ - 1) / kIndexEveryTicks];
+  c.next_tick_ = e.tick;
+  c.pos_ = e.pos;
+  c.values_ = e.before;
+  TickInputs tmp;
+  while (c.next_tick_ < tick) read(c, tmp);
+  return c;
+}
+
+void History::read(Cursor& c, TickInputs& out) const {
+  assert(c.next_tick_ <= last_tick());
+  const uint64_t pos = stream_.normalize(c.pos_);
+  std::string err;
+  const size_t n = TickCodec::instance().decode(stream_.at(pos), record_end(pos) - pos, c.values_, out, err);
+  assert(n > 0);
+  c.pos_ = pos + n;
+  c.values_ = out.values;
+  ++c.next_tick_;
+}
+
+InputValues History::values_at(uint64_t tick) const {
+  if (tick == first_tick_) return values_first_;
+  return cursor_at(tick + 1).values();
+}
+
+void History::encoded_record(uint64_t tick, std::vector<uint8_t>& out) const {
+  Cursor c = cursor_at(tick);
+  TickInputs in;
+  TickCodec::instance().encode(c.values(), (read(c, in), in), out);
+}
+
+void History::add_snapshot_crc(const SnapshotCrc& crc) {
+  if (!snapshot_crcs_.empty() && snapshot_crcs_.back().tick >= crc.tick) {
+    if (snapshot_crcs_.back().tick == crc.tick) snapshot_crcs_.back() = crc;
+    return;
+  }
+  snapshot_crcs_.push_back(crc);
+}
+
+const SnapshotCrc* History::snapshot_crc_at(uint64_t tick) const {
+  auto it = std::lower_bound(snapshot_crcs_.begin(), snapshot_crcs_.end(), tick,
+                             [](const SnapshotCrc& c, uint64_t t) { return c.tick < t; });
+  return (it != snapshot_crcs_.end() && it->tick == tick) ? &*it : nullptr;
+}
+
+void History::cut_after(uint64_t tick) {
+  assert(active_ && tick >= first_tick_ && tick <= last_tick());
+  if (tick == last_tick()) return;
+  const Cursor c = cursor_at(tick + 1);
+  stream_.truncate(c.pos_);
+  values_last_ = c.values_;
+  tick_count_ = tick - first_tick_;
+  while (!index_.empty() && index_.back().tick > tick) index_.pop_back();
+  const uint64_t per = SegmentedBytes::kSegmentBytes / hash_record_size();
+  hash_segments_.resize(tick_count_ / per + 1);
+  while (!snapshot_crcs_.empty() && snapshot_crcs_.back().tick > tick) snapshot_crcs_.pop_back();
+}
+
+uint64_t History::memory_bytes() const {
+  uint64_t n = stream_.memory_bytes() + index_.capacity() * sizeof(IndexEntry) +
+               hash_segments_.size() * SegmentedBytes::kSegmentBytes + snapshot_crcs_.capacity() * sizeof(SnapshotCrc);
+  for (const auto& c : snapshot_crcs_) n += c.components.capacity() * 4;
+  return n;
+}
+
+// ---------------------------------------------------------------- keyframes
+
+void KeyframeStore::clear() {
+  frames_.clear();
+  levels_.clear();
+  for (auto& s : by_level_) s.clear();
+  memory_bytes_ = 0;
+}
+
+int KeyframeStore::level_of(uint64_t tick, bool pinned) const {
+  if (pinned) return 64;
+  if (interval_ == 0 || tick % interval_ != 0) return 0;
+  const uint64_t k = tick / interval_;
+  if (k == 0) return 64;
+  int level = 1;
+  for (uint64_t v = k; (v & 1) == 0 && level < 63; v >>= 1) ++level;
+  return level;
+}
+
+void KeyframeStore::put(const Snapshot& snap, bool pinned) {
+  if (auto it = frames_.find(snap.tick); it != frames_.end()) {
+    memory_bytes_ -= it->second.memory_bytes();
+    by_level_[levels_[snap.tick]].erase(snap.tick);
+    frames_.erase(it);
+  }
+  Snapshot copy;
+  copy.tick = snap.tick;
+  copy.bytes.assign(snap.bytes.begin(), snap.bytes.end());
+  copy.offsets.assign(snap.offsets.begin(), snap.offsets.end());
+  copy.crc = snap.crc;
+  copy.crc.components.shrink_to_fit();
+  memory_bytes_ += copy.memory_bytes() + 64;  // + map node
+  const int level = level_of(snap.tick, pinned || frames_.empty());
+  levels_[snap.tick] = level;
+  by_level_[level].insert(snap.tick);
+  frames_.emplace(snap.tick, std::move(copy));
+}
+
+const Snapshot* KeyframeStore::at_or_before(uint64_t tick) const {
+  auto it = frames_.upper_bound(tick);
+  if (it == frames_.begin()) return nullptr;
+  return &std::prev(it)->second;
+}
+
+const Snapshot* KeyframeStore::find(uint64_t tick) const {
+  auto it = frames_.find(tick);
+  return it == frames_.end() ? nullptr : &it->second;
+}
+
+void KeyframeStore::cut_after(uint64_t tick) {
+  while (!frames_.empty() && frames_.rbegin()->first > tick) {
+    auto it = std::prev(frames_.end());
+    memory_bytes_ -= it->second.memory_bytes() + 64;
+    by_level_[levels_[it->first]].erase(it->first);
+    levels_.erase(it->first);
+    frames_.erase(it);
+  }
+}
+
+size_t KeyframeStore::enforce_budget(uint64_t budget) {
+  size_t evicted = 0;
+  while (memory_bytes_ > budget && frames_.size() > 2) {
+    const uint64_t newest = frames_.rbegin()->first;
+    bool done = false;
+    for (int level = 0; level < 64 && !done; ++level) {
+      for (uint64_t t : by_level_[level]) {
+        if (t == newest) continue;
+        auto it = frames_.find(t);
+        memory_bytes_ -= it->second.memory_bytes() + 64;
+        frames_.erase(it);
+        levels_.erase(t);
+        by_level_[level].erase(t);
+        done = true;
+        break;
+      }
+    }
+    if (!done) break;
+    ++evicted;
+  }
+  return evicted;
+}
+
+}  // namespace tunesim

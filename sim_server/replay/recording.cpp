@@ -1,0 +1,39 @@
+#include "sim_server/replay/recording.hpp"
+
+#include "sim_server/replay/build_fingerprint.hpp"
+#include "sim_server/replay/crc32.hpp"
+
+namespace tunesim {
+
+const char* build_fingerprint() { return TUNESIM_BUILD_FINGERPRINT_TEXT; }
+
+std::vector<ComponentInfo> component_table(const SnapshotRegistry& registry) {
+  std::vector<ComponentInfo> t;
+  for (size_t i = 0; i < registry.size(); ++i) {
+    const auto& p = registry.at(i);
+    std::string joined;
+    for (const auto& n : p.field_names()) joined += n + "\n";
+    t.push_back(ComponentInfo{p.name(), static_cast<uint32_t>(p.byte_size()),
+                              crc32({reinterpret_cast<const uint8_t*>(joined.data()), joined.size()})});
+  }
+  return t;
+}
+
+std::string check_component_table(const std::vector<ComponentInfo>& file, const SnapshotRegistry& registry) {
+  const auto mine = component_table(registry);
+  if (file.size() != mine.size())
+    return "components: file has " + std::to_string(file.size()) + " components, this build has " +
+           std::to_string(mine.size());
+  for (size_t i = 0; i < mine.size(); ++i) {
+    if (file[i].name != mine[i].name)
+      return "components[" + std::to_string(i) + "]: file has '" + file[i].name + "', this build has '" +
+             mine[i].name + "'";
+    if (file[i].byte_size != mine[i].byte_size || file[i].layout_crc != mine[i].layout_crc)
+      return "components[" + std::to_string(i) + "] (" + mine[i].name + "): file layout is " +
+             std::to_string(file[i].byte_size) + " bytes, this build's is " + std::to_string(mine[i].byte_size) +
+             " bytes" + (file[i].layout_crc != mine[i].layout_crc ? " with different fields" : "");
+  }
+  return {};
+}
+
+}  // namespace tunesim

@@ -1,0 +1,457 @@
+#include "sim_server/replay/replay_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "sim_server/replay/byte_io.hpp"
+#include "sim_server/replay/crc32.hpp"
+#include "sim_server/replay/tick_codec.hpp"
+
+namespace tunesim {
+namespace {
+
+std::string type_name(uint32_t t) {
+  std::string s;
+  for (int i = 0; i < 4; ++i) {
+    const char c = char((t >> (8 * i)) & 0xFF);
+    s += (c >= 32 && c < 127) ? c : '?';
+  }
+  return s;
+}
+
+void put_snapshot_images(const Snapshot& snap, ByteWriter& w) {
+  w.put<uint64_t>(snap.tick);
+  const uint32_t n = snap.offsets.empty() ? 0 : uint32_t(snap.offsets.size() - 1);
+  w.put<uint32_t>(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    const auto img = snap.image(i);
+    w.put<uint32_t>(uint32_t(img.size()));
+    w.bytes(img.data(), img.size());
+  }
+}
+
+bool get_snapshot_images(ByteReader& r, const SnapshotRegistry& registry, Snapshot& snap) {
+  uint32_t n;
+  if (!r.get(snap.tick, "keyframe.tick") || !r.get(n, "keyframe.component_count")) return false;
+  if (n != registry.size()) {
+    r.fail("keyframe.component_count", std::to_string(n) + ", expected " + std::to_string(registry.size()));
+    return false;
+  }
+  snap.bytes.clear();
+  snap.offsets.assign(1, 0);
+  for (uint32_t i = 0; i < n; ++i) {
+    uint32_t len;
+    if (!r.get(len, "keyframe.image_length")) return false;
+    if (len != registry.at(i).byte_size()) {
+      r.fail("keyframe.image_length", std::to_string(len) + " for " + registry.at(i).name() + ", expected " +
+                                          std::to_string(registry.at(i).byte_size()));
+      return false;
+    }
+    const uint8_t* b = r.take(len, "keyframe.image");
+    if (!b) return false;
+    snap.bytes.insert(snap.bytes.end(), b, b + len);
+    snap.offsets.push_back(uint32_t(snap.bytes.size()));
+  }
+  compute_crcs(registry, snap);
+  return true;
+}
+
+}  // namespace
+
+void append_chunk(uint32_t type, const std::vector<uint8_t>& payload, std::vector<uint8_t>& out) {
+  const size_t start = out.size();
+  ByteWriter w(out);
+  w.put<uint32_t>(type);
+  w.put<uint32_t>(uint32_t(payload.size()));
+  w.bytes(payload.data(), payload.size());
+  w.put<uint32_t>(crc32({out.data() + start, out.size() - start}));
+}
+
+void append_file_start(std::vector<uint8_t>& out) {
+  out.insert(out.end(), kReplayMagic, kReplayMagic + 8);
+  ByteWriter(out).put<uint32_t>(kReplayFormatVersion);
+}
+
+void append_head_chunk(const RecordingHeader& h, const Snapshot& start, std::vector<uint8_t>& out) {
+  std::vector<uint8_t> p;
+  ByteWriter w(p);
+  w.put<uint8_t>(h.journal ? 1 : 0);
+  w.put<double>(h.tick_dt_s);
+  w.put<uint32_t>(h.snapshot_interval_ticks);
+  w.put<uint64_t>(h.first_tick);
+  w.str(h.track_name);
+  w.str(h.track_toml);
+  w.str(h.build_fingerprint);
+  w.put<uint32_t>(uint32_t(h.components.size()));
+  for (const auto& c : h.components) {
+    w.str(c.name);
+    w.put<uint32_t>(c.byte_size);
+    w.put<uint32_t>(c.layout_crc);
+  }
+  put_snapshot_images(start, w);
+  append_chunk(kChunkHead, p, out);
+}
+
+void append_keyframe_chunk(const Snapshot& snap, bool pinned, std::vector<uint8_t>& out) {
+  std::vector<uint8_t> p;
+  ByteWriter w(p);
+  w.put<uint8_t>(pinned ? 1 : 0);
+  put_snapshot_images(snap, w);
+  append_chunk(kChunkKeyframe, p, out);
+}
+
+void append_snapshot_crcs_chunk(const std::vector<SnapshotCrc>& crcs, size_t begin, size_t end,
+                                std::vector<uint8_t>& out) {
+  std::vector<uint8_t> p;
+  ByteWriter w(p);
+  w.put<uint32_t>(uint32_t(end - begin));
+  w.put<uint32_t>(uint32_t(begin < end ? crcs[begin].components.size() : 0));
+  for (size_t i = begin; i < end; ++i) {
+    w.put<uint64_t>(crcs[i].tick);
+    w.put<uint32_t>(crcs[i].whole);
+    for (uint32_t c : crcs[i].components) w.put<uint32_t>(c);
+  }
+  append_chunk(kChunkSnapshotCrcs, p, out);
+}
+
+void TickChunkBuilder::start(uint64_t first_tick, const InputValues& before, size_t component_count) {
+  first_tick_ = first_tick;
+  count_ = 0;
+  component_count_ = component_count;
+  values_before_.clear();
+  TickCodec::instance().values_image(before, values_before_);
+  records_.clear();
+  hashes_.clear();
+}
+
+void TickChunkBuilder::add(const std::vector<uint8_t>& record, const TickHash& h) {
+  ByteWriter r(records_);
+  r.put<uint16_t>(uint16_t(record.size()));
+  r.bytes(record.data(), record.size());
+  ByteWriter hw(hashes_);
+  hw.put<uint32_t>(h.whole);
+  for (uint16_t c : h.components) hw.put<uint16_t>(c);
+  ++count_;
+}
+
+void TickChunkBuilder::finish(std::vector<uint8_t>& out) {
+  std::vector<uint8_t> p;
+  ByteWriter w(p);
+  w.put<uint64_t>(first_tick_);
+  w.put<uint32_t>(count_);
+  w.put<uint32_t>(uint32_t(component_count_));
+  w.bytes(values_before_.data(), values_before_.size());
+  w.bytes(records_.data(), records_.size());
+  w.bytes(hashes_.data(), hashes_.size());
+  append_chunk(kChunkTicks, p, out);
+  first_tick_ += count_;
+  count_ = 0;
+  records_.clear();
+  hashes_.clear();
+}
+
+// ------------------------------------------------------------------ write
+
+std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written) {
+  const History& h = rec.history;
+  if (!h.active()) return "save: history is empty";
+  const Snapshot* start = rec.keyframes.find(h.first_tick());
+  if (!start) return "save: no keyframe at the first tick " + std::to_string(h.first_tick());
+  const std::string tmp = path + ".tmp";
+  std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+  if (!f) return "save: cannot create " + tmp + ": " + std::strerror(errno);
+  uint64_t total = 0;
+  std::vector<uint8_t> buf;
+  auto drain = [&] {
+    f.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
+    total += buf.size();
+    buf.clear();
+  };
+  RecordingHeader header = rec.header;
+  header.journal = false;
+  header.first_tick = h.first_tick();
+  append_file_start(buf);
+  append_head_chunk(header, *start, buf);
+  uint64_t chunks = 1;
+  for (const auto& [tick, snap] : rec.keyframes.frames()) {
+    if (tick == h.first_tick()) continue;
+    append_keyframe_chunk(snap, false, buf);
+    ++chunks;
+    if (buf.size() > (1u << 20)) drain();
+  }
+  const auto& crcs = h.snapshot_crcs();
+  for (size_t i = 0; i < crcs.size(); i += 4096) {
+    append_snapshot_crcs_chunk(crcs, i, std::min(crcs.size(), i + 4096), buf);
+    ++chunks;
+    drain();
+  }
+  TickChunkBuilder tb;
+  std::vector<uint8_t> record;
+  if (h.last_tick() > h.first_tick()) {
+    History::Cursor c = h.cursor_at(h.first_tick() + 1);
+    tb.start(h.first_tick() + 1, c.values(), h.component_count());
+    TickInputs in;
+    while (c.next_tick() <= h.last_tick()) {
+      const InputValues before = c.values();
+      h.read(c, in);
+      record.clear();
+      TickCodec::instance().encode(before, in, record);
+      tb.add(record, h.hash_at(c.next_tick() - 1));
+      if (c.next_tick() - tb.next_tick() == 0 && (c.next_tick() - h.first_tick() - 1) % 4096 == 0) {
+        tb.finish(buf);
+        ++chunks;
+        drain();
+        tb.start(c.next_tick(), c.values(), h.component_count());
+      }
+    }
+    if (!tb.empty()) {
+      tb.finish(buf);
+      ++chunks;
+    }
+  }
+  std::vector<uint8_t> end;
+  ByteWriter ew(end);
+  ew.put<uint64_t>(h.last_tick());
+  ew.put<uint64_t>(chunks);
+  append_chunk(kChunkEnd, end, buf);
+  drain();
+  f.close();
+  if (!f) return "save: writing " + tmp + " failed: " + std::strerror(errno);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) return "save: cannot rename to " + path + ": " + std::strerror(errno);
+  if (bytes_written) *bytes_written = total;
+  return {};
+}
+
+// ------------------------------------------------------------------ read
+
+std::variant<LoadedRecording, ReplayFileError> read_recording(const std::string& path, const SnapshotRegistry& registry) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return ReplayFileError{path + ": cannot open: " + std::strerror(errno)};
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return parse_recording(bytes, path, registry);
+}
+
+std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
+                                                               const SnapshotRegistry& registry) {
+  auto fail = [&](const std::string& m) { return ReplayFileError{origin + ": " + m}; };
+  LoadedRecording out;
+  out.file_bytes = bytes.size();
+  Recording& rec = out.recording;
+  RecordingHeader& h = rec.header;
+  if (bytes.size() < 12) return fail("offset 0: file is " + std::to_string(bytes.size()) + " bytes, too short for the 12-byte file start");
+  if (std::memcmp(bytes.data(), kReplayMagic, 8) != 0) return fail("offset 0: not a tunesim replay file (magic is not TUNESIMR)");
+  uint32_t version;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  if (version != kReplayFormatVersion)
+    return fail("offset 8: format_version " + std::to_string(version) + ", this build reads " + std::to_string(kReplayFormatVersion));
+
+  size_t off = 12;
+  bool have_head = false, have_end = false;
+  uint64_t chunks = 0;
+  TickCodec const& codec = TickCodec::instance();
+  while (off < bytes.size()) {
+    if (have_end) return fail("offset " + std::to_string(off) + ": data after the END chunk");
+    const size_t left = bytes.size() - off;
+    uint32_t type = 0, len = 0;
+    bool truncated = left < 12;
+    if (!truncated) {
+      std::memcpy(&type, bytes.data() + off, 4);
+      std::memcpy(&len, bytes.data() + off + 4, 4);
+      truncated = uint64_t(len) + 12 > left;
+    }
+    if (truncated) {
+      const std::string what = "offset " + std::to_string(off) + ": truncated chunk (" + std::to_string(left) +
+                               " bytes left, chunk needs " + (left < 12 ? std::string("at least 12") : std::to_string(uint64_t(len) + 12)) + ")";
+      if (have_head && h.journal) {
+        out.warnings.push_back("journal ends in a partial chunk; " + what + " ignored");
+        break;
+      }
+      return fail(what);
+    }
+    uint32_t stored_crc;
+    std::memcpy(&stored_crc, bytes.data() + off + 8 + len, 4);
+    const uint32_t crc = crc32({bytes.data() + off, size_t(len) + 8});
+    if (crc != stored_crc) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "offset %zu: chunk %s (%u bytes) CRC mismatch: stored %08x, computed %08x", off,
+                    type_name(type).c_str(), len, stored_crc, crc);
+      return fail(buf);
+    }
+    ByteReader r(bytes.data() + off + 8, len, off + 8);
+    const std::string tname = type_name(type);
+    if (!have_head && type != kChunkHead) return fail("offset " + std::to_string(off) + ": first chunk is " + tname + ", expected HEAD");
+
+    if (type == kChunkHead) {
+      if (have_head) return fail("offset " + std::to_string(off) + ": second HEAD chunk");
+      uint8_t journal = 0;
+      uint32_t ncomp = 0;
+      r.get(journal, "head.journal") && r.get(h.tick_dt_s, "head.tick_dt_s") &&
+          r.get(h.snapshot_interval_ticks, "head.snapshot_interval_ticks") && r.get(h.first_tick, "head.first_tick") &&
+          r.str(h.track_name, "head.track_name") && r.str(h.track_toml, "head.track_toml") &&
+          r.str(h.build_fingerprint, "head.build_fingerprint") && r.get(ncomp, "head.component_count");
+      if (!r.error().empty()) return fail(r.error());
+      h.journal = journal != 0;
+      if (ncomp > 1024) return fail("offset " + std::to_string(r.offset()) + ": head.component_count " + std::to_string(ncomp) + " exceeds 1024");
+      for (uint32_t i = 0; i < ncomp && r.error().empty(); ++i) {
+        ComponentInfo c;
+        r.str(c.name, "head.component.name", 256) && r.get(c.byte_size, "head.component.byte_size") &&
+            r.get(c.layout_crc, "head.component.layout_crc");
+        h.components.push_back(c);
+      }
+      if (!r.error().empty()) return fail(r.error());
+      if (!(h.tick_dt_s > 0 && h.tick_dt_s <= 1))
+        return fail("offset " + std::to_string(off + 9) + ": head.tick_dt_s " + std::to_string(h.tick_dt_s) + " outside (0, 1]");
+      if (h.snapshot_interval_ticks < 1 || h.snapshot_interval_ticks > 1000000)
+        return fail("offset " + std::to_string(off + 17) + ": head.snapshot_interval_ticks " +
+                    std::to_string(h.snapshot_interval_ticks) + " outside [1, 1000000]");
+      if (auto err = check_component_table(h.components, registry); !err.empty())
+        return fail("offset " + std::to_string(off) + ": HEAD " + err);
+      Snapshot start;
+      if (!get_snapshot_images(r, registry, start)) return fail(r.error());
+      if (start.tick != h.first_tick)
+        return fail("offset " + std::to_string(off) + ": HEAD keyframe tick " + std::to_string(start.tick) +
+                    " differs from head.first_tick " + std::to_string(h.first_tick));
+      World w{};
+      if (auto err = restore_snapshot(registry, start, w); !err.empty())
+        return fail("offset " + std::to_string(off) + ": HEAD keyframe: " + err);
+      rec.keyframes.set_interval(h.snapshot_interval_ticks);
+      rec.keyframes.put(start, true);
+      rec.history.reset(h.first_tick, w.input, tick_hash_of(start.crc));
+      if (h.build_fingerprint != build_fingerprint())
+        out.warnings.push_back("file written by a different build: '" + h.build_fingerprint + "' (this build: '" +
+                               build_fingerprint() + "'); verifying anyway");
+      have_head = true;
+    } else if (type == kChunkKeyframe) {
+      uint8_t pinned;
+      Snapshot snap;
+      if (!r.get(pinned, "keyframe.pinned") || !get_snapshot_images(r, registry, snap)) return fail(r.error());
+      World w{};
+      if (auto err = restore_snapshot(registry, snap, w); !err.empty())
+        return fail("offset " + std::to_string(off) + ": KEYF: " + err);
+      if (snap.tick < rec.history.first_tick() || snap.tick > rec.history.last_tick())
+        return fail("offset " + std::to_string(off) + ": KEYF tick " + std::to_string(snap.tick) + " outside history [" +
+                    std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]");
+      rec.keyframes.put(snap, pinned != 0);
+    } else if (type == kChunkSnapshotCrcs) {
+      uint32_t n, ncomp;
+      if (!r.get(n, "snap.count") || !r.get(ncomp, "snap.component_count")) return fail(r.error());
+      if (n > 0 && ncomp != registry.size())
+        return fail("offset " + std::to_string(off + 12) + ": snap.component_count " + std::to_string(ncomp) +
+                    ", expected " + std::to_string(registry.size()));
+      for (uint32_t i = 0; i < n; ++i) {
+        SnapshotCrc c;
+        c.components.resize(ncomp);
+        if (!r.get(c.tick, "snap.tick") || !r.get(c.whole, "snap.whole_crc")) return fail(r.error());
+        for (auto& v : c.components)
+          if (!r.get(v, "snap.component_crc")) return fail(r.error());
+        if (!rec.history.snapshot_crcs().empty() && c.tick <= rec.history.snapshot_crcs().back().tick)
+          return fail("offset " + std::to_string(r.offset() - 12 - 4 * ncomp) + ": snap.tick " + std::to_string(c.tick) +
+                      " not after the previous record's " + std::to_string(rec.history.snapshot_crcs().back().tick));
+        if (whole_crc(c.components) != c.whole)
+          return fail("offset " + std::to_string(r.offset() - 4 * ncomp - 4) + ": snap.whole_crc of tick " +
+                      std::to_string(c.tick) + " is not the CRC of its component CRCs");
+        rec.history.add_snapshot_crc(c);
+      }
+    } else if (type == kChunkTicks) {
+      uint64_t first;
+      uint32_t n, ncomp;
+      if (!r.get(first, "tick.first_tick") || !r.get(n, "tick.count") || !r.get(ncomp, "tick.component_count"))
+        return fail(r.error());
+      if (first != rec.history.last_tick() + 1)
+        return fail("offset " + std::to_string(off + 8) + ": tick.first_tick " + std::to_string(first) + ", expected " +
+                    std::to_string(rec.history.last_tick() + 1) + " (ticks must be contiguous)");
+      if (ncomp != registry.size())
+        return fail("offset " + std::to_string(off + 20) + ": tick.component_count " + std::to_string(ncomp) +
+                    ", expected " + std::to_string(registry.size()));
+      const uint8_t* before = r.take(codec.values_image_size(), "tick.values_before");
+      if (!before) return fail(r.error());
+      std::vector<std::pair<const uint8_t*, uint16_t>> records(n);
+      for (uint32_t i = 0; i < n; ++i) {
+        uint16_t len;
+        if (!r.get(len, "tick.record_length")) return fail(r.error());
+        const uint8_t* b = r.take(len, "tick.record");
+        if (!b) return fail(r.error());
+        records[i] = {b, len};
+      }
+      const size_t hash_size = 4 + 2 * size_t(ncomp);
+      const uint8_t* hashes = r.take(size_t(n) * hash_size, "tick.hashes");
+      if (!hashes) return fail(r.error());
+      TickHash th;
+      th.components.resize(ncomp);
+      for (uint32_t i = 0; i < n; ++i) {
+        const uint8_t* hp = hashes + i * hash_size;
+        std::memcpy(&th.whole, hp, 4);
+        for (uint32_t c = 0; c < ncomp; ++c) std::memcpy(&th.components[c], hp + 4 + 2 * c, 2);
+        if (auto err = rec.history.append_encoded(records[i].first, records[i].second, th); !err.empty())
+          return fail("offset " + std::to_string(records[i].first - bytes.data()) + ": tick " + std::to_string(first + i) + ": " + err);
+      }
+    } else if (type == kChunkCut) {
+      uint64_t tick;
+      if (!r.get(tick, "cut.tick")) return fail(r.error());
+      if (tick < rec.history.first_tick() || tick > rec.history.last_tick())
+        return fail("offset " + std::to_string(off + 8) + ": cut.tick " + std::to_string(tick) + " outside history [" +
+                    std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]");
+      rec.history.cut_after(tick);
+      rec.keyframes.cut_after(tick);
+    } else if (type == kChunkEnd) {
+      uint64_t last, count;
+      if (!r.get(last, "end.last_tick") || !r.get(count, "end.chunk_count")) return fail(r.error());
+      if (last != rec.history.last_tick())
+        return fail("offset " + std::to_string(off + 8) + ": end.last_tick " + std::to_string(last) +
+                    " but the chunks hold ticks up to " + std::to_string(rec.history.last_tick()));
+      if (count != chunks)
+        return fail("offset " + std::to_string(off + 16) + ": end.chunk_count " + std::to_string(count) + " but " +
+                    std::to_string(chunks) + " chunks precede it");
+      have_end = true;
+    } else {
+      return fail("offset " + std::to_string(off) + ": unknown chunk type " + tname);
+    }
+    ++chunks;
+    off += size_t(len) + 12;
+  }
+  if (!have_head) return fail("offset 12: no HEAD chunk");
+  if (!have_end && !h.journal)
+    return fail("offset " + std::to_string(bytes.size()) + ": file ends without its END chunk (truncated)");
+  if (!have_end) out.warnings.push_back("journal without END chunk: loaded up to tick " + std::to_string(rec.history.last_tick()));
+  return out;
+}
+
+// ------------------------------------------------------------------ journal
+
+JournalFile::~JournalFile() { close(); }
+
+std::string JournalFile::open(const std::string& path) {
+  close();
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) return "journal: cannot open " + path + ": " + std::strerror(errno);
+  path_ = path;
+  written_ = 0;
+  return {};
+}
+
+void JournalFile::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+std::string JournalFile::write(const std::vector<uint8_t>& bytes) {
+  if (fd_ < 0) return "journal: not open";
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return "journal: write to " + path_ + " failed: " + std::strerror(errno);
+    }
+    done += size_t(n);
+  }
+  written_ += bytes.size();
+  return {};
+}
+
+}  // namespace tunesim

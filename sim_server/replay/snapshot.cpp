@@ -1,0 +1,62 @@
+#include "sim_server/replay/snapshot.hpp"
+
+#include "sim_server/replay/crc32.hpp"
+
+namespace tunesim {
+
+uint32_t whole_crc(std::span<const uint32_t> crcs) {
+  uint32_t c = 0;
+  for (uint32_t v : crcs) {
+    const uint8_t le[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
+    c = crc32_update(c, le, 4);
+  }
+  return c;
+}
+
+void compute_crcs(const SnapshotRegistry& registry, Snapshot& s) {
+  s.crc.tick = s.tick;
+  s.crc.components.resize(registry.size());
+  for (size_t i = 0; i < registry.size(); ++i) s.crc.components[i] = crc32(s.image(i));
+  s.crc.whole = whole_crc(s.crc.components);
+}
+
+void take_snapshot(const SnapshotRegistry& registry, const World& world, Snapshot& out) {
+  out.tick = world.tick;
+  out.bytes.clear();
+  out.offsets.resize(registry.size() + 1);
+  for (size_t i = 0; i < registry.size(); ++i) {
+    out.offsets[i] = static_cast<uint32_t>(out.bytes.size());
+    registry.at(i).save(world, out.bytes);
+  }
+  out.offsets[registry.size()] = static_cast<uint32_t>(out.bytes.size());
+  compute_crcs(registry, out);
+}
+
+std::string restore_snapshot(const SnapshotRegistry& registry, const Snapshot& snap, World& world) {
+  if (snap.offsets.size() != registry.size() + 1)
+    return "snapshot of tick " + std::to_string(snap.tick) + " has " +
+           std::to_string(snap.offsets.empty() ? 0 : snap.offsets.size() - 1) + " components, registry has " +
+           std::to_string(registry.size());
+  for (size_t i = 0; i < registry.size(); ++i)
+    if (auto err = registry.at(i).load(snap.image(i), world); !err.empty()) return err;
+  return {};
+}
+
+std::vector<FieldDiff> diff_snapshots(const SnapshotRegistry& registry, const Snapshot& a, const Snapshot& b) {
+  std::vector<FieldDiff> out;
+  for (size_t i = 0; i < registry.size(); ++i) {
+    auto d = registry.at(i).diff(a.image(i), b.image(i));
+    out.insert(out.end(), d.begin(), d.end());
+  }
+  return out;
+}
+
+std::vector<std::string> differing_components(const SnapshotRegistry& registry, const SnapshotCrc& a,
+                                              const SnapshotCrc& b) {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < registry.size() && i < a.components.size() && i < b.components.size(); ++i)
+    if (a.components[i] != b.components[i]) out.push_back(registry.at(i).name());
+  return out;
+}
+
+}  // namespace tunesim

@@ -1,0 +1,127 @@
+#include "sim_server/replay/tick_codec.hpp"
+
+#include <cassert>
+#include <cstring>
+
+namespace tunesim {
+namespace {
+constexpr uint8_t kEventsFlag = 1u << 6;
+constexpr uint8_t kTuningFlag = 1u << 7;
+}  // namespace
+
+TickCodec::TickCodec()
+    : values_(FieldLayout::build<InputValues>([](InputValues& v, auto&& visit) { for_each_field(v, visit); })),
+      tuning_(FieldLayout::build<PhysicsParams>([](PhysicsParams& p, auto&& visit) { for_each_field(p, visit); })) {
+  assert(values_.fields().size() <= 6);
+}
+
+const TickCodec& TickCodec::instance() {
+  static const TickCodec codec;
+  return codec;
+}
+
+size_t TickCodec::max_record_size() const { return 1 + values_.image_size() + 1 + 255 + tuning_.image_size(); }
+
+void TickCodec::values_image(const InputValues& v, std::vector<uint8_t>& out) const { values_.save(&v, out); }
+
+InputValues TickCodec::values_from_image(const uint8_t* image) const {
+  InputValues v;
+  values_.load({image, values_.image_size()}, &v);
+  return v;
+}
+
+void TickCodec::encode(const InputValues& previous, const TickInputs& in, std::vector<uint8_t>& out) const {
+  uint8_t prev[64], cur[64];
+  std::vector<uint8_t> tmp;
+  tmp.reserve(64);
+  values_.save(&previous, tmp);
+  std::memcpy(prev, tmp.data(), tmp.size());
+  tmp.clear();
+  values_.save(&in.values, tmp);
+  std::memcpy(cur, tmp.data(), tmp.size());
+
+  const size_t flags_at = out.size();
+  out.push_back(0);
+  uint8_t flags = 0;
+  const auto& fields = values_.fields();
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const size_t off = fields[i].image_offset, n = field_type_size(fields[i].type);
+    if (std::memcmp(prev + off, cur + off, n) != 0) {
+      flags |= uint8_t(1u << i);
+      out.insert(out.end(), cur + off, cur + off + n);
+    }
+  }
+  if (!in.events.empty()) {
+    flags |= kEventsFlag;
+    const size_t n = in.events.size() > 255 ? 255 : in.events.size();
+    out.push_back(uint8_t(n));
+    for (size_t i = 0; i < n; ++i) out.push_back(static_cast<uint8_t>(in.events[i]));
+  }
+  if (in.tuning) {
+    flags |= kTuningFlag;
+    tuning_.save(&*in.tuning, out);
+  }
+  out[flags_at] = flags;
+}
+
+size_t TickCodec::decode(const uint8_t* data, size_t size, const InputValues& previous, TickInputs& out,
+                         std::string& error) const {
+  size_t pos = 0;
+  auto need = [&](size_t n, const char* what) {
+    if (pos + n <= size) return true;
+    error = std::string("tick record byte ") + std::to_string(pos) + ": " + what + " needs " + std::to_string(n) +
+            " bytes, " + std::to_string(size - pos) + " left";
+    return false;
+  };
+  if (!need(1, "flags")) return 0;
+  const uint8_t flags = data[pos++];
+  const auto& fields = values_.fields();
+  if ((flags & ~(kEventsFlag | kTuningFlag)) >> fields.size()) {
+    error = "tick record byte 0: flags " + std::to_string(flags) + " has unknown bits";
+    return 0;
+  }
+  uint8_t cur[64];
+  std::vector<uint8_t> tmp;
+  values_.save(&previous, tmp);
+  std::memcpy(cur, tmp.data(), tmp.size());
+  for (size_t i = 0; i < fields.size(); ++i) {
+    if (!(flags & (1u << i))) continue;
+    const size_t n = field_type_size(fields[i].type);
+    if (!need(n, "input value")) return 0;
+    std::memcpy(cur + fields[i].image_offset, data + pos, n);
+    pos += n;
+  }
+  out.values = values_from_image(cur);
+  out.events.clear();
+  out.tuning.reset();
+  if (flags & kEventsFlag) {
+    if (!need(1, "event count")) return 0;
+    const size_t n = data[pos++];
+    if (!need(n, "events")) return 0;
+    for (size_t i = 0; i < n; ++i) {
+      const uint8_t e = data[pos + i];
+      if (e < kInputEventMin || e > kInputEventMax) {
+        error = "tick record byte " + std::to_string(pos + i) + ": event code " + std::to_string(e) +
+                " outside [" + std::to_string(kInputEventMin) + ", " + std::to_string(kInputEventMax) + "]";
+        return 0;
+      }
+      out.events.push_back(static_cast<InputEvent>(e));
+    }
+    pos += n;
+  }
+  if (flags & kTuningFlag) {
+    if (!need(tuning_.image_size(), "tuning")) return 0;
+    std::span<const uint8_t> img(data + pos, tuning_.image_size());
+    if (auto err = tuning_.check(img); !err.empty()) {
+      error = "tick record byte " + std::to_string(pos) + ": tuning " + err;
+      return 0;
+    }
+    PhysicsParams p;
+    tuning_.load(img, &p);
+    out.tuning = p;
+    pos += tuning_.image_size();
+  }
+  return pos;
+}
+
+}  // namespace tunesim
