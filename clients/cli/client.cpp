@@ -1,0 +1,381 @@
+#include "clients/cli/client.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "msgs/channels.hpp"
+#include "tunesim/input_t.hpp"
+#include "tunesim/request_t.hpp"
+#include "sim_server/transport/bus_factory.hpp"
+#include "sim_server/transport/lcm_codec.hpp"
+
+namespace tunesim::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Request ids and input seqs start from the wall clock in microseconds, so a later process that
+// reuses a client id (same pid) never collides with the server's reply cache or seq history.
+int64_t fresh_id_base() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+uint32_t crc32_ieee(const uint8_t* data, size_t size) {
+  static uint32_t table[256];
+  static bool init = [] {
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      table[i] = c;
+    }
+    return true;
+  }();
+  (void)init;
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
+  return crc ^ 0xFFFFFFFFu;
+}
+
+std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error) {
+  transport::TransportOptions t;
+  t.transport = o.transport;
+  t.lcm_url = o.lcm_url;
+  t.dds_domain = o.dds_domain;
+  return transport::make_bus(t, error);
+}
+
+Client::Client(CommonOptions o, std::unique_ptr<transport::Bus> bus) : opts_(std::move(o)), bus_(std::move(bus)) {
+  next_request_id_ = fresh_id_base();
+  next_seq_ = fresh_id_base();
+}
+
+Client::~Client() {
+  if (bus_) bus_->stop();
+}
+
+std::string Client::channel(const char* name) const { return tunesim::channels::name(opts_.instance, name); }
+
+std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* error) {
+  auto bus = make_bus(o, error);
+  if (!bus) return nullptr;
+  std::unique_ptr<Client> c(new Client(o, std::move(bus)));
+  Client* self = c.get();
+  auto& b = *c->bus_;
+  b.subscribe(c->channel("REPLY"), [self](const transport::ReceivedMessage& m) { self->on_reply(m); });
+  b.subscribe(c->channel("INPUT_ACK"), [self](const transport::ReceivedMessage& m) { self->on_ack(m); });
+  b.subscribe(c->channel("STATE"), [self](const transport::ReceivedMessage& m) { self->on_state(m); });
+  b.subscribe(c->channel("STATUS"), [self](const transport::ReceivedMessage& m) { self->on_status(m); });
+  b.subscribe(c->channel("TUNING"), [self](const transport::ReceivedMessage& m) { self->on_tuning(m); });
+  b.subscribe(c->channel("EVENTS"), [self](const transport::ReceivedMessage& m) { self->on_events(m); });
+  b.subscribe(c->channel("FRAME"), [self](const transport::ReceivedMessage& m) { self->on_frame(m); });
+  std::string err = b.start();
+  if (!err.empty()) {
+    *error = err;
+    return nullptr;
+  }
+  return c;
+}
+
+void Client::on_reply(const transport::ReceivedMessage& m) {
+  tunesim::reply_t r;
+  if (!transport::decode_message(m, r) || r.client_id != opts_.client_id) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  replies_[r.request_id] = std::move(r);
+  cv_.notify_all();
+}
+
+void Client::on_ack(const transport::ReceivedMessage& m) {
+  tunesim::input_ack_t a;
+  if (!transport::decode_message(m, a) || a.client_id != opts_.client_id) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  acks_[a.seq] = std::move(a);
+  cv_.notify_all();
+}
+
+void Client::on_state(const transport::ReceivedMessage& m) {
+  tunesim::state_t s;
+  if (!transport::decode_message(m, s)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++states_received_;
+  if (queue_states_) state_queue_.push_back(s);
+  state_ = std::move(s);
+  cv_.notify_all();
+}
+
+void Client::on_status(const transport::ReceivedMessage& m) {
+  tunesim::status_t s;
+  if (!transport::decode_message(m, s)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  status_ = std::move(s);
+  ++status_count_;
+  cv_.notify_all();
+}
+
+void Client::on_tuning(const transport::ReceivedMessage& m) {
+  tunesim::tuning_t t;
+  if (!transport::decode_message(m, t)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  tuning_ = std::move(t);
+  cv_.notify_all();
+}
+
+void Client::on_events(const transport::ReceivedMessage& m) {
+  tunesim::events_t e;
+  if (!transport::decode_message(m, e)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  events_.push_back(std::move(e));
+  if (events_.size() > 100000) events_.pop_front();
+  cv_.notify_all();
+}
+
+void Client::on_frame(const transport::ReceivedMessage& m) {
+  tunesim::frame_t f;
+  if (!transport::decode_message(m, f) || f.client_id != opts_.client_id) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  // End-to-end check: a frame whose bytes do not match its crc32 is discarded (and re-requested).
+  if (f.ok && (f.size != static_cast<int32_t>(f.data.size()) ||
+               crc32_ieee(f.data.data(), f.data.size()) != static_cast<uint32_t>(f.crc32))) {
+    ++bad_frames_[f.request_id];
+    cv_.notify_all();
+    return;
+  }
+  frames_[f.request_id] = std::move(f);
+  cv_.notify_all();
+}
+
+std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string* error, double timeout_s) {
+  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
+  tunesim::request_t r{};
+  r.client_id = opts_.client_id;
+  r.request_id = next_request_id_++;
+  r.kind = static_cast<int32_t>(spec.kind);
+  r.count = spec.count;
+  r.mode = spec.mode;
+  r.factor = spec.factor;
+  r.tick = spec.tick;
+  r.from_tick = spec.from_tick;
+  r.to_tick = spec.to_tick;
+  r.text = spec.text;
+  const std::vector<uint8_t> bytes = transport::encode_message(r);
+  const std::string ch = channel("REQUEST");
+  const auto t0 = Clock::now();
+  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  double interval_s = opts_.retry_interval_s;
+  int attempts = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    lock.unlock();
+    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
+    lock.lock();
+    ++attempts;
+    if (!perr.empty()) {
+      *error = perr;
+      return std::nullopt;
+    }
+    auto resend_at = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                           std::chrono::duration<double>(interval_s)));
+    bool got = cv_.wait_until(lock, resend_at, [&] { return replies_.count(r.request_id) > 0; });
+    if (got) break;
+    if (Clock::now() >= deadline) {
+      *error = std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " +
+               std::to_string(r.request_id) + ") within " + std::to_string(timeout_s) + " s after " +
+               std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
+               " instance '" + opts_.instance + "'; is tunesim-server running?";
+      return std::nullopt;
+    }
+    interval_s = std::min(1.0, interval_s * 2);
+  }
+  tunesim::reply_t rep = replies_[r.request_id];
+  replies_.erase(r.request_id);
+  ReplyResult out;
+  out.ok = rep.ok;
+  out.error = rep.error;
+  out.tick = rep.tick;
+  out.kind = rep.kind;
+  out.payload_text = rep.payload_json;
+  out.payload = nlohmann::json::parse(rep.payload_json, nullptr, false);
+  if (out.payload.is_discarded()) out.payload = nullptr;
+  out.request_id = r.request_id;
+  out.attempts = attempts;
+  out.latency_ms = ms_since(t0);
+  return out;
+}
+
+std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, std::string* error, double timeout_s) {
+  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
+  tunesim::input_t msg{};
+  msg.client_id = opts_.client_id;
+  msg.seq = next_seq_++;
+  msg.value_mask = in.mask();
+  msg.throttle = in.throttle.value_or(0);
+  msg.brake = in.brake.value_or(0);
+  msg.steer = in.steer.value_or(0);
+  msg.handbrake = in.handbrake.value_or(0);
+  msg.event_count = static_cast<int32_t>(in.events.size());
+  msg.events = in.events;
+  const std::vector<uint8_t> bytes = transport::encode_message(msg);
+  const std::string ch = channel("INPUT");
+  const auto t0 = Clock::now();
+  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  double interval_s = opts_.retry_interval_s;
+  int attempts = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    lock.unlock();
+    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
+    lock.lock();
+    ++attempts;
+    if (!perr.empty()) {
+      *error = perr;
+      return std::nullopt;
+    }
+    if (!wait_ack) {
+      AckResult a;
+      a.ok = true;
+      a.seq = msg.seq;
+      a.attempts = 1;
+      return a;
+    }
+    auto resend_at = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                           std::chrono::duration<double>(interval_s)));
+    if (cv_.wait_until(lock, resend_at, [&] { return acks_.count(msg.seq) > 0; })) break;
+    if (Clock::now() >= deadline) {
+      *error = "timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
+               std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " + bus_->kind() +
+               " " + bus_->endpoint() + " instance '" + opts_.instance + "'; is tunesim-server running?";
+      return std::nullopt;
+    }
+    interval_s = std::min(1.0, interval_s * 2);
+  }
+  tunesim::input_ack_t a = acks_[msg.seq];
+  acks_.erase(msg.seq);
+  AckResult out;
+  out.ok = a.ok;
+  out.error = a.error;
+  out.seq = a.seq;
+  out.applied_tick = a.applied_tick;
+  out.attempts = attempts;
+  out.latency_ms = ms_since(t0);
+  return out;
+}
+
+std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std::string* error, double timeout_s) {
+  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
+  req.client_id = opts_.client_id;
+  req.request_id = next_request_id_++;
+  const std::vector<uint8_t> bytes = transport::encode_message(req);
+  const std::string ch = channel("FRAME_REQUEST");
+  const auto t0 = Clock::now();
+  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  // Rendering takes a while: resend only after a generous silence.
+  double interval_s = std::max(0.5, opts_.retry_interval_s);
+  int attempts = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    lock.unlock();
+    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
+    lock.lock();
+    ++attempts;
+    if (!perr.empty()) {
+      *error = perr;
+      return std::nullopt;
+    }
+    int bad_before = bad_frames_[req.request_id];
+    auto resend_at = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                           std::chrono::duration<double>(interval_s)));
+    if (cv_.wait_until(lock, resend_at, [&] {
+          return frames_.count(req.request_id) > 0 || bad_frames_[req.request_id] > bad_before;
+        })) {
+      if (frames_.count(req.request_id)) break;
+      continue;  // corrupt frame: ask again at once
+    }
+    if (Clock::now() >= deadline) {
+      *error = "timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
+               std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
+               std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " + bus_->kind() + " " +
+               bus_->endpoint() + " instance '" + opts_.instance + "'";
+      bad_frames_.erase(req.request_id);
+      return std::nullopt;
+    }
+    interval_s = std::min(2.0, interval_s * 2);
+  }
+  FrameResult out;
+  out.frame = std::move(frames_[req.request_id]);
+  frames_.erase(req.request_id);
+  out.crc_failures = bad_frames_[req.request_id];
+  bad_frames_.erase(req.request_id);
+  out.attempts = attempts;
+  out.latency_ms = ms_since(t0);
+  return out;
+}
+
+std::optional<tunesim::state_t> Client::latest_state() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return state_;
+}
+
+std::optional<tunesim::state_t> Client::wait_state(int64_t after_tick, double timeout_s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  uint64_t seen = states_received_;
+  bool ok = cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] {
+    return state_ && (after_tick < 0 ? states_received_ > 0 : state_->tick > after_tick) &&
+           (after_tick >= 0 || states_received_ >= seen);
+  });
+  if (!ok) return std::nullopt;
+  return state_;
+}
+
+void Client::set_state_queue(bool enabled) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  queue_states_ = enabled;
+  state_queue_.clear();
+}
+
+std::optional<tunesim::state_t> Client::pop_state(double timeout_s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return !state_queue_.empty(); }))
+    return std::nullopt;
+  tunesim::state_t s = std::move(state_queue_.front());
+  state_queue_.pop_front();
+  return s;
+}
+
+uint64_t Client::states_received() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return states_received_;
+}
+
+std::optional<tunesim::status_t> Client::latest_status() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return status_;
+}
+
+std::optional<tunesim::status_t> Client::wait_status(double timeout_s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  uint64_t seen = status_count_;
+  if (!cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return status_count_ > seen; }))
+    return std::nullopt;
+  return status_;
+}
+
+std::optional<tunesim::tuning_t> Client::latest_tuning() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return tuning_;
+}
+
+std::deque<tunesim::events_t> Client::take_events() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::deque<tunesim::events_t> out;
+  out.swap(events_);
+  return out;
+}
+
+}  // namespace tunesim::cli

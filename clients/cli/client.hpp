@@ -1,0 +1,134 @@
+#pragma once
+// A connection to one server instance over a Bus (LCM or DDS): requests with retry until a
+// timeout (the same (client_id, request_id) on every resend, so the server answers repeats
+// from its cache), inputs with acknowledgements, and the latest STATE / STATUS / TUNING /
+// EVENTS as they arrive. Thread-safe; bus handlers only copy into queues.
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "clients/cli/common_options.hpp"
+#include "clients/cli/input_spec.hpp"
+#include "clients/cli/request_spec.hpp"
+#include "sim_server/transport/bus.hpp"
+#include "tunesim/events_t.hpp"
+#include "tunesim/frame_t.hpp"
+#include "tunesim/frame_request_t.hpp"
+#include "tunesim/input_ack_t.hpp"
+#include "tunesim/reply_t.hpp"
+#include "tunesim/state_t.hpp"
+#include "tunesim/status_t.hpp"
+#include "tunesim/tuning_t.hpp"
+
+namespace tunesim::cli {
+
+// Creates the bus the options name (not started). Error names the transport and cause.
+std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error);
+
+struct ReplyResult {
+  bool ok = false;
+  std::string error;            // server's error (names field, value, range) when !ok
+  int64_t tick = 0;             // world tick when applied
+  int32_t kind = 0;
+  nlohmann::json payload;       // reply payload_json parsed (null if not JSON)
+  std::string payload_text;
+  int64_t request_id = 0;
+  int attempts = 0;             // sends, 1 = no retry
+  double latency_ms = 0;        // first send to reply
+};
+
+struct AckResult {
+  bool ok = false;
+  std::string error;
+  int64_t seq = 0;
+  int64_t applied_tick = -1;
+  int attempts = 0;
+  double latency_ms = 0;
+};
+
+struct FrameResult {
+  tunesim::frame_t frame;
+  int attempts = 0;
+  int crc_failures = 0;         // replies discarded because crc32 / size did not match
+  double latency_ms = 0;
+};
+
+// CRC-32 (IEEE 802.3, as zlib's crc32) of data.
+uint32_t crc32_ieee(const uint8_t* data, size_t size);
+
+class Client {
+ public:
+  // Connects and starts the bus; nullptr with *error on failure.
+  static std::unique_ptr<Client> connect(const CommonOptions& o, std::string* error);
+  ~Client();
+
+  const CommonOptions& options() const { return opts_; }
+  std::string channel(const char* name) const;
+  transport::Bus& bus() { return *bus_; }
+
+  // Sends the request and waits for its reply, resending on silence until timeout_s.
+  // nullopt + *error on timeout (or publish failure). A reply with ok=false is returned as is.
+  std::optional<ReplyResult> request(const RequestSpec& r, std::string* error, double timeout_s = -1);
+
+  // Publishes an input; waits for the acknowledgement when wait_ack. The seq is new per call;
+  // an unacknowledged input is resent with the same seq until timeout.
+  std::optional<AckResult> send_input(const InputSpec& in, bool wait_ack, std::string* error,
+                                      double timeout_s = -1);
+
+  // Fetches one frame, checking crc32 and size; resends (same request id) on loss or a bad CRC.
+  std::optional<FrameResult> fetch_frame(tunesim::frame_request_t req, std::string* error, double timeout_s = -1);
+  int64_t next_request_id() { return next_request_id_++; }
+
+  // STATE: the latest one, or wait for one newer than after_tick (after_tick = -1: any).
+  std::optional<tunesim::state_t> latest_state();
+  std::optional<tunesim::state_t> wait_state(int64_t after_tick, double timeout_s);
+  // Every STATE received since the last call (queued while enabled), oldest first.
+  void set_state_queue(bool enabled);
+  std::optional<tunesim::state_t> pop_state(double timeout_s);
+  uint64_t states_received();
+
+  std::optional<tunesim::status_t> latest_status();
+  std::optional<tunesim::status_t> wait_status(double timeout_s);
+  std::optional<tunesim::tuning_t> latest_tuning();
+  // EVENTS received since the last call.
+  std::deque<tunesim::events_t> take_events();
+
+ private:
+  Client(CommonOptions o, std::unique_ptr<transport::Bus> bus);
+  void on_reply(const transport::ReceivedMessage& m);
+  void on_ack(const transport::ReceivedMessage& m);
+  void on_state(const transport::ReceivedMessage& m);
+  void on_status(const transport::ReceivedMessage& m);
+  void on_tuning(const transport::ReceivedMessage& m);
+  void on_events(const transport::ReceivedMessage& m);
+  void on_frame(const transport::ReceivedMessage& m);
+
+  CommonOptions opts_;
+  std::unique_ptr<transport::Bus> bus_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::map<int64_t, tunesim::reply_t> replies_;
+  std::map<int64_t, tunesim::input_ack_t> acks_;
+  std::map<int64_t, tunesim::frame_t> frames_;
+  std::map<int64_t, int> bad_frames_;
+  std::optional<tunesim::state_t> state_;
+  bool queue_states_ = false;
+  std::deque<tunesim::state_t> state_queue_;
+  uint64_t states_received_ = 0;
+  std::optional<tunesim::status_t> status_;
+  uint64_t status_count_ = 0;
+  std::optional<tunesim::tuning_t> tuning_;
+  std::deque<tunesim::events_t> events_;
+  int64_t next_request_id_ = 0;
+  int64_t next_seq_ = 0;
+};
+
+}  // namespace tunesim::cli

@@ -1,0 +1,251 @@
+// `tunesim frame` and `tunesim frames`: fetch offscreen-rendered frames from the server; every
+// frame's crc32 and size are checked end to end and lost or corrupt frames are requested again.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "clients/cli/commands.hpp"
+#include "clients/cli/output.hpp"
+#include "clients/cli/signals.hpp"
+
+namespace tunesim::cli {
+namespace {
+
+struct FrameArgs {
+  std::string camera = "chase";
+  std::string size = "640x360";
+  std::string format = "png";
+  double orbit_angle_rad = 0;
+  std::string eye = "0,0,10", target = "0,0,0";
+  bool no_hud = false;
+};
+
+void add_frame_options(CLI::App* app, FrameArgs& f) {
+  app->add_option("--camera", f.camera, "Camera: chase, orbit, top, free")->capture_default_str();
+  app->add_option("--size", f.size, "WIDTHxHEIGHT, width [16, 1920], height [16, 1080]")->capture_default_str();
+  app->add_option("--format", f.format, "png or rgba (raw RGBA rows, top to bottom)")->capture_default_str();
+  app->add_option("--orbit-angle", f.orbit_angle_rad, "Orbit camera: angle around the car, radians");
+  app->add_option("--eye", f.eye, "Free camera: eye position x,y,z in metres")->capture_default_str();
+  app->add_option("--target", f.target, "Free camera: look-at point x,y,z in metres")->capture_default_str();
+  app->add_flag("--no-hud", f.no_hud, "Do not draw the HUD text");
+}
+
+bool parse_vec3(const std::string& field, const std::string& text, double out[3], std::string* error) {
+  std::stringstream ss(text);
+  std::string part;
+  int n = 0;
+  while (std::getline(ss, part, ',')) {
+    if (n == 3) break;
+    auto v = parse_double_field(field, part, error);
+    if (!v) return false;
+    out[n++] = *v;
+  }
+  if (n != 3 || std::getline(ss, part, ',')) {
+    *error = field + " = '" + text + "' is not x,y,z";
+    return false;
+  }
+  return true;
+}
+
+// Builds the request; the error names the option, the value and the allowed range.
+std::optional<tunesim::frame_request_t> build_request(const FrameArgs& f, std::string* error) {
+  tunesim::frame_request_t r{};
+  if (f.camera == "chase") r.camera = tunesim::frame_request_t::CAMERA_CHASE;
+  else if (f.camera == "orbit") r.camera = tunesim::frame_request_t::CAMERA_ORBIT;
+  else if (f.camera == "top" || f.camera == "top-down") r.camera = tunesim::frame_request_t::CAMERA_TOP_DOWN;
+  else if (f.camera == "free") r.camera = tunesim::frame_request_t::CAMERA_FREE;
+  else {
+    *error = "camera = '" + f.camera + "' is not one of chase, orbit, top, free";
+    return std::nullopt;
+  }
+  if (f.format == "png") r.format = tunesim::frame_request_t::FORMAT_PNG;
+  else if (f.format == "rgba") r.format = tunesim::frame_request_t::FORMAT_RAW_RGBA;
+  else {
+    *error = "format = '" + f.format + "' is not one of png, rgba";
+    return std::nullopt;
+  }
+  size_t x = f.size.find('x');
+  if (x == std::string::npos) {
+    *error = "size = '" + f.size + "' is not WIDTHxHEIGHT";
+    return std::nullopt;
+  }
+  auto w = parse_int_field("width", f.size.substr(0, x), 16, 1920, error);
+  if (!w) return std::nullopt;
+  auto h = parse_int_field("height", f.size.substr(x + 1), 16, 1080, error);
+  if (!h) return std::nullopt;
+  r.width = static_cast<int32_t>(*w);
+  r.height = static_cast<int32_t>(*h);
+  if (!std::isfinite(f.orbit_angle_rad)) {
+    *error = "orbit-angle is not finite";
+    return std::nullopt;
+  }
+  r.orbit_angle_rad = f.orbit_angle_rad;
+  if (!parse_vec3("eye", f.eye, r.eye_m, error) || !parse_vec3("target", f.target, r.target_m, error))
+    return std::nullopt;
+  if (r.camera == tunesim::frame_request_t::CAMERA_FREE && r.eye_m[0] == r.target_m[0] &&
+      r.eye_m[1] == r.target_m[1] && r.eye_m[2] == r.target_m[2]) {
+    *error = "target = '" + f.target + "' must differ from eye";
+    return std::nullopt;
+  }
+  r.hud = !f.no_hud;
+  return r;
+}
+
+bool write_file(const std::string& path, const std::vector<uint8_t>& bytes, std::string* error) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!out) {
+    *error = "output = '" + path + "' cannot be written";
+    return false;
+  }
+  return true;
+}
+
+nlohmann::json frame_json(const FrameResult& r, const std::string& path) {
+  return {{"path", path},          {"tick", r.frame.tick},         {"width", r.frame.width},
+          {"height", r.frame.height}, {"format", r.frame.format == 0 ? "png" : "rgba"},
+          {"bytes", r.frame.size},    {"crc32", r.frame.crc32},      {"crc_ok", true},
+          {"render_ms", r.frame.render_ms}, {"latency_ms", r.latency_ms}, {"attempts", r.attempts},
+          {"crc_failures", r.crc_failures}};
+}
+
+}  // namespace
+
+void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
+  {
+    auto f = std::make_shared<FrameArgs>();
+    auto path = std::make_shared<std::string>();
+    Command c;
+    c.app = app.add_subcommand("frame", "Fetch one rendered frame and write it to a file");
+    c.app->add_option("-o,--output", *path, "Output file (.png, or raw RGBA bytes with --format rgba)")->required();
+    add_frame_options(c.app, *f);
+    c.run = [&o, f, path] {
+      const std::string cmd = "frame";
+      std::string err = finish_common_options(o);
+      if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
+      auto req = build_request(*f, &err);
+      if (!req) return report_error(cmd, err, kExitUsage, o.json);
+      int code = 0;
+      auto client = connect_or_report(cmd, o, &code);
+      if (!client) return code;
+      auto r = client->fetch_frame(*req, &err, std::max(o.timeout_s, 5.0));
+      if (!r) return report_error(cmd, err, kExitTimeout, o.json);
+      if (!r->frame.ok) return report_error(cmd, "server error: " + r->frame.error, kExitFailed, o.json);
+      if (!write_file(*path, r->frame.data, &err)) return report_error(cmd, err, kExitFailed, o.json);
+      if (o.json) {
+        nlohmann::json j = frame_json(*r, *path);
+        j["ok"] = true;
+        j["command"] = cmd;
+        std::cout << j.dump(2) << "\n";
+      } else {
+        std::printf("frame: %s (%dx%d %s, tick %lld, %d bytes, crc32 ok, render %.1f ms, %.1f ms end to end)\n",
+                    path->c_str(), r->frame.width, r->frame.height, r->frame.format == 0 ? "png" : "rgba",
+                    static_cast<long long>(r->frame.tick), r->frame.size, r->frame.render_ms, r->latency_ms);
+      }
+      return static_cast<int>(kExitOk);
+    };
+    out.push_back(c);
+  }
+  {
+    struct SeqArgs {
+      double fps = 10;
+      std::string dir;
+      int64_t count = 0;
+      double seconds = 0;
+    };
+    auto f = std::make_shared<FrameArgs>();
+    auto s = std::make_shared<SeqArgs>();
+    Command c;
+    c.app = app.add_subcommand("frames", "Grab a sequence of frames at a given rate into a directory");
+    c.app->add_option("--fps", s->fps, "Frames per second (0, 240]")->capture_default_str();
+    c.app->add_option("--dir", s->dir, "Output directory (created)")->required();
+    auto* count = c.app->add_option("--count", s->count, "Number of frames [1, 100000]");
+    auto* secs = c.app->add_option("--seconds", s->seconds, "Grab for this many seconds (0, 3600]");
+    count->excludes(secs);
+    add_frame_options(c.app, *f);
+    c.run = [&o, f, s] {
+      const std::string cmd = "frames";
+      std::string err = finish_common_options(o);
+      if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
+      if (!(s->fps > 0 && s->fps <= 240))
+        return report_error(cmd, "fps = " + std::to_string(s->fps) + " out of range (0, 240]", kExitUsage, o.json);
+      if (s->count == 0 && s->seconds == 0) s->count = 10;
+      if (s->count < 0 || s->count > 100000)
+        return report_error(cmd, "count = " + std::to_string(s->count) + " out of range [1, 100000]", kExitUsage,
+                            o.json);
+      if (s->seconds < 0 || s->seconds > 3600)
+        return report_error(cmd, "seconds = " + std::to_string(s->seconds) + " out of range (0, 3600]", kExitUsage,
+                            o.json);
+      int64_t total = s->count > 0 ? s->count : static_cast<int64_t>(std::ceil(s->seconds * s->fps));
+      auto req = build_request(*f, &err);
+      if (!req) return report_error(cmd, err, kExitUsage, o.json);
+      std::error_code ec;
+      std::filesystem::create_directories(s->dir, ec);
+      if (ec) return report_error(cmd, "dir = '" + s->dir + "' cannot be created: " + ec.message(), kExitFailed, o.json);
+      int code = 0;
+      auto client = connect_or_report(cmd, o, &code);
+      if (!client) return code;
+      install_stop_signals();
+      const char* ext = req->format == 0 ? "png" : "rgba";
+      nlohmann::json frames = nlohmann::json::array();
+      int64_t retries = 0, crc_failures = 0;
+      std::vector<double> latencies;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto period = std::chrono::duration<double>(1.0 / s->fps);
+      for (int64_t i = 0; i < total && !stop_requested(); ++i) {
+        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * i));
+        auto r = client->fetch_frame(*req, &err, std::max(o.timeout_s, 5.0));
+        if (!r) return report_error(cmd, "frame " + std::to_string(i) + ": " + err, kExitTimeout, o.json);
+        if (!r->frame.ok)
+          return report_error(cmd, "frame " + std::to_string(i) + ": server error: " + r->frame.error, kExitFailed,
+                              o.json);
+        char name[64];
+        std::snprintf(name, sizeof name, "frame_%06lld.%s", static_cast<long long>(i), ext);
+        std::string path = (std::filesystem::path(s->dir) / name).string();
+        if (!write_file(path, r->frame.data, &err)) return report_error(cmd, err, kExitFailed, o.json);
+        retries += r->attempts - 1;
+        crc_failures += r->crc_failures;
+        latencies.push_back(r->latency_ms);
+        frames.push_back(frame_json(*r, path));
+        if (!o.json)
+          std::printf("%s  tick %lld  %d bytes  %.1f ms\n", path.c_str(), static_cast<long long>(r->frame.tick),
+                      r->frame.size, r->latency_ms);
+      }
+      double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::sort(latencies.begin(), latencies.end());
+      auto pct = [&](double p) {
+        return latencies.empty() ? 0.0 : latencies[std::min(latencies.size() - 1, size_t(p * double(latencies.size())))];
+      };
+      nlohmann::json summary{{"ok", true},
+                             {"command", cmd},
+                             {"dir", s->dir},
+                             {"frames", frames.size()},
+                             {"requested", total},
+                             {"elapsed_s", elapsed_s},
+                             {"achieved_fps", elapsed_s > 0 ? double(frames.size()) / elapsed_s : 0.0},
+                             {"latency_p50_ms", pct(0.5)},
+                             {"latency_p99_ms", pct(0.99)},
+                             {"retries", retries},
+                             {"crc_failures", crc_failures}};
+      if (o.json) {
+        summary["files"] = frames;
+        std::cout << summary.dump(2) << "\n";
+      } else {
+        std::printf("frames: %zu in %.2f s (%.1f fps), latency p50 %.1f ms p99 %.1f ms, %lld retries, %lld crc failures\n",
+                    frames.size(), elapsed_s, summary["achieved_fps"].get<double>(), pct(0.5), pct(0.99),
+                    static_cast<long long>(retries), static_cast<long long>(crc_failures));
+      }
+      return frames.size() == static_cast<size_t>(total) ? static_cast<int>(kExitOk) : static_cast<int>(kExitFailed);
+    };
+    out.push_back(c);
+  }
+}
+
+}  // namespace tunesim::cli

@@ -1,0 +1,80 @@
+// `tunesim watch`: live, human-readable state of the car, refreshed in place.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "clients/cli/commands.hpp"
+#include "clients/cli/output.hpp"
+#include "clients/cli/signals.hpp"
+#include "clients/cli/state_view.hpp"
+
+namespace tunesim::cli {
+
+void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
+  struct Args {
+    double interval_s = 0.1;
+    int64_t count = 0;
+    bool once = false;
+  };
+  auto a = std::make_shared<Args>();
+  Command c;
+  c.app = app.add_subcommand("watch", "Show the live STATE (tick, speed, gear, wheels, inputs), refreshed in place");
+  c.app->add_option("--interval", a->interval_s, "Refresh interval, seconds [0.02, 60]")->capture_default_str();
+  c.app->add_option("--count", a->count, "Stop after this many refreshes (0 = until Ctrl-C)");
+  c.app->add_flag("--once", a->once, "Print the next STATE once and exit");
+  c.run = [&o, a] {
+    const std::string cmd = "watch";
+    std::string err = finish_common_options(o);
+    if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
+    if (a->interval_s < 0.02 || a->interval_s > 60)
+      return report_error(cmd, "interval = " + std::to_string(a->interval_s) + " out of range [0.02, 60] s",
+                          kExitUsage, o.json);
+    int code = 0;
+    auto client = connect_or_report(cmd, o, &code);
+    if (!client) return code;
+    install_stop_signals();
+    auto first = client->wait_state(-1, o.timeout_s);
+    if (!first)
+      return report_error(cmd, "timeout: no STATE on " + client->channel("STATE") + " within " +
+                                   std::to_string(o.timeout_s) + " s; is tunesim-server running?",
+                          kExitTimeout, o.json);
+    if (a->once) {
+      if (o.json) std::cout << state_json(*first).dump(2) << "\n";
+      else std::cout << state_panel(*first);
+      return static_cast<int>(kExitOk);
+    }
+    const bool tty = !o.json && ::isatty(STDOUT_FILENO);
+    if (tty) std::cout << "\033[?25l";
+    int64_t refreshes = 0;
+    auto last_state_time = std::chrono::steady_clock::now();
+    int64_t last_tick = -1;
+    while (!stop_requested() && (a->count == 0 || refreshes < a->count)) {
+      auto s = client->latest_state();
+      if (s && s->tick != last_tick) {
+        last_tick = s->tick;
+        last_state_time = std::chrono::steady_clock::now();
+      }
+      double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_state_time).count();
+      if (o.json) {
+        std::cout << state_json(*s).dump() << "\n" << std::flush;
+      } else {
+        std::string text = "tunesim watch: " + client->channel("STATE") + " on " + client->bus().kind() +
+                           "   (Ctrl-C to quit)\n" + state_panel(*s);
+        if (silent_s > 1.0) text += "(no new tick for " + std::to_string(static_cast<int>(silent_s)) + " s)\n";
+        if (tty) std::cout << "\033[H\033[2J";
+        std::cout << text << (tty ? "" : "\n") << std::flush;
+      }
+      ++refreshes;
+      std::this_thread::sleep_for(std::chrono::duration<double>(a->interval_s));
+    }
+    if (tty) std::cout << "\033[?25h";
+    return static_cast<int>(kExitOk);
+  };
+  out.push_back(c);
+}
+
+}  // namespace tunesim::cli

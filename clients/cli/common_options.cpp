@@ -1,0 +1,40 @@
+#include "clients/cli/common_options.hpp"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <sstream>
+
+namespace tunesim::cli {
+
+void add_common_options(CLI::App& app, CommonOptions& o) {
+  app.add_option("--transport", o.transport, "Message transport: lcm or dds")->capture_default_str();
+  app.add_option("--lcm-url", o.lcm_url,
+                 "LCM URL (default host-local udpm://239.255.76.67:7667?ttl=0 with a 4 MB receive buffer)");
+  app.add_option("--dds-domain", o.dds_domain, "DDS domain id [0, 230] (host-local)")->capture_default_str();
+  app.add_option("--instance", o.instance, "Server instance: channels are TUNESIM/<instance>/...")->capture_default_str();
+  app.add_option("--timeout", o.timeout_s, "Seconds to wait for a reply or a state before failing")->capture_default_str();
+  app.add_option("--client-id", o.client_id, "Client id sent with inputs and requests (default tunesim-cli-<pid>)");
+  app.add_flag("--json", o.json, "Print results as JSON on stdout");
+}
+
+std::string finish_common_options(CommonOptions& o) {
+  if (o.transport != "lcm" && o.transport != "dds")
+    return "transport = '" + o.transport + "' is not one of lcm, dds";
+  if (o.dds_domain < 0 || o.dds_domain > 230)
+    return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, 230]";
+  if (!std::isfinite(o.timeout_s) || o.timeout_s <= 0 || o.timeout_s > 3600) {
+    std::ostringstream s;
+    s << "timeout = " << o.timeout_s << " out of range (0, 3600] seconds";
+    return s.str();
+  }
+  if (o.instance.empty() || o.instance.find('/') != std::string::npos)
+    return "instance = '" + o.instance + "' must be non-empty and contain no '/'";
+  if (o.client_id.empty()) o.client_id = "tunesim-cli-" + std::to_string(::getpid());
+  if (o.client_id.size() > 64)
+    return "client-id = '" + o.client_id + "' is " + std::to_string(o.client_id.size()) + " chars, allowed [1, 64]";
+  return {};
+}
+
+}  // namespace tunesim::cli

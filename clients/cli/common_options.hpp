@@ -1,0 +1,28 @@
+#pragma once
+// Options every subcommand shares: transport and endpoint, server instance, timeout, client id,
+// output format. Registered on the top-level app (they may appear before or after the
+// subcommand).
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace tunesim::cli {
+
+struct CommonOptions {
+  std::string transport = "lcm";  // lcm | dds
+  std::string lcm_url;            // empty: the transport's host-local default
+  int dds_domain = 0;             // [0, 230]
+  std::string instance = "sim";   // channel namespace TUNESIM/<instance>/...
+  double timeout_s = 5.0;         // per request / wait, (0, 3600]
+  double retry_interval_s = 0.25; // first resend of an unanswered request; doubles up to 1 s
+  std::string client_id;          // default tunesim-cli-<pid>
+  bool json = false;              // machine-readable output on stdout
+};
+
+void add_common_options(CLI::App& app, CommonOptions& o);
+// Fills defaults (client id) and checks ranges; empty when valid, else names field, value, range.
+std::string finish_common_options(CommonOptions& o);
+
+}  // namespace tunesim::cli

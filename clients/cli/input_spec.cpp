@@ -1,0 +1,97 @@
+#include "clients/cli/input_spec.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+#include "clients/cli/request_spec.hpp"
+
+namespace tunesim::cli {
+namespace {
+
+struct EventName {
+  const char* name;
+  int8_t code;
+};
+constexpr EventName kEvents[] = {
+    {"reset_car", 1}, {"shift_up", 2}, {"shift_down", 3}, {"toggle_auto_gearbox", 4}};
+
+std::string range_error(const char* field, double v, double lo, double hi) {
+  std::ostringstream s;
+  s << field << " = " << v << " out of range [" << lo << ", " << hi << "]";
+  return s.str();
+}
+
+}  // namespace
+
+int8_t InputSpec::mask() const {
+  int8_t m = 0;
+  if (throttle) m |= kMaskThrottle;
+  if (brake) m |= kMaskBrake;
+  if (steer) m |= kMaskSteer;
+  if (handbrake) m |= kMaskHandbrake;
+  return m;
+}
+
+std::optional<int8_t> event_code(const std::string& name) {
+  std::string n = name;
+  std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return c == '-' ? '_' : std::tolower(c); });
+  for (const EventName& e : kEvents)
+    if (n == e.name) return e.code;
+  return std::nullopt;
+}
+
+const char* event_name(int8_t code) {
+  for (const EventName& e : kEvents)
+    if (code == e.code) return e.name;
+  return "unknown";
+}
+
+const char* event_names_help() { return "reset_car, shift_up, shift_down, toggle_auto_gearbox"; }
+
+std::string validate_input_spec(const InputSpec& in) {
+  auto check = [](const char* field, const std::optional<double>& v, double lo, double hi) -> std::string {
+    if (!v) return {};
+    if (!std::isfinite(*v)) return std::string(field) + " = " + std::to_string(*v) + " is not finite (allowed range [" +
+                                   std::to_string(static_cast<int>(lo)) + ", " + std::to_string(static_cast<int>(hi)) + "])";
+    if (*v < lo || *v > hi) return range_error(field, *v, lo, hi);
+    return {};
+  };
+  for (std::string e : {check("throttle", in.throttle, 0, 1), check("brake", in.brake, 0, 1),
+                        check("steer", in.steer, -1, 1), check("handbrake", in.handbrake, 0, 1)})
+    if (!e.empty()) return e;
+  if (in.events.size() > static_cast<size_t>(kMaxEventsPerInput))
+    return "event_count = " + std::to_string(in.events.size()) + " out of range [0, 16]";
+  for (int8_t e : in.events)
+    if (e < 1 || e > 4) return "event = " + std::to_string(e) + " out of range [1, 4]";
+  return {};
+}
+
+std::string set_input_field(InputSpec& in, const std::string& key, const std::string& value) {
+  if (key == "event" || key == "events") {
+    std::stringstream ss(value);
+    std::string one;
+    while (std::getline(ss, one, ',')) {
+      auto code = event_code(one);
+      if (!code) return "event = '" + one + "' is not one of " + event_names_help();
+      in.events.push_back(*code);
+    }
+    return {};
+  }
+  std::optional<double>* slot = key == "throttle"    ? &in.throttle
+                                : key == "brake"     ? &in.brake
+                                : key == "steer"     ? &in.steer
+                                : key == "handbrake" ? &in.handbrake
+                                                     : nullptr;
+  if (!slot) return "input field '" + key + "' is not one of throttle, brake, steer, handbrake, event";
+  std::string err;
+  // NaN / Inf are parsed (not rejected here) so that validate_input_spec names the range.
+  char* end = nullptr;
+  double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0') return key + " = '" + value + "' is not a number";
+  *slot = v;
+  return {};
+}
+
+}  // namespace tunesim::cli
