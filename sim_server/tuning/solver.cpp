@@ -84,12 +84,16 @@ QuarterCar quarter_car(const DesignerParams& d, const DerivedQuantities& q, doub
   return c;
 }
 
+// Normal regime: spring k, damper c. Compressed regime (outside [min_length, max_length]) as the
+// physics integrates it: both pairs act, k + kc and c + cc, the sum clamped at run time.
 ParameterSetStability analyse_set(const DesignerParams& d, const DerivedQuantities& q, double damper,
-                                  double compressed_damper, double contact_damper, double dt_s) {
+                                  double outside_travel_damper, double contact_damper, double dt_s) {
   ParameterSetStability s;
   s.normal = analyse_regime("normal", quarter_car(d, q, q.elasticity_n_per_m, damper, contact_damper), dt_s);
-  s.compressed = analyse_regime(
-      "compressed", quarter_car(d, q, q.compressed_elasticity_n_per_m, compressed_damper, contact_damper), dt_s);
+  s.compressed = analyse_regime("compressed",
+                                quarter_car(d, q, q.elasticity_n_per_m + q.compressed_elasticity_n_per_m,
+                                            outside_travel_damper, contact_damper),
+                                dt_s);
   s.stable = s.normal.stable && s.compressed.stable;
   return s;
 }
@@ -140,7 +144,11 @@ SolveResult solve(const DesignerParams& designer, double dt_s, bool force) {
                                               q.requested_compressed_damper_n_s_per_m, q.suspension_reduced_mass_kg, dt_s);
   const DamperClamp contact = clamp_damper("tyre.contact_damper_n_s_per_m", q.requested_contact_damper_n_s_per_m,
                                            designer.body.wheel_mass_kg, dt_s);
-  result.clamps = {damper, compressed, contact};
+  // Outside the travel the physics adds both dampers and clamps the sum to the same limit each tick.
+  const DamperClamp outside_travel =
+      clamp_damper("suspension.outside_travel_damper_n_s_per_m", damper.effective_n_s_per_m + compressed.effective_n_s_per_m,
+                   q.suspension_reduced_mass_kg, dt_s);
+  result.clamps = {damper, compressed, contact, outside_travel};
   for (const auto& c : result.clamps) {
     if (c.binds) {
       result.binding_limits.push_back("damper clamp binds on " + c.parameter + ": requested " +
@@ -176,9 +184,10 @@ SolveResult solve(const DesignerParams& designer, double dt_s, bool force) {
 
   StabilityReport& st = result.stability;
   st.tick_dt_s = dt_s;
-  st.requested = analyse_set(designer, q, damper.requested_n_s_per_m, compressed.requested_n_s_per_m,
-                             contact.requested_n_s_per_m, dt_s);
-  st.effective = analyse_set(designer, q, damper.effective_n_s_per_m, compressed.effective_n_s_per_m,
+  st.requested = analyse_set(designer, q, damper.requested_n_s_per_m,
+                             damper.requested_n_s_per_m + compressed.requested_n_s_per_m, contact.requested_n_s_per_m,
+                             dt_s);
+  st.effective = analyse_set(designer, q, damper.effective_n_s_per_m, outside_travel.effective_n_s_per_m,
                              contact.effective_n_s_per_m, dt_s);
   ride_mode(st.effective.normal.quarter_car, st.ride_frequency_hz, st.ride_damping_ratio);
 

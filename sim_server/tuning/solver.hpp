@@ -7,7 +7,9 @@
 //   compressed damper     = compressed_damping_factor 2 sqrt(compressed elasticity car_mass / 4)
 //   contact damper        = contact_damping_factor 2 sqrt(contact_stiffness wheel_mass)
 // then every damper clamped (damper_clamp.hpp) and the result checked for RK4 stability
-// (stability.hpp). Pure function of its inputs: no clock, no randomness.
+// (stability.hpp). Outside [min_length, max_length] the physics applies both springs and both
+// dampers (k + kc, c + cc, the damper sum clamped again each tick); the compressed regime of the
+// report and the fourth clamp entry describe exactly that. Pure function: no clock, no randomness.
 #include <string>
 #include <vector>
 
@@ -42,7 +44,9 @@ struct SolveResult {
   bool forced = false;                   // unstable effective parameters accepted with force=true
   PhysicsParams physics;                 // every field filled when the input was valid
   DerivedQuantities derived;
-  std::vector<DamperClamp> clamps;       // suspension, compressed, contact
+  // damper, compressed damper, contact damper, and the outside-travel sum (requested = effective
+  // damper + effective compressed damper, the value the physics clamps at run time).
+  std::vector<DamperClamp> clamps;
   StabilityReport stability;
   std::vector<std::string> binding_limits;  // one line per clamp that binds / bound that fails
   std::vector<ValidationError> errors;   // validation errors, or the unstable modes when refused

@@ -1,7 +1,8 @@
 #pragma once
 // Stability report of a tuning at a tick dt: eigenvalues of the linearised quarter car
 // (quarter_car.hpp) for the normal regime (suspension spring + damper) and the compressed regime
-// (compressed spring + damper), each checked against the RK4 stability region |R(lambda dt)| <= 1,
+// (outside the travel: suspension + compressed spring, suspension + compressed damper), each
+// checked against the RK4 stability region |R(lambda dt)| <= 1,
 // beside the seed's naive undamped bound dt 2 pi / period < 2.828 for comparison.
 #include <string>
 #include <vector>

@@ -79,7 +79,7 @@ void print_human(const std::string& file, const SolveResult& r) {
   row("max_steer_angle_rad", p.drivetrain.max_steer_angle_rad, "rad");
   std::printf("\ndamper clamps (c dt / m_eff <= 1)\n");
   for (const auto& c : r.clamps) {
-    std::printf("  %-38s requested %.6g, limit %.6g N s/m (m_eff %.6g kg): %s\n", c.parameter.c_str(),
+    std::printf("  %-44s requested %.6g, limit %.6g N s/m (m_eff %.6g kg): %s\n", c.parameter.c_str(),
                 c.requested_n_s_per_m, c.limit_n_s_per_m, c.effective_mass_kg, c.binds ? "BINDS" : "free");
   }
   std::printf("\nstability of the quarter car under RK4 (|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1, z = lambda dt)\n");

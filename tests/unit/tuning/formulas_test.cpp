@@ -72,7 +72,15 @@ TEST(TuningFormulas, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(r.physics.drivetrain.gear_count, 5);
   EXPECT_EQ(r.physics.drivetrain.torque_point_count, 7);
   EXPECT_DOUBLE_EQ(r.physics.drivetrain.torque_curve_nm[3], 320.0);
-  for (const auto& c : r.clamps) EXPECT_FALSE(c.binds) << c.parameter;
+  ASSERT_EQ(r.clamps.size(), 4u);
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(r.clamps[i].binds) << r.clamps[i].parameter;
+  // Outside the travel the physics sums both dampers: 2101 + 8764 N s/m > m_eff / dt = 9677 N s/m.
+  const DamperClamp& outside = r.clamps[3];
+  EXPECT_EQ(outside.parameter, "suspension.outside_travel_damper_n_s_per_m");
+  EXPECT_DOUBLE_EQ(outside.requested_n_s_per_m,
+                   r.physics.suspension.damper_n_s_per_m + r.physics.suspension.compressed_damper_n_s_per_m);
+  EXPECT_TRUE(outside.binds);
+  EXPECT_NEAR(outside.effective_n_s_per_m, (300.0 * 10.0 / 310.0) / 0.001, 1e-9);
 }
 
 TEST(TuningFormulas, MountsAreSymmetricAboutTheCentreOfMass) {

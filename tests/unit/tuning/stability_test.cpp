@@ -90,7 +90,27 @@ TEST(StabilityClassification, DataTuningsOtherThanTheUnstableOneAreStable) {
   EXPECT_TRUE(r.stability.effective.normal.naive_bound_passes);
   EXPECT_GT(r.stability.effective.compressed.min_rk4_margin, 0);
   EXPECT_FALSE(r.forced);
-  EXPECT_TRUE(r.binding_limits.empty());
+  ASSERT_EQ(r.binding_limits.size(), 1u);  // only the run-time clamp of the summed dampers outside the travel
+  EXPECT_NE(r.binding_limits[0].find("suspension.outside_travel_damper_n_s_per_m"), std::string::npos);
+}
+
+TEST(StabilityClassification, RegimesAreTheSystemsThePhysicsIntegrates) {
+  const SolveResult r = solve(test::variant_params());
+  ASSERT_TRUE(r.ok);
+  const auto& s = r.physics.suspension;
+  const QuarterCar& normal = r.stability.effective.normal.quarter_car;
+  const QuarterCar& compressed = r.stability.effective.compressed.quarter_car;
+  EXPECT_EQ(normal.sprung_mass_kg, 1500.0 / 4);
+  EXPECT_EQ(normal.wheel_mass_kg, 15.0);
+  EXPECT_EQ(normal.spring_n_per_m, s.elasticity_n_per_m);
+  EXPECT_EQ(normal.damper_n_s_per_m, s.damper_n_s_per_m);
+  EXPECT_EQ(normal.tyre_stiffness_n_per_m, r.physics.tyre.contact_stiffness_n_per_m);
+  EXPECT_EQ(normal.tyre_damper_n_s_per_m, r.physics.tyre.contact_damper_n_s_per_m);
+  EXPECT_EQ(compressed.spring_n_per_m, s.elasticity_n_per_m + s.compressed_elasticity_n_per_m);
+  const double limit = r.derived.suspension_reduced_mass_kg / r.physics.tick_dt_s;
+  EXPECT_EQ(compressed.damper_n_s_per_m, std::min(s.damper_n_s_per_m + s.compressed_damper_n_s_per_m, limit));
+  EXPECT_EQ(r.stability.requested.compressed.quarter_car.damper_n_s_per_m,
+            r.derived.requested_damper_n_s_per_m + r.derived.requested_compressed_damper_n_s_per_m);
 }
 
 // Light wheel, full damping, fast collisions: the requested compressed damper puts the wheel's
@@ -186,7 +206,7 @@ TEST(DamperClamp, BindsWithFullDampingAndTwoKilogramWheel) {
   const double dt = 0.001;
   const SolveResult r = solve(p, dt);
   ASSERT_TRUE(r.ok);
-  ASSERT_EQ(r.clamps.size(), 3u);
+  ASSERT_EQ(r.clamps.size(), 4u);
   const DamperClamp& c = r.clamps[0];
   EXPECT_EQ(c.parameter, "suspension.damper_n_s_per_m");
   const double m_eff = 300.0 * 2.0 / 302.0;

@@ -100,6 +100,20 @@ void check_formulas(const json& j) {
     EXPECT_EQ(cl["binds"].get<bool>(), cl["requested_n_s_per_m"].get<double>() > limit);
     EXPECT_LE(cl["effective_n_s_per_m"].get<double>() * dt / cl["effective_mass_kg"].get<double>(), 1.0 + 1e-12);
   }
+  const json& clamps = j.at("damper_clamps");
+  ASSERT_EQ(clamps.size(), 4u);
+  expect_rel(clamps[3]["requested_n_s_per_m"],
+             out["damper_n_s_per_m"].get<double>() + out["compressed_damper_n_s_per_m"].get<double>(), "outside sum");
+  // The analysed systems: normal k, c; compressed (outside the travel) k + kc, clamped c + cc.
+  const json& qn = j["stability"]["effective"]["normal"]["quarter_car"];
+  const json& qc = j["stability"]["effective"]["compressed"]["quarter_car"];
+  expect_rel(qn["sprung_mass_kg"], M / 4, "sprung mass");
+  expect_rel(qn["spring_n_per_m"], k, "normal spring");
+  expect_rel(qn["damper_n_s_per_m"], out["damper_n_s_per_m"], "normal damper");
+  expect_rel(qn["tyre_damper_n_s_per_m"], out["contact_damper_n_s_per_m"], "tyre damper");
+  expect_rel(qc["spring_n_per_m"], k + kc, "compressed spring");
+  expect_rel(qc["damper_n_s_per_m"], clamps[3]["effective_n_s_per_m"], "compressed damper");
+  expect_rel(j["stability"]["requested"]["compressed"]["quarter_car"]["damper_n_s_per_m"], c + cc, "requested sum");
   // Stability: every mode's |R(lambda dt)| recomputed, and the verdicts follow from it.
   for (const char* set : {"requested", "effective"}) {
     bool set_stable = true;
