@@ -26,6 +26,7 @@ struct TickContext {
   std::array<Vec3, kWheelCount> contact_point;
   std::array<Vec3, kWheelCount> contact_normal;
   std::array<double, kWheelCount> steer_rad;
+  std::array<Vec3, kWheelCount> steer_forward_body;  // (cos, sin, 0) of the steer angle
   std::array<double, kWheelCount> drive_torque_nm;
   std::array<double, kWheelCount> brake_torque_nm;
   double suspension_mass_eff_kg;  // reduced mass of quarter car and wheel
@@ -174,7 +175,7 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
     if (pen > 0) {
       const double vn = vc.dot(n);
       const double normal = std::max(0.0, t.contact_stiffness_n_per_m * pen - t.contact_damper_n_s_per_m * vn);
-      const Vec3 fwd_world = R * Vec3(std::cos(ctx.steer_rad[i]), std::sin(ctx.steer_rad[i]), 0);
+      const Vec3 fwd_world = R * ctx.steer_forward_body[i];
       Vec3 f = fwd_world - n * fwd_world.dot(n);
       f.normalize();
       const Vec3 side = n.cross(f);
@@ -219,10 +220,12 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
   if (ctx.blocker_count > 0) blocker_forces(ctx, pos, R, v, w, force, torque, out);
 
   const Vec3 acc = force / body.car_mass_kg;
-  const Vec3 inv_inertia(1.0 / body.inertia_kg_m2.x(), 1.0 / body.inertia_kg_m2.y(), 1.0 / body.inertia_kg_m2.z());
-  const Mat3 inertia_world = R * body.inertia_kg_m2.asDiagonal() * R.transpose();
-  const Mat3 inv_inertia_world = R * inv_inertia.asDiagonal() * R.transpose();
-  const Vec3 alpha = inv_inertia_world * (torque - w.cross(inertia_world * w));
+  // Euler's equations in the body frame: I dw_b/dt = tau_b - w_b x (I w_b).
+  const Vec3 w_body = R.transpose() * w;
+  const Vec3 tau_body = R.transpose() * torque;
+  const Vec3 I = body.inertia_kg_m2;
+  const Vec3 alpha_body = (tau_body - w_body.cross(I.cwiseProduct(w_body))).cwiseQuotient(I);
+  const Vec3 alpha = R * alpha_body;
 
   put3(dy, kPos, v);
   const Quat qdot = Quat(0, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z()) * q;
@@ -300,15 +303,21 @@ void find_blocker_candidates(const CarState& car, const PhysicsParams& p, const 
   const auto& bollards = track.bollards();
   for (int i = 0; i < static_cast<int>(bollards.size()) && ctx.blocker_count < kMaxBlockerCandidates; ++i) {
     const Vec3 d = bollards[i].position_m - pos;
-    if (std::hypot(d.x(), d.y()) < reach + bollards[i].radius_m) ctx.blockers[ctx.blocker_count++] = {true, i};
+    const double r = reach + bollards[i].radius_m;
+    if (d.x() * d.x() + d.y() * d.y() < r * r) ctx.blockers[ctx.blocker_count++] = {true, i};
   }
   const auto& walls = track.wall_pieces();
   for (int i = 0; i < static_cast<int>(walls.size()) && ctx.blocker_count < kMaxBlockerCandidates; ++i) {
+    // Cheap reject on the piece's bounding box, grown by the reach.
+    if (pos.x() < walls[i].min_xy_m.x() - reach || pos.x() > walls[i].max_xy_m.x() + reach ||
+        pos.y() < walls[i].min_xy_m.y() - reach || pos.y() > walls[i].max_xy_m.y() + reach)
+      continue;
     const Vec3 ab = walls[i].b_m - walls[i].a_m;
     const Vec3 ap = pos - walls[i].a_m;
     const double t = std::clamp((ap.x() * ab.x() + ap.y() * ab.y()) / (ab.x() * ab.x() + ab.y() * ab.y()), 0.0, 1.0);
     const Vec3 c = walls[i].a_m + t * ab;
-    if (std::hypot(pos.x() - c.x(), pos.y() - c.y()) < reach) ctx.blockers[ctx.blocker_count++] = {false, i};
+    const double dx = pos.x() - c.x(), dy = pos.y() - c.y();
+    if (dx * dx + dy * dy < reach * reach) ctx.blockers[ctx.blocker_count++] = {false, i};
   }
 }
 
@@ -365,11 +374,13 @@ void apply_car_event(CarState& car, const PhysicsParams& p, InputEvent e, TickRe
 void step_car(CarState& car, const PhysicsParams& p, const Track& track, const InputValues& in,
               double dt, TickReport& report, PhysicsTimings* timings) {
   const int64_t t0 = timings ? now_ns() : 0;
-  TickContext ctx{p, track, dt, {}, {}, {}, {}, {}, 0, {}, 0};
+  TickContext ctx{p, track, dt, {}, {}, {}, {}, {}, {}, 0, {}, 0};
   const double quarter = 0.25 * p.body.car_mass_kg;
   ctx.suspension_mass_eff_kg = quarter * p.body.wheel_mass_kg / (quarter + p.body.wheel_mass_kg);
   const double steer = in.steer * p.drivetrain.max_steer_angle_rad;
   ctx.steer_rad = {steer, steer, 0, 0};
+  for (int i = 0; i < kWheelCount; ++i)
+    ctx.steer_forward_body[i] = Vec3(std::cos(ctx.steer_rad[i]), std::sin(ctx.steer_rad[i]), 0);
 
   // Contact: closest surface point of each wheel centre, warm-started from the last tick.
   const Mat3 R = car.chassis.orientation.toRotationMatrix();
@@ -413,10 +424,10 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
   Outputs out;
   StateVec k1, k2, k3, k4;
   derivative(y, ctx, k1, &out);
-  const int64_t t2 = timings ? now_ns() : 0;
   derivative(y + (0.5 * dt) * k1, ctx, k2, nullptr);
   derivative(y + (0.5 * dt) * k2, ctx, k3, nullptr);
   derivative(y + dt * k3, ctx, k4, nullptr);
+  const int64_t t2 = timings ? now_ns() : 0;
   y += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 
   ChassisState& cs = car.chassis;
@@ -452,9 +463,9 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
   car.counters.blocker_contact = out.blocker_contact;
   if (timings) {
     const int64_t t3 = now_ns();
-    timings->contact_ns += t1 - t0;
-    timings->forces_ns += (t2 - t1) * 4;  // four evaluations of the same cost
-    timings->integration_ns += (t3 - t2) - (t2 - t1) * 3;
+    timings->contact_ns += t1 - t0;       // closest points, blocker candidates, drivetrain
+    timings->forces_ns += t2 - t1;        // the four RK4 derivative evaluations
+    timings->integration_ns += t3 - t2;   // RK4 combination and state write-back
   }
 }
 

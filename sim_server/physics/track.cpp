@@ -26,7 +26,7 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
     double heading = 0;
     double u = 0;
     for (const auto& seg : desc_.segments) {
-      frames_.push_back({u, pos, heading});
+      frames_.push_back({u, pos, heading, std::cos(heading), std::sin(heading)});
       if (seg.kind == TrackSegment::Kind::Straight) {
         pos += seg.length_m * Vec3(std::cos(heading), std::sin(heading), 0);
       } else {
@@ -40,6 +40,7 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
     length_m_ = u;
     closure_error_m_ = pos.norm();
     closure_heading_error_rad_ = std::remainder(heading, 2 * kPi);
+    for (TrackBump& b : desc_.bumps) b.u_m = wrap_u(b.u_m);
   }
   for (Bollard b : desc_.bollards) {
     b.position_m = surface(b.u_m, b.v_m).position_m;
@@ -62,6 +63,8 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
       const Vec3 to_centre = surface(0.5 * (ua + ub), 0).position_m - piece.a_m;
       if (n.dot(to_centre) < 0) n = -n;
       piece.normal_xy = n;
+      piece.min_xy_m = piece.a_m.cwiseMin(piece.b_m);
+      piece.max_xy_m = piece.a_m.cwiseMax(piece.b_m);
       wall_pieces_.push_back(piece);
     }
   }
@@ -77,6 +80,7 @@ Track Track::flat_ground() {
 
 double Track::wrap_u(double u_m) const {
   if (desc_.flat_plane || length_m_ <= 0) return u_m;
+  if (u_m >= 0 && u_m < length_m_) return u_m;
   double w = std::fmod(u_m, length_m_);
   if (w < 0) w += length_m_;
   return w;
@@ -107,8 +111,8 @@ double Track::bank_at(int segment, double s, double* dbank_du) const {
 double Track::bump_at(double u, double* dbump_du) const {
   double h = 0, dh = 0;
   for (const auto& b : desc_.bumps) {
-    double x = u - b.u_m;
-    if (!desc_.flat_plane && length_m_ > 0) x = std::fmod(x + 2 * length_m_, length_m_);
+    double x = u - b.u_m;  // u is wrapped; bumps may sit across the start line
+    if (!desc_.flat_plane && x < 0) x += length_m_;
     if (x <= 0 || x >= b.length_m) continue;
     const double w = 2 * kPi / b.length_m;
     h += 0.5 * b.height_m * (1 - std::cos(w * x));
@@ -119,9 +123,21 @@ double Track::bump_at(double u, double* dbump_du) const {
 }
 
 CentrelineSample Track::centreline(double u_m) const {
+  double cos_h, sin_h;
+  int segment;
+  double s_in_segment;
+  return centreline_frame(u_m, cos_h, sin_h, segment, s_in_segment);
+}
+
+CentrelineSample Track::centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
+                                         double& s_in_segment) const {
   CentrelineSample c;
   if (desc_.flat_plane) {
     c.position_m = Vec3(u_m, 0, 0);
+    cos_h = 1;
+    sin_h = 0;
+    segment = -1;
+    s_in_segment = u_m;
     return c;
   }
   const double u = wrap_u(u_m);
@@ -129,15 +145,20 @@ CentrelineSample Track::centreline(double u_m) const {
   const SegmentFrame& f = frames_[i];
   const TrackSegment& seg = desc_.segments[i];
   const double s = u - f.u_start_m;
+  segment = i;
+  s_in_segment = s;
   if (seg.kind == TrackSegment::Kind::Straight) {
     c.heading_rad = f.heading_rad;
-    c.position_m = f.position_m + s * Vec3(std::cos(f.heading_rad), std::sin(f.heading_rad), 0);
+    cos_h = f.cos_heading;
+    sin_h = f.sin_heading;
+    c.position_m = f.position_m + s * Vec3(cos_h, sin_h, 0);
   } else {
     const double k = seg.turn_sign / seg.radius_m;
     c.heading_rad = f.heading_rad + k * s;
     c.curvature_per_m = k;
-    c.position_m = f.position_m + Vec3(std::sin(c.heading_rad) - std::sin(f.heading_rad),
-                                       -(std::cos(c.heading_rad) - std::cos(f.heading_rad)), 0) / k;
+    cos_h = std::cos(c.heading_rad);
+    sin_h = std::sin(c.heading_rad);
+    c.position_m = f.position_m + Vec3(sin_h - f.sin_heading, -(cos_h - f.cos_heading), 0) / k;
   }
   double dbank;
   c.bank_rad = bank_at(i, s, &dbank);
@@ -146,6 +167,7 @@ CentrelineSample Track::centreline(double u_m) const {
 
 SurfaceSample Track::surface(double u_m, double v_m) const {
   SurfaceSample out;
+  u_m = wrap_u(u_m);
   double db;
   const double b = bump_at(u_m, &db);
   if (desc_.flat_plane) {
@@ -155,16 +177,15 @@ SurfaceSample Track::surface(double u_m, double v_m) const {
     out.normal = out.du.cross(out.dv).normalized();
     return out;
   }
-  const double u = wrap_u(u_m);
-  const int i = segment_index(u);
-  const double s = u - frames_[i].u_start_m;
-  const CentrelineSample c = centreline(u);
+  double cos_h, sin_h, s;
+  int i;
+  const CentrelineSample c = centreline_frame(u_m, cos_h, sin_h, i, s);
   double dphi;
   const double phi = bank_at(i, s, &dphi);
   const double k = c.curvature_per_m;
-  const Vec3 T(std::cos(c.heading_rad), std::sin(c.heading_rad), 0);
+  const Vec3 T(cos_h, sin_h, 0);
   const Vec3 N(-T.y(), T.x(), 0);
-  const double cp = std::cos(phi), sp = std::sin(phi);
+  const double cp = phi == 0 ? 1.0 : std::cos(phi), sp = phi == 0 ? 0.0 : std::sin(phi);
   const Vec3 L = cp * N - sp * kUp;
   const Vec3 U = sp * N + cp * kUp;
   const Vec3 dL = -dphi * U - k * cp * T;

@@ -40,6 +40,7 @@ struct WallPiece {
   Vec3 a_m{0, 0, 0}, b_m{0, 0, 0};
   Vec3 normal_xy{0, 1, 0};
   double height_m = 1.0;
+  Vec3 min_xy_m{0, 0, 0}, max_xy_m{0, 0, 0};  // bounding box of a and b
 };
 struct TrackWall {
   double u_start_m = 0, u_end_m = 0, v_m = 0, height_m = 1.0;
@@ -115,7 +116,10 @@ class Track {
     double u_start_m;
     Vec3 position_m;
     double heading_rad;
+    double cos_heading, sin_heading;
   };
+  CentrelineSample centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
+                                    double& s_in_segment) const;
   int segment_index(double u_wrapped) const;
   double bank_at(int segment, double s_in_segment, double* dbank_du) const;
   double bump_at(double u, double* dbump_du) const;
