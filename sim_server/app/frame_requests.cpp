@@ -1,0 +1,117 @@
+// FRAME_REQUEST -> FRAME through sim_server/render's FrameService: the request is validated on
+// the bus thread, the world is copied on the sim thread (FrameService::request), and the frame
+// is published with its CRC-32 from the render thread.
+#include <zlib.h>
+
+#include <tunesim/frame_t.hpp>
+
+#include "sim_server/app/log.hpp"
+#include "sim_server/app/message_validation.hpp"
+#include "sim_server/app/server.hpp"
+#include "sim_server/render/frame_service.hpp"
+#include "sim_server/transport/lcm_codec.hpp"
+
+namespace tunesim::app {
+
+struct FrameBridge {
+  std::unique_ptr<FrameService> service;
+  std::string start_error;  // non-empty: frames are unavailable, requests get this error
+};
+
+namespace {
+tunesim::frame_t frame_error(const tunesim::frame_request_t& r, const std::string& error) {
+  tunesim::frame_t f;
+  f.client_id = r.client_id;
+  f.request_id = r.request_id;
+  f.ok = false;
+  f.error = error;
+  f.tick = -1;
+  f.width = r.width;
+  f.height = r.height;
+  f.format = r.format;
+  f.size = 0;
+  return f;
+}
+}  // namespace
+
+std::string Server::init_frames() {
+  frames_ = std::make_shared<FrameBridge>();
+  if (!options_.render) {
+    frames_->start_error = "frames: the renderer is off (--render false)";
+    return "";
+  }
+  frames_->service = std::make_unique<FrameService>(*track_);
+  frames_->start_error = frames_->service->start();
+  if (!frames_->start_error.empty()) {
+    frames_->start_error = "frames: renderer unavailable: " + frames_->start_error;
+    frames_->service.reset();
+    return frames_->start_error;
+  }
+  return "";
+}
+
+int32_t Server::frame_queue_depth() const {
+  if (!frames_ || !frames_->service) return 0;
+  return static_cast<int32_t>(frames_->service->queue_depth());
+}
+
+void Server::handle_frame_request(const tunesim::frame_request_t& r) {
+  auto publish = [this](const tunesim::frame_t& f) {
+    if (auto e = transport::publish_message(*bus_, channel("FRAME"), f); !e.empty()) log_warn(e);
+  };
+  if (auto e = validate_frame_request(r); !e.empty()) {
+    ++stats_.rejected;
+    publish(frame_error(r, e));
+    return;
+  }
+  if (!frames_ || !frames_->service) {
+    publish(frame_error(r, frames_ ? frames_->start_error : "frames: not available in this build"));
+    return;
+  }
+  FrameParams params;
+  params.width = r.width;
+  params.height = r.height;
+  params.camera = static_cast<CameraKind>(r.camera);
+  params.format = static_cast<FrameFormat>(r.format);
+  params.orbit_angle_rad = r.orbit_angle_rad;
+  params.eye_m = Vec3(r.eye_m[0], r.eye_m[1], r.eye_m[2]);
+  params.target_m = Vec3(r.target_m[0], r.target_m[1], r.target_m[2]);
+  params.hud = r.hud;
+  if (auto e = validate_frame_params(params); !e.empty()) {
+    ++stats_.rejected;
+    publish(frame_error(r, "frame_request_t: " + e));
+    return;
+  }
+  loop_->post([this, r, params, publish](SimLoop& loop) {
+    FrameOverlay overlay;
+    overlay.paused = loop.paused();
+    overlay.replaying = replay_mode_on_sim_thread() == 2;
+    frames_->service->request(loop.world(), overlay, params, [r, publish](FrameResult result) {
+      if (!result.ok) {
+        publish(frame_error(r, result.error.empty() ? "frames: render failed" : result.error));
+        return;
+      }
+      tunesim::frame_t f;
+      f.client_id = r.client_id;
+      f.request_id = r.request_id;
+      f.ok = true;
+      f.tick = static_cast<int64_t>(result.tick);
+      f.width = result.width;
+      f.height = result.height;
+      f.format = static_cast<int8_t>(result.format);
+      f.render_ms = result.render_ms;
+      f.data = std::move(result.bytes);
+      f.size = static_cast<int32_t>(f.data.size());
+      f.crc32 = static_cast<int64_t>(::crc32(0L, f.data.data(), static_cast<uInt>(f.data.size())));
+      publish(f);
+    });
+  });
+}
+
+}  // namespace tunesim::app
+
+namespace tunesim::app {
+void Server::stop_frames() {
+  if (frames_ && frames_->service) frames_->service->stop();
+}
+}  // namespace tunesim::app

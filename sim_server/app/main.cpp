@@ -1,0 +1,75 @@
+// tunesim-server: the simulation daemon (see server.hpp). Exit status: 0 after a clean
+// shutdown (SIGINT / SIGTERM) or --help, 1 when start-up fails, 2 on bad options.
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "sim_server/app/daemonize.hpp"
+#include "sim_server/app/log.hpp"
+#include "sim_server/app/server.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tunesim::app;
+  ServerOptions options;
+  std::string error;
+  const int rc = parse_server_options(argc, argv, options, error);
+  if (rc >= 0) return rc;
+  if (auto errors = validate_server_options(options); !errors.empty()) {
+    for (auto& e : errors) std::fprintf(stderr, "tunesim-server: %s\n", e.c_str());
+    return 2;
+  }
+  if (options.print_json) {
+    nlohmann::ordered_json j;
+    j["transport"] = options.transport.transport;
+    j["lcm_url"] = options.transport.lcm_url;
+    j["dds_domain"] = options.transport.dds_domain;
+    j["instance"] = options.instance;
+    j["dt_s"] = options.dt_s;
+    j["mode"] = options.mode;
+    j["factor"] = options.factor;
+    j["state_rate_hz"] = options.state_rate_hz;
+    j["track"] = options.track_path;
+    j["tuning"] = options.tuning_path;
+    j["daemon"] = options.daemon;
+    j["pid_file"] = options.pid_file;
+    std::printf("%s\n", j.dump().c_str());
+    std::fflush(stdout);
+  }
+
+  int ready_fd = -1;
+  if (options.daemon && !daemonize(options.log_file, &ready_fd, error)) {
+    std::fprintf(stderr, "tunesim-server: %s\n", error.c_str());
+    return 1;
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  Server server(options);
+  std::string err = server.init();
+  if (err.empty()) err = server.start();
+  if (err.empty() && !options.pid_file.empty()) err = write_pid_file(options.pid_file);
+  if (!err.empty()) {
+    log_error(err);
+    report_ready(ready_fd, err);
+    if (!options.daemon) std::fprintf(stderr, "tunesim-server: start-up failed\n");
+    return 1;
+  }
+  report_ready(ready_fd, "");
+  server.run_status_loop(g_stop);
+  server.shutdown();
+  remove_pid_file(options.pid_file);
+  return 0;
+}

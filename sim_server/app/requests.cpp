@@ -1,0 +1,115 @@
+// REQUEST handling of the clock, car and tuning kinds (replay kinds: replay_requests.cpp).
+// Runs on the bus thread: validated requests become commands posted to the sim thread, which
+// replies once the request took effect.
+#include <nlohmann/json.hpp>
+
+#include "sim_server/app/log.hpp"
+#include "sim_server/app/message_validation.hpp"
+#include "sim_server/app/server.hpp"
+#include "sim_server/transport/lcm_codec.hpp"
+
+namespace tunesim::app {
+
+namespace {
+std::string paused_json(bool paused) {
+  nlohmann::ordered_json j;
+  j["paused"] = paused;
+  return j.dump();
+}
+}  // namespace
+
+void Server::handle_request(const tunesim::request_t& r) {
+  using R = tunesim::request_t;
+  switch (r.kind) {
+    case R::PAUSE:
+      loop_->post([this, r](SimLoop& loop) {
+        loop.pause();
+        request_state_publish();
+        reply_ok(r, static_cast<int64_t>(loop.world().tick), paused_json(true));
+      });
+      return;
+    case R::PLAY:
+      loop_->post([this, r](SimLoop& loop) {
+        loop.play();
+        reply_ok(r, static_cast<int64_t>(loop.world().tick), paused_json(false));
+      });
+      return;
+    case R::STEP:
+      handle_step(r);
+      return;
+    case R::SET_RUN_MODE:
+      loop_->post([this, r](SimLoop& loop) {
+        const RunMode mode = static_cast<RunMode>(r.mode);
+        loop.set_run_mode(mode, r.factor);
+        nlohmann::ordered_json j;
+        j["mode"] = to_string(mode);
+        j["factor"] = loop.speed_factor();
+        reply_ok(r, static_cast<int64_t>(loop.world().tick), j.dump());
+      });
+      return;
+    case R::RESET_CAR:
+      // Through the input system, so history records it like any other input event.
+      loop_->post([this, r](SimLoop& loop) {
+        loop.live_inputs().events.push_back(InputEvent::ResetCar);
+        when_applied(loop, [this, r](uint64_t tick) {
+          nlohmann::ordered_json j;
+          j["applied_tick"] = tick;
+          reply_ok(r, static_cast<int64_t>(tick), j.dump());
+        });
+      });
+      return;
+    case R::GET_TUNING:
+      reply_ok(r, static_cast<int64_t>(collect_status(false).tick), tuning_.get_json());
+      return;
+    case R::SET_TUNING:
+    case R::SET_TUNING_VALUES:
+      handle_tuning_request(r);
+      return;
+    case R::GET_STATUS: {
+      const tunesim::status_t s = collect_status(false);
+      reply_ok(r, s.tick, status_json(s));
+      return;
+    }
+    default:
+      if (handle_replay_request(r)) return;
+      reply_error(r, std::string("request_t.kind = ") + std::to_string(r.kind) + " (" + request_kind_name(r.kind) +
+                         ") is not handled by this server");
+  }
+}
+
+void Server::handle_step(const tunesim::request_t& r) {
+  loop_->post([this, r](SimLoop& loop) {
+    PendingStep p;
+    p.request = r;
+    p.from_tick = loop.world().tick;
+    loop.step(static_cast<uint64_t>(r.count));  // pauses first when playing
+    p.target_tick = p.from_tick + loop.steps_pending();
+    pending_steps_.push_back(std::move(p));
+  });
+}
+
+void Server::handle_tuning_request(const tunesim::request_t& r) {
+  const std::string source = "client " + r.client_id + " request " + std::to_string(r.request_id);
+  TuningChange change = r.kind == tunesim::request_t::SET_TUNING ? tuning_.accept_toml(r.text, source)
+                                                                 : tuning_.accept_assignments(r.text, source);
+  if (!change.ok()) {
+    ++stats_.rejected;
+    reply_error(r, change.error);
+    return;
+  }
+  log_info("tuning revision " + std::to_string(change.revision) + " accepted from " + source);
+  loop_->post([this, r, change = std::move(change)](SimLoop& loop) {
+    loop.live_inputs().tuning = change.physics;
+    when_applied(loop, [this, r, revision = change.revision, warnings = change.warnings](uint64_t tick) {
+      tuning_.mark_applied(revision, static_cast<int64_t>(tick));
+      publish_tuning();
+      nlohmann::ordered_json j;
+      j["revision"] = revision;
+      j["applied_tick"] = tick;
+      j["warnings"] = warnings;
+      reply_ok(r, static_cast<int64_t>(tick), j.dump());
+    });
+  });
+}
+
+}  // namespace tunesim::app

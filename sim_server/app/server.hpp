@@ -1,0 +1,147 @@
+#pragma once
+// The daemon: wires track, tuning, SimLoop, transport and (when built) replay and frames.
+// Threads: the bus thread decodes + validates messages and post()s commands to the SimLoop;
+// the sim thread runs SimLoop::run() and publishes STATE / EVENTS / acks (TickPublisher);
+// the main thread publishes STATUS (1 Hz) and waits for shutdown.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <tunesim/frame_request_t.hpp>
+#include <tunesim/input_t.hpp>
+#include <tunesim/reply_t.hpp>
+#include <tunesim/request_t.hpp>
+#include <tunesim/status_t.hpp>
+
+#include "sim_server/app/reply_cache.hpp"
+#include "sim_server/app/server_options.hpp"
+#include "sim_server/app/server_stats.hpp"
+#include "sim_server/app/tuning_service.hpp"
+#include "sim_server/core/clock.hpp"
+#include "sim_server/core/sim_loop.hpp"
+#include "sim_server/transport/bus.hpp"
+
+namespace tunesim::app {
+
+struct ReplayBridge;  // replay_requests.cpp
+struct FrameBridge;   // frame_requests.cpp
+
+class Server final : public TickPublisher {
+ public:
+  explicit Server(ServerOptions options);
+  ~Server() override;
+  // Loads track and tuning, creates the world, the bus and the subscriptions. Empty on success.
+  std::string init();
+  // Starts the bus and sim threads.
+  std::string start();
+  // Main thread: publishes STATUS at 1 Hz until stop is set (checked every 20 ms).
+  void run_status_loop(const std::atomic<bool>& stop);
+  // Stops the sim thread, then the bus; returns within ~200 ms.
+  void shutdown();
+
+  // TickPublisher (sim thread)
+  void on_tick(const SimLoop& loop, const TickInputs& applied, const TickReport& report) override;
+  void on_update(const SimLoop& loop) override;
+
+  // --- shared with replay_requests.cpp / frame_requests.cpp ---
+  const ServerOptions& options() const { return options_; }
+  SimLoop& loop() { return *loop_; }
+  transport::Bus& bus() { return *bus_; }
+  ServerStats& stats() { return stats_; }
+  std::string channel(const char* name) const;
+  // Replies (any thread): publishes, caches, counts.
+  void reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick, const std::string& payload);
+  void reply_error(const tunesim::request_t& r, const std::string& error);
+  void reply_ok(const tunesim::request_t& r, int64_t tick, const std::string& payload = "{}");
+  // Sim thread: fn(tick that applies what was posted so far). Immediate when paused with no steps.
+  void when_applied(SimLoop& loop, std::function<void(uint64_t)> fn);
+  void request_state_publish() { force_state_ = true; }   // sim thread
+  void publish_sim_event(int16_t kind, const char* name, double value, const std::string& text);  // sim thread
+
+ private:
+  void on_input_bytes(const transport::ReceivedMessage& m);
+  void on_request_bytes(const transport::ReceivedMessage& m);
+  void on_frame_request_bytes(const transport::ReceivedMessage& m);
+  void handle_request(const tunesim::request_t& r);        // requests.cpp
+  void handle_tuning_request(const tunesim::request_t& r); // requests.cpp
+  void handle_step(const tunesim::request_t& r);           // requests.cpp
+  void publish_state(const SimLoop& loop);
+  void publish_tuning();
+  tunesim::status_t collect_status(bool take_window);
+  void publish_ack(const std::string& client_id, int64_t seq, bool ok, int64_t tick, const std::string& error);
+
+  ServerOptions options_;
+  int state_every_ = 10;
+  int64_t start_ns_ = 0;
+  std::unique_ptr<Track> track_;
+  std::string track_text_;
+  TuningService tuning_;
+  SteadyClock clock_;
+  std::unique_ptr<SimLoop> loop_;
+  std::unique_ptr<transport::Bus> bus_;
+  ReplyCache replies_;
+  ServerStats stats_;
+  std::shared_ptr<ReplayBridge> replay_;  // shared_ptr: deletable where the type is incomplete
+  std::shared_ptr<FrameBridge> frames_;
+  // replay_requests.cpp / frame_requests.cpp
+  std::string init_replay();
+  std::string init_frames();
+  void stop_frames();
+  bool handle_replay_request(const tunesim::request_t& r);  // true when r is a replay kind
+  void handle_frame_request(const tunesim::frame_request_t& r);
+  int8_t replay_mode_on_sim_thread() const;
+  std::string replay_status_json();
+  int32_t frame_queue_depth() const;
+
+  // transport thread only
+  std::map<std::string, int64_t> last_input_seq_;
+
+  // sim thread only
+  struct PendingStep {
+    tunesim::request_t request;
+    uint64_t from_tick = 0;
+    uint64_t target_tick = 0;
+  };
+  std::vector<PendingStep> pending_steps_;
+  bool force_state_ = true;
+  uint64_t last_state_tick_ = UINT64_MAX;
+
+  // sim -> status thread
+  struct SimSummary {
+    uint64_t tick = 0;
+    double tick_dt_s = 0.001;
+    bool paused = false;
+    int8_t run_mode = 0;
+    double speed_factor = 1.0;
+    int8_t replay_mode = 0;
+    uint64_t ticks_total = 0;
+    uint64_t deadline_resets = 0;
+    int32_t command_queue_depth = 0;
+  };
+  mutable std::mutex summary_mutex_;
+  SimSummary summary_;
+  std::string replay_json_ = "{}";  // under summary_mutex_
+
+  std::atomic<bool> sim_stop_{false};
+  std::thread sim_thread_;
+  bool started_ = false;
+  // status rate window
+  int64_t window_start_ns_ = 0;
+  uint64_t window_start_ticks_ = 0;
+  double achieved_rate_hz_ = 0;
+  double real_time_factor_ = 0;
+  Percentiles last_lateness_;
+  std::mutex status_mutex_;
+};
+
+// status_t as a JSON object (GET_STATUS payload).
+std::string status_json(const tunesim::status_t& s);
+
+}  // namespace tunesim::app

@@ -1,0 +1,96 @@
+#include "sim_server/app/server_options.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <sstream>
+
+#include "sim_server/app/log.hpp"
+
+#ifndef TUNESIM_DEFAULT_DATA_DIR
+#define TUNESIM_DEFAULT_DATA_DIR "data"
+#endif
+
+namespace tunesim::app {
+
+namespace {
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+}  // namespace
+
+int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& error) {
+  CLI::App app{"tunesim-server: the tunesim simulation daemon. Runs the car at a fixed tick rate and\n"
+               "serves STATE / STATUS / EVENTS / TUNING and INPUT / REQUEST / FRAME_REQUEST over\n"
+               "LCM or Cyclone DDS (channels TUNESIM/<instance>/..., see msgs/README.md).",
+               "tunesim-server"};
+  app.set_config("--config", "", "TOML config file with the same keys as the long options");
+  app.add_option("--transport", o.transport.transport, "lcm | dds")->capture_default_str();
+  app.add_option("--lcm-url", o.transport.lcm_url,
+                 "LCM URL (default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)");
+  app.add_option("--dds-domain", o.transport.dds_domain, "DDS domain id [0, 230]")->capture_default_str();
+  app.add_option("--instance", o.instance, "instance name in channel names TUNESIM/<instance>/...")
+      ->capture_default_str();
+  app.add_option("--dt", o.dt_s, "tick length in seconds, (0, 0.05]")->capture_default_str();
+  app.add_option("--mode", o.mode, "run mode: realtime | factor | max")->capture_default_str();
+  app.add_option("--factor", o.factor, "speed factor for --mode factor, (0, 100]")->capture_default_str();
+  app.add_option("--state-rate-hz", o.state_rate_hz, "STATE rate in Hz, [1, 1/dt] (1/dt = every tick)")
+      ->capture_default_str();
+  app.add_option("--track", o.track_path, "track TOML file (default data/tracks/gym.toml)");
+  auto* tuning = app.add_option("--tuning", o.tuning_path, "designer tuning TOML (default data/tunings/default.toml)");
+  app.add_option("--log-level", o.log_level, "debug | info | warn | error | off")->capture_default_str();
+  app.add_flag("--daemon", o.daemon, "detach into the background once started (see --pid-file)");
+  app.add_option("--pid-file", o.pid_file, "write the daemon's pid to this file (removed at exit)");
+  app.add_option("--log-file", o.log_file, "with --daemon: append the log to this file");
+  app.add_flag("--paused", o.start_paused, "start paused (tick 0 until PLAY or STEP)");
+  app.add_option("--record", o.record, "record replay history from the start: true | false")->capture_default_str();
+  app.add_option("--render", o.render, "start the offscreen frame renderer: true | false")->capture_default_str();
+  app.add_option("--inject-desync", o.inject_desync,
+                 "fault injection for tests: perturb COMPONENT.FIELD after tick TICK of a replay (TICK:COMPONENT.FIELD)");
+  app.add_flag("--json", o.print_json, "print the effective settings as one JSON line at start");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    if (rc != 0) error = e.what();
+    return rc == 0 ? 0 : 2;
+  }
+  o.tuning_path_given = tuning->count() > 0 || !o.tuning_path.empty();
+  if (o.track_path.empty()) o.track_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tracks/gym.toml";
+  if (o.tuning_path.empty()) o.tuning_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tunings/default.toml";
+  return -1;
+}
+
+std::vector<std::string> validate_server_options(const ServerOptions& o) {
+  std::vector<std::string> errors;
+  if (auto e = transport::validate_transport_options(o.transport); !e.empty()) errors.push_back(e);
+  bool name_ok = !o.instance.empty() && o.instance.size() <= 32;
+  for (char c : o.instance)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) name_ok = false;
+  if (!name_ok) errors.push_back("instance = '" + o.instance + "' must be 1..32 characters of [A-Za-z0-9_-]");
+  const bool dt_ok = std::isfinite(o.dt_s) && o.dt_s > 0 && o.dt_s <= 0.05;
+  if (!dt_ok) errors.push_back("dt = " + num(o.dt_s) + " s out of range (0, 0.05]");
+  if (o.mode != "realtime" && o.mode != "factor" && o.mode != "max")
+    errors.push_back("mode = '" + o.mode + "' is not one of: realtime, factor, max");
+  if (!(std::isfinite(o.factor) && o.factor > 0 && o.factor <= 100))
+    errors.push_back("factor = " + num(o.factor) + " out of range (0, 100]");
+  if (dt_ok) {
+    const double max_rate = 1.0 / o.dt_s;
+    if (!(std::isfinite(o.state_rate_hz) && o.state_rate_hz >= 1 && o.state_rate_hz <= max_rate * (1 + 1e-9)))
+      errors.push_back("state-rate-hz = " + num(o.state_rate_hz) + " out of range [1, " + num(max_rate) +
+                       "] (1/dt = every tick)");
+  }
+  LogLevel level;
+  if (!parse_log_level(o.log_level, level))
+    errors.push_back("log-level = '" + o.log_level + "' is not one of: debug, info, warn, error, off");
+  return errors;
+}
+
+int state_every_ticks(const ServerOptions& o) {
+  const double ticks = 1.0 / (o.dt_s * o.state_rate_hz);
+  const long n = std::lround(ticks);
+  return n < 1 ? 1 : static_cast<int>(n);
+}
+
+}  // namespace tunesim::app

@@ -1,0 +1,40 @@
+#pragma once
+// Daemon settings: command line options and the optional TOML config file (--config FILE,
+// same keys as the long options, e.g. `mode = "max"`). Validated once, with errors naming the
+// option, the value and the allowed range.
+#include <string>
+#include <vector>
+
+#include "sim_server/transport/bus_factory.hpp"
+
+namespace tunesim::app {
+
+struct ServerOptions {
+  transport::TransportOptions transport;  // --transport, --lcm-url, --dds-domain
+  std::string instance = "sim";           // [A-Za-z0-9_-], 1..32 chars
+  double dt_s = 0.001;                    // (0, 0.05] s
+  std::string mode = "realtime";          // realtime | factor | max
+  double factor = 1.0;                    // (0, 100], factor mode
+  double state_rate_hz = 100;             // [1, 1/dt]; 1/dt = every tick
+  std::string track_path;                 // default <source>/data/tracks/gym.toml
+  std::string tuning_path;                // default <source>/data/tunings/default.toml
+  bool tuning_path_given = false;         // a missing default tuning falls back to built-in defaults
+  std::string log_level = "info";
+  bool daemon = false;
+  std::string pid_file;
+  std::string log_file;                   // --daemon: where stderr goes (default /dev/null)
+  bool start_paused = false;
+  bool record = true;                     // replay recording on at start (when available)
+  bool render = true;                     // start the frame renderer (when available)
+  std::string inject_desync;              // TICK:COMPONENT.FIELD, off when empty
+  bool print_json = false;                // --json: print the effective settings as JSON at start
+};
+
+// Parses argv (and --config). Returns -1 to continue, else the exit status (0 after --help).
+int parse_server_options(int argc, char** argv, ServerOptions& out, std::string& error);
+// All problems, each naming option, value and range; empty when valid.
+std::vector<std::string> validate_server_options(const ServerOptions& o);
+// Ticks between STATE messages: max(1, round(1 / (dt * rate))).
+int state_every_ticks(const ServerOptions& o);
+
+}  // namespace tunesim::app

@@ -1,0 +1,48 @@
+#pragma once
+// Counters and timing windows the daemon reports in STATUS. Counters are atomics (any thread);
+// the lateness window is filled by the sim thread and drained once a second.
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace tunesim::app {
+
+struct Percentiles {
+  double p50_ms = 0, p99_ms = 0, max_ms = 0;
+  size_t samples = 0;
+};
+// Nearest-rank percentiles of nanosecond samples (sorts the vector).
+Percentiles percentiles_ms(std::vector<int64_t>& samples_ns);
+
+class ServerStats {
+ public:
+  std::atomic<int64_t> messages_received{0};
+  std::atomic<int64_t> inputs_applied{0};
+  std::atomic<int64_t> requests_handled{0};
+  std::atomic<int64_t> requests_repeated{0};
+  std::atomic<int64_t> malformed{0};
+  std::atomic<int64_t> rejected{0};
+  std::atomic<int64_t> dropped{0};
+
+  // Sim thread: one lateness sample per rate-limited tick.
+  void add_lateness_ns(int64_t ns);
+  // Status thread: the samples since the last call.
+  std::vector<int64_t> take_lateness();
+
+  void saw_client(const std::string& id);
+  int32_t clients_seen() const;
+  std::vector<std::string> recent_clients() const;  // at most 64, most recent last
+
+ private:
+  std::mutex lateness_mutex_;
+  std::vector<int64_t> lateness_ns_;
+  mutable std::mutex clients_mutex_;
+  std::set<std::string> clients_;  // bounded to 100000 ids
+  std::deque<std::string> recent_;
+};
+
+}  // namespace tunesim::app

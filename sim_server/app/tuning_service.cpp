@@ -1,0 +1,166 @@
+#include "sim_server/app/tuning_service.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "sim_server/config/tuning_file.hpp"
+#include "sim_server/tuning/set_parameter.hpp"
+#include "sim_server/tuning/solver.hpp"
+
+namespace tunesim::app {
+
+namespace {
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) {
+    if (!s.empty()) s += "; ";
+    s += l;
+  }
+  return s;
+}
+}  // namespace
+
+std::string physics_params_json(const PhysicsParams& params, const std::vector<std::string>& binding_limits, bool forced) {
+  nlohmann::ordered_json j;
+  nlohmann::ordered_json physics = nlohmann::ordered_json::object();
+  PhysicsParams p = params;
+  for_each_field(p, [&](const std::string& name, auto& value) { physics[name] = value; });
+  j["physics"] = physics;
+  j["binding_limits"] = binding_limits;
+  j["forced"] = forced;
+  return j.dump();
+}
+
+std::string TuningService::load_initial(const std::string& path, bool path_given, double dt_s) {
+  dt_s_ = dt_s;
+  DesignerParams designer = default_designer_params();
+  std::string source = "built-in defaults";
+  std::ifstream probe(path);
+  if (probe.good()) {
+    auto r = load_tuning_file(path);
+    if (auto* e = std::get_if<TuningFileError>(&r)) return e->message;
+    designer = std::get<DesignerParams>(r);
+    source = path;
+  } else if (path_given) {
+    return "tuning = '" + path + "': cannot open the file";
+  }
+  const SolveResult solved = solve(designer, dt_s_, false);
+  if (!solved.ok) {
+    std::vector<std::string> msgs;
+    for (const auto& e : solved.errors) msgs.push_back(e.message);
+    return source + ": " + join(msgs);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  designer_ = designer;
+  physics_ = solved.physics;
+  derived_json_ = physics_params_json(solved.physics, solved.binding_limits, solved.forced);
+  warnings_ = solved.binding_limits;
+  source_ = source;
+  revision_ = applied_revision_ = 0;
+  return "";
+}
+
+TuningChange TuningService::accept(DesignerParams designer, const std::string& source) {
+  TuningChange change;
+  const SolveResult solved = solve(designer, dt_s_, false);
+  if (!solved.ok) {
+    std::vector<std::string> msgs;
+    for (const auto& e : solved.errors) msgs.push_back(e.message);
+    change.error = join(msgs);
+    if (change.error.empty()) change.error = "tuning rejected by the solver";
+    return change;
+  }
+  change.designer = designer;
+  change.physics = solved.physics;
+  change.warnings = solved.binding_limits;
+  std::lock_guard<std::mutex> lock(mutex_);
+  designer_ = designer;
+  physics_ = solved.physics;
+  derived_json_ = physics_params_json(solved.physics, solved.binding_limits, solved.forced);
+  warnings_ = solved.binding_limits;
+  source_ = source;
+  change.revision = ++revision_;
+  return change;
+}
+
+TuningChange TuningService::accept_toml(const std::string& text, const std::string& source) {
+  auto r = parse_tuning_toml(text, "request_t.text");
+  if (auto* e = std::get_if<TuningFileError>(&r)) {
+    TuningChange c;
+    c.error = e->message;
+    return c;
+  }
+  return accept(std::get<DesignerParams>(r), source);
+}
+
+TuningChange TuningService::accept_assignments(const std::string& text, const std::string& source) {
+  DesignerParams designer;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    designer = designer_;
+  }
+  std::string normalized = text;
+  for (char& c : normalized)
+    if (c == ';' || c == '\n' || c == '\r' || c == '\t') c = ' ';
+  std::istringstream in(normalized);
+  std::string assignment;
+  std::vector<std::string> errors;
+  int count = 0;
+  while (in >> assignment) {
+    ++count;
+    if (auto e = set_parameter_assignment(designer, assignment); !e.empty()) errors.push_back(e);
+  }
+  TuningChange c;
+  if (count == 0) errors.push_back("request_t.text has no key=value pair");
+  if (!errors.empty()) {
+    c.error = join(errors);
+    return c;
+  }
+  return accept(designer, source);
+}
+
+void TuningService::mark_applied(int64_t revision, int64_t tick) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (revision > applied_revision_) {
+    applied_revision_ = revision;
+    applied_tick_ = tick;
+  }
+}
+
+PhysicsParams TuningService::initial_physics() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return physics_;
+}
+int64_t TuningService::revision() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return revision_;
+}
+int64_t TuningService::applied_revision() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return applied_revision_;
+}
+
+tunesim::tuning_t TuningService::message() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  tunesim::tuning_t t;
+  t.revision = revision_;
+  t.applied_tick = applied_tick_;
+  t.source = source_;
+  t.designer_toml = tuning_to_toml(designer_);
+  t.derived_json = derived_json_;
+  return t;
+}
+
+std::string TuningService::get_json() const {
+  const tunesim::tuning_t t = message();
+  nlohmann::ordered_json j;
+  j["revision"] = t.revision;
+  j["applied_tick"] = t.applied_tick;
+  j["source"] = t.source;
+  j["designer_toml"] = t.designer_toml;
+  j["derived"] = nlohmann::json::parse(t.derived_json, nullptr, false);
+  return j.dump();
+}
+
+}  // namespace tunesim::app
