@@ -21,10 +21,3 @@ target_include_directories(tunesim_render PUBLIC ${CMAKE_SOURCE_DIR})
 target_include_directories(tunesim_render PRIVATE ${TUNESIM_GL_INCLUDE_DIR} ${TUNESIM_OSMESA_INCLUDE_DIR})
 target_link_libraries(tunesim_render PUBLIC tunesim_core tunesim_physics Eigen3::Eigen Threads::Threads
   PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
-
-# The render bench lives in bench/ once bench/CMakeLists.txt exists; until then it is built here.
-if(TUNESIM_BENCH AND NOT EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt
-   AND EXISTS ${CMAKE_SOURCE_DIR}/bench/render_bench.cpp)
-  add_executable(tunesim-render-bench ${CMAKE_SOURCE_DIR}/bench/render_bench.cpp)
-  target_link_libraries(tunesim-render-bench PRIVATE tunesim_render CLI11::CLI11 nlohmann_json::nlohmann_json)
-endif()

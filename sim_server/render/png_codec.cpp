@@ -1,6 +1,7 @@
 #include "sim_server/render/png_codec.hpp"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <cstring>
 
@@ -77,6 +78,7 @@ std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, cons
                options.keep_alpha ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, options.compression_level);
+  if (options.run_length) png_set_compression_strategy(png, Z_RLE);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, filter_flags(options.filter));
   png_write_info(png, info);
   if (options.keep_alpha) {

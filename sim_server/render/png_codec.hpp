@@ -12,6 +12,7 @@ struct PngEncodeOptions {
   int compression_level = 1;  // zlib level [0, 9]; 1 is fast and still ~10x smaller than raw
   PngFilter filter = PngFilter::Sub;
   bool keep_alpha = false;     // false writes RGB (alpha is always 255 in frames)
+  bool run_length = false;     // zlib Z_RLE strategy (measured slower than level 1 here)
 };
 
 // rgba: width * height * 4 bytes, rows top to bottom. Returns the PNG file bytes; empty (and

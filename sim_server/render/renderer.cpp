@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
@@ -321,6 +322,14 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
   }
   const GlApi& gl = g.gl();
   const int w = params.width, h = params.height;
+  auto mark = std::chrono::steady_clock::now();
+  auto phase = [&](double* ms) {
+    if (!options_.profile_phases) return;
+    gl.Finish();
+    const auto now = std::chrono::steady_clock::now();
+    *ms = std::chrono::duration<double, std::milli>(now - mark).count();
+    mark = now;
+  };
   while (gl.GetError() != GL_NO_ERROR) {
   }
 
@@ -352,43 +361,12 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
   gl.ActiveTexture(GL_TEXTURE0);
   gl.BindTexture(GL_TEXTURE_CUBE_MAP, g.sky_texture);
 
-  // Sky behind everything.
-  gl.Disable(GL_DEPTH_TEST);
-  gl.Disable(GL_BLEND);
-  gl.Disable(GL_CULL_FACE);
-  gl.DepthMask(GL_FALSE);
-  gl.UseProgram(g.sky_background.id());
-  set_matrix(gl, g.sky_background, "u_inv_rotation_projection", inv_rot_proj);
-  gl.Uniform1i(g.sky_background.uniform(gl, "u_sky"), 0);
-  gl.BindVertexArray(g.empty_vao);
-  gl.DrawArrays(GL_TRIANGLES, 0, 3);
-
   gl.Enable(GL_DEPTH_TEST);
   gl.DepthFunc(GL_LESS);
   gl.DepthMask(GL_TRUE);
 
-  // Ground and track surface.
-  if (scene_) {
-    gl.UseProgram(g.surface.id());
-    set_matrix(gl, g.surface, "u_view_proj", view_proj);
-    gl.Uniform3f(g.surface.uniform(gl, "u_eye_m"), eye[0], eye[1], eye[2]);
-    gl.Uniform3f(g.surface.uniform(gl, "u_light_dir"), kLightDir[0], kLightDir[1], kLightDir[2]);
-    gl.Uniform1f(g.surface.uniform(gl, "u_fog_distance_m"), static_cast<float>(options_.fog_distance_m));
-    gl.Uniform1f(g.surface.uniform(gl, "u_half_width_m"), static_cast<float>(scene_->half_width_m));
-    gl.Uniform1i(g.surface.uniform(gl, "u_sky"), 0);
-    if (g.ground.index_count > 0) {
-      gl.Uniform1i(g.surface.uniform(gl, "u_mode"), 2);
-      gl.BindVertexArray(g.ground.vao);
-      gl.DrawElements(GL_TRIANGLES, g.ground.index_count, GL_UNSIGNED_INT, nullptr);
-    }
-    if (g.track.index_count > 0) {
-      gl.Uniform1i(g.surface.uniform(gl, "u_mode"), scene_->flat_plane ? 1 : 0);
-      gl.BindVertexArray(g.track.vao);
-      gl.DrawElements(GL_TRIANGLES, g.track.index_count, GL_UNSIGNED_INT, nullptr);
-    }
-  }
-
-  // Debug shapes and blockers.
+  // Opaque geometry near to far (early depth rejection), the sky last on the far plane.
+  // Debug shapes and blockers first.
   static const SceneGeometry kNoScene;
   const DebugScene shapes = build_debug_scene(world, scene_ ? *scene_ : kNoScene);
   gl.UseProgram(g.solid.id());
@@ -398,12 +376,52 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
   draw_instances(gl, g.cylinder, shapes.cylinders);
   draw_instances(gl, g.sphere, shapes.spheres);
 
+  phase(&phases_.shapes_ms);
+
+  // Track surface, then the ground under it.
+  if (scene_) {
+    gl.UseProgram(g.surface.id());
+    set_matrix(gl, g.surface, "u_view_proj", view_proj);
+    gl.Uniform3f(g.surface.uniform(gl, "u_eye_m"), eye[0], eye[1], eye[2]);
+    gl.Uniform3f(g.surface.uniform(gl, "u_light_dir"), kLightDir[0], kLightDir[1], kLightDir[2]);
+    gl.Uniform1f(g.surface.uniform(gl, "u_fog_distance_m"), static_cast<float>(options_.fog_distance_m));
+    gl.Uniform1f(g.surface.uniform(gl, "u_half_width_m"), static_cast<float>(scene_->half_width_m));
+    const Vec3 sun = sun_direction(g.sky);
+    const double sun_xy = std::max(1e-9, std::hypot(sun.x(), sun.y()));
+    gl.Uniform2f(g.surface.uniform(gl, "u_sun_dir_xy"), static_cast<float>(sun.x() / sun_xy),
+                 static_cast<float>(sun.y() / sun_xy));
+    if (g.track.index_count > 0) {
+      gl.Uniform1i(g.surface.uniform(gl, "u_mode"), scene_->flat_plane ? 1 : 0);
+      gl.BindVertexArray(g.track.vao);
+      gl.DrawElements(GL_TRIANGLES, g.track.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+    if (g.ground.index_count > 0) {
+      gl.Uniform1i(g.surface.uniform(gl, "u_mode"), 2);
+      gl.BindVertexArray(g.ground.vao);
+      gl.DrawElements(GL_TRIANGLES, g.ground.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+  }
+
+  phase(&phases_.surface_ms);
+
   const float line_scale = std::max(1.0f, static_cast<float>(h) / 360.0f);
   gl.UseProgram(g.line.id());
   set_matrix(gl, g.line, "u_view_proj", view_proj);
   draw_lines(gl, g.lines, shapes.normal_lines, std::min(g.line_width_max, 2.0f * line_scale));
   draw_lines(gl, g.lines, shapes.trail_lines, std::min(g.line_width_max, 3.0f * line_scale));
   gl.LineWidth(1.0f);
+
+  // Sky where nothing was drawn.
+  gl.DepthFunc(GL_LEQUAL);
+  gl.DepthMask(GL_FALSE);
+  gl.UseProgram(g.sky_background.id());
+  set_matrix(gl, g.sky_background, "u_inv_rotation_projection", inv_rot_proj);
+  gl.Uniform1i(g.sky_background.uniform(gl, "u_sky"), 0);
+  gl.BindVertexArray(g.empty_vao);
+  gl.DrawArrays(GL_TRIANGLES, 0, 3);
+
+  gl.DepthFunc(GL_LESS);
+  phase(&phases_.sky_ms);
 
   // Translucent chassis: back faces, then front faces, blended, no depth writes.
   gl.UseProgram(g.solid.id());
@@ -419,6 +437,7 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
   gl.Disable(GL_BLEND);
   gl.DepthMask(GL_TRUE);
   gl.BindVertexArray(0);
+  phase(&phases_.translucent_ms);
 
   // Read back (bottom-to-top) and flip into top-to-bottom rows.
   const size_t row_bytes = static_cast<size_t>(w) * 4;
@@ -442,6 +461,7 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
     r.error = "rendered frame is entirely black (OSMesa rendering failed)";
     return r;
   }
+  phase(&phases_.readback_ms);
   if (params.hud) draw_hud(rgba, w, h, world, overlay);
 
   r.width = w;
@@ -457,6 +477,7 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
     r.bytes = std::move(rgba);
   }
   r.ok = true;
+  phase(&phases_.encode_ms);
   r.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -20,6 +20,17 @@ struct RendererOptions {
   SkyParams sky;
   PngEncodeOptions png;
   double fog_distance_m = 300;  // distance at which fog reaches 1 - 1/e
+  bool profile_phases = false;  // glFinish after each phase and time it (slower; for benches)
+};
+
+// Milliseconds per phase of the last render() when profile_phases is set.
+struct RenderPhaseTimes {
+  double shapes_ms = 0;    // opaque debug shapes and blockers (incl. set-up, sky cube redraw)
+  double surface_ms = 0;   // ground and track
+  double sky_ms = 0;       // lines + sky background
+  double translucent_ms = 0;  // chassis
+  double readback_ms = 0;  // glReadPixels + flip
+  double encode_ms = 0;    // HUD + PNG
 };
 
 class Renderer {
@@ -41,6 +52,7 @@ class Renderer {
   std::string set_sky(const SkyParams& sky);
   const SkyParams& sky() const;
   uint64_t sky_renders() const;  // times the cube map was drawn
+  const RenderPhaseTimes& last_phase_times() const { return phases_; }
 
   FrameResult render(const World& world, const FrameOverlay& overlay, const FrameParams& params);
 
@@ -50,6 +62,7 @@ class Renderer {
   std::unique_ptr<Gpu> gpu_;
   std::unique_ptr<SceneGeometry> scene_;
   std::string init_error_ = "renderer not initialised";
+  RenderPhaseTimes phases_;
 };
 
 }  // namespace tunesim
