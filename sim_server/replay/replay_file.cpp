@@ -178,12 +178,6 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
   append_file_start(buf);
   append_head_chunk(header, *start, buf);
   uint64_t chunks = 1;
-  for (const auto& [tick, snap] : rec.keyframes.frames()) {
-    if (tick == h.first_tick()) continue;
-    append_keyframe_chunk(snap, false, buf);
-    ++chunks;
-    if (buf.size() > (1u << 20)) drain();
-  }
   const auto& crcs = h.snapshot_crcs();
   for (size_t i = 0; i < crcs.size(); i += 4096) {
     append_snapshot_crcs_chunk(crcs, i, std::min(crcs.size(), i + 4096), buf);
@@ -213,6 +207,12 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
       tb.finish(buf);
       ++chunks;
     }
+  }
+  for (const auto& [tick, snap] : rec.keyframes.frames()) {
+    if (tick == h.first_tick()) continue;
+    append_keyframe_chunk(snap, false, buf);
+    ++chunks;
+    if (buf.size() > (1u << 20)) drain();
   }
   std::vector<uint8_t> end;
   ByteWriter ew(end);
