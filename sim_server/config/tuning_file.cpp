@@ -38,7 +38,7 @@ bool read_number(const toml::node& node, double& value) {
 
 void read_parameter(const ParameterInfo& info, const toml::node& node, const std::string& origin,
                     DesignerParams& out, std::vector<std::string>& problems) {
-  const std::string unit = info.unit == "1" ? "" : " " + info.unit;
+  const std::string unit = info.unit_suffix();
   if (info.kind == ParameterKind::kScalar) {
     double v = 0;
     if (!read_number(node, v)) {
@@ -79,7 +79,7 @@ bool known_section(const std::string& name) {
 std::string section_keys(const std::string& section) {
   std::string keys;
   for (const auto& info : parameter_table()) {
-    if (info.section == section) keys += (keys.empty() ? "" : ", ") + info.name;
+    if (info.section == section) append_item(keys, info.name);
   }
   return keys;
 }
@@ -87,7 +87,7 @@ std::string section_keys(const std::string& section) {
 TuningFileError make_error(std::vector<std::string> problems) {
   TuningFileError e;
   e.problems = std::move(problems);
-  for (const auto& p : e.problems) e.message += (e.message.empty() ? "" : "\n") + p;
+  for (const auto& p : e.problems) append_item(e.message, p, "\n");
   return e;
 }
 

@@ -10,16 +10,16 @@ namespace {
 ParameterInfo scalar(const char* section, const char* name, const char* unit, double def, double lo,
                      double hi, const char* description, double& (*access)(DesignerParams&),
                      bool max_exclusive = false) {
-  ParameterInfo info;
-  info.section = section;
-  info.name = name;
-  info.unit = unit;
+  ParameterInfo info;  // strings move-assigned: assigning a const char* trips a GCC 12 -Wrestrict false positive
+  info.section = std::string(section);
+  info.name = std::string(name);
+  info.unit = std::string(unit);
   info.kind = ParameterKind::kScalar;
   info.default_value = def;
   info.min_value = lo;
   info.max_value = hi;
   info.max_exclusive = max_exclusive;
-  info.description = description;
+  info.description = std::string(description);
   info.scalar = access;
   return info;
 }
@@ -27,17 +27,17 @@ ParameterInfo scalar(const char* section, const char* name, const char* unit, do
 ParameterInfo array(const char* section, const char* name, const char* unit, std::vector<double> def,
                     double lo, double hi, int min_count, int max_count, const char* description,
                     std::vector<double>& (*access)(DesignerParams&)) {
-  ParameterInfo info;
-  info.section = section;
-  info.name = name;
-  info.unit = unit;
+  ParameterInfo info;  // strings move-assigned: assigning a const char* trips a GCC 12 -Wrestrict false positive
+  info.section = std::string(section);
+  info.name = std::string(name);
+  info.unit = std::string(unit);
   info.kind = ParameterKind::kArray;
   info.default_values = std::move(def);
   info.min_value = lo;
   info.max_value = hi;
   info.min_count = min_count;
   info.max_count = max_count;
-  info.description = description;
+  info.description = std::string(description);
   info.array = access;
   return info;
 }
@@ -166,6 +166,18 @@ std::string ParameterInfo::range_text() const {
   text += format_number(max_value);
   text += max_exclusive ? ')' : ']';
   return text;
+}
+
+std::string ParameterInfo::unit_suffix() const {
+  if (unit == "1") return "";
+  std::string text(1, ' ');
+  text += unit;
+  return text;
+}
+
+void append_item(std::string& list, const std::string& item, const char* sep) {
+  if (!list.empty()) list += sep;
+  list += item;
 }
 
 const std::vector<ParameterInfo>& parameter_table() {

@@ -29,6 +29,7 @@ struct ParameterInfo {
   std::string key() const { return section + "." + name; }  // "suspension.damping_factor"
   bool in_range(double v) const;            // false for NaN
   std::string range_text() const;           // "[0, 1)" or "[0, 1]"
+  std::string unit_suffix() const;          // " kg", or "" when dimensionless
   double get(const DesignerParams& p) const { return scalar(const_cast<DesignerParams&>(p)); }
   const std::vector<double>& get_array(const DesignerParams& p) const {
     return array(const_cast<DesignerParams&>(p));
@@ -41,6 +42,9 @@ const std::vector<ParameterInfo>& parameter_table();
 const ParameterInfo* find_parameter(const std::string& key);
 // The section names in file order.
 const std::vector<std::string>& parameter_sections();
+
+// Appends item to list, separated by sep when list is not empty.
+void append_item(std::string& list, const std::string& item, const char* sep = ", ");
 
 // Shortest text that parses back to the same double ("0.3", "200000", "1e-05").
 std::string format_number(double v);

@@ -17,7 +17,7 @@ std::string trim(const std::string& s) {
 
 std::string known_keys() {
   std::string keys;
-  for (const auto& info : parameter_table()) keys += (keys.empty() ? "" : ", ") + info.key();
+  for (const auto& info : parameter_table()) append_item(keys, info.key());
   return keys;
 }
 
@@ -35,7 +35,7 @@ bool parse_number(const std::string& text, double& value) {
 std::string set_parameter(DesignerParams& params, const std::string& key, const std::string& value_text) {
   const ParameterInfo* info = find_parameter(trim(key));
   if (!info) return "unknown tuning parameter '" + trim(key) + "'; known: " + known_keys();
-  const std::string unit = info->unit == "1" ? "" : " " + info->unit;
+  const std::string unit = info->unit_suffix();
   if (info->kind == ParameterKind::kScalar) {
     double v = 0;
     if (!parse_number(value_text, v)) {

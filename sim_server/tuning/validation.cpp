@@ -25,7 +25,7 @@ namespace {
 
 void check_ranges(const DesignerParams& p, std::vector<ValidationError>& errors) {
   for (const auto& info : parameter_table()) {
-    const std::string unit = info.unit == "1" ? "" : " " + info.unit;
+    const std::string unit = info.unit_suffix();
     if (info.kind == ParameterKind::kScalar) {
       const double v = info.get(p);
       if (!info.in_range(v)) errors.push_back(make_error(info.key(), v, "in " + info.range_text() + unit));

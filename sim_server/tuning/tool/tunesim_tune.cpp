@@ -27,7 +27,7 @@ std::string parameter_help() {
     if (info.kind == ParameterKind::kScalar) {
       def = format_number(info.default_value);
     } else {
-      for (size_t i = 0; i < info.default_values.size(); ++i) def += (i ? "," : "") + format_number(info.default_values[i]);
+      for (double v : info.default_values) append_item(def, format_number(v), ",");
       def = "[" + def + "] (" + std::to_string(info.min_count) + ".." + std::to_string(info.max_count) + " values)";
     }
     char line[512];

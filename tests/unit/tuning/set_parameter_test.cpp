@@ -66,7 +66,7 @@ TEST(SetParameter, EveryTableKeyIsSettable) {
       EXPECT_EQ(info.get(p), info.min_value);
     } else {
       std::string text;
-      for (double v : info.default_values) text += (text.empty() ? "" : ",") + format_number(v);
+      for (double v : info.default_values) append_item(text, format_number(v), ",");
       EXPECT_EQ(set_parameter(p, info.key(), text), "") << info.key();
       EXPECT_EQ(info.get_array(p), info.default_values);
     }
