@@ -1,5 +1,10 @@
 #include "sim_server/render/frame_service.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <future>
@@ -39,6 +44,9 @@ struct FrameService::Impl {
 };
 
 void FrameService::Impl::run(std::promise<std::string> ready) {
+  // Per-thread on Linux; threads created from here on (llvmpipe's) inherit it. Best effort.
+  if (options.render_thread_nice > 0)
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::clamp(options.render_thread_nice, 0, 19));
   Renderer renderer(options.renderer);
   std::string error = renderer.init();
   if (error.empty()) renderer.set_scene(geometry);

@@ -11,6 +11,9 @@ struct FrameServiceOptions {
   RendererOptions renderer;
   SceneGeometryOptions geometry;
   size_t max_queue_depth = 4;  // requests waiting beyond this are refused with an error reply
+  // Nice value of the render thread, set before the context exists so that llvmpipe's worker
+  // threads (created by it) inherit it: the sim thread wins the CPU when both want it. [0, 19]
+  int render_thread_nice = 5;
 };
 
 }  // namespace tunesim
