@@ -112,7 +112,8 @@ int main(int argc, char** argv) {
   app.add_option("--dt", dt_s, "tick dt in s the dampers are clamped and stability checked for")
       ->capture_default_str();
   app.add_flag("--force", force, "accept a tuning whose effective parameters are unstable (exit 0)");
-  app.add_option("--set", assignments, "override a parameter before solving, e.g. suspension.damping_factor=0.7");
+  app.add_option("--set", assignments, "override a parameter before solving, e.g. suspension.damping_factor=0.7 (repeatable)")
+      ->allow_extra_args(false);
   app.add_flag("--print-toml", print_toml, "print the tuning as TOML (defaults filled in, overrides applied)");
   app.footer(parameter_help());
   CLI11_PARSE(app, argc, argv);

@@ -246,6 +246,14 @@ TEST(TunesimTuneTool, SetOverridesAndPrintTomlRoundTrips) {
   const RunResult r = run_tool("--json --set suspension.damping_factor=0.9 " + tuning("default"));
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(json::parse(r.out)["designer"]["suspension"]["damping_factor"].get<double>(), 0.9);
+  // Each --set takes exactly one assignment, so FILE may follow it.
+  const RunResult two = run_tool("--set suspension.damping_factor=0.8 --set body.car_mass_kg=1300 " + tuning("default") +
+                                 " --json");
+  ASSERT_EQ(two.exit_status, 0) << two.err;
+  const json t = json::parse(two.out);
+  EXPECT_EQ(t["designer"]["suspension"]["damping_factor"].get<double>(), 0.8);
+  EXPECT_EQ(t["designer"]["body"]["car_mass_kg"].get<double>(), 1300.0);
+  check_formulas(t);
   const RunResult toml = run_tool("--print-toml " + tuning("default"));
   ASSERT_EQ(toml.exit_status, 0);
   std::ifstream f(tuning("default"));
