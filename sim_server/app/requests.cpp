@@ -25,13 +25,17 @@ void Server::handle_request(const tunesim::request_t& r) {
       loop_->post([this, r](SimLoop& loop) {
         loop.pause();
         request_state_publish();
-        reply_ok(r, static_cast<int64_t>(loop.world().tick), paused_json(true));
+        at_end_of_update([this, r](const SimLoop& l) {
+          reply_ok(r, static_cast<int64_t>(l.world().tick), paused_json(true));
+        });
       });
       return;
     case R::PLAY:
       loop_->post([this, r](SimLoop& loop) {
         loop.play();
-        reply_ok(r, static_cast<int64_t>(loop.world().tick), paused_json(false));
+        at_end_of_update([this, r](const SimLoop& l) {
+          reply_ok(r, static_cast<int64_t>(l.world().tick), paused_json(false));
+        });
       });
       return;
     case R::STEP:
@@ -81,9 +85,8 @@ void Server::handle_step(const tunesim::request_t& r) {
   loop_->post([this, r](SimLoop& loop) {
     PendingStep p;
     p.request = r;
-    p.from_tick = loop.world().tick;
-    loop.step(static_cast<uint64_t>(r.count));  // pauses first when playing
-    p.target_tick = p.from_tick + loop.steps_pending();
+    p.count = static_cast<uint64_t>(r.count);
+    loop.step(p.count);  // pauses first when playing
     pending_steps_.push_back(std::move(p));
   });
 }

@@ -160,10 +160,18 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
 }
 
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
-  if (loop.paused() && loop.steps_pending() == 0)
-    fn(loop.world().tick + 1);
-  else
-    loop.after_next_tick(std::move(fn));
+  auto done = std::make_shared<bool>(false);
+  auto f = std::make_shared<std::function<void(uint64_t)>>(std::move(fn));
+  loop.after_next_tick([done, f](uint64_t tick) {
+    if (*done) return;
+    *done = true;
+    (*f)(tick);
+  });
+  at_end_of_update([done, f](const SimLoop& l) {
+    if (*done || !l.paused() || l.steps_pending() != 0) return;
+    *done = true;
+    (*f)(l.world().tick + 1);
+  });
 }
 
 // ---------------------------------------------------------------- INPUT
@@ -315,10 +323,23 @@ void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickR
 
 void Server::on_update(const SimLoop& loop) {
   const uint64_t tick = loop.world().tick;
+  if (!end_of_update_.empty()) {
+    std::vector<std::function<void(const SimLoop&)>> fns;
+    fns.swap(end_of_update_);
+    for (auto& fn : fns) fn(loop);
+  }
   if (!pending_steps_.empty()) {
     const bool idle = loop.paused() && loop.steps_pending() == 0;
     std::vector<PendingStep> still;
+    uint64_t queued = 0;  // steps of earlier pending requests not yet done
     for (auto& p : pending_steps_) {
+      if (!p.anchored) {
+        // Steps run after any tick that was already due when the command ran.
+        p.from_tick = tick;
+        p.target_tick = tick + queued + p.count;
+        p.anchored = true;
+      }
+      queued = p.target_tick > tick ? p.target_tick - tick : 0;
       if (tick >= p.target_tick || idle) {
         nlohmann::ordered_json j;
         j["from_tick"] = p.from_tick;

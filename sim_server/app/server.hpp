@@ -60,8 +60,11 @@ class Server final : public TickPublisher {
   void reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick, const std::string& payload);
   void reply_error(const tunesim::request_t& r, const std::string& error);
   void reply_ok(const tunesim::request_t& r, int64_t tick, const std::string& payload = "{}");
-  // Sim thread: fn(tick that applies what was posted so far). Immediate when paused with no steps.
+  // Sim thread: fn(tick that applies what was posted so far): after the next tick, or at the
+  // end of this update with tick + 1 when the loop is then paused with no steps pending.
   void when_applied(SimLoop& loop, std::function<void(uint64_t)> fn);
+  // Sim thread: fn at the end of this update (after its tick, if one was due).
+  void at_end_of_update(std::function<void(const SimLoop&)> fn) { end_of_update_.push_back(std::move(fn)); }
   void request_state_publish() { force_state_ = true; }   // sim thread
   void publish_sim_event(int16_t kind, const char* name, double value, const std::string& text);  // sim thread
 
@@ -106,10 +109,15 @@ class Server final : public TickPublisher {
   // sim thread only
   struct PendingStep {
     tunesim::request_t request;
+    uint64_t count = 0;
+    bool anchored = false;   // from / target are set at the end of the update that queued it
     uint64_t from_tick = 0;
     uint64_t target_tick = 0;
   };
   std::vector<PendingStep> pending_steps_;
+  // Run at the end of the current update, after its tick (if any): replies that must report
+  // the tick the loop actually stopped at (a tick already due runs after the command).
+  std::vector<std::function<void(const SimLoop&)>> end_of_update_;
   bool force_state_ = true;
   uint64_t last_state_tick_ = UINT64_MAX;
 

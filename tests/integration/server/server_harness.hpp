@@ -1,0 +1,258 @@
+#pragma once
+// Test harness: the real tunesim-server as a child process on its own LCM port / DDS domain,
+// and a client on the real Bus that collects STATE, acks, replies, TUNING, STATUS and EVENTS.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <tunesim/events_t.hpp>
+#include <tunesim/frame_t.hpp>
+#include <tunesim/input_ack_t.hpp>
+#include <tunesim/input_t.hpp>
+#include <tunesim/reply_t.hpp>
+#include <tunesim/request_t.hpp>
+#include <tunesim/state_t.hpp>
+#include <tunesim/status_t.hpp>
+#include <tunesim/tuning_t.hpp>
+
+#include "msgs/channels.hpp"
+#include "sim_server/transport/bus_factory.hpp"
+#include "sim_server/transport/lcm_bus.hpp"
+#include "sim_server/transport/lcm_codec.hpp"
+
+namespace tunesim::testing {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+struct Endpoint {
+  std::string transport;  // "lcm" or "dds"
+  int index = 0;          // distinct per test: LCM port 7700 + index, DDS domain 10 + index
+  int lcm_port() const { return 7700 + index; }
+  int dds_domain() const { return 10 + index; }
+  transport::TransportOptions options() const {
+    transport::TransportOptions o;
+    o.transport = transport;
+    o.lcm_url = "udpm://239.255.76.67:" + std::to_string(lcm_port()) + "?ttl=0";
+    o.dds_domain = dds_domain();
+    return o;
+  }
+  std::vector<std::string> server_args() const {
+    std::vector<std::string> a = {"--transport", transport};
+    if (transport == "lcm") {
+      a.push_back("--lcm-url");
+      a.push_back(options().lcm_url);
+    } else {
+      a.push_back("--dds-domain");
+      a.push_back(std::to_string(dds_domain()));
+    }
+    return a;
+  }
+};
+
+// The daemon as a child process; killed (SIGKILL) if still running at destruction.
+class ServerProcess {
+ public:
+  ServerProcess(const Endpoint& ep, std::vector<std::string> extra, const std::string& log_path) {
+    std::vector<std::string> args = {std::string(TUNESIM_BIN_DIR) + "/tunesim-server"};
+    for (auto& a : ep.server_args()) args.push_back(a);
+    for (auto& a : extra) args.push_back(a);
+    args.push_back("--render");
+    args.push_back("false");
+    pid_ = fork();
+    if (pid_ == 0) {
+      FILE* log = std::fopen(log_path.c_str(), "w");
+      if (log) dup2(fileno(log), STDERR_FILENO);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+  }
+  ~ServerProcess() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      int st;
+      waitpid(pid_, &st, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  // Sends sig, waits up to timeout; returns the exit status or -1 if still running.
+  int signal_and_wait(int sig, std::chrono::milliseconds timeout, std::chrono::milliseconds* took = nullptr) {
+    const auto t0 = Clock::now();
+    kill(pid_, sig);
+    while (Clock::now() - t0 < timeout) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        exited_ = true;
+        if (took) *took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0);
+        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    return -1;
+  }
+  bool running() {
+    int st;
+    return waitpid(pid_, &st, WNOHANG) == 0;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+};
+
+// A client as a user's would be: real bus, collects what the server publishes.
+class TestClient {
+ public:
+  explicit TestClient(const Endpoint& ep, std::string instance = "sim") : instance_(std::move(instance)) {
+    std::string err;
+    bus_ = transport::make_bus(ep.options(), &err);
+    if (!bus_) {
+      error_ = err;
+      return;
+    }
+    client_id_ = "test-" + std::to_string(getpid()) + "-" + std::to_string(ep.index);
+    sub<tunesim::state_t>("STATE", states_);
+    sub<tunesim::input_ack_t>("INPUT_ACK", acks_);
+    sub<tunesim::reply_t>("REPLY", replies_);
+    sub<tunesim::tuning_t>("TUNING", tunings_);
+    sub<tunesim::status_t>("STATUS", statuses_);
+    sub<tunesim::events_t>("EVENTS", events_);
+    sub<tunesim::frame_t>("FRAME", frames_);
+    error_ = bus_->start();
+  }
+  ~TestClient() {
+    if (bus_) bus_->stop();
+  }
+  const std::string& error() const { return error_; }
+  const std::string& client_id() const { return client_id_; }
+  transport::Bus& bus() { return *bus_; }
+  std::string channel(const char* name) const { return channels::name(instance_, name); }
+
+  template <class T>
+  struct Inbox {
+    std::vector<T> items;
+  };
+
+  // Waits until pred holds for some message of the inbox (checked on arrival); returns it.
+  template <class T>
+  std::optional<T> wait_for(Inbox<T>& box, std::function<bool(const T&)> pred, std::chrono::milliseconds timeout,
+                            size_t from = 0) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      for (size_t i = from; i < box.items.size(); ++i)
+        if (pred(box.items[i])) return box.items[i];
+      if (cv_.wait_until(lock, deadline) == std::cv_status::timeout) {
+        for (size_t i = from; i < box.items.size(); ++i)
+          if (pred(box.items[i])) return box.items[i];
+        return std::nullopt;
+      }
+    }
+  }
+  template <class T>
+  size_t count(Inbox<T>& box) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return box.items.size();
+  }
+  template <class T>
+  std::vector<T> snapshot(Inbox<T>& box) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return box.items;
+  }
+
+  tunesim::request_t make_request(int32_t kind) {
+    tunesim::request_t r{};
+    r.client_id = client_id_;
+    r.request_id = next_request_id_++;
+    r.kind = kind;
+    r.from_tick = -1;
+    r.to_tick = -1;
+    r.factor = 1.0;
+    return r;
+  }
+  // Publishes r every 250 ms until its reply arrives or timeout.
+  std::optional<tunesim::reply_t> request(const tunesim::request_t& r, std::chrono::milliseconds timeout = 8000ms) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      transport::publish_message(*bus_, channel("REQUEST"), r);
+      auto rep = wait_for<tunesim::reply_t>(
+          replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
+          250ms);
+      if (rep) return rep;
+    }
+    return std::nullopt;
+  }
+  std::optional<tunesim::reply_t> simple(int32_t kind) { return request(make_request(kind)); }
+  // Waits until the server answers (discovery done on DDS).
+  bool wait_ready(std::chrono::milliseconds timeout = 10000ms) {
+    return request(make_request(tunesim::request_t::GET_STATUS), timeout).has_value();
+  }
+
+  tunesim::input_t make_input() {
+    tunesim::input_t in{};
+    in.client_id = client_id_;
+    in.seq = next_seq_++;
+    return in;
+  }
+  void send_input(const tunesim::input_t& in) { transport::publish_message(*bus_, channel("INPUT"), in); }
+  std::optional<tunesim::input_ack_t> wait_ack(int64_t seq, std::chrono::milliseconds timeout = 3000ms) {
+    return wait_for<tunesim::input_ack_t>(
+        acks_, [&](const tunesim::input_ack_t& a) { return a.client_id == client_id_ && a.seq == seq; }, timeout);
+  }
+  std::optional<tunesim::status_t> status() {
+    auto rep = simple(tunesim::request_t::GET_STATUS);
+    if (!rep || !rep->ok) return std::nullopt;
+    // The payload is JSON; STATUS itself comes at 1 Hz. Use the next STATUS message for typed fields.
+    const size_t n = count(statuses_);
+    return wait_for<tunesim::status_t>(statuses_, [](const tunesim::status_t&) { return true; }, 2500ms, n);
+  }
+
+  Inbox<tunesim::state_t> states_;
+  Inbox<tunesim::input_ack_t> acks_;
+  Inbox<tunesim::reply_t> replies_;
+  Inbox<tunesim::tuning_t> tunings_;
+  Inbox<tunesim::status_t> statuses_;
+  Inbox<tunesim::events_t> events_;
+  Inbox<tunesim::frame_t> frames_;
+
+ private:
+  template <class T>
+  void sub(const char* name, Inbox<T>& box) {
+    bus_->subscribe(channel(name), [this, &box](const transport::ReceivedMessage& m) {
+      T msg;
+      if (!transport::decode_message(m, msg)) return;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (box.items.size() > 200000) box.items.erase(box.items.begin(), box.items.begin() + 100000);
+        box.items.push_back(std::move(msg));
+      }
+      cv_.notify_all();
+    });
+  }
+
+  std::string instance_;
+  std::unique_ptr<transport::Bus> bus_;
+  std::string error_;
+  std::string client_id_;
+  int64_t next_request_id_ = 1;
+  int64_t next_seq_ = 0;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+};
+
+}  // namespace tunesim::testing
