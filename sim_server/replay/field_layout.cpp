@@ -40,18 +40,33 @@ int FieldLayout::find(std::string_view name) const {
   return -1;
 }
 
+void FieldLayout::build_runs() {
+  runs_.clear();
+  for (const auto& f : fields_) {
+    const uint32_t size = static_cast<uint32_t>(field_type_size(f.type));
+    const bool is_bool = f.type == FieldType::Bool;
+    if (!is_bool && !runs_.empty() && !runs_.back().is_bool &&
+        runs_.back().object_offset + runs_.back().size == f.object_offset &&
+        runs_.back().image_offset + runs_.back().size == f.image_offset) {
+      runs_.back().size += size;
+      continue;
+    }
+    runs_.push_back(Run{static_cast<uint32_t>(f.object_offset), static_cast<uint32_t>(f.image_offset), size, is_bool});
+  }
+}
+
 void FieldLayout::save(const void* obj, std::vector<uint8_t>& out) const {
   const size_t start = out.size();
   out.resize(start + image_size_);
   uint8_t* dst = out.data() + start;
   const auto* src = static_cast<const unsigned char*>(obj);
-  for (const auto& f : fields_) {
-    if (f.type == FieldType::Bool) {
+  for (const Run& r : runs_) {
+    if (r.is_bool) {
       bool b;
-      std::memcpy(&b, src + f.object_offset, 1);
-      dst[f.image_offset] = b ? 1 : 0;
+      std::memcpy(&b, src + r.object_offset, 1);
+      dst[r.image_offset] = b ? 1 : 0;
     } else {
-      std::memcpy(dst + f.image_offset, src + f.object_offset, field_type_size(f.type));
+      std::memcpy(dst + r.image_offset, src + r.object_offset, r.size);
     }
   }
 }
@@ -68,12 +83,12 @@ std::string FieldLayout::check(std::span<const uint8_t> image) const {
 
 void FieldLayout::load(std::span<const uint8_t> image, void* obj) const {
   auto* dst = static_cast<unsigned char*>(obj);
-  for (const auto& f : fields_) {
-    if (f.type == FieldType::Bool) {
-      const bool b = image[f.image_offset] != 0;
-      std::memcpy(dst + f.object_offset, &b, 1);
+  for (const Run& r : runs_) {
+    if (r.is_bool) {
+      const bool b = image[r.image_offset] != 0;
+      std::memcpy(dst + r.object_offset, &b, 1);
     } else {
-      std::memcpy(dst + f.object_offset, image.data() + f.image_offset, field_type_size(f.type));
+      std::memcpy(dst + r.object_offset, image.data() + r.image_offset, r.size);
     }
   }
 }

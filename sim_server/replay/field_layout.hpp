@@ -35,6 +35,7 @@ class FieldLayout {
       const auto* at = reinterpret_cast<const unsigned char*>(&value);
       layout.add(name, static_cast<size_t>(at - base), type_of<V>(), sizeof(T));
     });
+    layout.build_runs();
     return layout;
   }
 
@@ -66,6 +67,14 @@ class FieldLayout {
     else static_assert(sizeof(V) == 0, "field type not supported by snapshots");
   }
   void add(const std::string& name, size_t object_offset, FieldType type, size_t object_size);
+  void build_runs();
+
+  // Consecutive non-bool fields adjacent both in the object and in the image: one memcpy each.
+  struct Run {
+    uint32_t object_offset, image_offset, size;
+    bool is_bool;
+  };
+  std::vector<Run> runs_;
 
   std::vector<FieldEntry> fields_;
   std::vector<std::string> names_;

@@ -1,0 +1,1 @@
+target_link_libraries(${bench_target} PRIVATE tunesim_replay tunesim_core tunesim_driver tunesim_config tunesim_tuning CLI11::CLI11 nlohmann_json::nlohmann_json)
