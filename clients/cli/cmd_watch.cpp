@@ -38,10 +38,25 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
     if (!client) return code;
     install_stop_signals();
     auto first = client->wait_state(-1, o.timeout_s);
-    if (!first)
-      return report_error(cmd, "timeout: no STATE on " + client->channel("STATE") + " within " +
-                                   std::to_string(o.timeout_s) + " s; is tunesim-server running?",
+    if (!first) {
+      // STATE only follows ticks: ask the server whether it is there and paused.
+      std::string why = "is tunesim-server running?";
+      RequestSpec status;
+      status.kind = RequestKind::GetStatus;
+      std::string rerr;
+      if (auto r = client->request(status, &rerr, 1.0); r && r->ok) {
+        const nlohmann::json& p = r->payload;
+        bool paused = p.is_object() && p.contains("paused") &&
+                      (p["paused"].is_boolean() ? p["paused"].get<bool>() : p["paused"] != 0);
+        why = paused ? "the server is paused at tick " + std::to_string(r->tick) +
+                           " (STATE is published when it ticks: play or step)"
+                     : "the server answers status but publishes no STATE";
+      }
+      return report_error(cmd,
+                          "timeout: no STATE on " + client->channel("STATE") + " within " +
+                              std::to_string(o.timeout_s) + " s; " + why,
                           kExitTimeout, o.json);
+    }
     if (a->once) {
       if (o.json) std::cout << state_json(*first).dump(2) << "\n";
       else std::cout << state_panel(*first);

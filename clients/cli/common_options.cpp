@@ -31,6 +31,9 @@ std::string finish_common_options(CommonOptions& o) {
   }
   if (o.instance.empty() || o.instance.find('/') != std::string::npos)
     return "instance = '" + o.instance + "' must be non-empty and contain no '/'";
+  // Over DDS the first messages of a new participant are lost until discovery matches the
+  // endpoints (tens of ms on loopback): resend sooner.
+  if (o.transport == "dds") o.retry_interval_s = 0.05;
   if (o.client_id.empty()) o.client_id = "tunesim-cli-" + std::to_string(::getpid());
   if (o.client_id.size() > 64)
     return "client-id = '" + o.client_id + "' is " + std::to_string(o.client_id.size()) + " chars, allowed [1, 64]";

@@ -16,7 +16,7 @@ struct CommonOptions {
   int dds_domain = 0;             // [0, 230]
   std::string instance = "sim";   // channel namespace TUNESIM/<instance>/...
   double timeout_s = 5.0;         // per request / wait, (0, 3600]
-  double retry_interval_s = 0.25; // first resend of an unanswered request; doubles up to 1 s
+  double retry_interval_s = 0.1;  // first resend of an unanswered request; doubles up to 1 s
   std::string client_id;          // default tunesim-cli-<pid>
   bool json = false;              // machine-readable output on stdout
 };

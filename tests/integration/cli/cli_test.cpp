@@ -1,0 +1,310 @@
+// The real `tunesim` binary against the real tunesim-server (a child process on its own LCM
+// port / DDS domain per test), on both transports: exit statuses and --json output.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "process.hpp"
+
+namespace tunesim::test {
+namespace {
+
+using nlohmann::json;
+
+const std::string kBin = TUNESIM_BIN_DIR;
+const std::string kSrc = TUNESIM_SOURCE_DIR;
+const std::string kCli = kBin + "/tunesim";
+const std::string kServer = kBin + "/tunesim-server";
+
+std::string lcm_url(int port) {
+  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0&recv_buf_size=2097152";
+}
+
+// Status fields may come as booleans or 0 / 1.
+bool truthy(const json& j) { return j.is_boolean() ? j.get<bool>() : j.get<double>() != 0; }
+
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+json parse_json(const RunResult& r) {
+  json j = json::parse(r.out, nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << "stdout is not JSON:\n" << r.out << "\nstderr:\n" << r.err;
+  return j;
+}
+
+class CliTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  // slot: unique per test so tests run in parallel; LCM port 7800 + slot, DDS domain 30 + slot.
+  void start_server(int slot, std::vector<std::string> extra = {}) {
+    slot_ = slot;
+    std::vector<std::string> argv{kServer};
+    for (const std::string& a : transport_args()) argv.push_back(a);
+    for (const std::string& a : {std::string("--render"), std::string("false"), std::string("--track"),
+                                 kSrc + "/data/tracks/gym.toml", std::string("--tuning"),
+                                 kSrc + "/data/tunings/default.toml"})
+      argv.push_back(a);
+    for (const std::string& a : extra) argv.push_back(a);
+    log_path_ = "/tmp/tunesim-cli-test-server-" + GetParam() + "-" + std::to_string(slot) + ".log";
+    std::string err;
+    ASSERT_TRUE(server_.start(argv, log_path_, &err)) << err;
+    for (int i = 0; i < 40; ++i) {
+      RunResult r = cli({"--timeout", "0.5", "status"}, 5);
+      if (r.exit_code == 0) return;
+      ASSERT_TRUE(server_.running()) << "tunesim-server exited:\n" << read_file(log_path_);
+    }
+    FAIL() << "tunesim-server did not answer status:\n" << read_file(log_path_);
+  }
+  void use_slot(int slot) { slot_ = slot; }
+
+  void TearDown() override {
+    if (server_.running()) {
+      int code = server_.stop();
+      EXPECT_EQ(code, 0) << "server exit status; log:\n" << read_file(log_path_);
+    }
+  }
+
+  std::vector<std::string> transport_args() const {
+    if (GetParam() == "dds") return {"--transport", "dds", "--dds-domain", std::to_string(30 + slot_)};
+    return {"--transport", "lcm", "--lcm-url", lcm_url(7800 + slot_)};
+  }
+
+  RunResult cli(const std::vector<std::string>& args, double timeout_s = 20) {
+    std::vector<std::string> argv{kCli};
+    for (const std::string& a : transport_args()) argv.push_back(a);
+    for (const std::string& a : args) argv.push_back(a);
+    return run_process(argv, timeout_s);
+  }
+
+  json state() {
+    RunResult r = cli({"--json", "watch", "--once"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return parse_json(r);
+  }
+  int64_t status_tick() {
+    RunResult r = cli({"--json", "status"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return parse_json(r)["result"]["tick"].get<int64_t>();
+  }
+
+  int slot_ = 0;
+  ChildProcess server_;
+  std::string log_path_;
+};
+
+TEST_P(CliTest, StatusReportsTheServer) {
+  start_server(0);
+  RunResult r = cli({"--json", "status"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json j = parse_json(r);
+  EXPECT_TRUE(j["ok"].get<bool>());
+  EXPECT_EQ(j["command"], "status");
+  EXPECT_EQ(j["result"]["transport"], GetParam());
+  EXPECT_GT(j["result"]["tick"].get<int64_t>(), 0);
+  EXPECT_GE(j["attempts"].get<int>(), 1);
+  // Text output too.
+  RunResult t = cli({"status"});
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("status: ok"), std::string::npos) << t.out;
+}
+
+TEST_P(CliTest, PauseStopsTicksStepAdvancesExactlyPlayResumes) {
+  start_server(1);
+  RunResult p = cli({"--json", "pause"});
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  int64_t t0 = status_tick();
+  sleep_s(0.3);
+  EXPECT_EQ(status_tick(), t0) << "ticks advanced while paused";
+  RunResult s = cli({"--json", "step", "137"});
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_EQ(parse_json(s)["tick"].get<int64_t>(), t0 + 137);
+  RunResult st = cli({"--json", "status"});
+  ASSERT_EQ(st.exit_code, 0) << st.err;
+  json sj = parse_json(st);
+  EXPECT_EQ(sj["result"]["tick"].get<int64_t>(), t0 + 137);
+  EXPECT_TRUE(truthy(sj["result"]["paused"]));
+  // No ticks, so no STATE: watch says why instead of hanging.
+  RunResult w = cli({"--timeout", "1", "watch", "--once"});
+  EXPECT_EQ(w.exit_code, 3);
+  EXPECT_NE(w.err.find("paused"), std::string::npos) << w.err;
+  ASSERT_EQ(cli({"play"}).exit_code, 0);
+  sleep_s(0.3);
+  EXPECT_GT(status_tick(), t0 + 137 + 100);
+}
+
+TEST_P(CliTest, InputChangesTheCarsState) {
+  start_server(2);
+  json before = state();
+  EXPECT_DOUBLE_EQ(before["throttle"].get<double>(), 0.0);
+  RunResult r = cli({"--json", "input", "--throttle", "1", "--steer", "0.1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json ack = parse_json(r);
+  EXPECT_TRUE(ack["ok"].get<bool>());
+  EXPECT_GE(ack["applied_tick"].get<int64_t>(), before["tick"].get<int64_t>());
+  sleep_s(1.5);
+  json after = state();
+  EXPECT_DOUBLE_EQ(after["throttle"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(after["steer"].get<double>(), 0.1);
+  EXPECT_GT(after["speed_m_per_s"].get<double>(), 1.0) << "full throttle for 1.5 s did not move the car";
+}
+
+TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
+  start_server(3);
+  struct Case {
+    std::vector<std::string> args;
+    int exit_code;
+    std::string field;
+  };
+  const Case cases[] = {
+      {{"input", "--throttle", "1.5"}, 2, "throttle = 1.5 out of range [0, 1]"},          // client check
+      {{"input", "--throttle", "1.5", "--raw"}, 1, "throttle"},                           // server check
+      {{"input", "--steer", "nan", "--raw"}, 1, "steer"},
+      {{"input", "--brake", "-0.5", "--raw"}, 1, "brake"},
+      {{"input", "--event", "warp"}, 2, "event = 'warp'"},
+      {{"step", "0"}, 2, "count = 0 out of range [1, 1000000]"},
+      {{"mode", "factor", "500"}, 2, "factor = 500 out of range (0, 100]"},
+      {{"mode", "warp"}, 2, "mode = 'warp'"},
+      {{"tune", "set", "suspension.damping_factor=7"}, 1, "damping_factor"},
+      {{"tune", "set", "nonsense.key=1"}, 1, "nonsense.key"},
+  };
+  for (const Case& c : cases) {
+    RunResult r = cli(c.args);
+    std::string cmd;
+    for (const auto& a : c.args) cmd += a + " ";
+    EXPECT_EQ(r.exit_code, c.exit_code) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.field), std::string::npos) << cmd << ": stderr does not name the field:\n" << r.err;
+  }
+  RunResult t = run_process({kCli, "--transport", "carrier-pigeon", "status"}, 10);
+  EXPECT_EQ(t.exit_code, 2);
+  EXPECT_NE(t.err.find("transport = 'carrier-pigeon' is not one of lcm, dds"), std::string::npos) << t.err;
+  // Rejected inputs changed nothing.
+  json st = state();
+  EXPECT_DOUBLE_EQ(st["throttle"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(st["steer"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(st["brake"].get<double>(), 0.0);
+  EXPECT_EQ(st["tuning_revision"].get<int64_t>(), 0);
+  // --json error documents.
+  RunResult j = cli({"--json", "input", "--throttle", "2", "--raw"});
+  EXPECT_EQ(j.exit_code, 1);
+  json e = parse_json(j);
+  EXPECT_FALSE(e["ok"].get<bool>());
+  EXPECT_NE(e["error"].get<std::string>().find("throttle"), std::string::npos);
+}
+
+TEST_P(CliTest, TuneSetKeyValueChangesThePhysics) {
+  start_server(4);
+  json before = state();
+  RunResult g = cli({"--json", "tune", "get"});
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  RunResult s = cli({"--json", "tune", "set", "suspension.grounded_length_m=0.22"});
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_TRUE(parse_json(s)["ok"].get<bool>());
+  sleep_s(2.0);  // let the car settle on the new springs
+  json after = state();
+  EXPECT_GT(after["tuning_revision"].get<int64_t>(), before["tuning_revision"].get<int64_t>());
+  // Grounded length 0.30 -> 0.22 m: the idle car sits about 8 cm lower.
+  double dz = before["position_m"][2].get<double>() - after["position_m"][2].get<double>();
+  EXPECT_NEAR(dz, 0.08, 0.03) << "z before " << before["position_m"][2] << " after " << after["position_m"][2];
+  RunResult g2 = cli({"--json", "tune", "get"});
+  ASSERT_EQ(g2.exit_code, 0);
+  EXPECT_NE(g2.out.find("0.22"), std::string::npos);
+}
+
+TEST_P(CliTest, SpyOnceSeesStateAtItsRate) {
+  start_server(5);
+  RunResult r = cli({"--json", "spy", "--once", "--duration", "1.5"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json j = parse_json(r);
+  EXPECT_EQ(j["transport"], GetParam());
+  const json* state = nullptr;
+  for (const json& c : j["channels"])
+    if (c["channel"] == "TUNESIM/sim/STATE") state = &c;
+  ASSERT_NE(state, nullptr) << r.out;
+  EXPECT_EQ((*state)["type"], "tunesim.state_t");
+  EXPECT_GT((*state)["count"].get<int64_t>(), 80);
+  EXPECT_NEAR((*state)["hz"].get<double>(), 100.0, 25.0);  // server default STATE rate 100 Hz
+  EXPECT_EQ((*state)["undecodable"].get<int64_t>(), 0);
+  EXPECT_GT((*state)["bandwidth_bytes_per_s"].get<double>(), 1000.0);
+  EXPECT_GT((*state)["latest"]["tick"].get<int64_t>(), 0);
+  // Text view names the channel and shows the decoded fields.
+  RunResult t = cli({"spy", "--once", "--duration", "0.5", "--channel", "STATE"});
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("tunesim.state_t"), std::string::npos);
+  EXPECT_NE(t.out.find("wheels[3].in_contact"), std::string::npos);
+}
+
+TEST_P(CliTest, ScriptRunsATimeline) {
+  start_server(6);
+  RunResult r = cli({"--json", "script", kSrc + "/clients/scripts/smoke.tsim"}, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  json j = parse_json(r);
+  EXPECT_TRUE(j["ok"].get<bool>());
+  int64_t origin = j["origin_tick"].get<int64_t>();
+  int64_t last_applied = -1;
+  for (const json& s : j["steps"]) {
+    EXPECT_TRUE(s["ok"].get<bool>()) << s.dump();
+    if (s.contains("applied_tick")) {
+      int64_t applied = s["applied_tick"].get<int64_t>();
+      EXPECT_GE(applied, origin + s["at"].get<int64_t>()) << "input applied before its stamp: " << s.dump();
+      EXPECT_GT(applied, last_applied);
+      last_applied = applied;
+    }
+  }
+  EXPECT_GT(last_applied, origin + 800);
+  // A script that fails to parse sends nothing and exits 2 naming file:line.
+  std::string bad = "/tmp/tunesim-cli-test-bad-" + GetParam() + ".tsim";
+  std::ofstream(bad) << "request pause\ninput throttle=3\n";
+  RunResult b = cli({"script", bad});
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.err.find(bad + ":2: throttle = 3 out of range [0, 1]"), std::string::npos) << b.err;
+  EXPECT_FALSE(state()["paused"].get<bool>()) << "the bad script's first line was sent";
+  // A failing expect exits 1.
+  std::string failing = "/tmp/tunesim-cli-test-expect-" + GetParam() + ".tsim";
+  std::ofstream(failing) << "expect speed_m_per_s > 1000\n";
+  RunResult f = cli({"script", failing});
+  EXPECT_EQ(f.exit_code, 1);
+  EXPECT_NE(f.err.find("FAILED"), std::string::npos) << f.err;
+}
+
+TEST_P(CliTest, ScriptDrivesClosedLoopFromState) {
+  start_server(7);
+  std::string path = "/tmp/tunesim-cli-test-drive-" + GetParam() + ".tsim";
+  std::ofstream(path) << "track " << kSrc << "/data/tracks/gym.toml\nrequest reset\nrequest play\nwait ticks 200\n"
+                      << "drive ticks 3000\nsummary\n";
+  RunResult r = cli({"--json", "script", path}, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  json j = parse_json(r);
+  ASSERT_EQ(j["summaries"].size(), 1u);
+  const json& s = j["summaries"][0];
+  EXPECT_TRUE(s["completed"].get<bool>());
+  EXPECT_GT(s["max_speed_m_per_s"].get<double>(), 5.0);
+  EXPECT_GT(s["distance_m"].get<double>(), 10.0);
+  EXPECT_GE(s["ticks"].get<int64_t>(), 3000);
+  EXPECT_GT(s["inputs_sent"].get<int64_t>(), 100);
+  EXPECT_EQ(s["wheels"].size(), 4u);
+}
+
+TEST_P(CliTest, NoServerTimesOutWithExitStatus3) {
+  use_slot(8);  // nothing listens here
+  auto t0 = std::chrono::steady_clock::now();
+  RunResult r = cli({"--json", "--timeout", "0.6", "status"});
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_LT(s, 5.0);
+  EXPECT_NE(r.err.find("timeout"), std::string::npos);
+  EXPECT_FALSE(parse_json(r)["ok"].get<bool>());
+  RunResult w = cli({"--timeout", "0.5", "watch", "--once"});
+  EXPECT_EQ(w.exit_code, 3);
+  RunResult spy = cli({"spy", "--once", "--duration", "0.5"});
+  EXPECT_EQ(spy.exit_code, 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, CliTest, ::testing::Values("lcm", "dds"),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace tunesim::test

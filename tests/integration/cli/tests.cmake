@@ -1,0 +1,7 @@
+# Runs the real tunesim-server and tunesim binaries as child processes; links nothing of them.
+target_link_libraries(${test_target} PRIVATE nlohmann_json::nlohmann_json tunesim_cli_core)
+foreach(_dep tunesim tunesim-server)
+  if(TARGET ${_dep})
+    add_dependencies(${test_target} ${_dep})
+  endif()
+endforeach()
