@@ -50,7 +50,7 @@ struct Bench {
 
 // Drives n ticks through a SimLoop with the replay system recording (or not); returns ticks/s.
 double record(const Bench& b, uint64_t n, std::optional<uint32_t> interval, const std::string& save_path,
-              HistoryInfo* info_out, uint64_t budget_bytes = 64ull << 20) {
+              HistoryInfo* info_out, uint64_t budget_bytes = 64ull << 20, double* cpu_ticks_per_s = nullptr) {
   ManualClock clock;
   SimLoop loop(make_world(b.track, b.params), b.track, clock);
   ReplayConfig cfg;
@@ -64,6 +64,7 @@ double record(const Bench& b, uint64_t n, std::optional<uint32_t> interval, cons
   if (interval) replay.set_recording(true);
   std::optional<PathFollower> driver(std::in_place, b.track);
   const auto t0 = WallClock::now();
+  const double c0 = cpu_seconds();
   for (uint64_t i = 0; i < n; ++i) {
     TickInputs& live = loop.live_inputs();
     if (i % 10 == 0) live.values = driver->drive(observe(loop.world().car));
@@ -75,6 +76,7 @@ double record(const Bench& b, uint64_t n, std::optional<uint32_t> interval, cons
     loop.update();
   }
   const double s = seconds_since(t0);
+  if (cpu_ticks_per_s) *cpu_ticks_per_s = double(n) / (cpu_seconds() - c0);
   if (info_out) *info_out = replay.history_info();
   if (!save_path.empty()) {
     const ReplayOutcome r = replay.save(save_path);
@@ -139,9 +141,13 @@ int main(int argc, char** argv) {
     j["snapshot_bytes"] = s.bytes.size();
   }
   // 2. Ticks/s: no recording, snapshots every 100 ticks, every tick.
-  j["ticks_per_s_not_recording"] = record(b, rate_ticks, std::nullopt, "", nullptr);
-  j["ticks_per_s_snapshots_every_100"] = record(b, rate_ticks, 100, "", nullptr);
-  j["ticks_per_s_snapshots_every_tick"] = record(b, rate_ticks, 1, "", nullptr);
+  double cpu = 0;
+  j["ticks_per_s_not_recording"] = record(b, rate_ticks, std::nullopt, "", nullptr, 64ull << 20, &cpu);
+  j["cpu_ticks_per_s_not_recording"] = cpu;
+  j["ticks_per_s_snapshots_every_100"] = record(b, rate_ticks, 100, "", nullptr, 64ull << 20, &cpu);
+  j["cpu_ticks_per_s_snapshots_every_100"] = cpu;
+  j["ticks_per_s_snapshots_every_tick"] = record(b, rate_ticks, 1, "", nullptr, 64ull << 20, &cpu);
+  j["cpu_ticks_per_s_snapshots_every_tick"] = cpu;
   // 3. Verify a 10-minute recording (offline, as tunesim-replay does: load + re-simulate).
   HistoryInfo ten{};
   record(b, verify_ticks, 100, file, &ten);

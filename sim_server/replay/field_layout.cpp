@@ -58,7 +58,10 @@ void FieldLayout::build_runs() {
 void FieldLayout::save(const void* obj, std::vector<uint8_t>& out) const {
   const size_t start = out.size();
   out.resize(start + image_size_);
-  uint8_t* dst = out.data() + start;
+  save_to(obj, out.data() + start);
+}
+
+void FieldLayout::save_to(const void* obj, uint8_t* dst) const {
   const auto* src = static_cast<const unsigned char*>(obj);
   for (const Run& r : runs_) {
     if (r.is_bool) {

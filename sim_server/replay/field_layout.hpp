@@ -46,6 +46,8 @@ class FieldLayout {
 
   // Appends image_size() bytes read from the object at obj.
   void save(const void* obj, std::vector<uint8_t>& out) const;
+  // Writes image_size() bytes to dst.
+  void save_to(const void* obj, uint8_t* dst) const;
   // Empty on success; else names the field and offset of the first invalid value (bool not 0/1).
   std::string check(std::span<const uint8_t> image) const;
   void load(std::span<const uint8_t> image, void* obj) const;  // image already check()ed

@@ -177,8 +177,9 @@ struct ReplaySystem::Impl {
   void record_tick() {
     const World& w = loop.world();
     take_snapshot(reg, w, scratch);
-    rec.history.append(pending, tick_hash_of(scratch.crc));
-    if (journal_in_sync) tick_chunk.add(rec.history.last_record(), tick_hash_of(scratch.crc));
+    const TickHash hash = tick_hash_of(scratch.crc);
+    rec.history.append(pending, hash);
+    if (journal_in_sync) tick_chunk.add(rec.history.last_record(), hash);
     if (w.tick % cfg.snapshot_interval_ticks == 0) {
       rec.history.add_snapshot_crc(scratch.crc);
       rec.keyframes.put(scratch, false);

@@ -32,13 +32,8 @@ InputValues TickCodec::values_from_image(const uint8_t* image) const {
 
 void TickCodec::encode(const InputValues& previous, const TickInputs& in, std::vector<uint8_t>& out) const {
   uint8_t prev[64], cur[64];
-  std::vector<uint8_t> tmp;
-  tmp.reserve(64);
-  values_.save(&previous, tmp);
-  std::memcpy(prev, tmp.data(), tmp.size());
-  tmp.clear();
-  values_.save(&in.values, tmp);
-  std::memcpy(cur, tmp.data(), tmp.size());
+  values_.save_to(&previous, prev);
+  values_.save_to(&in.values, cur);
 
   const size_t flags_at = out.size();
   out.push_back(0);
@@ -81,9 +76,7 @@ size_t TickCodec::decode(const uint8_t* data, size_t size, const InputValues& pr
     return 0;
   }
   uint8_t cur[64];
-  std::vector<uint8_t> tmp;
-  values_.save(&previous, tmp);
-  std::memcpy(cur, tmp.data(), tmp.size());
+  values_.save_to(&previous, cur);
   for (size_t i = 0; i < fields.size(); ++i) {
     if (!(flags & (1u << i))) continue;
     const size_t n = field_type_size(fields[i].type);
