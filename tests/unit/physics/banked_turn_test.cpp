@@ -4,6 +4,7 @@
 
 #include "physics_test_support.hpp"
 #include "sim_server/driver/path_follower.hpp"
+#include "sim_server/physics/car_physics.hpp"
 
 namespace tunesim {
 namespace {
