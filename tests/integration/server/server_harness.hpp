@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <tunesim/events_t.hpp>
+#include <tunesim/frame_request_t.hpp>
 #include <tunesim/frame_t.hpp>
 #include <tunesim/input_ack_t.hpp>
 #include <tunesim/input_t.hpp>
