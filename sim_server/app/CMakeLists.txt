@@ -1,5 +1,5 @@
 # The daemon build/bin/tunesim-server: library tunesim_app (everything but main) + main.cpp.
-find_package(ZLIB REQUIRED)
+find_package(ZLIB REQUIRED GLOBAL)  # GLOBAL: tests link ZLIB::ZLIB too
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM _srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(tunesim_app STATIC ${_srcs})
