@@ -1,0 +1,154 @@
+// The stock LCM tools work on our traffic: lcm-logger records a live session (every STATE in
+// the log decodes with our schemas), lcm-logplayer plays it back onto another LCM network
+// where `tunesim spy` sees it, and the types jar for lcm-spy holds every message class.
+// (lcm-logger 1.3.1 lists a short -l option but does not accept it: use --lcm-url=URL.)
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "clients/cli/lcm_schema.hpp"
+#include "process.hpp"
+
+namespace tunesim::test {
+namespace {
+
+const std::string kBin = TUNESIM_BIN_DIR;
+const std::string kSrc = TUNESIM_SOURCE_DIR;
+
+std::string url(int port) { return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0&recv_buf_size=2097152"; }
+
+struct LogEvent {
+  int64_t event_number = 0, timestamp_us = 0;
+  std::string channel;
+  std::string data;
+};
+
+uint64_t be(const std::string& s, size_t pos, int n) {
+  uint64_t v = 0;
+  for (int i = 0; i < n; ++i) v = (v << 8) | static_cast<uint8_t>(s[pos + i]);
+  return v;
+}
+
+// LCM log file: per event sync 0xEDA1DA01, int64 event number, int64 timestamp (us), int32
+// channel length, int32 data length, channel, data; big endian.
+std::vector<LogEvent> parse_lcm_log(const std::string& bytes, std::string* error) {
+  std::vector<LogEvent> out;
+  size_t pos = 0;
+  while (pos + 28 <= bytes.size()) {
+    if (be(bytes, pos, 4) != 0xEDA1DA01u) {
+      *error = "bad sync word at offset " + std::to_string(pos);
+      return out;
+    }
+    LogEvent e;
+    e.event_number = static_cast<int64_t>(be(bytes, pos + 4, 8));
+    e.timestamp_us = static_cast<int64_t>(be(bytes, pos + 12, 8));
+    uint32_t clen = static_cast<uint32_t>(be(bytes, pos + 20, 4)), dlen = static_cast<uint32_t>(be(bytes, pos + 24, 4));
+    pos += 28;
+    if (pos + clen + dlen > bytes.size()) break;  // last event cut by the logger's shutdown
+    e.channel = bytes.substr(pos, clen);
+    e.data = bytes.substr(pos + clen, dlen);
+    pos += clen + dlen;
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
+  if (!std::filesystem::exists("/usr/bin/lcm-logger") || !std::filesystem::exists("/usr/bin/lcm-logplayer"))
+    GTEST_SKIP() << "liblcm-bin not installed";
+  const int live_port = 7850, replay_port = 7851;
+  ChildProcess server;
+  std::string err;
+  const std::string server_log = "/tmp/tunesim-cli-test-lcmtools-server.log";
+  ASSERT_TRUE(server.start({kBin + "/tunesim-server", "--lcm-url", url(live_port), "--render", "false", "--track",
+                            kSrc + "/data/tracks/gym.toml", "--tuning", kSrc + "/data/tunings/default.toml"},
+                           server_log, &err))
+      << err;
+  bool up = false;
+  for (int i = 0; i < 40 && !up; ++i)
+    up = run_process({kBin + "/tunesim", "--lcm-url", url(live_port), "--timeout", "0.5", "status"}, 5).exit_code == 0;
+  ASSERT_TRUE(up) << read_file(server_log);
+
+  // Record about 1.5 s of the live session, with one input so INPUT / INPUT_ACK are in it too.
+  const std::string log_path = "/tmp/tunesim-cli-test-session.lcmlog";
+  std::filesystem::remove(log_path);
+  ChildProcess logger;
+  ASSERT_TRUE(logger.start({"/usr/bin/lcm-logger", "-f", "--lcm-url=" + url(live_port), log_path},
+                           "/tmp/tunesim-cli-test-lcm-logger.log", &err))
+      << err;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(run_process({kBin + "/tunesim", "--lcm-url", url(live_port), "input", "--throttle", "0.5"}, 10).exit_code, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  logger.stop();
+  EXPECT_EQ(server.stop(), 0);
+
+  std::vector<LogEvent> events = parse_lcm_log(read_file(log_path), &err);
+  ASSERT_TRUE(err.empty()) << err;
+  std::map<std::string, int> per_channel;
+  int64_t last_tick = -1;
+  bool ticks_increase = true, saw_throttle = false;
+  for (const LogEvent& e : events) {
+    ++per_channel[e.channel];
+    if (e.channel.rfind("TUNESIM/", 0) != 0) continue;  // e.g. LCM_SELF_TEST from lcm_create
+    std::string type, derr;
+    auto j = cli::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type, &derr);
+    if (!j) {
+      ADD_FAILURE() << "undecodable " << e.channel << " (" << e.data.size() << " bytes): " << derr;
+      continue;
+    }
+    if (e.channel == "TUNESIM/sim/STATE") {
+      EXPECT_EQ(type, "tunesim.state_t");
+      int64_t tick = (*j)["tick"].get<int64_t>();
+      ticks_increase &= tick > last_tick;
+      last_tick = tick;
+      saw_throttle |= (*j)["throttle"].get<double>() == 0.5;
+    }
+  }
+  EXPECT_GT(per_channel["TUNESIM/sim/STATE"], 80) << "STATE at 100 Hz for ~1.5 s";
+  EXPECT_GE(per_channel["TUNESIM/sim/INPUT"], 1);
+  EXPECT_GE(per_channel["TUNESIM/sim/INPUT_ACK"], 1);
+  EXPECT_TRUE(ticks_increase);
+  EXPECT_TRUE(saw_throttle) << "the recorded STATE shows the input";
+
+  // Play it back on another port (the daemon is gone): tunesim spy sees the recorded STATE.
+  ChildProcess player;
+  ASSERT_TRUE(player.start({"/usr/bin/lcm-logplayer", "--lcm-url=" + url(replay_port), log_path},
+                           "/tmp/tunesim-cli-test-lcm-logplayer.log", &err))
+      << err;
+  RunResult spy = run_process(
+      {kBin + "/tunesim", "--lcm-url", url(replay_port), "--json", "spy", "--once", "--duration", "1.2"}, 10);
+  player.stop();
+  ASSERT_EQ(spy.exit_code, 0) << spy.err;
+  nlohmann::json j = nlohmann::json::parse(spy.out);
+  int played_states = 0;
+  for (const auto& c : j["channels"])
+    if (c["channel"] == "TUNESIM/sim/STATE") {
+      EXPECT_EQ(c["type"], "tunesim.state_t");
+      EXPECT_EQ(c["undecodable"], 0);
+      played_states = c["count"].get<int>();
+    }
+  EXPECT_GT(played_states, 50) << spy.out;
+}
+
+TEST(LcmTools, TypesJarHasEveryMessageForLcmSpy) {
+  const std::string jar = std::filesystem::path(kBin).parent_path().string() + "/msgs/tunesim-types.jar";
+  if (!std::filesystem::exists(jar)) GTEST_SKIP() << jar << " not built (no JDK)";
+  if (!std::filesystem::exists("/usr/bin/jar") && !std::filesystem::exists("/usr/bin/unzip"))
+    GTEST_SKIP() << "no jar / unzip to list the jar";
+  RunResult r = std::filesystem::exists("/usr/bin/jar") ? run_process({"/usr/bin/jar", "tf", jar}, 30)
+                                                        : run_process({"/usr/bin/unzip", "-l", jar}, 30);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& [name, st] : cli::tunesim_schema().structs()) {
+    std::string cls = st.package + "/" + st.name + ".class";
+    EXPECT_NE(r.out.find(cls), std::string::npos) << cls << " missing from " << jar;
+  }
+}
+
+}  // namespace
+}  // namespace tunesim::test
