@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -24,9 +25,16 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 struct RunFigures {
-  double ticks_per_s = 0;
+  double ticks_per_s = 0;      // wall clock
+  double cpu_ticks_per_s = 0;  // this thread's CPU time: robust to a shared, busy machine
   PhysicsTimings split;
 };
+
+double thread_cpu_s() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, bool split) {
   World w = make_world(track, params);
@@ -34,11 +42,12 @@ RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, 
   TickInputs in;
   TickReport report;
   RunFigures f;
-  double stepping_s = 0;
+  double stepping_s = 0, cpu_s = 0;
   for (uint64_t done = 0; done < ticks;) {
     if (done % 10 == 0) in.values = driver->drive(observe(w.car));
     const uint64_t burst = std::min<uint64_t>(10, ticks - done);
     const auto t0 = Clock::now();
+    const double c0 = thread_cpu_s();
     for (uint64_t i = 0; i < burst; ++i) {
       if (split) {
         step_car(w.car, w.params, track, in.values, w.params.tick_dt_s, report, &f.split);
@@ -48,11 +57,13 @@ RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, 
         step_world(w, track, in, report);
       }
     }
+    cpu_s += thread_cpu_s() - c0;
     stepping_s += std::chrono::duration<double>(Clock::now() - t0).count();
     done += burst;
     if (driver->lap_completed()) { w = make_world(track, params); driver.emplace(track); }
   }
   f.ticks_per_s = ticks / stepping_s;
+  f.cpu_ticks_per_s = ticks / cpu_s;
   return f;
 }
 
@@ -79,10 +90,12 @@ int main(int argc, char** argv) {
   if (!solved.ok) { std::cerr << "error: " << solved.errors[0].message << "\n"; return 2; }
   const Track& track = std::get<Track>(track_or);
 
-  std::vector<double> rates, contact, forces, integration;
+  std::vector<double> rates, cpu_rates, contact, forces, integration;
   for (int r = 0; r < repeats; ++r) {
     if (!json) std::fprintf(stderr, "run %d/%d ...\n", r + 1, repeats);
-    rates.push_back(run(track, solved.physics, ticks, false).ticks_per_s);
+    const RunFigures plain = run(track, solved.physics, ticks, false);
+    rates.push_back(plain.ticks_per_s);
+    cpu_rates.push_back(plain.cpu_ticks_per_s);
     const RunFigures s = run(track, solved.physics, ticks, true);
     contact.push_back(s.split.contact_ns / double(ticks));
     forces.push_back(s.split.forces_ns / double(ticks));
@@ -93,6 +106,7 @@ int main(int argc, char** argv) {
   if (json) {
     nlohmann::json j;
     j["ticks_per_s"] = tps;
+    j["cpu_ticks_per_s"] = median(cpu_rates);
     j["real_time_factor"] = tps * solved.physics.tick_dt_s;
     j["tick_cost_us"] = 1e6 / tps;
     j["contact_ns_per_tick"] = median(contact);
@@ -106,7 +120,8 @@ int main(int argc, char** argv) {
   } else {
     std::printf("ticks/s (median of %d runs of %llu ticks): %.0f  (%.0fx real time, %.2f us/tick)\n", repeats,
                 static_cast<unsigned long long>(ticks), tps, tps * solved.physics.tick_dt_s, 1e6 / tps);
-    std::printf("  range: %.0f .. %.0f\n", *std::min_element(rates.begin(), rates.end()), *std::max_element(rates.begin(), rates.end()));
+    std::printf("  range: %.0f .. %.0f; per CPU second of the sim thread: %.0f ticks/s\n", *std::min_element(rates.begin(), rates.end()),
+                *std::max_element(rates.begin(), rates.end()), median(cpu_rates));
     std::printf("cost per tick (median, timed run): contact %.0f ns, forces %.0f ns, integration %.0f ns\n",
                 median(contact), median(forces), median(integration));
   }
