@@ -217,6 +217,11 @@ const Snapshot* KeyframeStore::find(uint64_t tick) const {
   return it == frames_.end() ? nullptr : &it->second;
 }
 
+bool KeyframeStore::pinned(uint64_t tick) const {
+  auto it = levels_.find(tick);
+  return it != levels_.end() && it->second == 64;
+}
+
 void KeyframeStore::cut_after(uint64_t tick) {
   while (!frames_.empty() && frames_.rbegin()->first > tick) {
     auto it = std::prev(frames_.end());

@@ -111,6 +111,7 @@ class KeyframeStore {
   // Latest keyframe at or before tick, or null.
   const Snapshot* at_or_before(uint64_t tick) const;
   const Snapshot* find(uint64_t tick) const;
+  bool pinned(uint64_t tick) const;
   void cut_after(uint64_t tick);
   // Evicts until memory_bytes() <= budget (or nothing evictable is left). Returns evictions.
   size_t enforce_budget(uint64_t budget_bytes);

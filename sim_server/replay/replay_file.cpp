@@ -157,7 +157,8 @@ void TickChunkBuilder::finish(std::vector<uint8_t>& out) {
 
 // ------------------------------------------------------------------ write
 
-std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written) {
+std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written,
+                            uint32_t keyframe_every) {
   const History& h = rec.history;
   if (!h.active()) return "save: history is empty";
   const Snapshot* start = rec.keyframes.find(h.first_tick());
@@ -208,9 +209,12 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
       ++chunks;
     }
   }
+  const uint64_t keyframe_step = uint64_t(rec.header.snapshot_interval_ticks) * (keyframe_every ? keyframe_every : 1);
   for (const auto& [tick, snap] : rec.keyframes.frames()) {
     if (tick == h.first_tick()) continue;
-    append_keyframe_chunk(snap, false, buf);
+    const bool pinned = rec.keyframes.pinned(tick);
+    if (!pinned && tick % keyframe_step != 0) continue;
+    append_keyframe_chunk(snap, pinned, buf);
     ++chunks;
     if (buf.size() > (1u << 20)) drain();
   }

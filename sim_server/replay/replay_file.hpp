@@ -46,9 +46,11 @@ class TickChunkBuilder {
   std::vector<uint8_t> values_before_, records_, hashes_;
 };
 
-// Whole-file writer: atomically (temp file + rename). Empty on success, else names the path
-// and the system error.
-std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written);
+// Whole-file writer: atomically (temp file + rename). Keeps pinned keyframes and those on every
+// keyframe_every_snapshots-th snapshot tick (1 = all retained). Empty on success, else names
+// the path and the system error.
+std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written,
+                            uint32_t keyframe_every_snapshots = 1);
 
 struct LoadedRecording {
   Recording recording;

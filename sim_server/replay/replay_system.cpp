@@ -25,6 +25,8 @@ std::string validate_replay_config(const ReplayConfig& c, const SnapshotRegistry
     return "journal_flush_interval_ns: " + std::to_string(c.journal_flush_interval_ns) + " outside [1000000, 100000000]";
   if (c.journal_keyframe_every_snapshots < 1 || c.journal_keyframe_every_snapshots > 1000000)
     return "journal_keyframe_every_snapshots: " + std::to_string(c.journal_keyframe_every_snapshots) + " outside [1, 1000000]";
+  if (c.save_keyframe_every_snapshots < 1 || c.save_keyframe_every_snapshots > 1000000)
+    return "save_keyframe_every_snapshots: " + std::to_string(c.save_keyframe_every_snapshots) + " outside [1, 1000000]";
   if (c.inject_desync) return validate_fault_injection(*c.inject_desync, registry);
   return {};
 }
@@ -117,7 +119,7 @@ struct ReplaySystem::Impl {
     }
     if (!h.snapshot_crcs().empty()) append_snapshot_crcs_chunk(h.snapshot_crcs(), 0, h.snapshot_crcs().size(), buf);
     for (const auto& [t, snap] : rec.keyframes.frames())
-      if (t != h.first_tick()) append_keyframe_chunk(snap, false, buf);
+      if (t != h.first_tick()) append_keyframe_chunk(snap, rec.keyframes.pinned(t), buf);
     if (auto err = journal.write(buf); !err.empty()) return journal_fail(err);
     journal_crcs_sent = h.snapshot_crcs().size();
     tick_chunk.start(h.last_tick() + 1, h.values_at(h.last_tick()), h.component_count());
@@ -384,7 +386,7 @@ ReplayOutcome ReplaySystem::save(const std::string& path) {
   if (path.empty()) return m.error("save.path: empty");
   if (!m.rec.history.active()) return m.error("save: history is empty (recording is off and nothing was loaded)");
   uint64_t bytes = 0;
-  if (auto err = write_recording(path, m.rec, &bytes); !err.empty()) return m.error(err);
+  if (auto err = write_recording(path, m.rec, &bytes, m.cfg.save_keyframe_every_snapshots); !err.empty()) return m.error(err);
   ReplayOutcome o = m.done();
   o.bytes = bytes;
   return o;
