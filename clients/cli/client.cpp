@@ -96,6 +96,10 @@ void Client::on_ack(const transport::ReceivedMessage& m) {
   tunesim::input_ack_t a;
   if (!transport::decode_message(m, a) || a.client_id != opts_.client_id) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  // A resend of an input the server already applied is rejected as a repeat; never let that
+  // rejection replace the original acknowledgement.
+  auto it = acks_.find(a.seq);
+  if (it != acks_.end() && it->second.ok) return;
   acks_[a.seq] = std::move(a);
   cv_.notify_all();
 }
@@ -256,6 +260,18 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
     interval_s = std::min(1.0, interval_s * 2);
   }
   tunesim::input_ack_t a = acks_[msg.seq];
+  bool repeat_rejected = !a.ok && attempts > 1 && a.error.find("repeat") != std::string::npos;
+  if (repeat_rejected) {
+    // The first copy reached the server (its acknowledgement was lost or is still on the way):
+    // the input was applied once. Give the original acknowledgement a moment to arrive.
+    cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return acks_[msg.seq].ok; });
+    a = acks_[msg.seq];
+    if (!a.ok) {
+      a.ok = true;
+      a.applied_tick = -1;  // applied, but the tick is unknown
+      a.error.clear();
+    }
+  }
   acks_.erase(msg.seq);
   AckResult out;
   out.ok = a.ok;

@@ -1,5 +1,6 @@
 #include "clients/cli/spy_stats.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -90,6 +91,48 @@ void flatten(const nlohmann::ordered_json& j, const std::string& prefix, std::st
       v += "]";
       std::snprintf(buf, sizeof buf, "  %-40s %s\n", prefix.c_str(), v.c_str());
       out += buf;
+      return;
+    }
+    // An array of flat structs (e.g. the four wheels): one row per field, one column per element.
+    bool flat_structs = !j.empty() && j.size() <= 8;
+    for (const auto& e : j) {
+      if (!e.is_object() || e.size() != j[0].size()) flat_structs = false;
+      else
+        for (auto it = e.begin(); it != e.end(); ++it)
+          if (it.value().is_structured() && !(it.value().is_array() && it.value().size() <= 3)) flat_structs = false;
+    }
+    if (flat_structs) {
+      std::string head = "  " + prefix;
+      head.resize(std::max<size_t>(head.size(), 42), ' ');
+      for (size_t i = 0; i < j.size(); ++i) {
+        std::snprintf(buf, sizeof buf, " %-14s", ("[" + std::to_string(i) + "]").c_str());
+        head += buf;
+      }
+      auto rtrim = [](std::string r) { return r.erase(r.find_last_not_of(' ') + 1); };
+      out += rtrim(head) + "\n";
+      for (auto it = j[0].begin(); it != j[0].end(); ++it) {
+        std::string row = "    " + it.key();
+        row.resize(std::max<size_t>(row.size(), 42), ' ');
+        for (size_t i = 0; i < j.size(); ++i) {
+          const auto& v = j[i][it.key()];
+          std::string cell;
+          auto one = [&](const nlohmann::ordered_json& x) {
+            if (x.is_number_float()) {
+              std::snprintf(buf, sizeof buf, "%.6g", x.get<double>());
+              return std::string(buf);
+            }
+            return x.dump();
+          };
+          if (v.is_array()) {
+            for (size_t k = 0; k < v.size(); ++k) cell += (k ? "," : "") + one(v[k]);
+          } else {
+            cell = one(v);
+          }
+          std::snprintf(buf, sizeof buf, " %-14s", cell.c_str());
+          row += buf;
+        }
+        out += rtrim(row) + "\n";
+      }
       return;
     }
     for (size_t i = 0; i < j.size(); ++i) flatten(j[i], prefix + "[" + std::to_string(i) + "]", out, depth + 1);
