@@ -323,6 +323,9 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
       World w{};
       if (auto err = restore_snapshot(registry, start, w); !err.empty())
         return fail("offset " + std::to_string(off) + ": HEAD keyframe: " + err);
+      if (w.tick != start.tick)
+        return fail("offset " + std::to_string(off) + ": HEAD keyframe of tick " + std::to_string(start.tick) +
+                    " holds a world at tick " + std::to_string(w.tick));
       rec.keyframes.set_interval(h.snapshot_interval_ticks);
       rec.keyframes.put(start, true);
       rec.history.reset(h.first_tick, w.input, tick_hash_of(start.crc));
@@ -337,6 +340,9 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
       World w{};
       if (auto err = restore_snapshot(registry, snap, w); !err.empty())
         return fail("offset " + std::to_string(off) + ": KEYF: " + err);
+      if (w.tick != snap.tick)
+        return fail("offset " + std::to_string(off) + ": KEYF of tick " + std::to_string(snap.tick) +
+                    " holds a world at tick " + std::to_string(w.tick));
       if (snap.tick < rec.history.first_tick() || snap.tick > rec.history.last_tick())
         return fail("offset " + std::to_string(off) + ": KEYF tick " + std::to_string(snap.tick) + " outside history [" +
                     std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]");
@@ -374,6 +380,9 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
                     ", expected " + std::to_string(registry.size()));
       const uint8_t* before = r.take(codec.values_image_size(), "tick.values_before");
       if (!before) return fail(r.error());
+      if (uint64_t(n) * (2 + 4 + 2 * uint64_t(ncomp)) > r.remaining())
+        return fail("offset " + std::to_string(off + 16) + ": tick.count " + std::to_string(n) + " does not fit the chunk's " +
+                    std::to_string(r.remaining()) + " remaining bytes");
       std::vector<std::pair<const uint8_t*, uint16_t>> records(n);
       for (uint32_t i = 0; i < n; ++i) {
         uint16_t len;

@@ -6,10 +6,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "replay_test_support.hpp"
+#include "sim_server/replay/crc32.hpp"
 #include "sim_server/replay/replay_engine.hpp"
 #include "sim_server/replay/replay_file.hpp"
 
@@ -205,6 +207,53 @@ TEST(Journal, TakeoverAndClearAreReflectedInTheJournal) {
   auto torn = parse_recording(bytes, "torn.tsj", Env::get().registry);
   ASSERT_TRUE(std::holds_alternative<LoadedRecording>(torn));
   EXPECT_NE(std::get<LoadedRecording>(torn).warnings[0].find("partial chunk"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tunesim::test
+
+namespace tunesim::test {
+namespace {
+
+// Rewrites the CRC of every chunk so that payload corruption gets past the CRC check and
+// reaches the field parsers.
+void fix_chunk_crcs(std::vector<uint8_t>& b) {
+  size_t off = 12;
+  while (off + 12 <= b.size()) {
+    uint32_t len;
+    std::memcpy(&len, b.data() + off + 4, 4);
+    if (off + 12 + uint64_t(len) > b.size()) break;
+    const uint32_t crc = crc32({b.data() + off, size_t(len) + 8});
+    std::memcpy(b.data() + off + 8 + len, &crc, 4);
+    off += 12 + len;
+  }
+}
+
+TEST(ReplayFile, CorruptPayloadsWithValidCrcsNeverCrash) {
+  const auto good = read_bytes(short_file());
+  uint64_t x = 99;
+  int rejected = 0, loaded = 0;
+  for (int i = 0; i < 400; ++i) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    auto b = good;
+    // Mostly in the header and chunk framing, where lengths and counts live.
+    const size_t pos = 12 + (i % 2 ? (x >> 20) % 2000 : (x >> 20) % (good.size() - 12));
+    b[pos] ^= uint8_t(1u << ((x >> 8) % 8));
+    fix_chunk_crcs(b);
+    auto r = parse_recording(b, "fuzz.tsr", Env::get().registry);
+    if (std::holds_alternative<ReplayFileError>(r)) {
+      ++rejected;
+      EXPECT_NE(std::get<ReplayFileError>(r).message.find("offset "), std::string::npos)
+          << std::get<ReplayFileError>(r).message;
+      continue;
+    }
+    ++loaded;
+    VerifyOptions opt;
+    opt.to_tick = std::min<uint64_t>(std::get<LoadedRecording>(r).recording.history.last_tick(), 300);
+    (void)verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(r).recording, opt);
+  }
+  EXPECT_GT(rejected, 20);  // flips inside state images load (they are just other values)
+  EXPECT_EQ(rejected + loaded, 400);
 }
 
 }  // namespace
