@@ -97,6 +97,8 @@ SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler han
   // Not under mutex_: LCM holds its own handler lock while dispatching, and a handler may subscribe.
   sub->lcm_sub = lcm_subscribe(lcm_, pattern.c_str(), &on_lcm_message, sub.get());
   if (!sub->lcm_sub) return -1;
+  // LCM's default per-subscription queue (30 messages) drops bursts, e.g. 1 kHz STATE + acks.
+  lcm_subscription_set_queue_capacity(sub->lcm_sub, kLcmSubscriptionQueueCapacity);
   std::lock_guard<std::mutex> lock(mutex_);
   const SubscriptionId id = next_id_++;
   subs_[id] = std::move(sub);

@@ -17,6 +17,7 @@ namespace tunesim::transport {
 
 constexpr const char* kDefaultLcmGroup = "udpm://239.255.76.67:7667";
 constexpr int kDefaultLcmRecvBufBytes = 4 * 1024 * 1024;
+constexpr int kLcmSubscriptionQueueCapacity = 100000;  // messages waiting for the handler
 // udpm://239.255.76.67:<port>?ttl=0&recv_buf_size=<min(4 MB, rmem_max)>
 std::string lcm_url_for_port(int port);
 std::string default_lcm_url();

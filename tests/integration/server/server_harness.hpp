@@ -46,7 +46,7 @@ struct Endpoint {
   transport::TransportOptions options() const {
     transport::TransportOptions o;
     o.transport = transport;
-    o.lcm_url = "udpm://239.255.76.67:" + std::to_string(lcm_port()) + "?ttl=0";
+    o.lcm_url = transport::lcm_url_for_port(lcm_port());
     o.dds_domain = dds_domain();
     return o;
   }
