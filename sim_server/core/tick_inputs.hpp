@@ -25,6 +25,7 @@ enum class SimEventKind : uint8_t {
   NewtonNotConverged = 6,  // value = iterations used
   CarReset = 7,
   TuningApplied = 8,
+  StateNotFinite = 9,  // the integration produced NaN / Inf (e.g. a forced unstable tuning): car reset
 };
 const char* to_string(SimEventKind k);
 

@@ -1,5 +1,7 @@
 #include "sim_server/core/world_step.hpp"
 
+#include <cmath>
+
 #include "sim_server/physics/car_physics.hpp"
 
 namespace tunesim {
@@ -14,6 +16,7 @@ const char* to_string(SimEventKind k) {
     case SimEventKind::NewtonNotConverged: return "newton_not_converged";
     case SimEventKind::CarReset: return "car_reset";
     case SimEventKind::TuningApplied: return "tuning_applied";
+    case SimEventKind::StateNotFinite: return "state_not_finite";
   }
   return "unknown";
 }
@@ -30,6 +33,15 @@ void reset_car(World& world, const Track& track) {
 }
 
 namespace {
+bool car_is_finite(const CarState& car) {
+  bool finite = car.chassis.position_m.allFinite() && car.chassis.velocity_m_per_s.allFinite() &&
+                car.chassis.angular_velocity_rad_per_s.allFinite() && car.chassis.orientation.coeffs().allFinite();
+  for (const WheelState& w : car.wheels)
+    finite = finite && std::isfinite(w.suspension_length_m) && std::isfinite(w.suspension_velocity_m_per_s) &&
+             std::isfinite(w.spin_rad_per_s);
+  return finite;
+}
+
 void record_trails(World& world) {
   TrailState& t = world.trails;
   for (int i = 0; i < kWheelCount; ++i) {
@@ -59,6 +71,10 @@ void step_world(World& world, const Track& track, const TickInputs& inputs, Tick
   }
   world.input = inputs.values;
   step_car(world.car, world.params, track, world.input, world.params.tick_dt_s, report);
+  if (!car_is_finite(world.car)) {  // never publish or integrate NaN: report it and start over
+    reset_car(world, track);
+    report.events.push_back({SimEventKind::StateNotFinite, -1, 0});
+  }
   ++world.tick;
   if (world.tick % kTrailSampleTicks == 0) record_trails(world);
 }

@@ -82,3 +82,28 @@ TEST(Suspension, DampingNeverReversesRelativeVelocityInOneStep) {
 
 }  // namespace
 }  // namespace tunesim
+
+namespace tunesim {
+namespace {
+
+// A forced, wildly unstable tuning must not leave NaN in the world: the car is reset and the
+// tick reports it.
+TEST(Robustness, NonFiniteStateResetsTheCarAndIsReported) {
+  const Track ground = Track::flat_ground();
+  PhysicsParams p = testing::default_physics();
+  p.suspension.compressed_elasticity_n_per_m = 1e12;  // far outside the RK4 region
+  p.suspension.elasticity_n_per_m = 1e12;
+  World w = make_world(ground, p);
+  TickInputs in;
+  TickReport rep;
+  bool reported = false;
+  for (int i = 0; i < 2000 && !reported; ++i) {
+    step_world(w, ground, in, rep);
+    for (const SimEvent& e : rep.events) reported = reported || e.kind == SimEventKind::StateNotFinite;
+    ASSERT_TRUE(w.car.chassis.position_m.allFinite()) << "tick " << w.tick;
+  }
+  EXPECT_TRUE(reported);
+}
+
+}  // namespace
+}  // namespace tunesim
