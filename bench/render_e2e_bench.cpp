@@ -1,0 +1,300 @@
+// tunesim-render-e2e-bench: frames end to end over the bus, as a client sees them: FRAME_REQUEST
+// -> FRAME received, crc32 checked and the PNG decoded. Reports fps, latency p50 / p99 per size
+// and the server's tick lateness (STATUS p50 / p99 / max) while frames stream. Starts its own
+// tunesim-server (real time) on a private LCM port unless --no-spawn. Prints figures only.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <tunesim/frame_request_t.hpp>
+#include <tunesim/frame_t.hpp>
+#include <tunesim/reply_t.hpp>
+#include <tunesim/request_t.hpp>
+#include <tunesim/status_t.hpp>
+
+#include "msgs/channels.hpp"
+#include "sim_server/render/png_codec.hpp"
+#include "sim_server/transport/bus_factory.hpp"
+#include "sim_server/transport/lcm_codec.hpp"
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+struct Inbox {
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::deque<std::pair<tunesim::frame_t, int64_t>> frames;  // with receive time
+  std::vector<tunesim::status_t> statuses;
+  std::map<int64_t, tunesim::reply_t> replies;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tunesim-render-e2e-bench: frames over the bus end to end (fps, latency, tick lateness)"};
+  std::vector<std::string> sizes = {"640x360", "1280x720"};
+  double seconds = 8;
+  int inflight = 2;
+  std::string transport_name = "lcm";
+  std::string lcm_url = "udpm://239.255.76.67:7940?ttl=0&recv_buf_size=4194304";
+  int dds_domain = 69;
+  bool no_spawn = false;
+  std::string server = std::string(TUNESIM_BIN_DIR_FOR_BENCH) + "/tunesim-server";
+  std::string format = "png";
+  std::vector<std::string> server_args;
+  bool json = false;
+  app.add_option("--size", sizes, "frame sizes WxH");
+  app.add_option("--seconds", seconds, "streaming time per size")->check(CLI::Range(1.0, 600.0));
+  app.add_option("--inflight", inflight, "requests outstanding at once")->check(CLI::Range(1, 16));
+  app.add_option("--transport", transport_name, "lcm | dds")->check(CLI::IsMember({"lcm", "dds"}));
+  app.add_option("--lcm-url", lcm_url, "LCM URL (a private port by default)");
+  app.add_option("--dds-domain", dds_domain, "DDS domain id");
+  app.add_option("--format", format, "png | raw")->check(CLI::IsMember({"png", "raw"}));
+  app.add_flag("--no-spawn", no_spawn, "use a server already running on that URL / domain");
+  app.add_option("--server", server, "tunesim-server executable to start");
+  app.add_option("--server-arg", server_args, "extra argument for the server (repeatable)");
+  app.add_flag("--json", json, "print the figures as JSON");
+  CLI11_PARSE(app, argc, argv);
+
+  pid_t child = -1;
+  if (!no_spawn) {
+    std::vector<std::string> args = {server, "--transport", transport_name};
+    if (transport_name == "lcm") args.insert(args.end(), {"--lcm-url", lcm_url});
+    else args.insert(args.end(), {"--dds-domain", std::to_string(dds_domain)});
+    for (auto& a : server_args) args.push_back(a);
+    child = fork();
+    if (child == 0) {
+      if (FILE* log = std::fopen("/tmp/tunesim-render-e2e-bench-server.log", "w")) dup2(fileno(log), STDERR_FILENO);
+      std::vector<char*> v;
+      for (auto& a : args) v.push_back(a.data());
+      v.push_back(nullptr);
+      execv(v[0], v.data());
+      _exit(127);
+    }
+  }
+  auto cleanup = [&] {
+    if (child > 0) {
+      kill(child, SIGTERM);
+      int st = 0;
+      waitpid(child, &st, 0);
+    }
+  };
+
+  tunesim::transport::TransportOptions to;
+  to.transport = transport_name;
+  to.lcm_url = lcm_url;
+  to.dds_domain = dds_domain;
+  std::string err;
+  auto bus = tunesim::transport::make_bus(to, &err);
+  if (!bus) {
+    std::cerr << "error: " << err << "\n";
+    cleanup();
+    return 1;
+  }
+  const std::string client_id = "render-e2e-bench-" + std::to_string(getpid());
+  auto ch = [](const char* n) { return tunesim::channels::name("sim", n); };
+  Inbox in;
+  bus->subscribe(ch("FRAME"), [&](const tunesim::transport::ReceivedMessage& m) {
+    tunesim::frame_t f;
+    if (!tunesim::transport::decode_message(m, f) || f.client_id != client_id) return;
+    std::lock_guard<std::mutex> lock(in.mutex);
+    in.frames.emplace_back(std::move(f), m.receive_time_ns);
+    in.cv.notify_all();
+  });
+  bus->subscribe(ch("STATUS"), [&](const tunesim::transport::ReceivedMessage& m) {
+    tunesim::status_t s;
+    if (!tunesim::transport::decode_message(m, s)) return;
+    std::lock_guard<std::mutex> lock(in.mutex);
+    in.statuses.push_back(s);
+    in.cv.notify_all();
+  });
+  bus->subscribe(ch("REPLY"), [&](const tunesim::transport::ReceivedMessage& m) {
+    tunesim::reply_t r;
+    if (!tunesim::transport::decode_message(m, r) || r.client_id != client_id) return;
+    std::lock_guard<std::mutex> lock(in.mutex);
+    in.replies[r.request_id] = r;
+    in.cv.notify_all();
+  });
+  if (std::string e = bus->start(); !e.empty()) {
+    std::cerr << "error: " << e << "\n";
+    cleanup();
+    return 1;
+  }
+  int64_t next_id = 1;
+  // Wait for the server: GET_STATUS until it replies.
+  {
+    bool ready = false;
+    const auto deadline = Clock::now() + 20s;
+    while (!ready && Clock::now() < deadline) {
+      tunesim::request_t r{};
+      r.client_id = client_id;
+      r.request_id = next_id++;
+      r.kind = tunesim::request_t::GET_STATUS;
+      r.from_tick = r.to_tick = -1;
+      r.factor = 1;
+      tunesim::transport::publish_message(*bus, ch("REQUEST"), r);
+      std::unique_lock<std::mutex> lock(in.mutex);
+      ready = in.cv.wait_for(lock, 300ms, [&] { return in.replies.count(r.request_id) > 0; });
+    }
+    if (!ready) {
+      std::cerr << "error: no server answered on " << (transport_name == "lcm" ? lcm_url : "dds") << "\n";
+      bus->stop();
+      cleanup();
+      return 1;
+    }
+  }
+
+  nlohmann::json out;
+  out["transport"] = transport_name;
+  out["inflight"] = inflight;
+  out["format"] = format;
+  out["results"] = nlohmann::json::array();
+  for (const std::string& size : sizes) {
+    int w = 0, h = 0;
+    if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2) {
+      std::cerr << "error: --size " << size << " is not WxH\n";
+      bus->stop();
+      cleanup();
+      return 2;
+    }
+    tunesim::frame_request_t req{};
+    req.client_id = client_id;
+    req.width = w;
+    req.height = h;
+    req.camera = tunesim::frame_request_t::CAMERA_CHASE;
+    req.format = format == "png" ? tunesim::frame_request_t::FORMAT_PNG : tunesim::frame_request_t::FORMAT_RAW_RGBA;
+    req.eye_m[2] = 10;
+    req.hud = true;
+    std::map<int64_t, int64_t> sent_ns;  // request id -> send time
+    std::vector<double> latency_ms, render_ms;
+    int ok = 0, errors = 0, corrupt = 0, lost = 0;
+    size_t status_from = 0;
+    {
+      std::lock_guard<std::mutex> lock(in.mutex);
+      in.frames.clear();
+      status_from = in.statuses.size();
+    }
+    auto send = [&] {
+      req.request_id = next_id++;
+      sent_ns[req.request_id] = tunesim::transport::monotonic_ns();
+      tunesim::transport::publish_message(*bus, ch("FRAME_REQUEST"), req);
+    };
+    const auto t0 = Clock::now();
+    const auto end = t0 + std::chrono::duration<double>(seconds);
+    for (int i = 0; i < inflight; ++i) send();
+    while (Clock::now() < end) {
+      std::pair<tunesim::frame_t, int64_t> got;
+      {
+        std::unique_lock<std::mutex> lock(in.mutex);
+        if (!in.cv.wait_for(lock, 1s, [&] { return !in.frames.empty(); })) {
+          // Lost (a dropped datagram or a refused request): forget what is outstanding, resend.
+          lost += static_cast<int>(sent_ns.size());
+          sent_ns.clear();
+          lock.unlock();
+          for (int i = 0; i < inflight; ++i) send();
+          continue;
+        }
+        got = std::move(in.frames.front());
+        in.frames.pop_front();
+      }
+      auto it = sent_ns.find(got.first.request_id);
+      if (it == sent_ns.end()) continue;  // a late reply to a forgotten request
+      const int64_t sent = it->second;
+      sent_ns.erase(it);
+      const tunesim::frame_t& f = got.first;
+      if (!f.ok) {
+        ++errors;
+      } else if (static_cast<int64_t>(::crc32(0L, f.data.data(), static_cast<uInt>(f.data.size()))) != f.crc32 ||
+                 f.size != static_cast<int32_t>(f.data.size())) {
+        ++corrupt;
+      } else {
+        bool decoded = true;
+        if (f.format == tunesim::frame_request_t::FORMAT_PNG) {
+          tunesim::DecodedImage img = tunesim::decode_png(f.data.data(), f.data.size());
+          decoded = img.ok && img.width == w && img.height == h;
+        }
+        if (decoded) {
+          ++ok;
+          latency_ms.push_back((tunesim::transport::monotonic_ns() - sent) / 1e6);
+          render_ms.push_back(f.render_ms);
+        } else {
+          ++corrupt;
+        }
+      }
+      send();
+    }
+    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    // Let the in-flight requests drain so they do not leak into the next size.
+    std::this_thread::sleep_for(300ms);
+    std::vector<tunesim::status_t> during;
+    {
+      std::lock_guard<std::mutex> lock(in.mutex);
+      during.assign(in.statuses.begin() + static_cast<long>(status_from), in.statuses.end());
+    }
+    double lat_p50 = 0, lat_p99 = 0, lat_max = 0, rtf = 0;
+    for (const auto& s : during) {
+      lat_p50 = std::max(lat_p50, s.tick_lateness_p50_ms);
+      lat_p99 = std::max(lat_p99, s.tick_lateness_p99_ms);
+      lat_max = std::max(lat_max, s.tick_lateness_max_ms);
+      rtf += s.real_time_factor;
+    }
+    nlohmann::json r;
+    r["size"] = size;
+    r["seconds"] = wall_s;
+    r["frames_ok"] = ok;
+    r["fps"] = ok / wall_s;
+    r["latency_p50_ms"] = percentile(latency_ms, 0.5);
+    r["latency_p99_ms"] = percentile(latency_ms, 0.99);
+    r["server_render_p50_ms"] = percentile(render_ms, 0.5);
+    r["error_replies"] = errors;
+    r["corrupt"] = corrupt;
+    r["lost"] = lost;
+    r["status_samples"] = during.size();
+    r["tick_lateness_p50_ms_worst"] = lat_p50;
+    r["tick_lateness_p99_ms_worst"] = lat_p99;
+    r["tick_lateness_max_ms"] = lat_max;
+    r["real_time_factor_mean"] = during.empty() ? 0 : rtf / during.size();
+    out["results"].push_back(r);
+  }
+  bus->stop();
+  cleanup();
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("end to end over %s, %d in flight, %s\n", transport_name.c_str(), inflight, format.c_str());
+    for (const auto& r : out["results"])
+      std::printf(
+          "%-10s %6.1f fps  latency p50 %6.2f ms p99 %6.2f ms  server render p50 %6.2f ms  lost %d err %d corrupt %d | "
+          "tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms, real-time factor %.3f\n",
+          r["size"].get<std::string>().c_str(), r["fps"].get<double>(), r["latency_p50_ms"].get<double>(),
+          r["latency_p99_ms"].get<double>(), r["server_render_p50_ms"].get<double>(), r["lost"].get<int>(),
+          r["error_replies"].get<int>(), r["corrupt"].get<int>(), r["tick_lateness_p50_ms_worst"].get<double>(),
+          r["tick_lateness_p99_ms_worst"].get<double>(), r["tick_lateness_max_ms"].get<double>(),
+          r["real_time_factor_mean"].get<double>());
+  }
+  return 0;
+}
