@@ -182,19 +182,24 @@ int main(int argc, char** argv) {
     loop.set_hook(&replay);
     replay.load(file);
     uint64_t x = 12345;
-    std::vector<double> ms;
+    std::vector<double> ms, cpu_ms;
     for (int i = 0; i < scrubs; ++i) {
       x = x * 6364136223846793005ull + 1442695040888963407ull;
       const uint64_t tick = (x >> 11) % (rec.history.last_tick() + 1);
       const auto t2 = WallClock::now();
+      const double c2 = cpu_seconds();
       const ReplayOutcome o = replay.revert(tick);
       ms.push_back(seconds_since(t2) * 1e3);
+      cpu_ms.push_back((cpu_seconds() - c2) * 1e3);
       if (!o.ok()) { std::cerr << "error: " << o.error << "\n"; return 2; }
     }
     std::sort(ms.begin(), ms.end());
     j["scrub_ms_median"] = ms[ms.size() / 2];
     j["scrub_ms_p99"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
     j["scrub_ms_max"] = ms.back();
+    std::sort(cpu_ms.begin(), cpu_ms.end());
+    j["scrub_cpu_ms_median"] = cpu_ms[cpu_ms.size() / 2];
+    j["scrub_cpu_ms_max"] = cpu_ms.back();
   }
   // 5. Memory of one hour of recording (default 64 MiB keyframe budget).
   if (hour_ticks > 0) {

@@ -9,7 +9,7 @@ void apply_fault(const SnapshotRegistry& registry, const FaultInjection* fault, 
 }
 
 std::string seek(const SnapshotRegistry& registry, const Track& track, const Recording& rec, uint64_t tick,
-                 World& world) {
+                 World& world, KeyframeStore* densify) {
   const History& h = rec.history;
   if (!h.active() || tick < h.first_tick() || tick > h.last_tick())
     return "tick: " + std::to_string(tick) + " outside history [" + std::to_string(h.first_tick()) + ", " +
@@ -22,10 +22,16 @@ std::string seek(const SnapshotRegistry& registry, const Track& track, const Rec
     History::Cursor c = h.cursor_at(key->tick + 1);
     TickInputs in;
     TickReport report;
+    Snapshot snap;
     while (w.tick < tick) {
       h.read(c, in);
       report.events.clear();
       step_world(w, track, in, report);
+      if (!densify) continue;
+      const SnapshotCrc* crc = h.snapshot_crc_at(w.tick);
+      if (!crc || densify->find(w.tick)) continue;
+      take_snapshot(registry, w, snap);
+      if (snap.crc.whole == crc->whole) densify->put(snap, false);
     }
   }
   world = w;

@@ -17,9 +17,11 @@ namespace tunesim {
 void apply_fault(const SnapshotRegistry& registry, const FaultInjection* fault, World& world);
 
 // world := recorded state at tick: the keyframe at or before tick, then re-simulation.
-// Empty on success; else names the tick and the history range.
+// Empty on success; else names the tick and the history range. With densify, the states
+// passed on snapshot ticks whose CRC matches the record are stored there as keyframes, so the
+// next scrub nearby re-simulates less.
 std::string seek(const SnapshotRegistry& registry, const Track& track, const Recording& rec, uint64_t tick,
-                 World& world);
+                 World& world, KeyframeStore* densify = nullptr);
 
 // Finds the first diverging tick between last_matching (world_at_last_matching is that state)
 // and detected_at (where replayed_at_detected mismatched the recorded CRC).

@@ -211,6 +211,10 @@ struct ReplaySystem::Impl {
       ++compared;
       if (scratch.crc.whole == crc->whole) {
         last_verified = w;
+        if (!rec.keyframes.find(w.tick)) {  // verified: keep it for later scrubs
+          rec.keyframes.put(scratch, false);
+          rec.keyframes.enforce_budget(cfg.keyframe_budget_bytes);
+        }
       } else {
         desync = localise_desync(reg, loop.track(), rec, last_verified, scratch, fault ? &*fault : nullptr);
         replay_active = false;
@@ -311,7 +315,9 @@ ReplayOutcome ReplaySystem::revert(uint64_t tick) {
                    std::to_string(h.last_tick()) + "]");
   if (m.mode == ReplayMode::Recording) m.journal_flush();
   World w = m.loop.world();
-  if (auto err = seek(m.reg, m.loop.track(), m.rec, tick, w); !err.empty()) return m.error("revert." + err);
+  if (auto err = seek(m.reg, m.loop.track(), m.rec, tick, w, &m.rec.keyframes); !err.empty())
+    return m.error("revert." + err);
+  m.rec.keyframes.enforce_budget(m.cfg.keyframe_budget_bytes);
   m.loop.mutable_world() = w;
   m.enter_replay(h.last_tick());
   return m.done();

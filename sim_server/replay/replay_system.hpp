@@ -30,7 +30,7 @@ struct ReplayConfig {
   std::string journal_path;                        // crash-safe append-only journal; empty = none
   int64_t journal_flush_interval_ns = 50000000;    // [1 ms, 100 ms] of loop clock time
   uint32_t journal_keyframe_every_snapshots = 100; // [1, 1000000]: journal keeps every n-th keyframe
-  uint32_t save_keyframe_every_snapshots = 10;     // [1, 1000000]: saved files keep every n-th keyframe
+  uint32_t save_keyframe_every_snapshots = 5;      // [1, 1000000]: saved files keep every n-th keyframe
   std::string track_name;                          // stored in files
   std::string track_toml;                          // track file text, stored in files; load() requires a match
   std::optional<FaultInjection> inject_desync;     // off by default
