@@ -234,7 +234,8 @@ TEST_P(CliTest, SpyOnceSeesStateAtItsRate) {
   RunResult t = cli({"spy", "--once", "--duration", "0.5", "--channel", "STATE"});
   EXPECT_EQ(t.exit_code, 0);
   EXPECT_NE(t.out.find("tunesim.state_t"), std::string::npos);
-  EXPECT_NE(t.out.find("wheels[3].in_contact"), std::string::npos);
+  EXPECT_NE(t.out.find("in_contact"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("suspension_compression"), std::string::npos);
 }
 
 TEST_P(CliTest, ScriptRunsATimeline) {

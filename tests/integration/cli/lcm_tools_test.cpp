@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -115,6 +116,28 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   EXPECT_GE(per_channel["TUNESIM/sim/INPUT_ACK"], 1);
   EXPECT_TRUE(ticks_increase);
   EXPECT_TRUE(saw_throttle) << "the recorded STATE shows the input";
+
+  // The Java classes of the types jar (what lcm-spy loads) decode every recorded message.
+  const std::string jar = std::filesystem::path(kBin).parent_path().string() + "/msgs/tunesim-types.jar";
+  if (std::filesystem::exists(jar) && std::filesystem::exists("/usr/bin/java")) {
+    RunResult java = run_process({"/usr/bin/java", "-cp", "/usr/share/java/lcm.jar:" + jar,
+                                  kSrc + "/tests/integration/cli/DecodeLcmLog.java", log_path, jar},
+                                 120);
+    ASSERT_EQ(java.exit_code, 0) << java.err;
+    std::istringstream lines(java.out);
+    std::string channel, cls;
+    int decoded = 0, failed = 0, java_states = 0;
+    while (lines >> channel >> cls >> decoded >> failed) {
+      if (channel.rfind("TUNESIM/", 0) != 0) continue;
+      EXPECT_EQ(failed, 0) << channel << " has messages the Java types cannot decode";
+      EXPECT_NE(cls, "?") << channel;
+      if (channel == "TUNESIM/sim/STATE") {
+        EXPECT_EQ(cls, "tunesim.state_t");
+        java_states = decoded;
+      }
+    }
+    EXPECT_EQ(java_states, per_channel["TUNESIM/sim/STATE"]) << java.out;
+  }
 
   // Play it back on another port (the daemon is gone): tunesim spy sees the recorded STATE.
   ChildProcess player;
