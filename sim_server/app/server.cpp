@@ -113,6 +113,7 @@ void Server::shutdown() {
   started_ = false;
   sim_stop_ = true;
   if (sim_thread_.joinable()) sim_thread_.join();
+  stop_replay();
   stop_frames();
   if (bus_) bus_->stop();
   log_info("stopped at tick " + std::to_string(loop_->world().tick));
@@ -438,11 +439,7 @@ void Server::run_status_loop(const std::atomic<bool>& stop) {
     if (now >= next) {
       next += 1000000000LL;
       if (now > next) next = now + 1000000000LL;
-      {
-        const std::string rj = replay_status_json();
-        std::lock_guard<std::mutex> lock(summary_mutex_);
-        replay_json_ = rj;
-      }
+      refresh_replay_json();
       const tunesim::status_t s = collect_status(true);
       if (auto e = transport::publish_message(*bus_, channel("STATUS"), s); !e.empty()) log_warn(e);
       if (bus_->kind() == "lcm") publish_tuning();  // LCM has no late-joiner durability

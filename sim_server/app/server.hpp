@@ -100,7 +100,9 @@ class Server final : public TickPublisher {
   bool handle_replay_request(const tunesim::request_t& r);  // true when r is a replay kind
   void handle_frame_request(const tunesim::frame_request_t& r);
   int8_t replay_mode_on_sim_thread() const;
-  std::string replay_status_json();
+  // Posts a command that copies the replay summary into replay_json_ (STATUS, 1 s late).
+  void refresh_replay_json();
+  void stop_replay();  // after the sim thread stopped: flush the journal
   int32_t frame_queue_depth() const;
 
   // transport thread only

@@ -1,0 +1,99 @@
+// Replay requests through the real daemon: HISTORY reports the recording, SAVE writes a file,
+// REVERT + REPLAY re-simulate with every snapshot CRC matching, an injected desync is
+// published as a DESYNC event naming the tick and component, TAKEOVER goes live again.
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+#include "server_fixture.hpp"
+
+namespace tunesim::testing {
+namespace {
+
+using R = tunesim::request_t;
+
+class ReplayRequestTest : public ServerTest {};
+
+TEST_P(ReplayRequestTest, RecordSaveRevertReplayTakeover) {
+  Start(10, {"--paused"});
+  auto in = c().make_input();
+  in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;
+  in.throttle = 0.8;
+  in.steer = 0.2;
+  c().send_input(in);
+  ASSERT_TRUE(c().wait_ack(in.seq));
+  ASSERT_TRUE(Step(600).ok);
+
+  auto hist = Simple(R::HISTORY);
+  ASSERT_TRUE(hist.ok) << hist.error;
+  auto h = nlohmann::json::parse(hist.payload_json);
+  EXPECT_TRUE(h["has_history"].get<bool>());
+  EXPECT_EQ(h["last_tick"].get<int64_t>(), 600);
+  EXPECT_GE(h["snapshot_count"].get<int64_t>(), 6);
+
+  const std::string path = "/tmp/tunesim-server-test-replay-" + GetParam() + ".tsr";
+  std::remove(path.c_str());
+  auto save = c().make_request(R::SAVE);
+  save.text = path;
+  auto saved = Request(save);
+  ASSERT_TRUE(saved.ok) << saved.error;
+  EXPECT_TRUE(std::ifstream(path).good());
+
+  auto recorded = StateAt(600);
+  ASSERT_TRUE(recorded);
+  auto replay = c().make_request(R::REPLAY);
+  replay.from_tick = 0;
+  replay.to_tick = 600;
+  auto rep = Request(replay);
+  ASSERT_TRUE(rep.ok) << rep.error;
+  // The replay pauses at its end; the state there equals the recorded one bit for bit.
+  const size_t from = c().count(c().states_);
+  auto end = c().wait_for<tunesim::state_t>(
+      c().states_, [](const auto& s) { return s.tick == 600 && s.replay_mode == 2 && s.paused; }, 8000ms, from);
+  ASSERT_TRUE(end);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(end->position_m[i], recorded->position_m[i]);
+  for (const auto& ev : c().snapshot(c().events_))
+    for (const auto& e : ev.events) EXPECT_NE(e.name, "DESYNC") << e.text;
+
+  auto take = Simple(R::TAKEOVER);
+  ASSERT_TRUE(take.ok) << take.error;
+  EXPECT_EQ(nlohmann::json::parse(take.payload_json)["history"]["mode"], "recording");
+  auto bad = c().make_request(R::LOAD);
+  bad.text = "/nonexistent/file.tsr";
+  auto loaded = Request(bad);
+  EXPECT_FALSE(loaded.ok);
+  EXPECT_NE(loaded.error.find("/nonexistent/file.tsr"), std::string::npos) << loaded.error;
+}
+
+TEST_P(ReplayRequestTest, InjectedDesyncIsPublished) {
+  Start(11, {"--paused", "--inject-desync", "250:chassis.velocity_m_per_s.x"});
+  auto in = c().make_input();
+  in.value_mask = tunesim::input_t::THROTTLE;
+  in.throttle = 1.0;
+  c().send_input(in);
+  ASSERT_TRUE(c().wait_ack(in.seq));
+  ASSERT_TRUE(Step(500).ok);
+  auto replay = c().make_request(R::REPLAY);
+  replay.from_tick = 0;
+  ASSERT_TRUE(Request(replay).ok);
+  auto ev = c().wait_for<tunesim::events_t>(
+      c().events_,
+      [](const auto& e) {
+        for (auto& x : e.events)
+          if (x.name == "DESYNC") return true;
+        return false;
+      },
+      8000ms);
+  ASSERT_TRUE(ev) << "no DESYNC event";
+  for (auto& x : ev->events)
+    if (x.name == "DESYNC") {
+      auto j = nlohmann::json::parse(x.text);
+      EXPECT_EQ(j["tick"].get<int64_t>(), 250) << x.text;  // perturbed right after tick 250
+      EXPECT_EQ(j["component"], "chassis") << x.text;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, ReplayRequestTest, ::testing::Values("lcm", "dds"), TransportName);
+
+}  // namespace
+}  // namespace tunesim::testing
