@@ -44,7 +44,13 @@ class CliTest : public ::testing::TestWithParam<std::string> {
     slot_ = slot;
     std::vector<std::string> argv{kServer};
     for (const std::string& a : transport_args()) argv.push_back(a);
-    for (const std::string& a : {std::string("--render"), std::string("false"), std::string("--track"),
+    bool render = false;
+    for (const std::string& a : extra) render |= a == "--render";
+    if (!render) {
+      argv.push_back("--render");
+      argv.push_back("false");
+    }
+    for (const std::string& a : {std::string("--track"),
                                  kSrc + "/data/tracks/gym.toml", std::string("--tuning"),
                                  kSrc + "/data/tunings/default.toml"})
       argv.push_back(a);
@@ -302,6 +308,72 @@ TEST_P(CliTest, NoServerTimesOutWithExitStatus3) {
   EXPECT_EQ(w.exit_code, 3);
   RunResult spy = cli({"spy", "--once", "--duration", "0.5"});
   EXPECT_EQ(spy.exit_code, 3);
+}
+
+TEST_P(CliTest, ReplayCommandsRoundTrip) {
+  start_server(9);
+  sleep_s(1.2);  // some history to work with
+  RunResult h = cli({"--json", "history"});
+  ASSERT_EQ(h.exit_code, 0) << h.err;
+  json hj = parse_json(h);
+  if (hj["result"].contains("available") && !truthy(hj["result"]["available"]))
+    GTEST_SKIP() << "server built without replay";
+  EXPECT_GT(hj["result"]["snapshot_count"].get<int64_t>(), 0) << h.out;
+  ASSERT_EQ(cli({"snapshot"}).exit_code, 0);
+  const std::string file = "/tmp/tunesim-cli-test-" + GetParam() + ".tsr";
+  std::filesystem::remove(file);
+  RunResult save = cli({"--json", "save", file});
+  ASSERT_EQ(save.exit_code, 0) << save.err;
+  EXPECT_TRUE(std::filesystem::exists(file));
+  EXPECT_GT(std::filesystem::file_size(file), 100u);
+  RunResult rv = cli({"--json", "revert", "500"});
+  ASSERT_EQ(rv.exit_code, 0) << rv.err;
+  EXPECT_LE(parse_json(rv)["tick"].get<int64_t>(), 500);
+  RunResult rp = cli({"--json", "replay", "500", "900"});
+  ASSERT_EQ(rp.exit_code, 0) << rp.err;
+  sleep_s(0.8);
+  RunResult st = cli({"--json", "status"});
+  ASSERT_EQ(st.exit_code, 0);
+  EXPECT_EQ(parse_json(st)["result"]["tick"].get<int64_t>(), 900) << "replay stops at TO";
+  ASSERT_EQ(cli({"takeover"}).exit_code, 0);
+  RunResult ld = cli({"--json", "load", file});
+  EXPECT_EQ(ld.exit_code, 0) << ld.err;
+  RunResult bad = cli({"load", "/nonexistent/x.tsr"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("/nonexistent/x.tsr"), std::string::npos) << bad.err;
+  EXPECT_EQ(cli({"clear-history"}).exit_code, 0);
+}
+
+TEST_P(CliTest, FramesAreFetchedAndChecked) {
+  start_server(10, {"--render", "true"});
+  const std::string png = "/tmp/tunesim-cli-test-frame-" + GetParam() + ".png";
+  std::filesystem::remove(png);
+  RunResult f = cli({"--json", "--timeout", "20", "frame", "-o", png, "--size", "320x180"}, 60);
+  if (f.exit_code == 1 && f.err.find("not available") != std::string::npos) GTEST_SKIP() << f.err;
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  json j = parse_json(f);
+  EXPECT_EQ(j["width"], 320);
+  EXPECT_EQ(j["height"], 180);
+  EXPECT_TRUE(j["crc_ok"].get<bool>());
+  std::string bytes = read_file(png);
+  ASSERT_GT(bytes.size(), 8u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  EXPECT_EQ(static_cast<int64_t>(bytes.size()), j["bytes"].get<int64_t>());
+  const std::string dir = "/tmp/tunesim-cli-test-frames-" + GetParam();
+  std::filesystem::remove_all(dir);
+  RunResult seq = cli({"--json", "frames", "--fps", "10", "--count", "3", "--dir", dir, "--size", "160x90",
+                       "--format", "rgba"},
+                      60);
+  ASSERT_EQ(seq.exit_code, 0) << seq.err;
+  json sj = parse_json(seq);
+  EXPECT_EQ(sj["frames"], 3);
+  for (const json& fr : sj["files"]) EXPECT_EQ(std::filesystem::file_size(fr["path"].get<std::string>()), 160u * 90u * 4u);
+  RunResult badsize = cli({"frame", "-o", png, "--size", "4000x100"});
+  EXPECT_EQ(badsize.exit_code, 2);
+  EXPECT_NE(badsize.err.find("width = 4000 out of range [16, 1920]"), std::string::npos) << badsize.err;
+  RunResult badcam = cli({"frame", "-o", png, "--camera", "drone"});
+  EXPECT_EQ(badcam.exit_code, 2);
+  EXPECT_NE(badcam.err.find("camera = 'drone'"), std::string::npos);
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, CliTest, ::testing::Values("lcm", "dds"),
