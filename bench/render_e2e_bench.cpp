@@ -67,7 +67,10 @@ int main(int argc, char** argv) {
   std::string format = "png";
   std::vector<std::string> server_args;
   bool json = false;
+  double idle_seconds = 3;
   app.add_option("--size", sizes, "frame sizes WxH");
+  app.add_option("--idle-seconds", idle_seconds, "tick lateness baseline with no frames first (0 = skip)")
+      ->check(CLI::Range(0.0, 600.0));
   app.add_option("--seconds", seconds, "streaming time per size")->check(CLI::Range(1.0, 600.0));
   app.add_option("--inflight", inflight, "requests outstanding at once")->check(CLI::Range(1, 16));
   app.add_option("--transport", transport_name, "lcm | dds")->check(CLI::IsMember({"lcm", "dds"}));
@@ -168,7 +171,35 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Worst STATUS figures (1 s windows) among statuses[from..].
+  auto lateness = [&](size_t from) {
+    std::lock_guard<std::mutex> lock(in.mutex);
+    nlohmann::json j;
+    double p50 = 0, p99 = 0, mx = 0, rtf = 0;
+    size_t n = 0;
+    for (size_t i = from; i < in.statuses.size(); ++i, ++n) {
+      p50 = std::max(p50, in.statuses[i].tick_lateness_p50_ms);
+      p99 = std::max(p99, in.statuses[i].tick_lateness_p99_ms);
+      mx = std::max(mx, in.statuses[i].tick_lateness_max_ms);
+      rtf += in.statuses[i].real_time_factor;
+    }
+    j["status_samples"] = n;
+    j["tick_lateness_p50_ms_worst"] = p50;
+    j["tick_lateness_p99_ms_worst"] = p99;
+    j["tick_lateness_max_ms"] = mx;
+    j["real_time_factor_mean"] = n ? rtf / n : 0.0;
+    return j;
+  };
   nlohmann::json out;
+  if (idle_seconds > 0) {
+    size_t from = 0;
+    {
+      std::lock_guard<std::mutex> lock(in.mutex);
+      from = in.statuses.size();
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(idle_seconds));
+    out["idle"] = lateness(from);
+  }
   out["transport"] = transport_name;
   out["inflight"] = inflight;
   out["format"] = format;
@@ -286,6 +317,11 @@ int main(int argc, char** argv) {
     std::cout << out.dump(2) << "\n";
   } else {
     std::printf("end to end over %s, %d in flight, %s\n", transport_name.c_str(), inflight, format.c_str());
+    if (out.contains("idle"))
+      std::printf("no frames (baseline): tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms\n",
+                  out["idle"]["tick_lateness_p50_ms_worst"].get<double>(),
+                  out["idle"]["tick_lateness_p99_ms_worst"].get<double>(),
+                  out["idle"]["tick_lateness_max_ms"].get<double>());
     for (const auto& r : out["results"])
       std::printf(
           "%-10s %6.1f fps  latency p50 %6.2f ms p99 %6.2f ms  server render p50 %6.2f ms  lost %d err %d corrupt %d | "

@@ -65,7 +65,7 @@ std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, cons
   png_infop info = png_create_info_struct(png);
   // Everything the longjmp may skip over lives outside this frame or is trivially destructible.
   std::vector<png_bytep> rows(static_cast<size_t>(height));
-  std::vector<uint8_t> rgb;
+  thread_local std::vector<uint8_t> rgb;  // reused by each thread's next frame
   WriteSink sink{&out};
   if (!info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);

@@ -51,7 +51,8 @@ struct Renderer::Gpu {
   GLuint frame_fbo = 0, frame_color = 0, frame_depth = 0;
   int frame_w = 0, frame_h = 0;
   float line_width_max = 1;
-  std::vector<uint8_t> readback;
+  std::vector<uint8_t> readback;  // bottom-to-top rows from glReadPixels
+  std::vector<uint8_t> rgba;      // top-to-bottom rows, HUD drawn on it
 
   const GlApi& gl() const { return context.gl(); }
 };
@@ -449,7 +450,8 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
     r.error = gl_error_text(e) + " while rendering";
     return r;
   }
-  std::vector<uint8_t> rgba(row_bytes * h);
+  std::vector<uint8_t>& rgba = g.rgba;  // reused across frames (no page faults per frame)
+  rgba.resize(row_bytes * h);
   for (int y = 0; y < h; ++y)
     std::memcpy(rgba.data() + static_cast<size_t>(y) * row_bytes,
                 g.readback.data() + static_cast<size_t>(h - 1 - y) * row_bytes, row_bytes);
@@ -474,7 +476,7 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
       return r;
     }
   } else {
-    r.bytes = std::move(rgba);
+    r.bytes = rgba;
   }
   r.ok = true;
   phase(&phases_.encode_ms);

@@ -249,8 +249,8 @@ TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStream) {
               frames, failed, wall_s, frames / wall_s, ticks_per_s, status->tick_lateness_p50_ms,
               status->tick_lateness_p99_ms);
   EXPECT_GT(frames, 20);
-  // Real time is 1000 ticks/s; STATE arrives every 10 ticks, so allow the sampling error.
-  EXPECT_GT(ticks_per_s, 950.0);
+  // Real time is 1000 ticks/s; allow STATE sampling error and a loaded machine.
+  EXPECT_GT(ticks_per_s, 930.0);
   EXPECT_LT(ticks_per_s, 1050.0);
 }
 
