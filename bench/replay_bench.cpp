@@ -135,9 +135,26 @@ int main(int argc, char** argv) {
     const int n = 20000;
     const auto t0 = WallClock::now();
     const double c0 = cpu_seconds();
-    for (int i = 0; i < n; ++i) take_snapshot(registry, w, s);
+    for (int i = 0; i < n; ++i) {
+      Snapshot fresh;  // full cost: every component saved and CRC'd
+      take_snapshot(registry, w, fresh);
+      s = std::move(fresh);
+    }
     j["snapshot_us"] = seconds_since(t0) / n * 1e6;
     j["snapshot_cpu_us"] = (cpu_seconds() - c0) / n * 1e6;
+    // Per-tick hash while recording: the previous tick's snapshot is reused, so only the
+    // components that changed are CRC'd.
+    TickInputs in2;
+    TickReport rep2;
+    double cpu = 0;
+    for (int i = 0; i < n; ++i) {
+      if (i % 10 == 0) in2.values = d.drive(observe(w.car));
+      step_world(w, track, in2, rep2);
+      const double c = cpu_seconds();
+      take_snapshot(registry, w, s);
+      cpu += cpu_seconds() - c;
+    }
+    j["tick_hash_cpu_us"] = cpu / n * 1e6;
     j["snapshot_bytes"] = s.bytes.size();
   }
   // 2. Ticks/s: no recording, snapshots every 100 ticks, every tick.

@@ -1,5 +1,7 @@
 #include "sim_server/replay/snapshot.hpp"
 
+#include <cstring>
+
 #include "sim_server/replay/crc32.hpp"
 
 namespace tunesim {
@@ -21,15 +23,34 @@ void compute_crcs(const SnapshotRegistry& registry, Snapshot& s) {
 }
 
 void take_snapshot(const SnapshotRegistry& registry, const World& world, Snapshot& out) {
-  out.tick = world.tick;
-  out.bytes.clear();
-  out.offsets.resize(registry.size() + 1);
-  for (size_t i = 0; i < registry.size(); ++i) {
-    out.offsets[i] = static_cast<uint32_t>(out.bytes.size());
-    registry.at(i).save(world, out.bytes);
+  const size_t n = registry.size();
+  const bool reuse = out.offsets.size() == n + 1 && out.crc.components.size() == n &&
+                     out.bytes.size() == registry.total_bytes();
+  if (!reuse) {
+    out.bytes.clear();
+    out.offsets.resize(n + 1);
+    for (size_t i = 0; i < n; ++i) {
+      out.offsets[i] = static_cast<uint32_t>(out.bytes.size());
+      registry.at(i).save(world, out.bytes);
+    }
+    out.offsets[n] = static_cast<uint32_t>(out.bytes.size());
+    out.tick = world.tick;
+    compute_crcs(registry, out);
+    return;
   }
-  out.offsets[registry.size()] = static_cast<uint32_t>(out.bytes.size());
-  compute_crcs(registry, out);
+  // Same layout as the snapshot out already holds: only components whose image changed are
+  // copied and CRC'd again (the CRCs always describe the bytes they sit beside).
+  thread_local std::vector<uint8_t> image;
+  for (size_t i = 0; i < n; ++i) {
+    image.clear();
+    registry.at(i).save(world, image);
+    uint8_t* at = out.bytes.data() + out.offsets[i];
+    if (std::memcmp(at, image.data(), image.size()) == 0) continue;
+    std::memcpy(at, image.data(), image.size());
+    out.crc.components[i] = crc32(image);
+  }
+  out.tick = out.crc.tick = world.tick;
+  out.crc.whole = whole_crc(out.crc.components);
 }
 
 std::string restore_snapshot(const SnapshotRegistry& registry, const Snapshot& snap, World& world) {

@@ -29,7 +29,8 @@ struct Snapshot {
   size_t memory_bytes() const { return bytes.capacity() + offsets.capacity() * 4 + crc.components.capacity() * 4 + sizeof(*this); }
 };
 
-// Fills out (buffers reused) from the world.
+// Fills out from the world; buffers are reused and, when out already holds a snapshot of the
+// same layout, unchanged components keep their CRC (only changed images are CRC'd).
 void take_snapshot(const SnapshotRegistry& registry, const World& world, Snapshot& out);
 // Whole CRC from component CRCs.
 uint32_t whole_crc(std::span<const uint32_t> component_crcs);
