@@ -69,9 +69,15 @@ class ServerProcess {
   ServerProcess(const Endpoint& ep, std::vector<std::string> extra, const std::string& log_path) {
     std::vector<std::string> args = {std::string(TUNESIM_BIN_DIR) + "/tunesim-server"};
     for (auto& a : ep.server_args()) args.push_back(a);
-    for (auto& a : extra) args.push_back(a);
-    args.push_back("--render");
-    args.push_back("false");
+    bool render_given = false;
+    for (auto& a : extra) {
+      args.push_back(a);
+      render_given = render_given || a == "--render";
+    }
+    if (!render_given) {  // most tests need no renderer
+      args.push_back("--render");
+      args.push_back("false");
+    }
     pid_ = fork();
     if (pid_ == 0) {
       FILE* log = std::fopen(log_path.c_str(), "w");

@@ -1,4 +1,4 @@
-target_link_libraries(${test_target} PRIVATE tunesim_transport tunesim_msgs nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(${test_target} PRIVATE tunesim_transport tunesim_msgs nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 if(TARGET tunesim-server)
   add_dependencies(${test_target} tunesim-server)
 endif()
