@@ -29,9 +29,20 @@ struct FrameService::Impl {
     std::function<void(FrameResult)> done;
   };
 
+  struct Encoding {
+    FrameResult result;
+    FrameFormat format;
+    std::function<void(FrameResult)> done;
+  };
+  static constexpr size_t kMaxEncoding = 2;
+
   FrameServiceOptions options;
   SceneGeometry geometry;
   std::thread thread;
+  std::thread encode_thread;
+  std::deque<Encoding> encoding;     // drawn, waiting for PNG encoding
+  std::condition_variable encode_cv;  // encoding changed
+  bool encode_stopping = false;
   mutable std::mutex mutex;
   std::condition_variable cv;
   std::deque<Job> queue;
@@ -41,7 +52,35 @@ struct FrameService::Impl {
   std::string start_error;
 
   void run(std::promise<std::string> ready);
+  void run_encoder();
+  // Render thread: hands a drawn frame to the encoder (waits while it has kMaxEncoding).
+  void hand_to_encoder(Encoding e);
 };
+
+void FrameService::Impl::hand_to_encoder(Encoding e) {
+  std::unique_lock<std::mutex> lock(mutex);
+  encode_cv.wait(lock, [&] { return encoding.size() < kMaxEncoding; });
+  encoding.push_back(std::move(e));
+  encode_cv.notify_all();
+}
+
+void FrameService::Impl::run_encoder() {
+  if (options.render_thread_nice > 0)
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::clamp(options.render_thread_nice, 0, 19));
+  for (;;) {
+    Encoding e;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      encode_cv.wait(lock, [&] { return encode_stopping || !encoding.empty(); });
+      if (encoding.empty()) break;  // stopping and drained
+      e = std::move(encoding.front());
+      encoding.pop_front();
+      encode_cv.notify_all();
+    }
+    Renderer::encode_frame(e.result, e.format, options.renderer.png);
+    if (e.done) e.done(std::move(e.result));
+  }
+}
 
 void FrameService::Impl::run(std::promise<std::string> ready) {
   // Per-thread on Linux; threads created from here on (llvmpipe's) inherit it. Best effort.
@@ -73,13 +112,24 @@ void FrameService::Impl::run(std::promise<std::string> ready) {
     if (have_rejection) {
       if (rejection.done) rejection.done(std::move(rejection.result));
     } else if (have_job) {
-      FrameResult r = error.empty() ? renderer.render(job.world, job.overlay, job.params) : FrameResult{};
       if (!error.empty()) {
+        FrameResult r;
         r.tick = job.world.tick;
         r.format = job.params.format;
         r.error = "renderer unavailable: " + error;
+        if (job.done) job.done(std::move(r));
+      } else if (options.pipeline_encode && job.params.format == FrameFormat::Png) {
+        FrameResult r = renderer.render_pixels(job.world, job.overlay, job.params);
+        if (r.ok) {
+          hand_to_encoder(Encoding{std::move(r), job.params.format, std::move(job.done)});
+        } else if (job.done) {
+          r.format = job.params.format;
+          job.done(std::move(r));
+        }
+      } else {
+        FrameResult r = renderer.render(job.world, job.overlay, job.params);
+        if (job.done) job.done(std::move(r));
       }
-      if (job.done) job.done(std::move(r));
     }
   }
   // Stopped: every request still queued gets its one reply.
@@ -119,6 +169,8 @@ std::string FrameService::start() {
   }
   std::promise<std::string> ready;
   std::future<std::string> result = ready.get_future();
+  impl_->encode_stopping = false;
+  impl_->encode_thread = std::thread([this] { impl_->run_encoder(); });
   impl_->thread = std::thread([this, p = std::move(ready)]() mutable { impl_->run(std::move(p)); });
   std::string error = result.get();
   std::lock_guard<std::mutex> lock(impl_->mutex);
@@ -134,6 +186,12 @@ void FrameService::stop() {
   }
   impl_->cv.notify_all();
   if (impl_->thread.joinable()) impl_->thread.join();
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->encode_stopping = true;  // the encoder finishes what it holds, then exits
+  }
+  impl_->encode_cv.notify_all();
+  if (impl_->encode_thread.joinable()) impl_->encode_thread.join();
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->started = false;
 }

@@ -59,8 +59,9 @@ class FrameService {
   // else a clear error (no OSMesa, context creation failed, shader error).
   std::string start();
   void stop();
-  // Non-blocking; the world is copied. done runs on the render thread (also for refusals:
-  // invalid params, queue full); only when the service is not running does it run here.
+  // Non-blocking; the world is copied. done runs on a render-side thread, never the caller's
+  // (the render thread, or the PNG encoding thread when pipelined; refusals too: invalid
+  // params, queue full); only when the service is not running does it run here.
   void request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
                std::function<void(FrameResult)> done);
   size_t queue_depth() const;

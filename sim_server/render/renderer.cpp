@@ -303,7 +303,7 @@ void draw_lines(const GlApi& gl, const GpuMesh& mesh, const std::vector<LineVert
 
 }  // namespace
 
-FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, const FrameParams& params) {
+FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& overlay, const FrameParams& params) {
   const auto t0 = std::chrono::steady_clock::now();
   FrameResult r;
   r.tick = world.tick;
@@ -468,19 +468,35 @@ FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, co
 
   r.width = w;
   r.height = h;
-  if (params.format == FrameFormat::Png) {
-    std::string e;
-    r.bytes = encode_png(rgba.data(), w, h, options_.png, &e);
-    if (r.bytes.empty()) {
-      r.error = e;
-      return r;
-    }
-  } else {
-    r.bytes = rgba;
-  }
+  r.format = FrameFormat::RawRgba;
+  r.bytes = rgba;
   r.ok = true;
-  phase(&phases_.encode_ms);
   r.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+void Renderer::encode_frame(FrameResult& r, FrameFormat format, const PngEncodeOptions& png) {
+  if (!r.ok || format == FrameFormat::RawRgba || r.format != FrameFormat::RawRgba) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string e;
+  std::vector<uint8_t> bytes = encode_png(r.bytes.data(), r.width, r.height, png, &e);
+  if (bytes.empty()) {
+    r.ok = false;
+    r.error = e;
+    r.bytes.clear();
+    return;
+  }
+  r.bytes = std::move(bytes);
+  r.format = FrameFormat::Png;
+  r.render_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, const FrameParams& params) {
+  FrameResult r = render_pixels(world, overlay, params);
+  const auto t0 = std::chrono::steady_clock::now();
+  encode_frame(r, params.format, options_.png);
+  if (options_.profile_phases)
+    phases_.encode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 

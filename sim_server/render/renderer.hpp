@@ -29,8 +29,8 @@ struct RenderPhaseTimes {
   double surface_ms = 0;   // ground and track
   double sky_ms = 0;       // lines + sky background
   double translucent_ms = 0;  // chassis
-  double readback_ms = 0;  // glReadPixels + flip
-  double encode_ms = 0;    // HUD + PNG
+  double readback_ms = 0;  // glReadPixels + flip (+ HUD, copy)
+  double encode_ms = 0;    // PNG (render() only)
 };
 
 class Renderer {
@@ -54,7 +54,15 @@ class Renderer {
   uint64_t sky_renders() const;  // times the cube map was drawn
   const RenderPhaseTimes& last_phase_times() const { return phases_; }
 
+  // Draws, reads back and encodes as params.format asks.
   FrameResult render(const World& world, const FrameOverlay& overlay, const FrameParams& params);
+  // The drawing half of render(): bytes are RGBA rows with the HUD (format RawRgba) whatever
+  // params.format says; encode_frame() finishes it, possibly on another thread.
+  FrameResult render_pixels(const World& world, const FrameOverlay& overlay, const FrameParams& params);
+  // Encodes a render_pixels() result as format (PNG); adds the time to render_ms. On failure
+  // r.ok is false and r.error says why.
+  static void encode_frame(FrameResult& r, FrameFormat format, const PngEncodeOptions& png);
+  const RendererOptions& options() const { return options_; }
 
  private:
   struct Gpu;
