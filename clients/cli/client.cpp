@@ -88,6 +88,7 @@ void Client::on_reply(const transport::ReceivedMessage& m) {
   tunesim::reply_t r;
   if (!transport::decode_message(m, r) || r.client_id != opts_.client_id) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!pending_requests_.count(r.request_id)) return;
   replies_[r.request_id] = std::move(r);
   cv_.notify_all();
 }
@@ -96,6 +97,7 @@ void Client::on_ack(const transport::ReceivedMessage& m) {
   tunesim::input_ack_t a;
   if (!transport::decode_message(m, a) || a.client_id != opts_.client_id) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!pending_inputs_.count(a.seq)) return;
   // A resend of an input the server already applied is rejected as a repeat; never let that
   // rejection replace the original acknowledgement.
   auto it = acks_.find(a.seq);
@@ -144,6 +146,7 @@ void Client::on_frame(const transport::ReceivedMessage& m) {
   tunesim::frame_t f;
   if (!transport::decode_message(m, f) || f.client_id != opts_.client_id) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (!pending_frames_.count(f.request_id)) return;
   // End-to-end check: a frame whose bytes do not match its crc32 is discarded (and re-requested).
   if (f.ok && (f.size != static_cast<int32_t>(f.data.size()) ||
                crc32_ieee(f.data.data(), f.data.size()) != static_cast<uint32_t>(f.crc32))) {
@@ -175,6 +178,12 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   double interval_s = opts_.retry_interval_s;
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
+  pending_requests_.insert(r.request_id);
+  struct Done {
+    std::set<int64_t>& s;
+    int64_t id;
+    ~Done() { s.erase(id); }
+  } done{pending_requests_, r.request_id};
   while (true) {
     lock.unlock();
     std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
@@ -232,6 +241,12 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   double interval_s = opts_.retry_interval_s;
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
+  if (wait_ack) pending_inputs_.insert(msg.seq);
+  struct Done {
+    std::set<int64_t>& s;
+    int64_t id;
+    ~Done() { s.erase(id); }
+  } done{pending_inputs_, msg.seq};
   while (true) {
     lock.unlock();
     std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
@@ -295,6 +310,12 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   double interval_s = std::max(0.5, opts_.retry_interval_s);
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
+  pending_frames_.insert(req.request_id);
+  struct Done {
+    std::set<int64_t>& s;
+    int64_t id;
+    ~Done() { s.erase(id); }
+  } done{pending_frames_, req.request_id};
   while (true) {
     lock.unlock();
     std::string perr = bus_->publish(ch, bytes.data(), bytes.size());

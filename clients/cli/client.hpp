@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -115,6 +116,8 @@ class Client {
   std::unique_ptr<transport::Bus> bus_;
   std::mutex mutex_;
   std::condition_variable cv_;
+  // Only answers to ids still awaited are kept (late duplicates of a retried request are dropped).
+  std::set<int64_t> pending_requests_, pending_inputs_, pending_frames_;
   std::map<int64_t, tunesim::reply_t> replies_;
   std::map<int64_t, tunesim::input_ack_t> acks_;
   std::map<int64_t, tunesim::frame_t> frames_;
