@@ -1,0 +1,6 @@
+target_link_libraries(${test_target} PRIVATE tunesim_transport tunesim_msgs nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+foreach(_dep tunesim-server tunesim-replay)
+  if(TARGET ${_dep})
+    add_dependencies(${test_target} ${_dep})
+  endif()
+endforeach()
