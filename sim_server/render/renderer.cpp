@@ -125,6 +125,8 @@ void upload_surface(const GlApi& gl, const SurfaceMesh& m, GpuMesh* out) {
   gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(SurfaceVertex, normal)));
   gl.EnableVertexAttribArray(2);
   gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(SurfaceVertex, uv)));
+  gl.EnableVertexAttribArray(3);
+  gl.VertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(SurfaceVertex, bump_m)));
   gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, out->ibo);
   gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.indices.size() * sizeof(uint32_t)),
                 m.indices.data(), GL_STATIC_DRAW);

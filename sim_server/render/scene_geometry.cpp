@@ -7,8 +7,9 @@ namespace tunesim {
 
 namespace {
 
-SurfaceVertex vertex(const Vec3& p, const Vec3& n, double u, double v) {
+SurfaceVertex vertex(const Vec3& p, const Vec3& n, double u, double v, double bump_m = 0) {
   SurfaceVertex out;
+  out.bump_m = static_cast<float>(bump_m);
   out.position[0] = static_cast<float>(p.x());
   out.position[1] = static_cast<float>(p.y());
   out.position[2] = static_cast<float>(p.z());
@@ -59,7 +60,12 @@ SceneGeometry build_scene_geometry(const Track& track, const SceneGeometryOption
     for (int j = 0; j < v_count; ++j) {
       const double v = -v_max + 2.0 * v_max * j / (v_count - 1);
       const SurfaceSample s = track.surface(u_eval, v);
-      g.surface.vertices.push_back(vertex(s.position_m, s.normal, u, v));
+      // Unbumped surface C + v L, L = cos(phi) N - sin(phi) z (track.hpp); the rest is bump.
+      const CentrelineSample c = track.centreline(u_eval);
+      const Vec3 left(-std::sin(c.heading_rad), std::cos(c.heading_rad), 0);
+      const Vec3 lateral = std::cos(c.bank_rad) * left - std::sin(c.bank_rad) * Vec3::UnitZ();
+      const double bump = (s.position_m - (c.position_m + v * lateral)).norm();
+      g.surface.vertices.push_back(vertex(s.position_m, s.normal, u, v, bump));
       lo = lo.cwiseMin(s.position_m);
       hi = hi.cwiseMax(s.position_m);
     }

@@ -13,6 +13,7 @@ struct SurfaceVertex {
   float position[3];  // world, m
   float normal[3];    // unit
   float uv[2];        // track coordinates (u along the centreline, v lateral), m
+  float bump_m;       // height of the bumps above the unbumped surface here, m (0 off bumps)
 };
 
 struct SurfaceMesh {

@@ -2,11 +2,13 @@
 // Track surface (mode 0: loop, u along the centreline, v lateral; kerbs past the half width),
 // infinite plane (mode 1: u = x, v = y) and the ground under a loop (mode 2). Grid lines are
 // anti-aliased with screen-space derivatives (taken once per pixel) and fade before they
-// alias; distance fog blends into the sky's horizon colour, computed as in sky_cube.frag
+// alias. On the loop, bumps are tinted amber by height with 2 cm contours, and 0.5 m height
+// contours of world z make banks readable; distance fog blends into the sky's horizon colour, computed as in sky_cube.frag
 // with exp((cos a - 1) / s^2) ~ exp(-a^2 / (2 s^2)) (cheaper than a cube-map fetch).
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
+in float v_bump_m;             // bump height above the unbumped surface, m
 uniform int u_mode;
 uniform float u_half_width_m;
 uniform vec3 u_eye_m;
@@ -42,6 +44,11 @@ void main() {
       base = mix(vec3(0.85, 0.12, 0.18), vec3(0.92, 0.92, 0.92), stripe);
     }
     base = mix(base, vec3(0.10, 0.95, 1.0), 1.0 - smoothstep(0.04, 0.10, abs(v_abs - u_half_width_m)));
+    float bump = clamp(v_bump_m / 0.10, 0.0, 1.0);
+    base = mix(base, vec3(1.0, 0.62, 0.15), 0.55 * bump);
+    if (v_bump_m > 0.002) base = mix(base, vec3(1.0, 0.85, 0.45), grid_line(v_bump_m, fwidth(v_bump_m), 0.02, 1.0));
+    float z = v_world.z + 0.25;  // flat track (z = 0) sits between contours
+    base = mix(base, vec3(0.55, 0.35, 0.95), 0.6 * grid_line(z, fwidth(z), 0.5, 1.0));
   } else if (u_mode == 1) {
     base = vec3(0.13, 0.11, 0.18);
     base = mix(base, vec3(0.26, 0.24, 0.33), max(grid_line(v_uv.x, fw.x, 1.0, 1.0), grid_line(v_uv.y, fw.y, 1.0, 1.0)));
