@@ -103,3 +103,38 @@ INSTANTIATE_TEST_SUITE_P(Lcm, ReplayDaemonTest, ::testing::Values("lcm"), Transp
 
 }  // namespace
 }  // namespace tunesim::testing
+
+namespace tunesim::testing {
+namespace {
+
+// kill -9 of a recording daemon leaves a journal that loads and verifies. Runs when the daemon
+// has a --journal FILE option (ReplayConfig::journal_path); skipped otherwise.
+class JournalDaemonTest : public ServerTest {};
+
+TEST_P(JournalDaemonTest, KillMinus9LeavesAVerifiableJournal) {
+  const std::string server = std::string(TUNESIM_BIN_DIR) + "/tunesim-server";
+  auto [help_code, help] = run_command(server + " --help");
+  if (help.find("--journal") == std::string::npos) GTEST_SKIP() << "tunesim-server has no --journal option";
+  const std::string journal = "/tmp/tunesim-replay-daemon-journal-" + std::to_string(::getpid()) + ".tsj";
+  std::remove(journal.c_str());
+  Start(252, {"--journal", journal});  // LCM port 7952, running in real time
+  auto in = c().make_input();
+  in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;
+  in.throttle = 0.6;
+  in.steer = 0.3;
+  c().send_input(in);
+  ASSERT_TRUE(c().wait_ack(in.seq));
+  ASSERT_TRUE(c().wait_for<tunesim::state_t>(c().states_, [](const auto& s) { return s.tick >= 2500; }, 10000ms));
+  ASSERT_EQ(server_->signal_and_wait(SIGKILL, 3000ms), 128 + SIGKILL);
+  auto [code, out] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + journal + " --json");
+  ASSERT_EQ(code, 0) << out;
+  const json v = json::parse(out);
+  EXPECT_TRUE(v["journal"].get<bool>());
+  EXPECT_GE(v["to_tick"].get<uint64_t>(), 2000u);  // flushed at least every 100 ms
+  std::remove(journal.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Lcm, JournalDaemonTest, ::testing::Values("lcm"), TransportName);
+
+}  // namespace
+}  // namespace tunesim::testing
