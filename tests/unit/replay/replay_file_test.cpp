@@ -258,3 +258,34 @@ TEST(ReplayFile, CorruptPayloadsWithValidCrcsNeverCrash) {
 
 }  // namespace
 }  // namespace tunesim::test
+
+namespace tunesim::test {
+namespace {
+
+TEST(ReplayFile, DifferentBuildWarnsAndStillVerifies) {
+  auto lr = read_recording(short_file(), Env::get().registry);
+  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr));
+  Recording& rec = std::get<LoadedRecording>(lr).recording;
+  rec.header.build_fingerprint = "Clang 99.0; Debug -O0; rev 000000000000";
+  const std::string other = temp_path("other_build.tsr");
+  ASSERT_EQ(write_recording(other, rec, nullptr), "");
+  auto again = read_recording(other, Env::get().registry);
+  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(again));
+  const auto& warnings = std::get<LoadedRecording>(again).warnings;
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("different build: 'Clang 99.0; Debug -O0; rev 000000000000'"), std::string::npos) << warnings[0];
+  EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(again).recording, {}).ok());
+  // The server loads it with the warning in its outcome.
+  Session s;
+  const ReplayOutcome r = s.replay.load(other);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_NE(r.warning.find("different build"), std::string::npos);
+  // The tool prints it and still exits 0.
+  auto [code, out] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + other + " 2>&1");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("warning: file written by a different build"), std::string::npos) << out;
+  EXPECT_NE(out.find("OK: 6000 ticks"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace tunesim::test

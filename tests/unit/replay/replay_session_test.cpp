@@ -72,7 +72,6 @@ TEST_F(RecordedSession, ReplayFromAMiddleSnapshotMatchesEveryCrc) {
   EXPECT_EQ(s->run_ticks(kTicks), kTicks - 30000);
   EXPECT_FALSE(s->replay.last_desync().has_value());
   EXPECT_EQ(s->replay.history_info().snapshots_compared, (kTicks - 30000) / 100);
-  EXPECT_EQ(s->snapshot().bytes, s->snapshot().bytes);
 }
 
 TEST_F(RecordedSession, OfflineVerifyMatchesEveryCrc) {
@@ -190,7 +189,6 @@ TEST_F(RecordedSession, LiveInputIsIgnoredWhileReplaying) {
   EXPECT_EQ(s->loop.world().tick, 8000u);
   EXPECT_FALSE(s->replay.last_desync().has_value());
   EXPECT_EQ(s->replay.history_info().snapshots_compared, 80u);
-  EXPECT_EQ(s->snapshot().bytes, s->snapshot().bytes);
   EXPECT_EQ(s->loop.world().params.gravity_m_per_s2, Env::get().params.gravity_m_per_s2);
 }
 
