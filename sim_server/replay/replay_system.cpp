@@ -356,6 +356,7 @@ ReplayOutcome ReplaySystem::takeover() {
     m.rec.keyframes.cut_after(w.tick);
     m.journal_crcs_sent = std::min(m.journal_crcs_sent, h.snapshot_crcs().size());
     if (m.recording_enabled) m.journal_cut(w.tick);
+    else m.journal_in_sync = false;  // the journal still holds the cut ticks: rewrite when recording resumes
   } else {
     warning = "takeover: the state at tick " + std::to_string(w.tick) +
               " is not the recorded one; history restarted at this tick";
