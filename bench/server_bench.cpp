@@ -47,6 +47,7 @@ struct Settings {
   double seconds = 60;
   bool json = false;
   std::string server;
+  int server_nice = 0;
 };
 
 std::string self_dir() {
@@ -77,6 +78,10 @@ class Child {
       args.push_back(std::to_string(s.dds_domain));
     }
     for (auto& a : extra) args.push_back(a);
+    if (s.server_nice != 0) {
+      args.push_back("--nice");
+      args.push_back(std::to_string(s.server_nice));
+    }
     pid_ = fork();
     if (pid_ == 0) {
       std::vector<char*> argv;
@@ -298,6 +303,8 @@ int main(int argc, char** argv) {
   app.add_option("--lcm-port", s.lcm_port, "LCM multicast port for the bench server")->capture_default_str();
   app.add_option("--dds-domain", s.dds_domain, "DDS domain for the bench server")->check(CLI::Range(0, 230))->capture_default_str();
   app.add_option("--server", s.server, "tunesim-server binary (default: next to this program)");
+  app.add_option("--server-nice", s.server_nice, "pass --nice N to the server (e.g. -10 on a busy machine)")
+      ->check(CLI::Range(-20, 19))->capture_default_str();
   app.add_flag("--json", s.json, "print one JSON object");
   CLI11_PARSE(app, argc, argv);
   if (s.server.empty()) s.server = self_dir() + "/tunesim-server";
@@ -308,6 +315,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> kinds = s.transport == "both" ? std::vector<std::string>{"lcm", "dds"}
                                                           : std::vector<std::string>{s.transport};
   nlohmann::ordered_json all;
+  all["server_nice"] = s.server_nice;
   bool failed = false;
   for (const auto& k : kinds) {
     if (which == "ack" || which == "all") {

@@ -1,6 +1,7 @@
 // tunesim-server: the simulation daemon (see server.hpp). Exit status: 0 after a clean
 // shutdown (SIGINT / SIGTERM) or --help, 1 when start-up fails, 2 on bad options.
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <cstdio>
@@ -56,6 +57,10 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
+
+  // Before any thread exists, so every thread (bus, DDS / LCM internals, sim) inherits it.
+  if (options.nice != 0 && setpriority(PRIO_PROCESS, 0, options.nice) != 0)
+    log_warn("nice = " + std::to_string(options.nice) + " not applied (needs CAP_SYS_NICE); running at the default priority");
 
   Server server(options);
   std::string err = server.init();

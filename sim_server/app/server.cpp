@@ -23,7 +23,8 @@
 namespace tunesim::app {
 
 namespace {
-constexpr size_t kMaxCommandQueue = 20000;  // inputs beyond this are dropped (counted)
+constexpr size_t kMaxCommandQueue = 20000;     // inputs beyond this are dropped (counted)
+constexpr size_t kMaxTrackedClients = 100000;  // input sequence state kept per client id
 
 RunMode run_mode_from(const std::string& s) {
   if (s == "factor") return RunMode::Factor;
@@ -195,6 +196,7 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
               std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)";
       } else {
         if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.dropped += in.seq - it->second - 1;
+        if (it == last_input_seq_.end() && last_input_seq_.size() >= kMaxTrackedClients) last_input_seq_.clear();
         last_input_seq_[in.client_id] = in.seq;
       }
     }

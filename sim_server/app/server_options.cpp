@@ -48,6 +48,10 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   app.add_option("--render", o.render, "start the offscreen frame renderer: true | false")->capture_default_str();
   app.add_option("--inject-desync", o.inject_desync,
                  "fault injection for tests: perturb COMPONENT.FIELD after tick TICK of a replay (TICK:COMPONENT.FIELD)");
+  app.add_option("--nice", o.nice,
+                 "scheduling nice value for the daemon's threads, [-20, 19]; negative values (higher priority, "
+                 "needs CAP_SYS_NICE) keep ticks on time on a busy machine")
+      ->capture_default_str();
   app.add_flag("--json", o.print_json, "print the effective settings as one JSON line at start");
   try {
     app.parse(argc, argv);
@@ -81,6 +85,7 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
       errors.push_back("state-rate-hz = " + num(o.state_rate_hz) + " out of range [1, " + num(max_rate) +
                        "] (1/dt = every tick)");
   }
+  if (o.nice < -20 || o.nice > 19) errors.push_back("nice = " + std::to_string(o.nice) + " out of range [-20, 19]");
   LogLevel level;
   if (!parse_log_level(o.log_level, level))
     errors.push_back("log-level = '" + o.log_level + "' is not one of: debug, info, warn, error, off");

@@ -28,6 +28,7 @@ struct ServerOptions {
   bool render = true;                     // start the frame renderer (when available)
   std::string inject_desync;              // TICK:COMPONENT.FIELD, off when empty
   bool print_json = false;                // --json: print the effective settings as JSON at start
+  int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)
 };
 
 // Parses argv (and --config). Returns -1 to continue, else the exit status (0 after --help).

@@ -18,7 +18,8 @@ dds_qos_t* make_qos(DdsQosClass c) {
   dds_qos_t* q = dds_create_qos();
   switch (c) {
     case DdsQosClass::Reliable:
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      // A writer blocks at most this long for a slow reader (the sim thread publishes acks).
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(50));
       dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
@@ -28,7 +29,7 @@ dds_qos_t* make_qos(DdsQosClass c) {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
     case DdsQosClass::Latched:
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(50));
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);  // per channel (the key)
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
