@@ -48,14 +48,32 @@ SceneGeometry build_scene_geometry(const Track& track, const SceneGeometryOption
   }
 
   const double length = track.length_m();
-  const double step = std::clamp(options.u_step_m, 0.05, 10.0);
-  const int u_count = std::max(8, static_cast<int>(std::ceil(length / step)));
+  const double max_step = std::clamp(options.u_step_m, 0.05, 10.0);
+  // Sample positions along u: adaptive to curvature and bumps; the last equals the first (seam).
+  std::vector<double> us;
+  for (double u = 0; u < length;) {
+    us.push_back(u);
+    double step = max_step;
+    const double k = std::abs(track.centreline(u).curvature_per_m);
+    if (k > 1e-9) step = std::min(step, options.max_turn_rad / k);
+    for (const TrackBump& b : track.description().bumps) {
+      const double b0 = b.u_m - max_step, b1 = b.u_m + b.length_m + max_step;
+      if (u + step > b0 && u < b1) step = std::min(step, b.length_m / std::max(2, options.bump_samples));
+    }
+    u += std::max(step, 0.02);
+  }
+  if (us.size() < 8) {
+    us.clear();
+    for (int i = 0; i < 8; ++i) us.push_back(length * i / 8);
+  }
+  us.push_back(length);
+  const int u_count = static_cast<int>(us.size()) - 1;
   const int v_count = std::max(2, options.v_samples);
   const double v_max = g.half_width_m + std::max(0.0, options.kerb_width_m);
   Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
   // u_count + 1 rings so the seam gets its own vertices (u runs 0..length, continuous grid).
   for (int i = 0; i <= u_count; ++i) {
-    const double u = length * i / u_count;
+    const double u = us[i];
     const double u_eval = (i == u_count) ? 0.0 : u;
     for (int j = 0; j < v_count; ++j) {
       const double v = -v_max + 2.0 * v_max * j / (v_count - 1);

@@ -32,9 +32,15 @@ struct SceneGeometry {
   double radius_m = 50;        // half diagonal of that box
 };
 
+// Sampling along u is adaptive: at most u_step_m, at most max_turn_rad of heading per step in
+// arcs, and bump_samples per bump length over bumps. Across, the surface is linear in v (the
+// bank is a straight line and a bump spans the whole width), so few v samples are exact;
+// vertex count dominates llvmpipe's frame time, so keep it low.
 struct SceneGeometryOptions {
-  double u_step_m = 1.0;         // sampling step along the loop, (0, 10]
-  int v_samples = 14;            // lateral samples across the surface (>= 2)
+  double u_step_m = 2.0;         // largest sampling step along the loop, [0.05, 10]
+  double max_turn_rad = 0.035;   // largest heading change per step in arcs (2 degrees)
+  int bump_samples = 12;         // steps per bump length over bumps
+  int v_samples = 5;             // lateral samples across the surface (>= 2)
   double kerb_width_m = 1.0;     // extra width past the drivable half width each side
   double plane_half_size_m = 2000;  // flat plane / ground extent
 };
