@@ -243,6 +243,10 @@ TEST(ReplaySystem, RequestsOutsideTheirModeGiveClearErrors) {
   ASSERT_TRUE(s.replay.set_recording(true).ok());
   s.drive(250);
   EXPECT_TRUE(s.replay.snapshot_now().ok());
+  const ReplayOutcome bad_save = s.replay.save("/nonexistent_dir_for_tunesim/x.tsr");
+  EXPECT_NE(bad_save.error.find("cannot create /nonexistent_dir_for_tunesim/x.tsr.tmp"), std::string::npos) << bad_save.error;
+  EXPECT_NE(s.replay.load("").error.find("load.path: empty"), std::string::npos);
+  EXPECT_EQ(s.replay.mode(), ReplayMode::Recording);  // failed requests change nothing
   EXPECT_EQ(s.replay.history_info().keyframe_count, 4u);  // 0, 100, 200, 250
   EXPECT_NE(s.replay.replay(100, 50).error.find("replay.to: 50 outside [100, 250]"), std::string::npos);
   ASSERT_TRUE(s.replay.clear_history().ok());
