@@ -26,6 +26,17 @@ int64_t fresh_id_base() {
       .count();
 }
 
+// Marks an id as awaited for the lifetime of a call (callers hold the client's mutex).
+class PendingGuard {
+ public:
+  PendingGuard(std::set<int64_t>& set, int64_t id) : set_(set), id_(id) { set_.insert(id_); }
+  ~PendingGuard() { set_.erase(id_); }
+
+ private:
+  std::set<int64_t>& set_;
+  int64_t id_;
+};
+
 }  // namespace
 
 uint32_t crc32_ieee(const uint8_t* data, size_t size) {
@@ -158,6 +169,34 @@ void Client::on_frame(const transport::ReceivedMessage& m) {
   cv_.notify_all();
 }
 
+Client::SendOutcome Client::send_until(std::unique_lock<std::mutex>& lock, const std::string& ch,
+                                      const std::vector<uint8_t>& bytes, double timeout_s, double interval_s,
+                                      double max_interval_s, const std::function<bool()>& answered,
+                                      const std::function<bool()>& resend_now, int* attempts,
+                                      std::string* publish_error) {
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  while (true) {
+    lock.unlock();
+    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
+    lock.lock();
+    ++*attempts;
+    if (!perr.empty()) {
+      *publish_error = perr;
+      return SendOutcome::PublishFailed;
+    }
+    const Clock::time_point resend_at = std::min(
+        deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(interval_s)));
+    bool resend = false;
+    if (cv_.wait_until(lock, resend_at, [&] { return answered() || (resend_now && (resend = resend_now())); })) {
+      if (!resend) return SendOutcome::Answered;
+      continue;  // e.g. a corrupt frame: ask again at once
+    }
+    if (Clock::now() >= deadline) return SendOutcome::Timeout;
+    interval_s = std::min(max_interval_s, interval_s * 2);
+  }
+}
+
 std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string* error, double timeout_s) {
   if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   tunesim::request_t r{};
@@ -172,39 +211,18 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   r.to_tick = spec.to_tick;
   r.text = spec.text;
   const std::vector<uint8_t> bytes = transport::encode_message(r);
-  const std::string ch = channel("REQUEST");
   const auto t0 = Clock::now();
-  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
-  double interval_s = opts_.retry_interval_s;
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
-  pending_requests_.insert(r.request_id);
-  struct Done {
-    std::set<int64_t>& s;
-    int64_t id;
-    ~Done() { s.erase(id); }
-  } done{pending_requests_, r.request_id};
-  while (true) {
-    lock.unlock();
-    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
-    lock.lock();
-    ++attempts;
-    if (!perr.empty()) {
-      *error = perr;
-      return std::nullopt;
-    }
-    auto resend_at = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                           std::chrono::duration<double>(interval_s)));
-    bool got = cv_.wait_until(lock, resend_at, [&] { return replies_.count(r.request_id) > 0; });
-    if (got) break;
-    if (Clock::now() >= deadline) {
-      *error = std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " +
-               std::to_string(r.request_id) + ") within " + std::to_string(timeout_s) + " s after " +
-               std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
-               " instance '" + opts_.instance + "'; is tunesim-server running?";
-      return std::nullopt;
-    }
-    interval_s = std::min(1.0, interval_s * 2);
+  PendingGuard pending(pending_requests_, r.request_id);
+  SendOutcome sent = send_until(lock, channel("REQUEST"), bytes, timeout_s, opts_.retry_interval_s, 1.0,
+                                [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
+  if (sent == SendOutcome::PublishFailed) return std::nullopt;
+  if (sent == SendOutcome::Timeout) {
+    *error = std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " + std::to_string(r.request_id) +
+             ") within " + std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
+             bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance + "'; is tunesim-server running?";
+    return std::nullopt;
   }
   tunesim::reply_t rep = replies_[r.request_id];
   replies_.erase(r.request_id);
@@ -236,43 +254,27 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   msg.events = in.events;
   const std::vector<uint8_t> bytes = transport::encode_message(msg);
   const std::string ch = channel("INPUT");
+  if (!wait_ack) {
+    *error = bus_->publish(ch, bytes.data(), bytes.size());
+    if (!error->empty()) return std::nullopt;
+    AckResult a;
+    a.ok = true;
+    a.seq = msg.seq;
+    a.attempts = 1;
+    return a;
+  }
   const auto t0 = Clock::now();
-  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
-  double interval_s = opts_.retry_interval_s;
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
-  if (wait_ack) pending_inputs_.insert(msg.seq);
-  struct Done {
-    std::set<int64_t>& s;
-    int64_t id;
-    ~Done() { s.erase(id); }
-  } done{pending_inputs_, msg.seq};
-  while (true) {
-    lock.unlock();
-    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
-    lock.lock();
-    ++attempts;
-    if (!perr.empty()) {
-      *error = perr;
-      return std::nullopt;
-    }
-    if (!wait_ack) {
-      AckResult a;
-      a.ok = true;
-      a.seq = msg.seq;
-      a.attempts = 1;
-      return a;
-    }
-    auto resend_at = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                           std::chrono::duration<double>(interval_s)));
-    if (cv_.wait_until(lock, resend_at, [&] { return acks_.count(msg.seq) > 0; })) break;
-    if (Clock::now() >= deadline) {
-      *error = "timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
-               std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " + bus_->kind() +
-               " " + bus_->endpoint() + " instance '" + opts_.instance + "'; is tunesim-server running?";
-      return std::nullopt;
-    }
-    interval_s = std::min(1.0, interval_s * 2);
+  PendingGuard pending(pending_inputs_, msg.seq);
+  SendOutcome sent = send_until(lock, ch, bytes, timeout_s, opts_.retry_interval_s, 1.0,
+                                [&] { return acks_.count(msg.seq) > 0; }, nullptr, &attempts, error);
+  if (sent == SendOutcome::PublishFailed) return std::nullopt;
+  if (sent == SendOutcome::Timeout) {
+    *error = "timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
+             std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " + bus_->kind() + " " +
+             bus_->endpoint() + " instance '" + opts_.instance + "'; is tunesim-server running?";
+    return std::nullopt;
   }
   tunesim::input_ack_t a = acks_[msg.seq];
   bool repeat_rejected = !a.ok && attempts > 1 && a.error.find("repeat") != std::string::npos;
@@ -303,46 +305,30 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   req.client_id = opts_.client_id;
   req.request_id = next_request_id_++;
   const std::vector<uint8_t> bytes = transport::encode_message(req);
-  const std::string ch = channel("FRAME_REQUEST");
   const auto t0 = Clock::now();
-  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
-  // Rendering takes a while: resend only after a generous silence.
-  double interval_s = std::max(0.5, opts_.retry_interval_s);
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
-  pending_frames_.insert(req.request_id);
-  struct Done {
-    std::set<int64_t>& s;
-    int64_t id;
-    ~Done() { s.erase(id); }
-  } done{pending_frames_, req.request_id};
-  while (true) {
-    lock.unlock();
-    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
-    lock.lock();
-    ++attempts;
-    if (!perr.empty()) {
-      *error = perr;
-      return std::nullopt;
-    }
-    int bad_before = bad_frames_[req.request_id];
-    auto resend_at = std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                           std::chrono::duration<double>(interval_s)));
-    if (cv_.wait_until(lock, resend_at, [&] {
-          return frames_.count(req.request_id) > 0 || bad_frames_[req.request_id] > bad_before;
-        })) {
-      if (frames_.count(req.request_id)) break;
-      continue;  // corrupt frame: ask again at once
-    }
-    if (Clock::now() >= deadline) {
-      *error = "timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
-               std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
-               std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " + bus_->kind() + " " +
-               bus_->endpoint() + " instance '" + opts_.instance + "'";
-      bad_frames_.erase(req.request_id);
-      return std::nullopt;
-    }
-    interval_s = std::min(2.0, interval_s * 2);
+  PendingGuard pending(pending_frames_, req.request_id);
+  int bad_seen = 0;
+  // Rendering takes a while: resend after a generous silence, or at once after a corrupt frame.
+  SendOutcome sent = send_until(
+      lock, channel("FRAME_REQUEST"), bytes, timeout_s, std::max(0.5, opts_.retry_interval_s), 2.0,
+      [&] { return frames_.count(req.request_id) > 0; },
+      [&] {
+        int bad = bad_frames_[req.request_id];
+        if (bad <= bad_seen) return false;
+        bad_seen = bad;
+        return true;
+      },
+      &attempts, error);
+  if (sent == SendOutcome::PublishFailed) return std::nullopt;
+  if (sent == SendOutcome::Timeout) {
+    *error = "timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
+             std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
+             std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " + bus_->kind() + " " +
+             bus_->endpoint() + " instance '" + opts_.instance + "'";
+    bad_frames_.erase(req.request_id);
+    return std::nullopt;
   }
   FrameResult out;
   out.frame = std::move(frames_[req.request_id]);

@@ -104,6 +104,14 @@ class Client {
 
  private:
   Client(CommonOptions o, std::unique_ptr<transport::Bus> bus);
+  enum class SendOutcome { Answered, Timeout, PublishFailed };
+  // Publishes bytes on ch, then waits (mutex_ held via lock) until answered(); resends after
+  // interval_s (doubling up to max_interval_s), or at once when resend_now() (may be null),
+  // until timeout_s. Counts sends in *attempts; a publish failure sets *publish_error.
+  SendOutcome send_until(std::unique_lock<std::mutex>& lock, const std::string& ch, const std::vector<uint8_t>& bytes,
+                         double timeout_s, double interval_s, double max_interval_s,
+                         const std::function<bool()>& answered, const std::function<bool()>& resend_now,
+                         int* attempts, std::string* publish_error);
   void on_reply(const transport::ReceivedMessage& m);
   void on_ack(const transport::ReceivedMessage& m);
   void on_state(const transport::ReceivedMessage& m);

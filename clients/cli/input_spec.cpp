@@ -85,7 +85,6 @@ std::string set_input_field(InputSpec& in, const std::string& key, const std::st
                                 : key == "handbrake" ? &in.handbrake
                                                      : nullptr;
   if (!slot) return "input field '" + key + "' is not one of throttle, brake, steer, handbrake, event";
-  std::string err;
   // NaN / Inf are parsed (not rejected here) so that validate_input_spec names the range.
   char* end = nullptr;
   double v = std::strtod(value.c_str(), &end);

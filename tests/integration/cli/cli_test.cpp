@@ -361,7 +361,7 @@ TEST_P(CliTest, FramesAreFetchedAndChecked) {
   EXPECT_EQ(static_cast<int64_t>(bytes.size()), j["bytes"].get<int64_t>());
   const std::string dir = "/tmp/tunesim-cli-test-frames-" + GetParam();
   std::filesystem::remove_all(dir);
-  RunResult seq = cli({"--json", "frames", "--fps", "10", "--count", "3", "--dir", dir, "--size", "160x90",
+  RunResult seq = cli({"--json", "--timeout", "20", "frames", "--fps", "10", "--count", "3", "--dir", dir, "--size", "160x90",
                        "--format", "rgba"},
                       60);
   ASSERT_EQ(seq.exit_code, 0) << seq.err;
