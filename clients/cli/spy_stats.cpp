@@ -124,7 +124,10 @@ void flatten(const nlohmann::ordered_json& j, const std::string& prefix, std::st
             return x.dump();
           };
           if (v.is_array()) {
-            for (size_t k = 0; k < v.size(); ++k) cell += (k ? "," : "") + one(v[k]);
+            for (size_t k = 0; k < v.size(); ++k) {
+              if (k) cell += ',';
+              cell += one(v[k]);
+            }
           } else {
             cell = one(v);
           }
