@@ -1,5 +1,9 @@
 #include "sim_server/app/server.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <cstring>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -102,6 +106,13 @@ std::string Server::start() {
   window_start_ticks_ = 0;
   sim_stop_ = false;
   sim_thread_ = std::thread([this] { loop_->run(sim_stop_); });
+  if (options_.rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = options_.rt_priority;
+    if (const int rc = pthread_setschedparam(sim_thread_.native_handle(), SCHED_FIFO, &sp); rc != 0)
+      log_warn("rt-priority = " + std::to_string(options_.rt_priority) + " not applied (" + std::strerror(rc) +
+               "; needs CAP_SYS_NICE): the sim thread runs with normal scheduling");
+  }
   started_ = true;
   log_info("started: instance '" + options_.instance + "' on " + bus_->kind() + " " + bus_->endpoint() + ", dt " +
            std::to_string(options_.dt_s) + " s, mode " + options_.mode + ", STATE every " +

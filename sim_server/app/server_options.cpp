@@ -52,6 +52,10 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                  "scheduling nice value for the daemon's threads, [-20, 19]; negative values (higher priority, "
                  "needs CAP_SYS_NICE) keep ticks on time on a busy machine")
       ->capture_default_str();
+  app.add_option("--rt-priority", o.rt_priority,
+                 "real-time (SCHED_FIFO) priority of the sim thread, [0, 99]; 0 = normal scheduling. Needs "
+                 "CAP_SYS_NICE; keeps tick lateness low when other processes load the machine")
+      ->capture_default_str();
   app.add_flag("--json", o.print_json, "print the effective settings as one JSON line at start");
   try {
     app.parse(argc, argv);
@@ -86,6 +90,8 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
                        "] (1/dt = every tick)");
   }
   if (o.nice < -20 || o.nice > 19) errors.push_back("nice = " + std::to_string(o.nice) + " out of range [-20, 19]");
+  if (o.rt_priority < 0 || o.rt_priority > 99)
+    errors.push_back("rt-priority = " + std::to_string(o.rt_priority) + " out of range [0, 99]");
   LogLevel level;
   if (!parse_log_level(o.log_level, level))
     errors.push_back("log-level = '" + o.log_level + "' is not one of: debug, info, warn, error, off");

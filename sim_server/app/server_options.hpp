@@ -29,6 +29,7 @@ struct ServerOptions {
   std::string inject_desync;              // TICK:COMPONENT.FIELD, off when empty
   bool print_json = false;                // --json: print the effective settings as JSON at start
   int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)
+  int rt_priority = 0;                    // [0, 99]: SCHED_FIFO priority of the sim thread; 0 = normal scheduling
 };
 
 // Parses argv (and --config). Returns -1 to continue, else the exit status (0 after --help).

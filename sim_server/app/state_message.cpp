@@ -81,6 +81,7 @@ const char* event_name(SimEventKind kind) {
     case SimEventKind::NewtonNotConverged: return "NEWTON_NOT_CONVERGED";
     case SimEventKind::CarReset: return "CAR_RESET";
     case SimEventKind::TuningApplied: return "TUNING_APPLIED";
+    case SimEventKind::StateNotFinite: return "STATE_NOT_FINITE";
   }
   return "UNKNOWN";
 }
