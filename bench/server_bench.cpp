@@ -48,6 +48,7 @@ struct Settings {
   bool json = false;
   std::string server;
   int server_nice = 0;
+  int server_rt_priority = 0;
 };
 
 std::string self_dir() {
@@ -81,6 +82,10 @@ class Child {
     if (s.server_nice != 0) {
       args.push_back("--nice");
       args.push_back(std::to_string(s.server_nice));
+    }
+    if (s.server_rt_priority != 0) {
+      args.push_back("--rt-priority");
+      args.push_back(std::to_string(s.server_rt_priority));
     }
     pid_ = fork();
     if (pid_ == 0) {
@@ -305,6 +310,8 @@ int main(int argc, char** argv) {
   app.add_option("--server", s.server, "tunesim-server binary (default: next to this program)");
   app.add_option("--server-nice", s.server_nice, "pass --nice N to the server (e.g. -10 on a busy machine)")
       ->check(CLI::Range(-20, 19))->capture_default_str();
+  app.add_option("--server-rt-priority", s.server_rt_priority, "pass --rt-priority N to the server (SCHED_FIFO sim thread)")
+      ->check(CLI::Range(0, 99))->capture_default_str();
   app.add_flag("--json", s.json, "print one JSON object");
   CLI11_PARSE(app, argc, argv);
   if (s.server.empty()) s.server = self_dir() + "/tunesim-server";
