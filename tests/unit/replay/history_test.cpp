@@ -38,7 +38,9 @@ TEST(History, RandomAccessReadsBackEveryRecord) {
       ASSERT_EQ(in.values, want.values) << t;
       ASSERT_EQ(in.events, want.events) << t;
       ASSERT_EQ(in.tuning.has_value(), want.tuning.has_value()) << t;
-      if (want.tuning) ASSERT_EQ(in.tuning->gravity_m_per_s2, want.tuning->gravity_m_per_s2) << t;
+      if (want.tuning) {
+        ASSERT_EQ(in.tuning->gravity_m_per_s2, want.tuning->gravity_m_per_s2) << t;
+      }
       ASSERT_EQ(h.hash_at(t), hash_for(t, 8)) << t;
     }
   }
