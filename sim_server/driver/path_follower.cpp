@@ -23,6 +23,11 @@ InputValues PathFollower::drive(const DriverObservation& obs) {
     in.throttle = obs.speed_m_per_s < settings_.max_speed_m_per_s ? 0.5 : 0.0;
     return in;
   }
+  // First call: find the car anywhere on the loop (cold start); then warm-start from the last u.
+  if (!located_) {
+    u_m_ = track_.project(obs.position_m).u_m;
+    located_ = true;
+  }
   const ClosestPoint cp = track_.closest_point(obs.position_m, u_m_, 0.0, 1e-6, 8);
   double du = cp.u_m - u_m_;
   const double L = track_.length_m();

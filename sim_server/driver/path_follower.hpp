@@ -39,6 +39,7 @@ class PathFollower {
   const Track& track_;
   DriverSettings settings_;
   double u_m_ = 0;          // last centreline parameter (warm start)
+  bool located_ = false;    // u_m_ found by a cold projection on the first drive()
   double progress_m_ = 0;
 };
 
