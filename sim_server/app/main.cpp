@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
     j["tuning"] = options.tuning_path;
     j["daemon"] = options.daemon;
     j["pid_file"] = options.pid_file;
+    j["journal"] = options.journal_path;
+    j["snapshot_interval_ticks"] = options.snapshot_interval_ticks;
+    j["rt_priority"] = options.rt_priority;
     std::printf("%s\n", j.dump().c_str());
     std::fflush(stdout);
   }

@@ -66,6 +66,8 @@ std::string Server::init_replay() {
   ReplayConfig config;
   config.track_name = track_->description().name;
   config.track_toml = track_text_;
+  config.journal_path = options_.journal_path;
+  config.snapshot_interval_ticks = static_cast<uint32_t>(options_.snapshot_interval_ticks);
   if (!options_.inject_desync.empty()) {
     auto f = parse_fault_injection(options_.inject_desync, replay_->registry);
     if (auto* e = std::get_if<FaultInjectionError>(&f)) return "inject-desync = '" + options_.inject_desync + "': " + e->message;

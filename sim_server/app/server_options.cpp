@@ -52,6 +52,12 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                  "scheduling nice value for the daemon's threads, [-20, 19]; negative values (higher priority, "
                  "needs CAP_SYS_NICE) keep ticks on time on a busy machine")
       ->capture_default_str();
+  app.add_option("--journal", o.journal_path,
+                 "while recording, append history to this crash-safe journal (flushed every 50 ms); after a crash "
+                 "`tunesim-replay verify FILE` or LOAD reads it");
+  app.add_option("--snapshot-interval", o.snapshot_interval_ticks,
+                 "replay snapshot (CRC keyframe) every N ticks, [1, 1000000]; 1 = every tick")
+      ->capture_default_str();
   app.add_option("--rt-priority", o.rt_priority,
                  "real-time (SCHED_FIFO) priority of the sim thread, [0, 99]; 0 = normal scheduling. Needs "
                  "CAP_SYS_NICE; keeps tick lateness low when other processes load the machine")
@@ -90,6 +96,8 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
                        "] (1/dt = every tick)");
   }
   if (o.nice < -20 || o.nice > 19) errors.push_back("nice = " + std::to_string(o.nice) + " out of range [-20, 19]");
+  if (o.snapshot_interval_ticks < 1 || o.snapshot_interval_ticks > 1000000)
+    errors.push_back("snapshot-interval = " + std::to_string(o.snapshot_interval_ticks) + " out of range [1, 1000000]");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     errors.push_back("rt-priority = " + std::to_string(o.rt_priority) + " out of range [0, 99]");
   LogLevel level;

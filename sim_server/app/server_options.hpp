@@ -2,6 +2,7 @@
 // Daemon settings: command line options and the optional TOML config file (--config FILE,
 // same keys as the long options, e.g. `mode = "max"`). Validated once, with errors naming the
 // option, the value and the allowed range.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,8 @@ struct ServerOptions {
   std::string inject_desync;              // TICK:COMPONENT.FIELD, off when empty
   bool print_json = false;                // --json: print the effective settings as JSON at start
   int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)
+  std::string journal_path;               // crash-safe replay journal (append-only); empty = none
+  int64_t snapshot_interval_ticks = 100;  // [1, 1000000]: replay snapshot every N ticks (1 = every tick)
   int rt_priority = 0;                    // [0, 99]: SCHED_FIFO priority of the sim thread; 0 = normal scheduling
 };
 
