@@ -88,6 +88,8 @@ struct DesyncCase {
   const char* component;
   const char* field;
 };
+// Shown by ctest / gtest instead of the struct's raw bytes.
+void PrintTo(const DesyncCase& c, std::ostream* os) { *os << c.tick << ":" << c.component << "." << c.field; }
 
 class InjectedDesync : public RecordedSession, public ::testing::WithParamInterface<DesyncCase> {};
 
