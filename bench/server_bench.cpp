@@ -233,6 +233,7 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
   bool measuring = false;
   int64_t first_tick = -1, last_tick = -1, first_ns = 0, last_ns = 0, states = 0;
   std::vector<double> p50s, p99s, maxes, rates;
+  int64_t samples_first = -1, samples_last = 0, late_first = 0, late_last = 0;  // STATUS totals
   bus->subscribe(channels::name("sim", "STATE"), [&](const transport::ReceivedMessage& msg) {
     tunesim::state_t st;
     if (!transport::decode_message(msg, st)) return;
@@ -255,6 +256,12 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
     p99s.push_back(st.tick_lateness_p99_ms);
     maxes.push_back(st.tick_lateness_max_ms);
     rates.push_back(st.achieved_tick_rate_hz);
+    if (samples_first < 0) {
+      samples_first = st.tick_lateness_samples;
+      late_first = st.tick_lateness_over_0_5ms;
+    }
+    samples_last = st.tick_lateness_samples;
+    late_last = st.tick_lateness_over_0_5ms;
   });
   bus->start();
   const std::string id = "bench-lateness-" + std::to_string(getpid());
@@ -284,6 +291,12 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
   out["lateness_p99_ms_median_window"] = percentiles(p99s).p50;
   out["lateness_p99_ms_worst_window"] = percentiles(p99s).max;
   out["lateness_max_ms"] = percentiles(maxes).max;
+  // Over the whole run: p99 < 0.5 ms exactly when fewer than 1% of the ticks were later than that.
+  const int64_t run_samples = samples_last - std::max<int64_t>(samples_first, 0);
+  const double late_fraction = run_samples > 0 ? static_cast<double>(late_last - late_first) / run_samples : 0;
+  out["lateness_run_samples"] = run_samples;
+  out["lateness_run_fraction_over_0_5ms"] = late_fraction;
+  out["lateness_run_p99_below_0_5ms"] = run_samples > 0 && late_fraction < 0.01;
   out["status_rate_hz_min"] = rates.empty() ? 0 : *std::min_element(rates.begin(), rates.end());
   return out;
 }

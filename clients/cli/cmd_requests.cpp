@@ -56,7 +56,7 @@ void add_request_commands(CLI::App& app, CommonOptions& o, Commands& out) {
   {
     auto args = std::make_shared<std::vector<std::string>>();
     Command c;
-    c.app = app.add_subcommand("mode", "Run mode: realtime | max | factor X (X in (0, 100])");
+    c.app = app.add_subcommand("mode", "Run mode: realtime | max | factor X (X in [0.01, 100])");
     c.app->add_option("MODE", *args, "realtime, max, or factor X")->required()->expected(1, 2);
     c.run = [&o, args] {
       std::vector<std::string> w{"mode"};

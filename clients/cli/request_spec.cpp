@@ -70,9 +70,9 @@ std::string check_step_count(int64_t n) {
 }
 
 std::string check_factor(double f) {
-  if (!std::isfinite(f) || f <= kFactorMin || f > kFactorMax) {
+  if (!std::isfinite(f) || f < kFactorMin || f > kFactorMax) {
     std::ostringstream s;
-    s << "factor = " << f << " out of range (0, 100]";
+    s << "factor = " << f << " out of range [0.01, 100]";
     return s.str();
   }
   return {};

@@ -19,7 +19,7 @@ const char* to_string(RequestKind k);
 enum class RunModeArg : int32_t { RealTime = 0, Factor = 1, Max = 2 };
 
 constexpr int64_t kStepCountMin = 1, kStepCountMax = 1000000;
-constexpr double kFactorMin = 0.0, kFactorMax = 100.0;  // factor in (0, 100]
+constexpr double kFactorMin = 0.01, kFactorMax = 100.0;  // factor in [0.01, 100]
 
 struct RequestSpec {
   RequestKind kind = RequestKind::GetStatus;

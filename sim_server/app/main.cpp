@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     j["journal"] = options.journal_path;
     j["snapshot_interval_ticks"] = options.snapshot_interval_ticks;
     j["rt_priority"] = options.rt_priority;
-    std::printf("%s\n", j.dump().c_str());
+    std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     std::fflush(stdout);
   }
 

@@ -48,8 +48,8 @@ std::string validate_client_id(const std::string& message, const std::string& id
     return message + ".client_id = '" + id.substr(0, 80) + "' must be 1.." + std::to_string(kMaxClientIdChars) +
            " printable characters";
   for (char c : id)
-    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) == 0x7f)
-      return message + ".client_id contains a control character (allowed: 1..64 printable characters)";
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
+      return message + ".client_id contains a byte outside printable ASCII (allowed: 1..64 printable ASCII characters)";
   return "";
 }
 
@@ -106,8 +106,8 @@ std::string validate_request(const tunesim::request_t& r) {
     case R::SET_RUN_MODE:
       if (r.mode < R::MODE_REALTIME || r.mode > R::MODE_MAX)
         return "request_t.mode = " + std::to_string(r.mode) + " is not a run mode (allowed 0 realtime, 1 factor, 2 max)";
-      if (r.mode == R::MODE_FACTOR && !(std::isfinite(r.factor) && r.factor > 0 && r.factor <= kMaxSpeedFactor))
-        return range_error("request_t.factor", r.factor, "(0, 100]");
+      if (r.mode == R::MODE_FACTOR && !(std::isfinite(r.factor) && r.factor >= kMinSpeedFactor && r.factor <= kMaxSpeedFactor))
+        return range_error("request_t.factor", r.factor, "[0.01, 100]");
       break;
     case R::SET_TUNING:
     case R::SET_TUNING_VALUES:

@@ -16,6 +16,8 @@ constexpr size_t kMaxClientIdChars = 64;
 constexpr int32_t kMaxInputEvents = 16;
 constexpr int64_t kMaxStepCount = 1000000;
 constexpr double kMaxSpeedFactor = 100.0;
+constexpr double kMinSpeedFactor = 0.01;
+constexpr size_t kMaxEventsPerTick = 255;  // what one tick's history record holds  // slower would sleep minutes between ticks, deaf to commands
 constexpr size_t kMaxRequestTextBytes = 1 << 20;
 
 // Decoders: false for undecodable, truncated or trailing bytes (counted as malformed).

@@ -56,7 +56,7 @@ std::string desync_json(const DesyncReport& d) {
   j["fields_tick"] = d.fields_tick;
   j["fields_exact"] = d.fields_exact;
   j["summary"] = d.summary();
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 }  // namespace
 
@@ -98,7 +98,7 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
     switch (r.kind) {
       case R::HISTORY: {
         const HistoryInfo h = rs.history_info();
-        reply_ok(r, static_cast<int64_t>(loop.world().tick), history_json(h).dump());
+        reply_ok(r, static_cast<int64_t>(loop.world().tick), history_json(h).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
         return;
       }
       case R::SNAPSHOT: o = rs.snapshot_now(); break;
@@ -134,7 +134,7 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
     }
     j["warning"] = o.warning;
     j["history"] = history_json(rs.history_info());
-    reply_ok(r, static_cast<int64_t>(o.tick), j.dump());
+    reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   });
   return true;
 }
@@ -147,7 +147,7 @@ int8_t Server::replay_mode_on_sim_thread() const {
 void Server::refresh_replay_json() {
   if (!replay_ || !replay_->system) return;
   loop_->post([this](SimLoop&) {
-    std::string j = history_json(replay_->system->history_info()).dump();
+    std::string j = history_json(replay_->system->history_info()).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     std::lock_guard<std::mutex> lock(summary_mutex_);
     replay_json_ = std::move(j);
   });

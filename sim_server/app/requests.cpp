@@ -14,7 +14,7 @@ namespace {
 std::string paused_json(bool paused) {
   nlohmann::ordered_json j;
   j["paused"] = paused;
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 }  // namespace
 
@@ -48,17 +48,22 @@ void Server::handle_request(const tunesim::request_t& r) {
         nlohmann::ordered_json j;
         j["mode"] = to_string(mode);
         j["factor"] = loop.speed_factor();
-        reply_ok(r, static_cast<int64_t>(loop.world().tick), j.dump());
+        reply_ok(r, static_cast<int64_t>(loop.world().tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       });
       return;
     case R::RESET_CAR:
       // Through the input system, so history records it like any other input event.
       loop_->post([this, r](SimLoop& loop) {
+        if (loop.live_inputs().events.size() >= kMaxEventsPerTick) {
+          reply_error(r, "request_t.kind = RESET_CAR: " + std::to_string(kMaxEventsPerTick) +
+                             " events already wait for the next tick (the most one tick takes); step or play first");
+          return;
+        }
         loop.live_inputs().events.push_back(InputEvent::ResetCar);
         when_applied(loop, [this, r](uint64_t tick) {
           nlohmann::ordered_json j;
           j["applied_tick"] = tick;
-          reply_ok(r, static_cast<int64_t>(tick), j.dump());
+          reply_ok(r, static_cast<int64_t>(tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
         });
       });
       return;
@@ -110,7 +115,7 @@ void Server::handle_tuning_request(const tunesim::request_t& r) {
       j["revision"] = revision;
       j["applied_tick"] = tick;
       j["warnings"] = warnings;
-      reply_ok(r, static_cast<int64_t>(tick), j.dump());
+      reply_ok(r, static_cast<int64_t>(tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     });
   });
 }

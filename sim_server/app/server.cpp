@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <algorithm>
 #include <cstring>
 
 #include <fstream>
@@ -173,18 +174,30 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
 }
 
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
-  auto done = std::make_shared<bool>(false);
-  auto f = std::make_shared<std::function<void(uint64_t)>>(std::move(fn));
-  loop.after_next_tick([done, f](uint64_t tick) {
-    if (*done) return;
-    *done = true;
-    (*f)(tick);
-  });
-  at_end_of_update([done, f](const SimLoop& l) {
-    if (*done || !l.paused() || l.steps_pending() != 0) return;
-    *done = true;
-    (*f)(l.world().tick + 1);
-  });
+  // One list for everything the next tick applies, answered by that tick, or while paused at
+  // the end of this update (with tick + 1): at most one callback of each kind is armed, so a
+  // long pause with inputs streaming in holds nothing but this list.
+  awaiting_tick_.push_back(std::move(fn));
+  if (!tick_callback_armed_) {
+    tick_callback_armed_ = true;
+    loop.after_next_tick([this](uint64_t tick) {
+      tick_callback_armed_ = false;
+      answer_awaiting(tick);
+    });
+  }
+  if (!end_callback_armed_) {
+    end_callback_armed_ = true;
+    at_end_of_update([this](const SimLoop& l) {
+      end_callback_armed_ = false;
+      if (l.paused() && l.steps_pending() == 0) answer_awaiting(l.world().tick + 1);
+    });
+  }
+}
+
+void Server::answer_awaiting(uint64_t tick) {
+  std::vector<std::function<void(uint64_t)>> ready;
+  ready.swap(awaiting_tick_);
+  for (auto& f : ready) f(tick);
 }
 
 // ---------------------------------------------------------------- INPUT
@@ -227,6 +240,13 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
   }
   loop_->post([this, in = std::move(in)](SimLoop& loop) {
     TickInputs& live = loop.live_inputs();
+    if (live.events.size() + in.events.size() > kMaxEventsPerTick) {  // held while paused; history keeps 255
+      ++stats_.rejected;
+      publish_ack(in.client_id, in.seq, false, -1,
+                  "input_t.events: " + std::to_string(live.events.size()) + " events already wait for the next tick; at most " +
+                      std::to_string(kMaxEventsPerTick) + " per tick (step or play first)");
+      return;
+    }
     const int mask = static_cast<uint8_t>(in.value_mask);
     if (mask & tunesim::input_t::THROTTLE) live.values.throttle = in.throttle;
     if (mask & tunesim::input_t::BRAKE) live.values.brake = in.brake;
@@ -359,7 +379,7 @@ void Server::on_update(const SimLoop& loop) {
         j["from_tick"] = p.from_tick;
         j["to_tick"] = tick;
         j["count"] = tick - p.from_tick;
-        reply_ok(p.request, static_cast<int64_t>(tick), j.dump());
+        reply_ok(p.request, static_cast<int64_t>(tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       } else {
         still.push_back(std::move(p));
       }
@@ -406,6 +426,8 @@ tunesim::status_t Server::collect_status(bool take_window) {
     window_start_ticks_ = sum.ticks_total;
     std::vector<int64_t> lateness = stats_.take_lateness();
     last_lateness_ = percentiles_ms(lateness);
+    lateness_samples_total_ += static_cast<int64_t>(lateness.size());
+    lateness_over_half_ms_total_ += std::count_if(lateness.begin(), lateness.end(), [](int64_t ns) { return ns > 500000; });
   }
   tunesim::status_t s;
   s.instance = options_.instance;
@@ -425,6 +447,8 @@ tunesim::status_t Server::collect_status(bool take_window) {
   s.tick_lateness_p50_ms = last_lateness_.p50_ms;
   s.tick_lateness_p99_ms = last_lateness_.p99_ms;
   s.tick_lateness_max_ms = last_lateness_.max_ms;
+  s.tick_lateness_samples = lateness_samples_total_;
+  s.tick_lateness_over_0_5ms = lateness_over_half_ms_total_;
   s.deadline_resets = static_cast<int64_t>(sum.deadline_resets);
   s.command_queue_depth = static_cast<int32_t>(loop_->queue_depth());
   s.frame_queue_depth = frame_queue_depth();
@@ -480,6 +504,8 @@ std::string status_json(const tunesim::status_t& s) {
   j["tick_lateness_p50_ms"] = s.tick_lateness_p50_ms;
   j["tick_lateness_p99_ms"] = s.tick_lateness_p99_ms;
   j["tick_lateness_max_ms"] = s.tick_lateness_max_ms;
+  j["tick_lateness_samples"] = s.tick_lateness_samples;
+  j["tick_lateness_over_0_5ms"] = s.tick_lateness_over_0_5ms;
   j["deadline_resets"] = s.deadline_resets;
   j["command_queue_depth"] = s.command_queue_depth;
   j["frame_queue_depth"] = s.frame_queue_depth;
@@ -496,7 +522,7 @@ std::string status_json(const tunesim::status_t& s) {
   j["recording"] = s.recording;
   j["replaying"] = s.replaying;
   j["replay"] = nlohmann::json::parse(s.replay_json, nullptr, false);
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace tunesim::app

@@ -63,6 +63,7 @@ class Server final : public TickPublisher {
   // Sim thread: fn(tick that applies what was posted so far): after the next tick, or at the
   // end of this update with tick + 1 when the loop is then paused with no steps pending.
   void when_applied(SimLoop& loop, std::function<void(uint64_t)> fn);
+  void answer_awaiting(uint64_t tick);
   // Sim thread: fn at the end of this update (after its tick, if one was due).
   void at_end_of_update(std::function<void(const SimLoop&)> fn) { end_of_update_.push_back(std::move(fn)); }
   void request_state_publish() { force_state_ = true; }   // sim thread
@@ -120,6 +121,9 @@ class Server final : public TickPublisher {
   // Run at the end of the current update, after its tick (if any): replies that must report
   // the tick the loop actually stopped at (a tick already due runs after the command).
   std::vector<std::function<void(const SimLoop&)>> end_of_update_;
+  std::vector<std::function<void(uint64_t)>> awaiting_tick_;  // sim thread: answered by the next tick
+  bool tick_callback_armed_ = false;                          // sim thread
+  bool end_callback_armed_ = false;                           // sim thread
   bool force_state_ = true;
   uint64_t last_state_tick_ = UINT64_MAX;
 
@@ -148,6 +152,8 @@ class Server final : public TickPublisher {
   double achieved_rate_hz_ = 0;
   double real_time_factor_ = 0;
   Percentiles last_lateness_;
+  int64_t lateness_samples_total_ = 0;      // since start
+  int64_t lateness_over_half_ms_total_ = 0;  // samples later than 0.5 ms, since start
   std::mutex status_mutex_;
 };
 

@@ -34,7 +34,7 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
       ->capture_default_str();
   app.add_option("--dt", o.dt_s, "tick length in seconds, (0, 0.05]")->capture_default_str();
   app.add_option("--mode", o.mode, "run mode: realtime | factor | max")->capture_default_str();
-  app.add_option("--factor", o.factor, "speed factor for --mode factor, (0, 100]")->capture_default_str();
+  app.add_option("--factor", o.factor, "speed factor for --mode factor, [0.01, 100]")->capture_default_str();
   app.add_option("--state-rate-hz", o.state_rate_hz, "STATE rate in Hz, [1, 1/dt] (1/dt = every tick)")
       ->capture_default_str();
   app.add_option("--track", o.track_path, "track TOML file (default data/tracks/gym.toml)");
@@ -87,8 +87,8 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
   if (!dt_ok) errors.push_back("dt = " + num(o.dt_s) + " s out of range (0, 0.05]");
   if (o.mode != "realtime" && o.mode != "factor" && o.mode != "max")
     errors.push_back("mode = '" + o.mode + "' is not one of: realtime, factor, max");
-  if (!(std::isfinite(o.factor) && o.factor > 0 && o.factor <= 100))
-    errors.push_back("factor = " + num(o.factor) + " out of range (0, 100]");
+  if (!(std::isfinite(o.factor) && o.factor >= 0.01 && o.factor <= 100))
+    errors.push_back("factor = " + num(o.factor) + " out of range [0.01, 100]");
   if (dt_ok) {
     const double max_rate = 1.0 / o.dt_s;
     if (!(std::isfinite(o.state_rate_hz) && o.state_rate_hz >= 1 && o.state_rate_hz <= max_rate * (1 + 1e-9)))

@@ -15,7 +15,7 @@ struct ServerOptions {
   std::string instance = "sim";           // [A-Za-z0-9_-], 1..32 chars
   double dt_s = 0.001;                    // (0, 0.05] s
   std::string mode = "realtime";          // realtime | factor | max
-  double factor = 1.0;                    // (0, 100], factor mode
+  double factor = 1.0;                    // [0.01, 100], factor mode
   double state_rate_hz = 100;             // [1, 1/dt]; 1/dt = every tick
   std::string track_path;                 // default <source>/data/tracks/gym.toml
   std::string tuning_path;                // default <source>/data/tunings/default.toml

@@ -29,7 +29,7 @@ std::string physics_params_json(const PhysicsParams& params, const std::vector<s
   j["physics"] = physics;
   j["binding_limits"] = binding_limits;
   j["forced"] = forced;
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string TuningService::load_initial(const std::string& path, bool path_given, double dt_s) {
@@ -160,7 +160,7 @@ std::string TuningService::get_json() const {
   j["source"] = t.source;
   j["designer_toml"] = t.designer_toml;
   j["derived"] = nlohmann::json::parse(t.derived_json, nullptr, false);
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace tunesim::app

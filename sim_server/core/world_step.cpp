@@ -44,6 +44,7 @@ bool car_is_finite(const CarState& car) {
 
 void record_trails(World& world) {
   TrailState& t = world.trails;
+  t.next %= kTrailCapacity;  // a loaded state never writes outside the ring
   for (int i = 0; i < kWheelCount; ++i) {
     const WheelState& w = world.car.wheels[i];
     TrailPoint& pt = t.points[i][t.next];

@@ -250,7 +250,9 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
 double gear_ratio(const DrivetrainParams& d, int gear) {
   if (gear == 0) return 0;
   if (gear < 0) return -d.reverse_ratio * d.final_drive_ratio;
-  return d.gear_ratios[std::min(gear, d.gear_count) - 1] * d.final_drive_ratio;
+  // Clamped index: a tuning or state from a file never reads outside the array.
+  const int index = std::clamp(std::min(gear, d.gear_count), 1, kMaxGears) - 1;
+  return d.gear_ratios[index] * d.final_drive_ratio;
 }
 
 void begin_shift(DrivetrainState& dt_state, const DrivetrainParams& d, int target) {
@@ -324,7 +326,7 @@ void find_blocker_candidates(const CarState& car, const PhysicsParams& p, const 
 }  // namespace
 
 double engine_torque_nm(const DrivetrainParams& d, double rpm) {
-  const int n = d.torque_point_count;
+  const int n = std::clamp(d.torque_point_count, 0, kMaxTorquePoints);
   if (n <= 0 || rpm >= d.redline_rpm) return 0;
   if (rpm <= d.torque_curve_rpm[0]) return d.torque_curve_nm[0];
   for (int i = 1; i < n; ++i) {

@@ -1,6 +1,7 @@
 #include "sim_server/replay/replay_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -234,9 +235,19 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
 // ------------------------------------------------------------------ read
 
 std::variant<LoadedRecording, ReplayFileError> read_recording(const std::string& path, const SnapshotRegistry& registry) {
+  // Only regular files, read by their size: a FIFO, device or /dev/zero must not stall the
+  // sim thread or exhaust memory.
+  constexpr uint64_t kMaxFileBytes = 16ull << 30;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return ReplayFileError{path + ": cannot open: " + std::strerror(errno)};
+  if (!S_ISREG(st.st_mode)) return ReplayFileError{path + ": not a regular file"};
+  if (static_cast<uint64_t>(st.st_size) > kMaxFileBytes)
+    return ReplayFileError{path + ": " + std::to_string(st.st_size) + " bytes is larger than the 16 GiB limit"};
   std::ifstream f(path, std::ios::binary);
   if (!f) return ReplayFileError{path + ": cannot open: " + std::strerror(errno)};
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
+  f.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<size_t>(f.gcount()));
   return parse_recording(bytes, path, registry);
 }
 

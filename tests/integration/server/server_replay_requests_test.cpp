@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <thread>
 
 #include "server_fixture.hpp"
 
@@ -91,6 +92,35 @@ TEST_P(ReplayRequestTest, InjectedDesyncIsPublished) {
       EXPECT_EQ(j["tick"].get<int64_t>(), 250) << x.text;  // perturbed right after tick 250
       EXPECT_EQ(j["component"], "chassis") << x.text;
     }
+}
+
+// A LOAD of something that is not a regular file is refused at once (no sim-thread stall, no
+// memory blow-up), and a client id with non-ASCII bytes neither crashes STATUS nor TUNING.
+TEST_P(ReplayRequestTest, HostileLoadPathsAndClientIdsAreRefusedAndTheServerKeepsRunning) {
+  Start(14, {"--paused"});
+  for (const char* path : {"/dev/zero", "/tmp", "/nonexistent/file.tsr"}) {
+    auto load = c().make_request(R::LOAD);
+    load.text = path;
+    auto r = Request(load);
+    EXPECT_FALSE(r.ok) << path;
+    EXPECT_NE(r.error.find(path), std::string::npos) << r.error;
+  }
+  auto in = c().make_input();
+  in.client_id = "bad\xff\xfeid";
+  in.value_mask = tunesim::input_t::THROTTLE;
+  in.throttle = 0.5;
+  c().send_input(in);
+  auto values = c().make_request(R::SET_TUNING_VALUES);
+  values.client_id = "bad\xffid";
+  values.text = "suspension.damping_factor=0.6";
+  (void)c().request(values, 1000ms);  // answered with an error for the bad client id, or not at all
+  std::this_thread::sleep_for(300ms);
+  auto status = Simple(R::GET_STATUS);
+  ASSERT_TRUE(status.ok) << status.error;
+  EXPECT_NO_THROW((void)nlohmann::json::parse(status.payload_json));
+  auto tuning = Simple(R::GET_TUNING);
+  ASSERT_TRUE(tuning.ok) << tuning.error;
+  EXPECT_TRUE(Step(5).ok);
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, ReplayRequestTest, ::testing::Values("lcm", "dds"), TransportName);

@@ -77,7 +77,7 @@ TEST(ScriptFormat, RejectsBadLinesNamingLineAndField) {
       {"event warp", "event = 'warp' is not one of"},
       {"request step 0", "count = 0 out of range [1, 1000000]"},
       {"request step ten", "count = 'ten' is not an integer"},
-      {"request mode factor 0", "factor = 0 out of range (0, 100]"},
+      {"request mode factor 0", "factor = 0 out of range [0.01, 100]"},
       {"request mode turbo", "mode = 'turbo'"},
       {"request fly", "request = 'fly'"},
       {"request tune damping", "not of the form key=value"},
