@@ -55,8 +55,10 @@ void put3(StateVec& y, int i, const Vec3& v) { y[i] = v.x(); y[i + 1] = v.y(); y
 
 // Penalty contact of one chassis point against a blocker with outward normal n (horizontal).
 Vec3 blocker_force(double penetration_m, const Vec3& n, const Vec3& point_velocity) {
-  constexpr double kStiffness = 200000.0;  // N/m
-  constexpr double kDamper = 8000.0;       // N s/m, well inside c dt / m_eff <= 1 for a corner
+  constexpr double kStiffness = 1000000.0;  // N/m
+  // ~0.7 of critical for the whole car: a hit barely bounces (the seed's erratic bounces), and
+  // c dt / m_eff stays below 1 even for a corner hit (m_eff ~ 300 kg).
+  constexpr double kDamper = 50000.0;      // N s/m
   constexpr double kFriction = 0.3;
   constexpr double kFrictionSlope = 4000.0;  // N per m/s of sliding, regularised Coulomb
   const double vn = point_velocity.dot(n);
@@ -80,17 +82,34 @@ void blocker_forces(const TickContext& ctx, const Vec3& pos, const Mat3& R, cons
       const Bollard& bo = ctx.track.bollards()[c.index];
       // Closest point of the box's mid-height footprint to the bollard axis, in the body frame.
       const Vec3 rel_body = R.transpose() * (bo.position_m - pos);
-      const Vec3 q_body(std::clamp(rel_body.x(), -h.x(), h.x()), std::clamp(rel_body.y(), -h.y(), h.y()), 0.0);
+      const bool inside = std::abs(rel_body.x()) <= h.x() && std::abs(rel_body.y()) <= h.y();
+      Vec3 q_body(std::clamp(rel_body.x(), -h.x(), h.x()), std::clamp(rel_body.y(), -h.y(), h.y()), 0.0);
+      Vec3 n;
+      double pen;
+      if (inside) {
+        // A fast hit pushed the axis past the box edge: push out through the nearest edge, so a
+        // deep penetration never lets the car through.
+        const double exit_x = h.x() - std::abs(rel_body.x()), exit_y = h.y() - std::abs(rel_body.y());
+        const double sx = rel_body.x() < 0 ? -1.0 : 1.0, sy = rel_body.y() < 0 ? -1.0 : 1.0;
+        Vec3 n_body(0, 0, 0);
+        if (exit_x < exit_y) { q_body.x() = sx * h.x(); n_body.x() = -sx; pen = bo.radius_m + exit_x; }
+        else { q_body.y() = sy * h.y(); n_body.y() = -sy; pen = bo.radius_m + exit_y; }
+        n = R * n_body;
+        n.z() = 0;
+        n.normalize();
+      }
       const Vec3 rq = R * q_body;
       const Vec3 q = pos + rq;
       if (q.z() > bo.position_m.z() + bo.height_m || q.z() < bo.position_m.z() - 0.5) continue;
-      Vec3 d = q - bo.position_m;
-      d.z() = 0;
-      const double dist = d.norm();
-      if (dist >= bo.radius_m || dist < 1e-9) continue;
-      const Vec3 n = d / dist;
+      if (!inside) {
+        Vec3 d = q - bo.position_m;
+        d.z() = 0;
+        const double dist = d.norm();
+        if (dist >= bo.radius_m || dist < 1e-12) continue;
+        n = d / dist;
+        pen = bo.radius_m - dist;
+      }
       const Vec3 vp = v + w.cross(rq);
-      const double pen = bo.radius_m - dist;
       const Vec3 f = blocker_force(pen, n, vp);
       force += f;
       torque += rq.cross(f);
