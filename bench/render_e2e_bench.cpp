@@ -309,6 +309,12 @@ int main(int argc, char** argv) {
     r["tick_lateness_p99_ms_worst"] = lat_p99;
     r["tick_lateness_max_ms"] = lat_max;
     r["real_time_factor_mean"] = during.empty() ? 0 : rtf / during.size();
+    // Over the whole stream: its p99 is under 0.5 ms exactly when < 1% of ticks were later.
+    const int64_t samples = during.size() > 1 ? during.back().tick_lateness_samples - during.front().tick_lateness_samples : 0;
+    const double late = samples > 0 ? static_cast<double>(during.back().tick_lateness_over_0_5ms -
+                                                          during.front().tick_lateness_over_0_5ms) / samples : 0;
+    r["tick_lateness_run_fraction_over_0_5ms"] = late;
+    r["tick_lateness_run_p99_below_0_5ms"] = samples > 0 && late < 0.01;
     out["results"].push_back(r);
   }
   bus->stop();
@@ -325,12 +331,14 @@ int main(int argc, char** argv) {
     for (const auto& r : out["results"])
       std::printf(
           "%-10s %6.1f fps  latency p50 %6.2f ms p99 %6.2f ms  server render p50 %6.2f ms  lost %d err %d corrupt %d | "
-          "tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms, real-time factor %.3f\n",
+          "tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms, real-time factor %.3f; "
+          "ticks later than 0.5 ms over the stream %.3f%% (run p99 %s 0.5 ms)\n",
           r["size"].get<std::string>().c_str(), r["fps"].get<double>(), r["latency_p50_ms"].get<double>(),
           r["latency_p99_ms"].get<double>(), r["server_render_p50_ms"].get<double>(), r["lost"].get<int>(),
           r["error_replies"].get<int>(), r["corrupt"].get<int>(), r["tick_lateness_p50_ms_worst"].get<double>(),
           r["tick_lateness_p99_ms_worst"].get<double>(), r["tick_lateness_max_ms"].get<double>(),
-          r["real_time_factor_mean"].get<double>());
+          r["real_time_factor_mean"].get<double>(), 100 * r["tick_lateness_run_fraction_over_0_5ms"].get<double>(),
+          r["tick_lateness_run_p99_below_0_5ms"].get<bool>() ? "<" : ">=");
   }
   return 0;
 }
