@@ -13,7 +13,7 @@ struct FrameServiceOptions {
   size_t max_queue_depth = 4;  // requests waiting beyond this are refused with an error reply
   // Nice value of the render thread, set before the context exists so that llvmpipe's worker
   // threads (created by it) inherit it: the sim thread wins the CPU when both want it. [0, 19]
-  int render_thread_nice = 5;
+  int render_thread_nice = 19;
   // PNG encoding on a second thread, so frame N+1 is drawn while frame N is encoded; the
   // callback then runs on that encoding thread. At most 2 frames wait for encoding.
   bool pipeline_encode = true;
