@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "sim_server/config/sim_setup.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/core/world_step.hpp"
@@ -82,13 +83,11 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print one JSON object");
   CLI11_PARSE(app, argc, argv);
 
-  auto track_or = load_track_file(track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) { std::cerr << "error: " << e->message << "\n"; return 2; }
-  auto designer_or = load_tuning_file(tuning_path);
-  if (auto* e = std::get_if<TuningFileError>(&designer_or)) { std::cerr << "error: " << e->message << "\n"; return 2; }
-  const SolveResult solved = solve(std::get<DesignerParams>(designer_or));
-  if (!solved.ok) { std::cerr << "error: " << solved.errors[0].message << "\n"; return 2; }
-  const Track& track = std::get<Track>(track_or);
+  auto setup_or = load_sim_setup(track_path, tuning_path);
+  if (auto* e = std::get_if<std::string>(&setup_or)) { std::cerr << "error: " << *e << "\n"; return 2; }
+  const SimSetup& setup = std::get<SimSetup>(setup_or);
+  const Track& track = setup.track;
+  const SolveResult& solved = setup.solved;
 
   std::vector<double> rates, cpu_rates, contact, forces, integration;
   for (int r = 0; r < repeats; ++r) {
