@@ -459,6 +459,11 @@ tunesim::status_t Server::collect_status(bool take_window) {
   s.malformed_messages = stats_.malformed;
   s.rejected_messages = stats_.rejected;
   s.dropped_messages = stats_.dropped;
+  for (const auto& [reason, count] : stats_.reasons.snapshot()) {
+    s.reasons.push_back(reason);
+    s.reason_counts.push_back(count);
+  }
+  s.reason_count = static_cast<int32_t>(s.reasons.size());
   s.clients_seen = stats_.clients_seen();
   s.client_ids = stats_.recent_clients();
   s.client_count = static_cast<int32_t>(s.client_ids.size());
@@ -516,6 +521,9 @@ std::string status_json(const tunesim::status_t& s) {
   j["malformed_messages"] = s.malformed_messages;
   j["rejected_messages"] = s.rejected_messages;
   j["dropped_messages"] = s.dropped_messages;
+  nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
+  for (int32_t i = 0; i < s.reason_count; ++i) reasons[s.reasons[i]] = s.reason_counts[i];
+  j["dropped_by_reason"] = reasons;
   j["clients_seen"] = s.clients_seen;
   j["client_ids"] = s.client_ids;
   j["replay_mode"] = s.replay_mode;

@@ -1,6 +1,7 @@
 #include "sim_server/app/server_stats.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace tunesim::app {
 
@@ -18,6 +19,28 @@ Percentiles percentiles_ms(std::vector<int64_t>& s) {
   p.p99_ms = rank(0.99);
   p.max_ms = static_cast<double>(s.back()) / 1e6;
   return p;
+}
+
+void ReasonCounters::add(const std::string& reason, int64_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = counts_.find(reason);
+  if (it == counts_.end()) {
+    if (counts_.size() >= kMaxReasons) it = counts_.try_emplace("other", 0).first;
+    else it = counts_.emplace(reason, 0).first;
+  }
+  // Saturating: a counter never wraps, whatever a flood does.
+  it->second = n > INT64_MAX - it->second ? INT64_MAX : it->second + n;
+}
+
+int64_t ReasonCounters::get(const std::string& reason) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = counts_.find(reason);
+  return it == counts_.end() ? 0 : it->second;
+}
+
+std::vector<std::pair<std::string, int64_t>> ReasonCounters::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {counts_.begin(), counts_.end()};
 }
 
 void ServerStats::add_lateness_ns(int64_t ns) {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
@@ -18,6 +19,22 @@ struct Percentiles {
 // Nearest-rank percentiles of nanosecond samples (sorts the vector).
 Percentiles percentiles_ms(std::vector<int64_t>& samples_ns);
 
+// Messages that changed nothing, counted by reason (any thread). One home for every
+// "dropped / malformed / rejected because ..." count that STATUS reports: a reason is a short
+// dotted name, e.g. "malformed.INPUT", "stale_input", "auth.bad_tag". At most kMaxReasons
+// distinct reasons (later ones fold into "other") so a hostile sender cannot grow it.
+class ReasonCounters {
+ public:
+  static constexpr size_t kMaxReasons = 64;
+  void add(const std::string& reason, int64_t n = 1);
+  int64_t get(const std::string& reason) const;
+  std::vector<std::pair<std::string, int64_t>> snapshot() const;  // sorted by reason
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, int64_t> counts_;
+};
+
 class ServerStats {
  public:
   std::atomic<int64_t> messages_received{0};
@@ -27,6 +44,7 @@ class ServerStats {
   std::atomic<int64_t> malformed{0};
   std::atomic<int64_t> rejected{0};
   std::atomic<int64_t> dropped{0};
+  ReasonCounters reasons;  // the same messages as malformed / rejected / dropped, by reason
 
   // Sim thread: one lateness sample per rate-limited tick.
   void add_lateness_ns(int64_t ns);
