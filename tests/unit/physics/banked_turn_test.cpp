@@ -1,5 +1,13 @@
-// The seed's loss-of-grip bug: through the banked turn at its design speed, with the default
-// tuning, every wheel stays on the ground for more than 99% of the turn.
+// The seed's loss-of-grip bug (bug 2): through the banked hairpin, steered by the path follower
+// at a fixed multiple of the bank's design speed, every wheel stays on the ground and keeps grip.
+//
+// First principles for the gym hairpin (R = 60 m, bank 25 deg, mu = 1.1):
+//   design speed (no lateral tyre force):  v_d^2 = g R tan(theta)            -> v_d = 16.6 m/s
+//   friction-limited speed:  v_max^2 = g R (sin + mu cos) / (cos - mu sin)  -> v_max = 43.5 m/s
+// so 0.7, 1.0, 1.5 and 2.0 x v_d (11.6 .. 33.2 m/s) are all below 0.8 v_max = 34.8 m/s: none of
+// them may lose grip, and none may lift a wheel for more than 1 % of the turn's ticks. At 2.0 x
+// the tyres carry v^2/R cos - g sin = 12.4 m/s^2 in the road plane against a normal
+// 16.6 m/s^2, a friction use of 0.75 of the car's average mu: well inside the limit.
 #include <cmath>
 
 #include "physics_test_support.hpp"
@@ -9,57 +17,104 @@
 namespace tunesim {
 namespace {
 
-TEST(BankedTurn, WheelsStayGroundedAtDesignSpeed) {
-  const Track track = testing::load_track("gym.toml");
-  // The banked arc: the segment with a bank; its design speed is sqrt(g R tan(bank)).
+struct Hairpin {
   double u_start = 0, radius = 0, bank = 0, length = 0;
-  {
-    double u = 0;
-    for (const auto& seg : track.description().segments) {
-      if (seg.kind == TrackSegment::Kind::Arc && seg.bank_rad > 0) { u_start = u; radius = seg.radius_m; bank = seg.bank_rad; length = seg.length_m; break; }
-      u += seg.length_m;
-    }
-  }
-  ASSERT_GT(bank, 0) << "gym circuit has no banked turn";
-  const double design_speed = std::sqrt(9.81 * radius * std::tan(bank));
+};
 
+Hairpin find_banked_arc(const Track& track) {
+  Hairpin h;
+  double u = 0;
+  for (const auto& seg : track.description().segments) {
+    if (seg.kind == TrackSegment::Kind::Arc && seg.bank_rad > 0) {
+      h = {u, seg.radius_m, seg.bank_rad, seg.length_m};
+      break;
+    }
+    u += seg.length_m;
+  }
+  return h;
+}
+
+struct TurnResult {
+  int in_turn = 0;
+  int airborne[kWheelCount] = {0, 0, 0, 0};
+  int sliding[kWheelCount] = {0, 0, 0, 0};
+  double min_speed = 1e9, max_speed = 0;
+};
+
+// Drives from 60 m before the turn, holding `speed` through it; counts what happens inside the
+// part of the arc at full bank (past the bank transitions).
+TurnResult drive_through(const Track& track, const Hairpin& h, double speed, double transition_m) {
   World w = make_world(track, testing::default_physics());
-  // Start 60 m before the turn at the design speed.
-  const CentrelineSample c = track.centreline(u_start - 60);
-  const Vec3 ground = track.surface(u_start - 60, 0).position_m;
-  w.car = car_at_rest(w.params, track, ground, c.heading_rad);
+  const CentrelineSample c = track.centreline(h.u_start - 60);
+  w.car = car_at_rest(w.params, track, track.surface(h.u_start - 60, 0).position_m, c.heading_rad);
   const Vec3 fwd(std::cos(c.heading_rad), std::sin(c.heading_rad), 0);
-  w.car.chassis.velocity_m_per_s = design_speed * fwd;
-  for (auto& wheel : w.car.wheels) wheel.spin_rad_per_s = design_speed / w.params.tyre.radius_m;
+  w.car.chassis.velocity_m_per_s = speed * fwd;
+  for (auto& wheel : w.car.wheels) wheel.spin_rad_per_s = speed / w.params.tyre.radius_m;
 
   DriverSettings settings;
-  settings.max_speed_m_per_s = design_speed;
-  settings.max_lateral_accel_m_per_s2 = 100;  // hold the design speed through the turn
+  settings.max_speed_m_per_s = speed;
+  settings.max_lateral_accel_m_per_s2 = 100;  // hold the chosen speed through the turn
   PathFollower driver(track, settings);
   TickInputs in;
   TickReport rep;
-  int in_turn = 0, airborne[kWheelCount] = {0, 0, 0, 0};
-  double min_speed = 1e9, max_speed = 0;
-  for (int tick = 0; tick < 40000; ++tick) {
+  TurnResult r;
+  double u_hint = w.car.wheels[0].contact_u_m;
+  const double from = h.u_start + transition_m, to = h.u_start + h.length - transition_m;
+  for (int tick = 0; tick < 60000; ++tick) {
     in.values = driver.drive(observe(w.car));
     step_world(w, track, in, rep);
-    const double u = track.closest_point(w.car.chassis.position_m, w.car.wheels[0].contact_u_m, 0).u_m;
-    if (u > u_start && u < u_start + length) {
-      ++in_turn;
-      for (int i = 0; i < kWheelCount; ++i) airborne[i] += !w.car.wheels[i].in_contact;
+    const ClosestPoint cp = track.closest_point(w.car.chassis.position_m, u_hint, 0);
+    u_hint = cp.u_m;
+    if (cp.u_m > from && cp.u_m < to) {
+      ++r.in_turn;
+      for (int i = 0; i < kWheelCount; ++i) {
+        r.airborne[i] += !w.car.wheels[i].in_contact;
+        r.sliding[i] += w.car.wheels[i].sliding;
+      }
       const double v = w.car.chassis.velocity_m_per_s.norm();
-      min_speed = std::min(min_speed, v);
-      max_speed = std::max(max_speed, v);
-    } else if (in_turn > 0) {
+      r.min_speed = std::min(r.min_speed, v);
+      r.max_speed = std::max(r.max_speed, v);
+    } else if (r.in_turn > 0) {
       break;
     }
   }
-  ASSERT_GT(in_turn, 5000) << "the car never drove through the turn";
-  EXPECT_NEAR(min_speed, design_speed, 0.15 * design_speed);
-  EXPECT_NEAR(max_speed, design_speed, 0.15 * design_speed);
-  for (int i = 0; i < kWheelCount; ++i)
-    EXPECT_LT(airborne[i], in_turn / 100) << "wheel " << i << " airborne " << airborne[i] << " of " << in_turn << " ticks";
+  return r;
 }
+
+class BankedTurn : public ::testing::TestWithParam<double> {};
+
+TEST_P(BankedTurn, WheelsStayGroundedAndKeepGrip) {
+  const Track track = testing::load_track("gym.toml");
+  const Hairpin h = find_banked_arc(track);
+  ASSERT_GT(h.bank, 0) << "gym circuit has no banked turn";
+  const double g = 9.81, mu = testing::default_physics().tyre.friction_coefficient;
+  const double design = std::sqrt(g * h.radius * std::tan(h.bank));
+  const double s = std::sin(h.bank), co = std::cos(h.bank);
+  const double friction_limited = std::sqrt(g * h.radius * (s + mu * co) / (co - mu * s));
+  const double speed = GetParam() * design;
+  ASSERT_LT(speed, 0.8 * friction_limited) << "the case must lie below 80 % of the grip limit";
+
+  double transition = 0;
+  for (const auto& seg : track.description().segments)
+    if (seg.kind == TrackSegment::Kind::Arc && seg.bank_rad > 0) transition = seg.bank_transition_m;
+  const TurnResult r = drive_through(track, h, speed, transition);
+  ASSERT_GT(r.in_turn, static_cast<int>(0.5 * (h.length - 2 * transition) / speed / 0.001))
+      << "the car never drove through the turn";
+  EXPECT_NEAR(r.min_speed, speed, 0.1 * speed);
+  EXPECT_NEAR(r.max_speed, speed, 0.1 * speed);
+  for (int i = 0; i < kWheelCount; ++i) {
+    EXPECT_LE(r.airborne[i], r.in_turn / 100)
+        << "wheel " << i << " airborne " << r.airborne[i] << " of " << r.in_turn << " ticks at " << speed << " m/s";
+    EXPECT_EQ(r.sliding[i], 0)
+        << "wheel " << i << " lost grip on " << r.sliding[i] << " of " << r.in_turn << " ticks at " << speed
+        << " m/s (grip limit " << friction_limited << " m/s)";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(MultiplesOfDesignSpeed, BankedTurn, ::testing::Values(0.7, 1.0, 1.5, 2.0),
+                         [](const ::testing::TestParamInfo<double>& p) {
+                           return "x" + std::to_string(static_cast<int>(std::lround(p.param * 10)));
+                         });
 
 }  // namespace
 }  // namespace tunesim
