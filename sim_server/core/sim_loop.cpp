@@ -1,5 +1,6 @@
 #include "sim_server/core/sim_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -46,10 +47,23 @@ void SimLoop::drain_commands() {
     queue_.clear();
   }
   for (auto& cmd : draining_) {
+    const size_t events_before = live_.events.size();
     cmd(*this);
+    neutral_inputs_after_reset(events_before);
     ++stats_.commands;
   }
   draining_.clear();
+}
+
+void SimLoop::neutral_inputs_after_reset(size_t events_before) {
+  // A reset queued by this command puts the held values to neutral; later commands may set them
+  // again before the tick. The values a tick applies are recorded, so replay needs nothing more.
+  for (size_t i = std::min(events_before, live_.events.size()); i < live_.events.size(); ++i) {
+    if (live_.events[i] == InputEvent::ResetCar) {
+      live_.values = InputValues{};
+      return;
+    }
+  }
 }
 
 int64_t SimLoop::tick_period_ns() const {

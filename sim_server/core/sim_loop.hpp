@@ -2,7 +2,9 @@
 // The tick loop of the seed, as an ordered pipeline run by the one thread that owns the world:
 //   time -> fixed-rate -> input -> replay hook -> gameplay/physics -> publish -> rate limiter.
 // Other threads never touch the world: they post() commands, which the input system runs in
-// arrival order at the start of the next update (whether paused or not).
+// arrival order at the start of the next update (whether paused or not). A command that queues a
+// ResetCar event also puts the held input values to neutral (throttle, brake, steer, handbrake 0):
+// reset means the car at rest with nobody pressing anything; values set by later commands stand.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -98,6 +100,8 @@ class SimLoop {
 
  private:
   void drain_commands();
+  // After a command: if it queued a ResetCar event, the held input values become neutral.
+  void neutral_inputs_after_reset(size_t events_before);
   bool tick_due(int64_t now_ns);
   void reanchor(int64_t now_ns);
   int64_t tick_period_ns() const;

@@ -85,6 +85,44 @@ TEST_F(LoopFixture, AcknowledgementNamesTheTickThatAppliedTheInput) {
   EXPECT_EQ(loop.world().input.throttle, 1.0);
 }
 
+// A script holds the brake (and more), then resets: the reset tick and every tick after it run
+// with neutral inputs, and the car is at rest at the start pose.
+TEST_F(LoopFixture, ResetPutsHeldInputsToNeutral) {
+  loop.set_run_mode(RunMode::AsFastAsPossible);
+  loop.post([](SimLoop& l) {
+    l.live_inputs().values = InputValues{0.7, 1.0, -0.4, 1.0};  // throttle, brake, steer, handbrake
+  });
+  run_updates(200, 0);
+  ASSERT_EQ(loop.world().input.brake, 1.0);
+  ASSERT_EQ(loop.world().input.handbrake, 1.0);
+  loop.post([](SimLoop& l) { l.live_inputs().events.push_back(InputEvent::ResetCar); });
+  run_updates(1, 0);
+  EXPECT_EQ(loop.world().input, InputValues{}) << "the reset tick itself runs with neutral inputs";
+  for (int i = 0; i < 50; ++i) {
+    run_updates(1, 0);
+    ASSERT_EQ(loop.world().input.brake, 0.0) << "tick " << loop.world().tick;
+    ASSERT_EQ(loop.world().input.throttle, 0.0);
+    ASSERT_EQ(loop.world().input.steer, 0.0);
+    ASSERT_EQ(loop.world().input.handbrake, 0.0);
+  }
+  EXPECT_EQ(loop.live_inputs().values, InputValues{}) << "nothing held any more";
+  // Nobody pressing anything on flat ground: 50 ms after the reset the car has not moved off.
+  EXPECT_LT(loop.world().car.chassis.velocity_m_per_s.norm(), 0.05);
+}
+
+// Values set by a command after the reset (before the tick) stand: the order of commands counts.
+TEST_F(LoopFixture, InputsSentAfterTheResetStand) {
+  loop.post([](SimLoop& l) { l.pause(); });
+  run_updates(1, 1000000);
+  loop.post([](SimLoop& l) { l.live_inputs().values.throttle = 0.5; });
+  loop.post([](SimLoop& l) { l.live_inputs().events.push_back(InputEvent::ResetCar); });
+  loop.post([](SimLoop& l) { l.live_inputs().values.brake = 1.0; });
+  loop.post([](SimLoop& l) { l.step(1); });
+  run_updates(3, 1000000);
+  EXPECT_EQ(loop.world().input.throttle, 0.0) << "held before the reset: cleared";
+  EXPECT_EQ(loop.world().input.brake, 1.0) << "sent after the reset: applied";
+}
+
 TEST_F(LoopFixture, FallingFarBehindReanchorsInsteadOfBursting) {
   run_updates(1, 0);
   clock.advance_ns(2'000'000'000);  // the process was stopped for 2 s
