@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sim_server/tuning/clearance.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
 
 namespace tunesim {
@@ -196,7 +197,11 @@ SolveResult solve(const DesignerParams& designer, double dt_s, bool force) {
   note_instability("requested", st.requested.compressed, dt_s, result.binding_limits, nullptr);
   note_instability("effective", st.effective.normal, dt_s, result.binding_limits, &stability_errors);
   note_instability("effective", st.effective.compressed, dt_s, result.binding_limits, &stability_errors);
-  if (st.effective.stable) {
+  // A body box inside the road at rest is refused like an unstable tuning (clearance.hpp).
+  const std::vector<ValidationError> clearance_errors = validate_clearance(designer, kGravityMPerS2);
+  for (const auto& e : clearance_errors) result.binding_limits.push_back(e.message);
+  stability_errors.insert(stability_errors.end(), clearance_errors.begin(), clearance_errors.end());
+  if (stability_errors.empty()) {
     result.ok = true;
   } else if (force) {
     result.ok = true;

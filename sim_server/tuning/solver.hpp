@@ -10,6 +10,9 @@
 // (stability.hpp). Outside [min_length, max_length] the physics applies both springs and both
 // dampers (k + kc, c + cc, the damper sum clamped again each tick); the compressed regime of the
 // report and the fourth clamp entry describe exactly that. Pure function: no clock, no randomness.
+// compressed_damping_factor f is a damping ratio of the quarter body M/4 on the compressed spring
+// alone; on the wheel, which is what meets the stop, the same pair is f sqrt(M / (4 m_w)) times
+// critical (4.38 for the defaults); mode_damping.hpp gives the ratio of every mode.
 #include <string>
 #include <vector>
 
@@ -41,7 +44,8 @@ struct DerivedQuantities {
 
 struct SolveResult {
   bool ok = false;                       // physics is usable (valid, and stable or forced)
-  bool forced = false;                   // unstable effective parameters accepted with force=true
+  bool forced = false;                   // unstable effective parameters, or a body below the road
+                                         // at rest (clearance.hpp), accepted with force=true
   PhysicsParams physics;                 // every field filled when the input was valid
   DerivedQuantities derived;
   // damper, compressed damper, contact damper, and the outside-travel sum (requested = effective
@@ -53,7 +57,8 @@ struct SolveResult {
 };
 
 // Solves at tick dt (s). Invalid input: ok = false, errors filled, nothing else meaningful.
-// Unstable effective parameters: ok = false with errors naming the modes, unless force.
+// Unstable effective parameters, or a body box below the road at rest: ok = false with errors
+// naming the modes / the clearance parameters, unless force.
 SolveResult solve(const DesignerParams& designer, double dt_s = kDefaultTickDtS, bool force = false);
 
 }  // namespace tunesim

@@ -12,7 +12,7 @@ inline std::string source_path(const std::string& relative) { return std::string
 // Every value differs from its default and the tuning is valid and stable.
 inline DesignerParams variant_params() {
   DesignerParams p = default_designer_params();
-  p.body = {1500, 15, 2.8, 1.55, 4.5, 1.9, 1.3, 0.12, 0.35};
+  p.body = {1500, 15, 2.8, 1.55, 4.5, 1.9, 0.9, 0.12, 0.35};  // body underside 0.075 m above the road at rest
   p.suspension = {0.25, 0.45, 0.18, 0.33, 0.6, 0.7, 0.04, 6};
   p.tyre = {0.33, 250000, 0.4, 1.2, 65000, 55000, 1.5};
   auto& d = p.drivetrain;
