@@ -50,18 +50,34 @@ void check_ranges(const DesignerParams& p, std::vector<ValidationError>& errors)
   }
 }
 
+// How the travel and the grounded length set the spring, for messages about either.
+constexpr const char* kSpringRateNote =
+    "the spring rate follows: rest length = max_length_m / (1 - min_compression_ratio), "
+    "elasticity = car_mass_kg g / (4 (rest length - grounded_length_m))";
+
 void check_suspension(const DesignerParams& p, std::vector<ValidationError>& errors) {
   const auto& s = p.suspension;
   if (!(s.min_length_m < s.max_length_m)) {
     errors.push_back(make_error("suspension.min_length_m", s.min_length_m,
-                                "< suspension.max_length_m " + format_number(s.max_length_m) + " m"));
+                                "< suspension.max_length_m " + format_number(s.max_length_m) + " m",
+                                "the travel is [min_length_m, max_length_m]: lower min_length_m or raise "
+                                "max_length_m; moving max_length_m moves the rest length, and " +
+                                    std::string(kSpringRateNote)));
     return;
   }
   if (!(s.grounded_length_m >= s.min_length_m && s.grounded_length_m <= s.max_length_m)) {
+    const bool below = s.grounded_length_m < s.min_length_m;
+    const std::string fix =
+        below ? "lower suspension.min_length_m below " + format_number(s.grounded_length_m) +
+                    " m or raise grounded_length_m (a longer grounded length stiffens the spring)"
+              : "raise suspension.max_length_m above " + format_number(s.grounded_length_m) +
+                    " m (it moves the rest length too) or lower grounded_length_m (a shorter grounded length "
+                    "softens the spring)";
     errors.push_back(make_error("suspension.grounded_length_m", s.grounded_length_m,
                                 "in [min_length_m " + format_number(s.min_length_m) + ", max_length_m " +
                                     format_number(s.max_length_m) + "] m",
-                                "the idle car must sit inside the suspension travel"));
+                                "the idle car must sit inside the suspension travel: " + fix + "; " +
+                                    kSpringRateNote));
     return;
   }
   const double rest = rest_length_m(p);
@@ -69,7 +85,8 @@ void check_suspension(const DesignerParams& p, std::vector<ValidationError>& err
     errors.push_back(make_error("suspension.grounded_length_m", s.grounded_length_m,
                                 "< rest length " + format_number(rest) + " m",
                                 "rest length = max_length_m / (1 - min_compression_ratio); raise "
-                                "min_compression_ratio or lower grounded_length_m"));
+                                "min_compression_ratio or max_length_m, or lower grounded_length_m; the spring "
+                                "rate car_mass_kg g / (4 (rest length - grounded_length_m)) follows"));
   }
 }
 

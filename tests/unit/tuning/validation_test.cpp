@@ -145,6 +145,30 @@ TEST(TuningValidation, GroundedLengthMustLieInTheTravel) {
   }
 }
 
+// An error about one parameter names the ones it depends on, and what moving them does.
+TEST(TuningValidation, TravelErrorsNameTheRelatedParametersAndTheSpringRate) {
+  DesignerParams p = default_designer_params();
+  p.suspension.grounded_length_m = 0.1;  // below min_length_m 0.15
+  auto e = find_error(validate(p), "suspension.grounded_length_m");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NE(e->message.find("lower suspension.min_length_m below 0.1 m"), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("elasticity = car_mass_kg g / (4 (rest length - grounded_length_m))"), std::string::npos)
+      << e->message;
+  p.suspension.grounded_length_m = 0.41;  // beyond max_length_m 0.4
+  e = find_error(validate(p), "suspension.grounded_length_m");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NE(e->message.find("raise suspension.max_length_m above 0.41 m (it moves the rest length too)"),
+            std::string::npos)
+      << e->message;
+  p = default_designer_params();
+  p.suspension.min_length_m = 0.4;
+  e = find_error(validate(p), "suspension.min_length_m");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NE(e->message.find("raise max_length_m"), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("rest length = max_length_m / (1 - min_compression_ratio)"), std::string::npos)
+      << e->message;
+}
+
 TEST(TuningValidation, GroundedLengthMustBeBelowRestLength) {
   // min_compression_ratio 0 puts the rest length at max_length: grounded = max_length has no
   // static compression, so the spring would need infinite elasticity.
