@@ -22,6 +22,15 @@ LapSummary drive_lap(const Track& track, const PhysicsParams& params, double max
   const SuspensionParams& sp = params.suspension;
   while (!driver.lap_completed() && w.tick < max_ticks) {
     in.values = driver.drive(observe(w.car));
+    // The runtime damper clamp sees the lengths at the start of the tick: count the same.
+    bool below = false, above = false;
+    for (const WheelState& wheel : w.car.wheels) {
+      below = below || wheel.suspension_length_m < sp.min_length_m;
+      above = above || wheel.suspension_length_m > sp.max_length_m;
+    }
+    s.below_min_length_ticks += below;
+    s.above_max_length_ticks += above;
+    s.outside_travel_ticks += below || above;
     step_world(w, track, in, report);
     s.max_speed_m_per_s = std::max(s.max_speed_m_per_s, w.car.chassis.velocity_m_per_s.norm());
     for (int i = 0; i < kWheelCount; ++i) {

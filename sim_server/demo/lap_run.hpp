@@ -20,6 +20,9 @@ struct LapSummary {
   uint32_t max_newton_iterations = 0;
   uint64_t newton_failures = 0;
   uint64_t damper_clamp_ticks = 0;   // ticks where the runtime damper clamp bound
+  uint64_t outside_travel_ticks = 0;    // ticks that began with a wheel outside [min_length, max_length]
+  uint64_t below_min_length_ticks = 0;  // ... with a wheel below min_length (on the bump stop)
+  uint64_t above_max_length_ticks = 0;  // ... with a wheel beyond max_length (hanging)
   uint64_t gear_shifts = 0;
   uint64_t blocker_hits = 0;
   uint64_t grip_losses = 0;

@@ -6,5 +6,7 @@ target_include_directories(tunesim_tuning PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(tunesim_tuning PUBLIC Eigen3::Eigen)
 
 # tunesim-tune: solve a tuning file and print derived parameters and the stability report.
-add_executable(tunesim-tune ${CMAKE_CURRENT_SOURCE_DIR}/tool/tunesim_tune.cpp)
-target_link_libraries(tunesim-tune PRIVATE tunesim_config tunesim_tuning CLI11::CLI11 nlohmann_json::nlohmann_json)
+# It drives the standard lap in-process (sim_server/demo/lap_run) to count how often limits bind.
+add_executable(tunesim-tune ${CMAKE_CURRENT_SOURCE_DIR}/tool/tunesim_tune.cpp ${CMAKE_SOURCE_DIR}/sim_server/demo/lap_run.cpp)
+target_link_libraries(tunesim-tune PRIVATE tunesim_config tunesim_tuning tunesim_core tunesim_driver CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

@@ -83,10 +83,15 @@ std::vector<ParameterInfo> build_table() {
                      "suspension length of the idle car; in [min_length_m, max_length_m], below rest length",
                      TS_FIELD(suspension, grounded_length_m)));
   t.push_back(scalar("suspension", "damping_factor", "1", 0.5, 0, 1,
-                     "0 perfectly bouncy .. 1 absorbs the bounce (critical damping of the body)",
+                     "0 perfectly bouncy .. 1 absorbs the bounce: the damping ratio of the ride mode, the "
+                     "quarter body M/4 on the suspension spring (damper = factor 2 sqrt(elasticity M/4))",
                      TS_FIELD(suspension, damping_factor)));
   t.push_back(scalar("suspension", "compressed_damping_factor", "1", 0.8, 0, 1,
-                     "damping factor of the compressed spring outside [min_length_m, max_length_m]",
+                     "damping of the compressed spring outside [min_length_m, max_length_m]: compressed damper = "
+                     "factor 2 sqrt(compressed elasticity M/4), a damping ratio of the quarter body M/4 on that "
+                     "spring; for the wheel meeting the stop it is factor sqrt(M / (4 wheel_mass)) times critical "
+                     "(0.8 gives 4.38 with the 1200 kg car, 10 kg wheels); outside the travel damper + compressed "
+                     "damper is clamped to m_eff / dt, so above that sum's threshold the factor changes nothing",
                      TS_FIELD(suspension, compressed_damping_factor)));
   t.push_back(scalar("suspension", "max_penetration_m", "m", 0.05, 0.001, 0.5,
                      "how far a wheel hitting at max_collision_speed may pass the end of travel",

@@ -262,6 +262,126 @@ TEST(TunesimTuneTool, SetOverridesAndPrintTomlRoundTrips) {
   EXPECT_EQ(toml.out, ss.str());  // default.toml is the writer's output for the defaults
 }
 
+std::string gym() { return test::source_path("data/tracks/gym.toml"); }
+
+bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+// 5 kg wheels, travel 0.05-0.25 m, sitting at 0.12 m (the rest at the defaults). By hand: tyre
+// deflection 305 * 9.81 / 200000 = 0.01496025 m, centre of mass 0.35 - 0.01496025 + 0.12 - 0.15 =
+// 0.30503975 m, body underside 0.30503975 - 0.35 = -0.04496025 m: 4.5 cm inside the road.
+const std::string kLowCar =
+    "--set body.wheel_mass_kg=5 --set suspension.min_length_m=0.05 --set suspension.max_length_m=0.25 "
+    "--set suspension.grounded_length_m=0.12 ";
+
+TEST(TunesimTuneTool, BodyBelowTheRoadIsRefusedWithTheParametersNamed) {
+  const RunResult r = run_tool(kLowCar + "--no-lap " + tuning("default"));
+  EXPECT_EQ(r.exit_status, 3) << r.err;
+  for (const char* p : {"suspension.grounded_length_m", "body.mount_height_above_com_m", "body.body_height_m",
+                        "tyre.radius_m"}) {
+    EXPECT_TRUE(has(r.err, p)) << p << " in: " << r.err;
+  }
+  EXPECT_TRUE(has(r.err, "0.04496")) << r.err;
+  EXPECT_TRUE(has(r.err, "raise suspension.grounded_length_m by more than 0.04496")) << r.err;
+  EXPECT_TRUE(has(r.out, "verdict: BODY IN THE ROAD (refused; --force to accept)")) << r.out;
+
+  const RunResult forced = run_tool(kLowCar + "--no-lap --force " + tuning("default"));
+  EXPECT_EQ(forced.exit_status, 0) << forced.err;
+  EXPECT_TRUE(has(forced.err, "warning: accepted with --force although the body sits 0.04496")) << forced.err;
+  EXPECT_TRUE(has(forced.out, "verdict: BODY IN THE ROAD (accepted with --force)")) << forced.out;
+
+  const RunResult j = run_tool(kLowCar + "--no-lap --json " + tuning("default"));
+  EXPECT_EQ(j.exit_status, 3);
+  const json o = json::parse(j.out);
+  EXPECT_FALSE(o["ok"].get<bool>());
+  EXPECT_EQ(o["errors"][0]["parameter"], "body.ground_clearance_at_rest_m");
+  EXPECT_NEAR(o["clearance"]["underside_idle_m"].get<double>(), -0.04496025, 1e-12);
+  EXPECT_TRUE(o["clearance"]["touches_at_rest"].get<bool>());
+}
+
+TEST(TunesimTuneTool, FullCompressionClearanceIsReportedAndWarned) {
+  // Default: at min_length 0.15 m the underside is 0.35 - 0.0152055 + 0.15 - 0.15 - 0.35 = -0.0152055 m.
+  const RunResult j = run_tool("--json --no-lap " + tuning("default"));
+  ASSERT_EQ(j.exit_status, 0) << j.err;
+  const json o = json::parse(j.out);
+  EXPECT_NEAR(o["clearance"]["underside_idle_m"].get<double>(), 0.1347945, 1e-12);
+  EXPECT_NEAR(o["clearance"]["underside_full_compression_m"].get<double>(), -0.0152055, 1e-12);
+  EXPECT_TRUE(o["clearance"]["scrapes_at_full_compression"].get<bool>());
+  const RunResult h = run_tool("--no-lap " + tuning("default"));
+  EXPECT_TRUE(has(h.out, "body underside -0.01521 m  SCRAPES")) << h.out;
+  EXPECT_TRUE(has(h.out, "warning: the body reaches the road at suspension length 0.1652 m, before the bump stop at 0.15 m"))
+      << h.out;
+  EXPECT_TRUE(has(h.out, "body.ground_clearance_full_compression_m: at full compression the body underside is 0.0152055 m "
+                         "below the road"))
+      << h.out;
+  // 2 cm more bump stop clears it: no warning.
+  const RunResult clear = run_tool("--no-lap --set suspension.min_length_m=0.17 " + tuning("default"));
+  EXPECT_FALSE(has(clear.out, "SCRAPES")) << clear.out;
+}
+
+TEST(TunesimTuneTool, DampingRatioOfEveryModeIsPrinted) {
+  // By hand for the default tuning (advice_test.cpp has the working): ride 0.5, wheel hop
+  // 2949.5993 / (2 sqrt(214715 * 10)) = 1.006472, body on the stop 0.926007 requested / 0.824819
+  // clamped, wheel against the stop 10864.632 / (2 sqrt(114715 * 10)) = 5.071950 requested,
+  // 9677.419 / 2142.1018 = 4.517722 clamped; the compressed pair alone on the wheel
+  // 8763.5609 / (2 sqrt(100000 * 10)) = 4.381780.
+  const RunResult j = run_tool("--json --no-lap " + tuning("default"));
+  ASSERT_EQ(j.exit_status, 0) << j.err;
+  const json m = json::parse(j.out)["mode_damping"];
+  EXPECT_NEAR(m["ride"]["effective_damping_ratio"].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(m["wheel_hop"]["effective_damping_ratio"].get<double>(), 1.006472, 1e-5);
+  EXPECT_NEAR(m["body_on_stop"]["effective_damping_ratio"].get<double>(), 0.824819, 1e-5);
+  EXPECT_NEAR(m["wheel_against_stop"]["requested_damping_ratio"].get<double>(), 5.071950, 1e-5);
+  EXPECT_NEAR(m["wheel_against_stop"]["effective_damping_ratio"].get<double>(), 4.517722, 1e-5);
+  EXPECT_NEAR(json::parse(j.out)["compressed_pair_wheel_damping_ratio"].get<double>(), 4.381780, 1e-5);
+  const RunResult h = run_tool("--no-lap " + tuning("default"));
+  EXPECT_TRUE(has(h.out, "zeta 0.500 (requested 0.500)")) << h.out;
+  EXPECT_TRUE(has(h.out, "zeta 4.518 (requested 5.072)")) << h.out;
+  EXPECT_TRUE(has(h.out, "f sqrt(M / (4 m_w)) = 4.382")) << h.out;
+}
+
+// 5 kg wheels and the low travel again, with the mounts at the centre of mass so the body clears
+// the road (underside 0.30503975 + 0.15 - 0.35 = 0.105 m at rest, 0.035 m at full compression).
+// By hand (advice_test.cpp): damper + compressed damper 8338.38 N s/m against the limit
+// m_eff / dt = 4918.03 N s/m; the compressed damping factor stops mattering above
+// f0 = (4918.0328 - 2141.6100) / (2 sqrt(50000 * 300)) = 0.358435.
+const std::string kFiveKgWheels = kLowCar + "--set body.mount_height_above_com_m=0 ";
+
+TEST(TunesimTuneTool, BindingLimitAdviceNamesParameterDirectionAndLapCount) {
+  const RunResult r = run_tool(kFiveKgWheels + "--json --lap --track " + gym() + " " + tuning("default"));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const json o = json::parse(r.out);
+  const json& lap = o["lap"];
+  ASSERT_TRUE(lap["completed"].get<bool>());
+  const uint64_t hits = lap["damper_clamp_ticks"], ticks = lap["ticks"];
+  EXPECT_GT(hits, 0u);
+  EXPECT_EQ(hits, lap["outside_travel_ticks"].get<uint64_t>()) << "the sum binds exactly while a wheel is outside its travel";
+  const json* advice = nullptr;
+  for (const json& a : o["advice"])
+    if (a["limit"] == "suspension.outside_travel_damper_n_s_per_m") advice = &a;
+  ASSERT_NE(advice, nullptr) << o["advice"].dump(2);
+  const std::string how = (*advice)["how_often"];
+  EXPECT_TRUE(has(how, std::to_string(hits) + " of " + std::to_string(ticks) + " ticks")) << how;
+  EXPECT_TRUE(has((*advice)["summary"].get<std::string>(), "8338.38 N s/m clamped to 4918.03 N s/m (59 %)"))
+      << (*advice)["summary"];
+  const std::string first = (*advice)["changes"][0];
+  EXPECT_TRUE(has(first, "lower suspension.compressed_damping_factor below 0.358435")) << first;
+
+  // The advice is true: any factor above 0.358435 drives the identical lap, one below it frees
+  // the clamp.
+  const RunResult half = run_tool(kFiveKgWheels + "--set suspension.compressed_damping_factor=0.5 --json --lap --track " +
+                                  gym() + " " + tuning("default"));
+  ASSERT_EQ(half.exit_status, 0) << half.err;
+  EXPECT_EQ(json::parse(half.out)["lap"], lap) << "0.8 and 0.5 are both above the threshold";
+  const RunResult below = run_tool(kFiveKgWheels + "--set suspension.compressed_damping_factor=0.3 --json --lap --track " +
+                                   gym() + " " + tuning("default"));
+  ASSERT_EQ(below.exit_status, 0) << below.err;
+  EXPECT_EQ(json::parse(below.out)["lap"]["damper_clamp_ticks"].get<uint64_t>(), 0u);
+
+  const RunResult human = run_tool(kFiveKgWheels + "--lap --track " + gym() + " " + tuning("default"));
+  EXPECT_TRUE(has(human.out, "change: lower suspension.compressed_damping_factor below 0.358435")) << human.out;
+  EXPECT_TRUE(has(human.out, "standard lap (")) << human.out;
+}
+
 TEST(TunesimTuneTool, HelpListsTheParameterTable) {
   const RunResult r = run_tool("--help");
   EXPECT_EQ(r.exit_status, 0);
