@@ -83,8 +83,8 @@ void advise_clamps(const DesignerParams& d, const SolveResult& r, const std::vec
     a.summary = "suspension damper " + format_short(damper->requested_n_s_per_m) + " N s/m clamped to " +
                 format_short(damper->limit_n_s_per_m) + " N s/m (" +
                 percent(damper->limit_n_s_per_m, damper->requested_n_s_per_m) + ")";
-    a.how_often = "always: the suspension damper acts on every wheel every tick";
-    if (lap) a.how_often += "; on the lap the runtime clamp bound on " + ticks_of_lap(lap->damper_clamp_ticks, *lap);
+    a.how_often = "always: the solved damper is the clamped value, acting on every wheel every tick";
+    if (lap) a.how_often += " (all " + std::to_string(lap->ticks) + " ticks of the lap)";
     a.cost = ratio_cost(find_mode(modes, "ride"));
     const double f_star = factor_at(damper->limit_n_s_per_m, q.elasticity_n_per_m, q.quarter_mass_kg);
     a.changes.push_back("lower suspension.damping_factor below " + format_short(f_star) + " (now " +
@@ -136,15 +136,18 @@ void advise_clamps(const DesignerParams& d, const SolveResult& r, const std::vec
     if (room > 0) {
       a.changes.push_back("lower " + cf + " below " + format_short(f0) + cf_now +
                           " to stop the clamp binding (c_s + c_c = m_eff / dt there)");
+      a.changes.push_back("or lower suspension.damping_factor (now " + format_short(s.damping_factor) + "): the "
+                          "suspension damper takes " + format_short(r.physics.suspension.damper_n_s_per_m) +
+                          " N s/m of the " + format_short(outside->limit_n_s_per_m) + " N s/m");
       a.note = "lowering " + cf + " from " + format_short(s.compressed_damping_factor) + " to any value above " +
                format_short(f0) + " leaves the physics identical: outside the travel it applies min(c_s + c_c, m_eff / dt) = " +
                format_short(outside->limit_n_s_per_m) + " N s/m";
     } else {
+      const double fs = factor_at(outside->limit_n_s_per_m, q.elasticity_n_per_m, q.quarter_mass_kg);
+      a.changes.push_back("lower suspension.damping_factor below " + format_short(fs) + " (now " +
+                          format_short(s.damping_factor) + ") first: the suspension damper alone fills the limit");
       a.note = "no " + cf + " changes anything: the suspension damper alone is at the limit";
     }
-    a.changes.push_back("or lower suspension.damping_factor (now " + format_short(s.damping_factor) + "): the "
-                        "suspension damper takes " + format_short(r.physics.suspension.damper_n_s_per_m) + " N s/m of the " +
-                        format_short(outside->limit_n_s_per_m) + " N s/m");
     a.changes.push_back("to keep the damping at the stop instead, raise the limit: " +
                         mass_and_tick_changes(d, *outside, dt).substr(3) +
                         " (c_c grows only with sqrt(m_w), the limit with m_w)");
