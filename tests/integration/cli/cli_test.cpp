@@ -377,6 +377,36 @@ TEST_P(CliTest, FramesAreFetchedAndChecked) {
   EXPECT_NE(badcam.err.find("camera = 'drone'"), std::string::npos);
 }
 
+// `tunesim reset` releases what a script held: the brake held before it is off after it; an input
+// sent after the reset holds again.
+TEST_P(CliTest, ResetPutsHeldInputsToNeutral) {
+  start_server(11);
+  RunResult in = cli({"--json", "input", "--brake", "1", "--throttle", "0.4", "--steer", "0.2", "--handbrake", "1"});
+  ASSERT_EQ(in.exit_code, 0) << in.err;
+  json held = state();
+  EXPECT_DOUBLE_EQ(held["brake"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(held["handbrake"].get<double>(), 1.0);
+  RunResult r = cli({"--json", "reset"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const int64_t reset_tick = parse_json(r)["tick"].get<int64_t>();
+  sleep_s(0.2);
+  json after = state();
+  EXPECT_GT(after["tick"].get<int64_t>(), reset_tick);
+  EXPECT_DOUBLE_EQ(after["brake"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(after["throttle"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(after["steer"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(after["handbrake"].get<double>(), 0.0);
+  ASSERT_EQ(cli({"input", "--brake", "1"}).exit_code, 0);
+  EXPECT_DOUBLE_EQ(state()["brake"].get<double>(), 1.0);
+
+  // SET_TUNING refuses a body that would sit in the road: grounded length 0.30 -> 0.16 m lowers
+  // the default body underside from 0.1348 m to 0.1348 - 0.14 = -0.0052 m.
+  RunResult low = cli({"tune", "set", "suspension.grounded_length_m=0.16"});
+  EXPECT_NE(low.exit_code, 0);
+  EXPECT_NE(low.err.find("the body would sit in the road at rest"), std::string::npos) << low.err;
+  EXPECT_NE(low.err.find("raise suspension.grounded_length_m"), std::string::npos) << low.err;
+}
+
 INSTANTIATE_TEST_SUITE_P(Transports, CliTest, ::testing::Values("lcm", "dds"),
                          [](const auto& info) { return info.param; });
 
