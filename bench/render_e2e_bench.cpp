@@ -30,6 +30,7 @@
 
 #include "msgs/channels.hpp"
 #include "sim_server/render/png_codec.hpp"
+#include "bench/bench_key.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
 
@@ -79,13 +80,17 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "png | raw")->check(CLI::IsMember({"png", "raw"}));
   app.add_flag("--no-spawn", no_spawn, "use a server already running on that URL / domain");
   app.add_option("--server", server, "tunesim-server executable to start");
+  std::string key_file;
+  app.add_option("--key-file", key_file,
+                 "authentication key (default: a fresh one for the spawned server; with --no-spawn the user's key)");
   app.add_option("--server-arg", server_args, "extra argument for the server (repeatable)");
   app.add_flag("--json", json, "print the figures as JSON");
   CLI11_PARSE(app, argc, argv);
 
   pid_t child = -1;
   if (!no_spawn) {
-    std::vector<std::string> args = {server, "--transport", transport_name};
+    if (key_file.empty()) key_file = tunesim::bench::bench_key_file();
+    std::vector<std::string> args = {server, "--transport", transport_name, "--key-file", key_file};
     if (transport_name == "lcm") args.insert(args.end(), {"--lcm-url", lcm_url});
     else args.insert(args.end(), {"--dds-domain", std::to_string(dds_domain)});
     for (auto& a : server_args) args.push_back(a);
@@ -111,6 +116,7 @@ int main(int argc, char** argv) {
   to.transport = transport_name;
   to.lcm_url = lcm_url;
   to.dds_domain = dds_domain;
+  to.sign_key = tunesim::bench::load_bench_key(key_file.empty() ? tunesim::transport::default_key_path() : key_file);
   std::string err;
   auto bus = tunesim::transport::make_bus(to, &err);
   if (!bus) {

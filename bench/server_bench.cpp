@@ -29,6 +29,7 @@
 #include <tunesim/status_t.hpp>
 
 #include "msgs/channels.hpp"
+#include "bench/bench_key.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
@@ -64,13 +65,15 @@ transport::TransportOptions transport_options(const Settings& s, const std::stri
   o.transport = kind;
   o.lcm_url = transport::lcm_url_for_port(s.lcm_port);
   o.dds_domain = s.dds_domain;
+  o.sign_key = bench::load_bench_key(bench::bench_key_file());
   return o;
 }
 
 class Child {
  public:
   Child(const Settings& s, const std::string& kind, std::vector<std::string> extra) {
-    std::vector<std::string> args = {s.server, "--transport", kind, "--render", "false", "--log-level", "warn"};
+    std::vector<std::string> args = {s.server, "--transport", kind, "--render", "false", "--log-level", "warn",
+                                     "--key-file", bench::bench_key_file()};
     if (kind == "lcm") {
       args.push_back("--lcm-url");
       args.push_back(transport::lcm_url_for_port(s.lcm_port));

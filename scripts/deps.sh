@@ -7,7 +7,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
   cyclonedds-dev cyclonedds-tools
-  libosmesa6-dev libpng-dev
+  libosmesa6-dev libpng-dev libssl-dev
   default-jdk-headless python3
 )
 missing=()

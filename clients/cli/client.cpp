@@ -55,11 +55,21 @@ uint32_t crc32_ieee(const uint8_t* data, size_t size) {
   return crc ^ 0xFFFFFFFFu;
 }
 
+std::optional<transport::AuthKey> client_key(const CommonOptions& o, std::string* error) {
+  if (o.insecure) return std::nullopt;
+  return transport::load_key_file(o.key_file.empty() ? transport::default_key_path() : o.key_file, false, error);
+}
+
 std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error) {
   transport::TransportOptions t;
   t.transport = o.transport;
   t.lcm_url = o.lcm_url;
   t.dds_domain = o.dds_domain;
+  t.allow_remote = o.allow_remote;
+  if (!o.insecure) {
+    t.sign_key = client_key(o, error);
+    if (!t.sign_key) return nullptr;
+  }
   return transport::make_bus(t, error);
 }
 
@@ -78,6 +88,7 @@ std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* err
   auto bus = make_bus(o, error);
   if (!bus) return nullptr;
   std::unique_ptr<Client> c(new Client(o, std::move(bus)));
+  if (auto key = client_key(o, error)) c->verifier_ = std::make_unique<transport::MessageAuth>(*key);
   Client* self = c.get();
   auto& b = *c->bus_;
   b.subscribe(c->channel("REPLY"), [self](const transport::ReceivedMessage& m) { self->on_reply(m); });
@@ -95,9 +106,29 @@ std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* err
   return c;
 }
 
+bool Client::authentic(const transport::ReceivedMessage& m, const char* what) {
+  if (!verifier_ || verifier_->verify(m.data, m.size) == transport::AuthCheck::Ok) return true;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auth_error_ = std::string(what) + " on " + std::string(m.channel) +
+                " has no valid authentication tag: is the server using another key file? (--key-file)";
+  cv_.notify_all();
+  return false;
+}
+
+std::string Client::auth_error() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return auth_error_;
+}
+
+std::string Client::timeout_error(const std::string& what) const {
+  if (auth_error_.empty()) return what;
+  return auth_error_ + "; " + what + " (every answer was refused)";
+}
+
 void Client::on_reply(const transport::ReceivedMessage& m) {
   tunesim::reply_t r;
   if (!transport::decode_message(m, r) || r.client_id != opts_.client_id) return;
+  if (!authentic(m, "reply")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_requests_.count(r.request_id)) return;
   replies_[r.request_id] = std::move(r);
@@ -107,6 +138,7 @@ void Client::on_reply(const transport::ReceivedMessage& m) {
 void Client::on_ack(const transport::ReceivedMessage& m) {
   tunesim::input_ack_t a;
   if (!transport::decode_message(m, a) || a.client_id != opts_.client_id) return;
+  if (!authentic(m, "input acknowledgement")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_inputs_.count(a.seq)) return;
   // A resend of an input the server already applied is rejected as a repeat; never let that
@@ -119,7 +151,7 @@ void Client::on_ack(const transport::ReceivedMessage& m) {
 
 void Client::on_state(const transport::ReceivedMessage& m) {
   tunesim::state_t s;
-  if (!transport::decode_message(m, s)) return;
+  if (!transport::decode_message(m, s) || !authentic(m, "STATE")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   ++states_received_;
   if (queue_states_) state_queue_.push_back(s);
@@ -129,7 +161,7 @@ void Client::on_state(const transport::ReceivedMessage& m) {
 
 void Client::on_status(const transport::ReceivedMessage& m) {
   tunesim::status_t s;
-  if (!transport::decode_message(m, s)) return;
+  if (!transport::decode_message(m, s) || !authentic(m, "STATUS")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   status_ = std::move(s);
   ++status_count_;
@@ -138,7 +170,7 @@ void Client::on_status(const transport::ReceivedMessage& m) {
 
 void Client::on_tuning(const transport::ReceivedMessage& m) {
   tunesim::tuning_t t;
-  if (!transport::decode_message(m, t)) return;
+  if (!transport::decode_message(m, t) || !authentic(m, "TUNING")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   tuning_ = std::move(t);
   cv_.notify_all();
@@ -146,7 +178,7 @@ void Client::on_tuning(const transport::ReceivedMessage& m) {
 
 void Client::on_events(const transport::ReceivedMessage& m) {
   tunesim::events_t e;
-  if (!transport::decode_message(m, e)) return;
+  if (!transport::decode_message(m, e) || !authentic(m, "EVENTS")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   events_.push_back(std::move(e));
   if (events_.size() > 100000) events_.pop_front();
@@ -155,7 +187,7 @@ void Client::on_events(const transport::ReceivedMessage& m) {
 
 void Client::on_frame(const transport::ReceivedMessage& m) {
   tunesim::frame_t f;
-  if (!transport::decode_message(m, f) || f.client_id != opts_.client_id) return;
+  if (!transport::decode_message(m, f) || f.client_id != opts_.client_id || !authentic(m, "frame")) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_frames_.count(f.request_id)) return;
   // End-to-end check: a frame whose bytes do not match its crc32 is discarded (and re-requested).
@@ -219,9 +251,10 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
                                 [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
-    *error = std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " + std::to_string(r.request_id) +
-             ") within " + std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
-             bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance + "'; is tunesim-server running?";
+    *error = timeout_error(std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " +
+                           std::to_string(r.request_id) + ") within " + std::to_string(timeout_s) + " s after " +
+                           std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
+                           " instance '" + opts_.instance + "'; is tunesim-server running?");
     return std::nullopt;
   }
   tunesim::reply_t rep = replies_[r.request_id];
@@ -271,9 +304,10 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
                                 [&] { return acks_.count(msg.seq) > 0; }, nullptr, &attempts, error);
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
-    *error = "timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
-             std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " + bus_->kind() + " " +
-             bus_->endpoint() + " instance '" + opts_.instance + "'; is tunesim-server running?";
+    *error = timeout_error("timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
+                           std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
+                           bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance +
+                           "'; is tunesim-server running?");
     return std::nullopt;
   }
   tunesim::input_ack_t a = acks_[msg.seq];
@@ -323,10 +357,10 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
       &attempts, error);
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
-    *error = "timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
-             std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
-             std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " + bus_->kind() + " " +
-             bus_->endpoint() + " instance '" + opts_.instance + "'";
+    *error = timeout_error("timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
+                           std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
+                           std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " +
+                           bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance + "'");
     bad_frames_.erase(req.request_id);
     return std::nullopt;
   }

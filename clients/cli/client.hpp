@@ -19,6 +19,7 @@
 #include "clients/cli/common_options.hpp"
 #include "clients/cli/input_spec.hpp"
 #include "clients/cli/request_spec.hpp"
+#include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
 #include "tunesim/events_t.hpp"
 #include "tunesim/frame_t.hpp"
@@ -31,8 +32,11 @@
 
 namespace tunesim::cli {
 
-// Creates the bus the options name (not started). Error names the transport and cause.
+// Creates the bus the options name (not started); it signs what it sends with the key file
+// unless --insecure. Error names the transport, or the key file, and the cause.
 std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error);
+// The key the options name (nullopt with --insecure, or with *error when it cannot be read).
+std::optional<transport::AuthKey> client_key(const CommonOptions& o, std::string* error);
 
 struct ReplyResult {
   bool ok = false;
@@ -101,6 +105,8 @@ class Client {
   std::optional<tunesim::tuning_t> latest_tuning();
   // EVENTS received since the last call.
   std::deque<tunesim::events_t> take_events();
+  // Why the last refused message was refused (no or wrong tag), empty when none was.
+  std::string auth_error();
 
  private:
   Client(CommonOptions o, std::unique_ptr<transport::Bus> bus);
@@ -112,6 +118,9 @@ class Client {
                          double timeout_s, double interval_s, double max_interval_s,
                          const std::function<bool()>& answered, const std::function<bool()>& resend_now,
                          int* attempts, std::string* publish_error);
+  // False (and remembers why) when m lacks a valid tag; true with --insecure.
+  bool authentic(const transport::ReceivedMessage& m, const char* what);
+  std::string timeout_error(const std::string& what) const;  // mutex_ held
   void on_reply(const transport::ReceivedMessage& m);
   void on_ack(const transport::ReceivedMessage& m);
   void on_state(const transport::ReceivedMessage& m);
@@ -140,6 +149,8 @@ class Client {
   std::deque<tunesim::events_t> events_;
   int64_t next_request_id_ = 0;
   int64_t next_seq_ = 0;
+  std::unique_ptr<transport::MessageAuth> verifier_;  // null with --insecure
+  std::string auth_error_;
 };
 
 }  // namespace tunesim::cli

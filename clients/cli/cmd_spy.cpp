@@ -60,6 +60,7 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
     if (!detail.empty() && detail.find('/') == std::string::npos) detail = tunesim::channels::name(o.instance, detail);
 
     transport::TransportOptions t{o.transport, o.lcm_url, o.dds_domain};
+    t.allow_remote = o.allow_remote;  // spy only listens: it needs no key
     auto bus = transport::make_bus(t, &err);
     if (!bus) return report_error(cmd, err, kExitTransport, o.json);
     const LcmSchema& schema = tunesim_schema();

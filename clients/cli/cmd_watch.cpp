@@ -52,6 +52,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
                            " (STATE is published when it ticks: play or step)"
                      : "the server answers status but publishes no STATE";
       }
+      if (const std::string auth = client->auth_error(); !auth.empty()) why = auth;
       return report_error(cmd,
                           "timeout: no STATE on " + client->channel("STATE") + " within " +
                               std::to_string(o.timeout_s) + " s; " + why,

@@ -6,12 +6,21 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim_server/transport/auth.hpp"
+
 namespace tunesim::cli {
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--transport", o.transport, "Message transport: lcm or dds")->capture_default_str();
   app.add_option("--lcm-url", o.lcm_url,
-                 "LCM URL (default host-local udpm://239.255.76.67:7667?ttl=0 with a 4 MB receive buffer)");
+                 "LCM URL (default host-local udpm://239.255.76.67:7667?ttl=0 with a 4 MB receive buffer: "
+                 "this host only; a URL with ttl=1 reaches the local network and needs --allow-remote)");
+  app.add_flag("--allow-remote", o.allow_remote, "LCM: also accept datagrams from other hosts (network use)");
+  app.add_option("--key-file", o.key_file,
+                 "authentication key shared with the server (default $XDG_CONFIG_HOME/tunesim/key or "
+                 "~/.config/tunesim/key, which tunesim-server creates on this host; copy it for a remote server)");
+  app.add_flag("--insecure", o.insecure,
+               "send without authentication and accept untagged replies (for a server started with --insecure)");
   app.add_option("--dds-domain", o.dds_domain, "DDS domain id [0, 230] (host-local)")->capture_default_str();
   app.add_option("--instance", o.instance, "Server instance: channels are TUNESIM/<instance>/...")->capture_default_str();
   app.add_option("--timeout", o.timeout_s, "Seconds to wait for a reply or a state before failing")->capture_default_str();
@@ -34,6 +43,7 @@ std::string finish_common_options(CommonOptions& o) {
   // Over DDS the first messages of a new participant are lost until discovery matches the
   // endpoints (tens of ms on loopback): resend sooner.
   if (o.transport == "dds") o.retry_interval_s = 0.05;
+  if (!o.insecure && o.key_file.empty()) o.key_file = transport::default_key_path();
   if (o.client_id.empty()) o.client_id = "tunesim-cli-" + std::to_string(::getpid());
   if (o.client_id.size() > 64)
     return "client-id = '" + o.client_id + "' is " + std::to_string(o.client_id.size()) + " chars, allowed [1, 64]";

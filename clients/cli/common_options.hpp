@@ -19,6 +19,9 @@ struct CommonOptions {
   double retry_interval_s = 0.1;  // first resend of an unanswered request; doubles up to 1 s
   std::string client_id;          // default tunesim-cli-<pid>
   bool json = false;              // machine-readable output on stdout
+  std::string key_file;           // authentication key; empty = transport::default_key_path()
+  bool insecure = false;          // send untagged, accept untagged (a server run with --insecure)
+  bool allow_remote = false;      // LCM: accept datagrams from other hosts
 };
 
 void add_common_options(CLI::App& app, CommonOptions& o);

@@ -63,6 +63,7 @@ class Runner {
     if (!first) {
       result_.error = script_.origin + ": timeout: no STATE on " + client_.channel("STATE") + " within " +
                       std::to_string(client_.options().timeout_s) + " s; is tunesim-server running?";
+      if (const std::string why = client_.auth_error(); !why.empty()) result_.error = script_.origin + ": " + why;
       result_.exit_code = kExitTimeout;
       return result_;
     }

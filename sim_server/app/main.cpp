@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
     j["journal"] = options.journal_path;
     j["snapshot_interval_ticks"] = options.snapshot_interval_ticks;
     j["rt_priority"] = options.rt_priority;
+    j["key_file"] = options.key_file;
+    j["insecure"] = options.insecure;
+    j["allow_remote"] = options.transport.allow_remote;
     std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     std::fflush(stdout);
   }

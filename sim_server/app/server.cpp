@@ -31,6 +31,13 @@ namespace {
 constexpr size_t kMaxCommandQueue = 20000;     // inputs beyond this are dropped (counted)
 constexpr size_t kMaxTrackedClients = 100000;  // input sequence state kept per client id
 
+// counter += n, stopping at INT64_MAX (a spoofed seq gap must not wrap the count).
+void add_saturating(std::atomic<int64_t>& counter, int64_t n) {
+  int64_t cur = counter.load();
+  while (!counter.compare_exchange_weak(cur, n > INT64_MAX - cur ? INT64_MAX : cur + n)) {
+  }
+}
+
 RunMode run_mode_from(const std::string& s) {
   if (s == "factor") return RunMode::Factor;
   if (s == "max") return RunMode::AsFastAsPossible;
@@ -76,6 +83,7 @@ std::string Server::init() {
   loop_->set_run_mode(run_mode_from(options_.mode), options_.factor);
   if (options_.start_paused) loop_->pause();
 
+  if (auto e = init_auth(); !e.empty()) return e;
   std::string err;
   bus_ = transport::make_bus(options_.transport, &err);
   if (!bus_) return err;
@@ -210,7 +218,10 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
     log_debug("malformed INPUT (" + std::to_string(m.size) + " bytes) ignored");
     return;
   }
+  // Lengths (decode), then values, then authentication; only then any state (seq, clients).
   std::string err = validate_client_id("input_t", in.client_id);
+  if (err.empty()) err = validate_input(in);
+  if (!authentic(m, "INPUT", in.client_id)) return;
   if (err.empty()) {
     stats_.saw_client(in.client_id);
     if (in.seq >= 0) {
@@ -219,13 +230,12 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
         err = "input_t.seq = " + std::to_string(in.seq) + " must be greater than the last seq " +
               std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)";
       } else {
-        if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.dropped += in.seq - it->second - 1;
+        if (it != last_input_seq_.end() && in.seq > it->second + 1) add_saturating(stats_.dropped, in.seq - it->second - 1);
         if (it == last_input_seq_.end() && last_input_seq_.size() >= kMaxTrackedClients) last_input_seq_.clear();
         last_input_seq_[in.client_id] = in.seq;
       }
     }
   }
-  if (err.empty()) err = validate_input(in);
   if (!err.empty()) {
     ++stats_.rejected;
     log_debug("rejected INPUT: " + err);
@@ -270,7 +280,11 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
     log_debug("malformed REQUEST (" + std::to_string(m.size) + " bytes) ignored");
     return;
   }
-  if (auto e = validate_client_id("request_t", r.client_id); !e.empty()) {
+  // Lengths (decode), then values, then authentication; only then any state (cache, clients).
+  const std::string id_error = validate_client_id("request_t", r.client_id);
+  const std::string value_error = id_error.empty() ? validate_request(r) : "";
+  if (!authentic(m, "REQUEST", r.client_id)) return;
+  if (const std::string& e = id_error; !e.empty()) {
     ++stats_.rejected;
     r.client_id = r.client_id.substr(0, kMaxClientIdChars);
     reply_error(r, e);
@@ -290,7 +304,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
     case ReplyCache::Lookup::New:
       break;
   }
-  if (auto e = validate_request(r); !e.empty()) {
+  if (const std::string& e = value_error; !e.empty()) {
     ++stats_.rejected;
     reply_error(r, e);
     return;
@@ -307,6 +321,7 @@ void Server::on_frame_request_bytes(const transport::ReceivedMessage& m) {
     ++stats_.malformed;
     return;
   }
+  if (!authentic(m, "FRAME_REQUEST", r.client_id)) return;
   if (validate_client_id("frame_request_t", r.client_id).empty()) stats_.saw_client(r.client_id);
   handle_frame_request(r);
 }
@@ -471,6 +486,7 @@ tunesim::status_t Server::collect_status(bool take_window) {
   s.recording = sum.replay_mode == 1;
   s.replaying = sum.replay_mode == 2;
   s.replay_json = replay_json.empty() ? "{}" : replay_json;
+  s.auth_mode = auth_ ? "hmac-sha256" : "insecure";
   return s;
 }
 
@@ -530,6 +546,7 @@ std::string status_json(const tunesim::status_t& s) {
   j["recording"] = s.recording;
   j["replaying"] = s.replaying;
   j["replay"] = nlohmann::json::parse(s.replay_json, nullptr, false);
+  j["auth_mode"] = s.auth_mode;
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

@@ -26,6 +26,7 @@
 #include "sim_server/app/tuning_service.hpp"
 #include "sim_server/core/clock.hpp"
 #include "sim_server/core/sim_loop.hpp"
+#include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
 
 namespace tunesim::app {
@@ -108,6 +109,15 @@ class Server final : public TickPublisher {
 
   // transport thread only
   std::map<std::string, int64_t> last_input_seq_;
+
+  // Authentication (server_auth.cpp): key loaded by init_auth(); null with --insecure.
+  std::string init_auth();
+  // True when m carries a valid tag and a fresh counter for (kind, client_id), or --insecure;
+  // else counts the reason, logs at most once per sender per second, and returns false.
+  bool authentic(const transport::ReceivedMessage& m, const char* kind, const std::string& client_id);
+  std::unique_ptr<transport::MessageAuth> auth_;
+  transport::ReplayWindow replay_window_;
+  transport::PerKeyRateLimit auth_log_limit_;
 
   // sim thread only
   struct PendingStep {

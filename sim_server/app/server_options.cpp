@@ -1,5 +1,7 @@
 #include "sim_server/app/server_options.hpp"
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <sstream>
@@ -28,7 +30,18 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   app.set_config("--config", "", "TOML config file with the same keys as the long options");
   app.add_option("--transport", o.transport.transport, "lcm | dds")->capture_default_str();
   app.add_option("--lcm-url", o.transport.lcm_url,
-                 "LCM URL (default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)");
+                 "LCM URL. Default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304: this host only (ttl=0 "
+                 "keeps what it sends on this host, and datagrams whose source is not an address of this host are "
+                 "dropped). A URL with ttl=1 reaches the local network and needs --allow-remote");
+  app.add_flag("--allow-remote", o.transport.allow_remote,
+               "LCM: also accept datagrams from other hosts (network use; anyone on the network can then reach "
+               "the daemon, so keep authentication on and copy the key file to the client hosts)");
+  app.add_option("--key-file", o.key_file,
+                 "authentication key (64 hex digits, mode 0600); created on first start. Default "
+                 "$XDG_CONFIG_HOME/tunesim/key or ~/.config/tunesim/key; copy it to other hosts' clients");
+  app.add_flag("--insecure", o.insecure,
+               "turn authentication off: accept INPUT / REQUEST / FRAME_REQUEST without a valid tag and sign "
+               "nothing (STATUS says auth_mode \"insecure\")");
   app.add_option("--dds-domain", o.transport.dds_domain, "DDS domain id [0, 230]")->capture_default_str();
   app.add_option("--instance", o.instance, "instance name in channel names TUNESIM/<instance>/...")
       ->capture_default_str();
@@ -71,6 +84,11 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
     return rc == 0 ? 0 : 2;
   }
   o.tuning_path_given = tuning->count() > 0 || !o.tuning_path.empty();
+  if (!o.insecure && o.key_file.empty()) o.key_file = transport::default_key_path();
+  if (!o.key_file.empty() && o.key_file[0] != '/') {  // --daemon changes directory
+    char cwd[4096];
+    if (::getcwd(cwd, sizeof cwd)) o.key_file = std::string(cwd) + "/" + o.key_file;
+  }
   if (o.track_path.empty()) o.track_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tracks/gym.toml";
   if (o.tuning_path.empty()) o.tuning_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tunings/default.toml";
   return -1;

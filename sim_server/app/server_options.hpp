@@ -11,7 +11,7 @@
 namespace tunesim::app {
 
 struct ServerOptions {
-  transport::TransportOptions transport;  // --transport, --lcm-url, --dds-domain
+  transport::TransportOptions transport;  // --transport, --lcm-url, --dds-domain, --allow-remote
   std::string instance = "sim";           // [A-Za-z0-9_-], 1..32 chars
   double dt_s = 0.001;                    // (0, 0.05] s
   std::string mode = "realtime";          // realtime | factor | max
@@ -32,6 +32,8 @@ struct ServerOptions {
   int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)
   std::string journal_path;               // crash-safe replay journal (append-only); empty = none
   int64_t snapshot_interval_ticks = 100;  // [1, 1000000]: replay snapshot every N ticks (1 = every tick)
+  std::string key_file;                   // authentication key; empty = transport::default_key_path()
+  bool insecure = false;                  // accept unauthenticated control messages, sign nothing
   int rt_priority = 0;                    // [0, 99]: SCHED_FIFO priority of the sim thread; 0 = normal scheduling
 };
 

@@ -3,6 +3,8 @@
 #include "sim_server/transport/dds_bus.hpp"
 #include "sim_server/transport/dds_config.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
+#include "sim_server/transport/lcm_source_filter.hpp"
+#include "sim_server/transport/signing_bus.hpp"
 
 namespace tunesim::transport {
 
@@ -13,6 +15,10 @@ std::string validate_transport_options(const TransportOptions& o) {
     return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]";
   if (o.transport == "lcm" && !o.lcm_url.empty() && o.lcm_url.find("://") == std::string::npos)
     return "lcm-url = '" + o.lcm_url + "' is not a URL (e.g. udpm://239.255.76.67:7667?ttl=0)";
+  if (o.transport == "lcm" && !o.allow_remote && udpm_url_leaves_host(o.lcm_url))
+    return "lcm-url = '" + o.lcm_url +
+           "' has ttl > 0 (it sends to the network) but only datagrams from this host are accepted: add "
+           "--allow-remote to use it across hosts, or use ttl=0";
   return "";
 }
 
@@ -21,9 +27,10 @@ std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
   if (err.empty()) {
     std::unique_ptr<Bus> bus;
     if (o.transport == "lcm")
-      bus = std::make_unique<LcmBus>(o.lcm_url, &err);
+      bus = std::make_unique<LcmBus>(o.lcm_url, &err, o.allow_remote);
     else
       bus = std::make_unique<DdsBus>(o.dds_domain, &err);
+    if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
     if (err.empty()) return bus;
   }
   if (error) *error = err;

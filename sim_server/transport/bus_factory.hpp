@@ -2,8 +2,10 @@
 // Creates the Bus a server or client asked for on its command line (--transport lcm|dds,
 // --lcm-url, --dds-domain).
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
 
 namespace tunesim::transport {
@@ -12,6 +14,9 @@ struct TransportOptions {
   std::string transport = "lcm";  // "lcm" or "dds"
   std::string lcm_url;            // empty = default_lcm_url()
   int dds_domain = 0;             // [0, 230]
+  std::optional<AuthKey> sign_key;  // set: every published message is signed (SigningBus)
+  bool sign_ordered = true;       // clients: counters leave in order (see SigningBus)
+  bool allow_remote = false;      // LCM: accept datagrams from other hosts (see LcmBus)
 };
 
 // Empty when valid; otherwise names the field, the value and the allowed values.

@@ -1,5 +1,7 @@
 #include "sim_server/transport/lcm_bus.hpp"
 
+#include "sim_server/transport/lcm_source_filter.hpp"
+
 #include <lcm/lcm.h>
 #include <time.h>
 
@@ -57,9 +59,25 @@ void on_lcm_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
 }
 }  // namespace
 
-LcmBus::LcmBus(const std::string& url, std::string* error) : url_(url.empty() ? default_lcm_url() : url) {
+LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote)
+    : url_(url.empty() ? default_lcm_url() : url) {
   lcm_ = lcm_create(url_.c_str());
-  if (lcm_ == nullptr && error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
+  if (lcm_ == nullptr) {
+    if (error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
+    return;
+  }
+  const int port = udpm_url_port(url_);
+  if (allow_remote || port < 0) return;
+  // The udpm provider opens its receive socket on first use: make it exist now, then filter it.
+  std::string err = lcm_get_fileno(lcm_) < 0 ? "lcm: cannot open the receive socket" : "";
+  if (err.empty()) err = restrict_lcm_to_local_sources(port);
+  if (!err.empty()) {
+    lcm_destroy(lcm_);
+    lcm_ = nullptr;
+    if (error)
+      *error = "lcm: cannot restrict '" + url_ + "' to datagrams from this host (" + err +
+               "); pass --allow-remote to accept other hosts";
+  }
 }
 
 LcmBus::~LcmBus() {

@@ -24,8 +24,9 @@ std::string default_lcm_url();
 
 class LcmBus final : public Bus {
  public:
-  // Empty *error on success; the bus is unusable otherwise.
-  LcmBus(const std::string& url, std::string* error);
+  // Empty *error on success; the bus is unusable otherwise. Unless allow_remote, a udpm URL
+  // receives only datagrams whose source is an address of this host (lcm_source_filter.hpp).
+  LcmBus(const std::string& url, std::string* error, bool allow_remote = false);
   ~LcmBus() override;
   std::string publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;

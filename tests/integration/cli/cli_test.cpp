@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "process.hpp"
+#include "tests/support/test_key.hpp"
 
 namespace tunesim::test {
 namespace {
@@ -75,8 +76,9 @@ class CliTest : public ::testing::TestWithParam<std::string> {
   }
 
   std::vector<std::string> transport_args() const {
-    if (GetParam() == "dds") return {"--transport", "dds", "--dds-domain", std::to_string(30 + slot_)};
-    return {"--transport", "lcm", "--lcm-url", lcm_url(7800 + slot_)};
+    const std::string key = tunesim::testing::test_key_file();
+    if (GetParam() == "dds") return {"--transport", "dds", "--dds-domain", std::to_string(30 + slot_), "--key-file", key};
+    return {"--transport", "lcm", "--lcm-url", lcm_url(7800 + slot_), "--key-file", key};
   }
 
   RunResult cli(const std::vector<std::string>& args, double timeout_s = 20) {

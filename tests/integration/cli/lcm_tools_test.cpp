@@ -15,6 +15,7 @@
 
 #include "clients/cli/lcm_schema.hpp"
 #include "process.hpp"
+#include "tests/support/test_key.hpp"
 
 namespace tunesim::test {
 namespace {
@@ -67,13 +68,13 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   ChildProcess server;
   std::string err;
   const std::string server_log = "/tmp/tunesim-cli-test-lcmtools-server.log";
-  ASSERT_TRUE(server.start({kBin + "/tunesim-server", "--lcm-url", url(live_port), "--render", "false", "--track",
+  ASSERT_TRUE(server.start({kBin + "/tunesim-server", "--key-file", tunesim::testing::test_key_file(), "--lcm-url", url(live_port), "--render", "false", "--track",
                             kSrc + "/data/tracks/gym.toml", "--tuning", kSrc + "/data/tunings/default.toml"},
                            server_log, &err))
       << err;
   bool up = false;
   for (int i = 0; i < 40 && !up; ++i)
-    up = run_process({kBin + "/tunesim", "--lcm-url", url(live_port), "--timeout", "0.5", "status"}, 5).exit_code == 0;
+    up = run_process({kBin + "/tunesim", "--key-file", tunesim::testing::test_key_file(), "--lcm-url", url(live_port), "--timeout", "0.5", "status"}, 5).exit_code == 0;
   ASSERT_TRUE(up) << read_file(server_log);
 
   // Record about 1.5 s of the live session, with one input so INPUT / INPUT_ACK are in it too.
@@ -84,7 +85,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
                            "/tmp/tunesim-cli-test-lcm-logger.log", &err))
       << err;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_EQ(run_process({kBin + "/tunesim", "--lcm-url", url(live_port), "input", "--throttle", "0.5"}, 10).exit_code, 0);
+  EXPECT_EQ(run_process({kBin + "/tunesim", "--key-file", tunesim::testing::test_key_file(), "--lcm-url", url(live_port), "input", "--throttle", "0.5"}, 10).exit_code, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
   logger.stop();
   EXPECT_EQ(server.stop(), 0);

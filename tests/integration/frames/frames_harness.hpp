@@ -29,6 +29,7 @@
 #include "msgs/channels.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "tests/support/test_key.hpp"
 
 namespace tunesim::frames_test {
 
@@ -46,6 +47,7 @@ struct Endpoint {
     o.transport = transport;
     o.lcm_url = lcm_url();
     o.dds_domain = 60 + index;
+    o.sign_key = testing::test_key();
     return o;
   }
 };
@@ -53,7 +55,8 @@ struct Endpoint {
 class ServerProcess {
  public:
   ServerProcess(const Endpoint& ep, const std::vector<std::string>& extra, const std::string& log_path) {
-    std::vector<std::string> args = {std::string(TUNESIM_BIN_DIR) + "/tunesim-server", "--transport", ep.transport};
+    std::vector<std::string> args = {std::string(TUNESIM_BIN_DIR) + "/tunesim-server", "--transport", ep.transport,
+                                     "--key-file", testing::test_key_file()};
     if (ep.transport == "lcm") {
       args.push_back("--lcm-url");
       args.push_back(ep.lcm_url());

@@ -32,6 +32,7 @@
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "tests/support/test_key.hpp"
 
 namespace tunesim::testing {
 
@@ -48,10 +49,11 @@ struct Endpoint {
     o.transport = transport;
     o.lcm_url = transport::lcm_url_for_port(lcm_port());
     o.dds_domain = dds_domain();
+    o.sign_key = test_key();
     return o;
   }
   std::vector<std::string> server_args() const {
-    std::vector<std::string> a = {"--transport", transport};
+    std::vector<std::string> a = {"--transport", transport, "--key-file", test_key_file()};
     if (transport == "lcm") {
       a.push_back("--lcm-url");
       a.push_back(options().lcm_url);

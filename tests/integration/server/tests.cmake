@@ -2,3 +2,6 @@ target_link_libraries(${test_target} PRIVATE tunesim_transport tunesim_msgs nloh
 if(TARGET tunesim-server)
   add_dependencies(${test_target} tunesim-server)
 endif()
+if(TARGET tunesim)  # server_auth_test runs the CLI against forged and real servers
+  add_dependencies(${test_target} tunesim)
+endif()
