@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
 
 namespace tunesim::app {
@@ -24,14 +25,15 @@ bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= 
 
 bool decode_input(const uint8_t* data, size_t size, tunesim::input_t& out) {
   // Guard the generated decoder against an absurd event_count (it resizes before checking):
-  // fingerprint(8) client_id(4 + n) seq(8) value_mask(1) 4 doubles(32) event_count(4) events.
+  // fingerprint(8) client_id(4 + n) seq(8) value_mask(1) 4 doubles(32) event_count(4) events
+  // auth_counter(8) auth_tag(32).
   if (data == nullptr || size < 8 + 4) return false;
   const int32_t id_len = read_be32(data + 8);
   if (id_len < 1 || static_cast<size_t>(id_len) > size) return false;
   const size_t count_at = 8 + 4 + static_cast<size_t>(id_len) + 8 + 1 + 32;
-  if (count_at + 4 > size) return false;
+  if (count_at + 4 + transport::kAuthTrailerBytes > size) return false;
   const int32_t count = read_be32(data + count_at);
-  if (count < 0 || static_cast<size_t>(count) != size - count_at - 4) return false;
+  if (count < 0 || static_cast<size_t>(count) != size - count_at - 4 - transport::kAuthTrailerBytes) return false;
   return transport::decode_message(data, size, out);
 }
 

@@ -101,7 +101,9 @@ TEST_P(AuthTest, UntaggedWrongKeyTamperedAndReplayedControlChangesNothing) {
   in.value_mask = tunesim::input_t::THROTTLE;
   in.throttle = 0.25;
   c().send_input(in);
-  ASSERT_TRUE(c().wait_ack(in.seq).value_or(tunesim::input_ack_t{}).ok);
+  auto first_ack = c().wait_ack(in.seq);
+  ASSERT_TRUE(first_ack);
+  ASSERT_TRUE(first_ack->ok) << first_ack->error;
   ASSERT_TRUE(Step(5).ok);
 
   // A correctly signed INPUT and STEP, published once: accepted. Their exact copies come later.
@@ -239,7 +241,7 @@ TEST_P(InsecureTest, InsecureAcceptsUntaggedSaysSoAndCannotBeSeqPoisoned) {
     const std::string cli = std::string(TUNESIM_BIN_DIR) + "/tunesim --lcm-url '" + ep_.options().lcm_url + "' ";
     auto [code, out] = run_command(cli + "--insecure --json status");
     EXPECT_EQ(code, 0) << out;
-    EXPECT_NE(out.find("\"auth_mode\":\"insecure\""), std::string::npos) << out;
+    EXPECT_NE(out.find("\"auth_mode\": \"insecure\""), std::string::npos) << out;
     // A client that expects a tag refuses the insecure server's replies, saying why.
     auto [code2, out2] = run_command(cli + "--key-file " + test_key_file() + " --timeout 1 status");
     EXPECT_NE(code2, 0) << out2;
@@ -325,7 +327,7 @@ TEST(ZeroConfig, DaemonCreatesTheKeyAndTheCliFindsIt) {
   for (int i = 0; i < 20 && code != 0; ++i) std::tie(code, out) = run_command(env + bin + "/tunesim --lcm-url '" + url +
                                                                               "' --timeout 0.5 --json status");
   EXPECT_EQ(code, 0) << out << "\nserver log:\n" << read_text(log);
-  EXPECT_NE(out.find("\"auth_mode\":\"hmac-sha256\""), std::string::npos) << out;
+  EXPECT_NE(out.find("\"auth_mode\": \"hmac-sha256\""), std::string::npos) << out;
   auto [pause_code, pause_out] = run_command(env + bin + "/tunesim --lcm-url '" + url + "' pause");
   EXPECT_EQ(pause_code, 0) << pause_out;
   ::kill(pid, SIGTERM);

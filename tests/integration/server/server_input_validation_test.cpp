@@ -62,7 +62,7 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
       std::vector<uint8_t>(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2)),
       [&] {
         auto b = bytes;
-        b[b.size() - 4] = 0x7f;  // event_count = 0x7f000000
+        b[b.size() - 4 - transport::kAuthTrailerBytes] = 0x7f;  // event_count = 0x7f000000
         return b;
       }(),
       {},
