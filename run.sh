@@ -27,6 +27,9 @@ stop_server() {
   fi
 }
 trap stop_server EXIT
+# On first start the daemon creates the authentication key that the client then finds.
+key="${XDG_CONFIG_HOME:-$HOME/.config}/tunesim/key"
+for _ in $(seq 100); do [ -f "$key" ] && break; sleep 0.1; done
 "$bin/tunesim" status --timeout 10 > /dev/null
 "$bin/tunesim" script clients/scripts/gym_lap.tsim
 echo
