@@ -121,6 +121,8 @@ std::string Client::auth_error() {
 }
 
 std::string Client::timeout_error(const std::string& what) const {
+  if (opts_.insecure)
+    return what + " (with --insecure nothing is signed: a server that checks authentication ignores it)";
   if (auth_error_.empty()) return what;
   return auth_error_ + "; " + what + " (every answer was refused)";
 }
