@@ -210,6 +210,7 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   r.from_tick = spec.from_tick;
   r.to_tick = spec.to_tick;
   r.text = spec.text;
+  r.overwrite = spec.overwrite;
   const std::vector<uint8_t> bytes = transport::encode_message(r);
   const auto t0 = Clock::now();
   int attempts = 0;

@@ -89,11 +89,18 @@ void add_request_commands(CLI::App& app, CommonOptions& o, Commands& out) {
     auto file = std::make_shared<std::string>();
     Command c;
     c.app = app.add_subcommand(name, std::string(name) == std::string("save")
-                                         ? "Save the recorded session to FILE (a replay file, on the server host)"
-                                         : "Load a replay file FILE (on the server host) and verify it while replaying");
-    c.app->add_option("FILE", *file, "Replay file path (made absolute)")->required();
+                                         ? "Save the recorded session as NAME in the server's data directory"
+                                         : "Load the replay file NAME from the server's data directory and verify it while replaying");
+    c.app->add_option("NAME", *file, "Replay file name inside the server's data directory (--data-dir of tunesim-server)")
+        ->required();
+    auto overwrite = std::make_shared<bool>(false);
+    if (std::string(name) == "save") c.app->add_flag("--overwrite", *overwrite, "Replace an existing file of that name");
     std::string n = name;
-    c.run = [&o, file, n] { return run_words(n, {n, *file}, o); };
+    c.run = [&o, file, n, overwrite] {
+      std::vector<std::string> w{n, *file};
+      if (*overwrite) w.push_back("--overwrite");
+      return run_words(n, w, o);
+    };
     out.push_back(c);
   }
   {

@@ -208,10 +208,17 @@ std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& w
     return r;
   }
   if (name == "save" || name == "load") {
-    if (!nargs(1, 1)) return std::nullopt;
+    if (!nargs(1, name == "save" ? 2 : 1)) return std::nullopt;
     r.kind = name == "save" ? RequestKind::Save : RequestKind::Load;
-    // The server opens the path; make it absolute so it does not depend on the server's cwd.
-    r.text = std::filesystem::absolute(w[1]).lexically_normal().string();
+    // A plain name inside the server's data directory (--data-dir); the server checks it.
+    r.text = w[1];
+    if (w.size() == 3) {
+      if (w[2] != "--overwrite") {
+        *error = "save: argument '" + w[2] + "' is not --overwrite";
+        return std::nullopt;
+      }
+      r.overwrite = true;
+    }
     return r;
   }
   *error = "request = '" + name + "' is not a known request";

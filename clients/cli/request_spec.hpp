@@ -29,11 +29,13 @@ struct RequestSpec {
   int64_t tick = 0;         // Revert
   int64_t from_tick = -1;   // Replay, -1 = current
   int64_t to_tick = -1;     // Replay, -1 = end of history
-  std::string text;         // SetTuning (TOML), SetTuningValues (key=value lines), Save / Load path
+  std::string text;         // SetTuning (TOML), SetTuningValues (key=value lines), Save / Load file name
+  bool overwrite = false;   // Save: replace an existing file of that name
 };
 
 // Parses a request written as words, e.g. {"step", "200"}, {"mode", "factor", "0.5"},
-// {"tune", "suspension.damping_factor=0.4"}, {"tune-file", "x.toml"}, {"replay", "0", "500"}.
+// {"tune", "suspension.damping_factor=0.4"}, {"tune-file", "x.toml"}, {"replay", "0", "500"},
+// {"save", "lap.tsr", "--overwrite"}.
 // The error names the word (field), the value and the allowed range or choices.
 std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& words, std::string* error);
 

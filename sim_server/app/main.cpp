@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
     j["daemon"] = options.daemon;
     j["pid_file"] = options.pid_file;
     j["journal"] = options.journal_path;
+    j["journal_fsync"] = options.journal_fsync;
+    j["journal_fsync_interval_ms"] = options.journal_fsync_interval_ms;
+    j["data_dir"] = options.data_dir;
+    j["max_load_bytes"] = options.max_load_bytes;
     j["snapshot_interval_ticks"] = options.snapshot_interval_ticks;
     j["rt_priority"] = options.rt_priority;
     std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());

@@ -4,15 +4,12 @@
 #include <sstream>
 
 #include "sim_server/transport/lcm_codec.hpp"
+#include "sim_server/tuning/parameter_table.hpp"
 
 namespace tunesim::app {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_number(v); }  // exact: an integer is never printed as 2.14748e+09
 int32_t read_be32(const uint8_t* p) {
   return static_cast<int32_t>((uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]));
 }

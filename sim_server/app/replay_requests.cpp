@@ -1,15 +1,26 @@
 // Replay requests (HISTORY, SNAPSHOT, REVERT, REPLAY, TAKEOVER, CLEAR_HISTORY, SAVE, LOAD)
 // wired to sim_server/replay's ReplaySystem (the SimLoop's TickHook) when it is part of the
 // build (TUNESIM_HAVE_REPLAY); otherwise each gets a "not available in this build" error.
-// Every ReplaySystem call runs on the sim thread, inside a posted command.
+// Every ReplaySystem call runs on the sim thread, inside a posted command. SAVE and LOAD name
+// files inside the data directory (data_dir.hpp); their file I/O, parsing and checks run on a
+// file worker thread, never on the sim thread: SAVE serializes on the sim thread and writes on
+// the worker; LOAD reads, parses and validates on the worker, then hands the parsed session to
+// the sim thread in one posted command.
+#include <condition_variable>
+#include <deque>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include "sim_server/app/data_dir.hpp"
 #include "sim_server/app/log.hpp"
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/app/server.hpp"
+#include "sim_server/tuning/parameter_table.hpp"
+#include "sim_server/tuning/physics_validation.hpp"
 
 #if TUNESIM_HAVE_REPLAY
 #include "sim_server/replay/replay_system.hpp"
+#include "sim_server/replay/snapshot.hpp"
 #include "sim_server/replay/world_processors.hpp"
 #endif
 
@@ -17,12 +28,98 @@ namespace tunesim::app {
 
 #if TUNESIM_HAVE_REPLAY
 
+namespace {
+
+// One thread for SAVE / LOAD file work, jobs in arrival order; a full queue refuses new jobs.
+class FileWorker {
+ public:
+  static constexpr size_t kMaxQueued = 4;
+  ~FileWorker() { stop(); }
+  bool submit(std::function<void()> job) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_ || jobs_.size() >= kMaxQueued) return false;
+    if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+    jobs_.push_back(std::move(job));
+    cv_.notify_one();
+    return true;
+  }
+  // Finishes the job under way, drops the queued ones.
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+      jobs_.clear();
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
+      if (stopping_) return;
+      std::function<void()> job = std::move(jobs_.front());
+      jobs_.pop_front();
+      lock.unlock();
+      job();
+      lock.lock();
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> jobs_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
+
 struct ReplayBridge {
   SnapshotRegistry registry;
   std::unique_ptr<ReplaySystem> system;
+  DataDir data_dir;
+  std::string data_dir_error;  // why the default data directory is unusable, if it is
+  FileWorker worker;
 };
 
 namespace {
+
+// Physics a replay file would run the daemon with: the header's step time, every keyframe's
+// tuning and every recorded retune, validated like a tuning request (finite, in range, this
+// daemon's step time). Worker thread. Empty when the file may run.
+std::string check_loaded_physics(const Recording& rec, const SnapshotRegistry& registry, double dt_s) {
+  auto first_error = [](const std::vector<ValidationError>& errors) {
+    std::string s = errors.front().message;
+    if (errors.size() > 1) s += " (and " + std::to_string(errors.size() - 1) + " more)";
+    return s;
+  };
+  if (rec.header.tick_dt_s != dt_s)
+    return "header.tick_dt_s = " + format_number(rec.header.tick_dt_s) + " s is not allowed: must be " +
+           format_number(dt_s) + " s, this daemon's step time (--dt)";
+  World w{};
+  for (const auto& [tick, snap] : rec.keyframes.frames()) {
+    if (auto err = restore_snapshot(registry, snap, w); !err.empty())
+      return "keyframe at tick " + std::to_string(tick) + ": " + err;
+    if (auto errors = validate_physics(w.params, dt_s); !errors.empty())
+      return "keyframe at tick " + std::to_string(tick) + ": tuning." + first_error(errors);
+  }
+  const History& h = rec.history;
+  if (h.active() && h.last_tick() > h.first_tick()) {
+    History::Cursor c = h.cursor_at(h.first_tick() + 1);
+    TickInputs in;
+    while (c.next_tick() <= h.last_tick()) {
+      const uint64_t tick = c.next_tick();
+      h.read(c, in);
+      if (!in.tuning) continue;
+      if (auto errors = validate_physics(*in.tuning, dt_s); !errors.empty())
+        return "retune recorded at tick " + std::to_string(tick) + ": tuning." + first_error(errors);
+    }
+  }
+  return "";
+}
+
 nlohmann::ordered_json history_json(const HistoryInfo& h) {
   nlohmann::ordered_json j;
   j["available"] = true;
@@ -39,6 +136,9 @@ nlohmann::ordered_json history_json(const HistoryInfo& h) {
   j["snapshot_interval_ticks"] = h.snapshot_interval_ticks;
   j["snapshots_compared"] = h.snapshots_compared;
   j["journal_open"] = h.journal_open;
+  j["journal_bytes"] = h.journal_bytes;
+  j["journal_syncs"] = h.journal_syncs;
+  j["journal_error"] = h.journal_error;
   return j;
 }
 
@@ -63,10 +163,27 @@ std::string desync_json(const DesyncReport& d) {
 std::string Server::init_replay() {
   replay_ = std::make_shared<ReplayBridge>();
   register_world_processors(replay_->registry);
+  if (auto e = replay_->data_dir.open(options_.data_dir); !e.empty()) {
+    if (options_.data_dir_given) return e;
+    replay_->data_dir_error = e;
+    log_warn(e + ": SAVE and LOAD are refused until the daemon runs with a usable --data-dir");
+  }
   ReplayConfig config;
   config.track_name = track_->description().name;
   config.track_toml = track_text_;
   config.journal_path = options_.journal_path;
+  config.journal_sync = options_.journal_fsync == "never"   ? JournalSync::Never
+                        : options_.journal_fsync == "every" ? JournalSync::Every
+                                                            : JournalSync::Interval;
+  config.journal_sync_interval_ms = options_.journal_fsync_interval_ms;
+  if (!config.journal_path.empty()) {
+    // An earlier run's journal (perhaps the evidence of a crash) is kept, never truncated.
+    std::string moved_to;
+    if (auto e = move_existing_journal_aside(config.journal_path, &moved_to); !e.empty()) return e;
+    if (!moved_to.empty())
+      log_warn("journal: " + config.journal_path + " already existed; kept it as " + moved_to +
+               " (`tunesim-replay verify " + moved_to + "` reads it) and started a new journal");
+  }
   config.snapshot_interval_ticks = static_cast<uint32_t>(options_.snapshot_interval_ticks);
   if (!options_.inject_desync.empty()) {
     auto f = parse_fault_injection(options_.inject_desync, replay_->registry);
@@ -89,9 +206,127 @@ std::string Server::init_replay() {
   return "";
 }
 
+void Server::sync_tuning_in_force(const SimLoop& loop, const std::string& source) {
+  if (tuning_.adopt_physics(loop.world().params, source, static_cast<int64_t>(loop.world().tick))) publish_tuning();
+}
+
+void Server::sync_journal_before_acks() {
+  if (replay_ && replay_->system) replay_->system->flush_journal();
+}
+
+void Server::handle_save(const tunesim::request_t& r) {
+  if (!replay_->data_dir.is_open()) {
+    stats_.reasons.add("rejected.SAVE");
+    ++stats_.rejected;
+    reply_error(r, "SAVE: " + replay_->data_dir_error);
+    return;
+  }
+  if (auto e = replay_->data_dir.check_name("request_t.text", r.text); !e.empty()) {
+    stats_.reasons.add("rejected.SAVE");
+    ++stats_.rejected;
+    reply_error(r, "SAVE: " + e);
+    return;
+  }
+  loop_->post([this, r](SimLoop&) {
+    auto bytes = std::make_shared<std::vector<uint8_t>>();
+    const ReplayOutcome o = replay_->system->serialize(*bytes);
+    if (!o.ok()) {
+      stats_.reasons.add("rejected.SAVE");
+      ++stats_.rejected;
+      reply_error(r, "SAVE: " + o.error);
+      return;
+    }
+    const HistoryInfo info = replay_->system->history_info();
+    const bool queued = replay_->worker.submit([this, r, o, bytes, info] {
+      if (auto e = replay_->data_dir.write_file("request_t.text", r.text, *bytes, r.overwrite); !e.empty()) {
+        stats_.reasons.add("rejected.SAVE");
+        ++stats_.rejected;
+        reply_error(r, "SAVE: " + e);
+        return;
+      }
+      nlohmann::ordered_json j;
+      j["tick"] = o.tick;
+      j["bytes"] = o.bytes;
+      j["path"] = r.text;
+      j["data_dir"] = replay_->data_dir.path();
+      j["warning"] = o.warning;
+      j["history"] = history_json(info);
+      reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    });
+    if (!queued) {
+      stats_.reasons.add("busy.file_worker");
+      ++stats_.rejected;
+      reply_error(r, "SAVE: busy: " + std::to_string(FileWorker::kMaxQueued) + " file requests are already queued; retry later");
+    }
+  });
+}
+
+void Server::handle_load(const tunesim::request_t& r) {
+  if (!replay_->data_dir.is_open()) {
+    stats_.reasons.add("rejected.LOAD");
+    ++stats_.rejected;
+    reply_error(r, "LOAD: " + replay_->data_dir_error);
+    return;
+  }
+  if (auto e = replay_->data_dir.check_name("request_t.text", r.text); !e.empty()) {
+    stats_.reasons.add("rejected.LOAD");
+    ++stats_.rejected;
+    reply_error(r, "LOAD: " + e);
+    return;
+  }
+  const bool queued = replay_->worker.submit([this, r] {
+    auto fail = [&](const std::string& e) {
+      stats_.reasons.add("rejected.LOAD");
+      ++stats_.rejected;
+      reply_error(r, "LOAD: " + e);
+    };
+    DataDir::ReadResult file =
+        replay_->data_dir.read_file("request_t.text", r.text, static_cast<uint64_t>(options_.max_load_bytes));
+    if (!file.error.empty()) return fail(file.error);
+    auto parsed = parse_recording(file.bytes, r.text, replay_->registry);
+    file.bytes = std::vector<uint8_t>{};
+    if (auto* e = std::get_if<ReplayFileError>(&parsed)) return fail(e->message);
+    auto loaded = std::make_shared<LoadedRecording>(std::move(std::get<LoadedRecording>(parsed)));
+    if (auto e = check_loaded_physics(loaded->recording, replay_->registry, options_.dt_s); !e.empty())
+      return fail(r.text + ": " + e);
+    loop_->post([this, r, loaded](SimLoop& loop) {
+      const ReplayOutcome o = replay_->system->adopt(std::move(*loaded), r.text);
+      if (!o.ok()) {
+        stats_.reasons.add("rejected.LOAD");
+        ++stats_.rejected;
+        reply_error(r, "LOAD: " + o.error);
+        return;
+      }
+      sync_tuning_in_force(loop, "replay file " + r.text + " at tick " + std::to_string(loop.world().tick));
+      request_state_publish();
+      nlohmann::ordered_json j;
+      j["tick"] = o.tick;
+      j["bytes"] = o.bytes;
+      j["path"] = r.text;
+      j["data_dir"] = replay_->data_dir.path();
+      j["warning"] = o.warning;
+      j["history"] = history_json(replay_->system->history_info());
+      reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    });
+  });
+  if (!queued) {
+    stats_.reasons.add("busy.file_worker");
+    ++stats_.rejected;
+    reply_error(r, "LOAD: busy: " + std::to_string(FileWorker::kMaxQueued) + " file requests are already queued; retry later");
+  }
+}
+
 bool Server::handle_replay_request(const tunesim::request_t& r) {
   using R = tunesim::request_t;
   if (r.kind < R::HISTORY || r.kind > R::LOAD) return false;
+  if (r.kind == R::SAVE) {
+    handle_save(r);
+    return true;
+  }
+  if (r.kind == R::LOAD) {
+    handle_load(r);
+    return true;
+  }
   loop_->post([this, r](SimLoop& loop) {
     ReplaySystem& rs = *replay_->system;
     ReplayOutcome o;
@@ -116,8 +351,6 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
         if (o.ok()) publish_sim_event(22, "TAKEOVER", static_cast<double>(loop.world().tick), "");
         break;
       case R::CLEAR_HISTORY: o = rs.clear_history(); break;
-      case R::SAVE: o = rs.save(r.text); break;
-      case R::LOAD: o = rs.load(r.text); break;
       default: break;
     }
     if (!o.ok()) {
@@ -125,13 +358,11 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
       reply_error(r, std::string(request_kind_name(r.kind)) + ": " + o.error);
       return;
     }
+    if (r.kind == R::REVERT || r.kind == R::REPLAY || r.kind == R::TAKEOVER)
+      sync_tuning_in_force(loop, std::string(request_kind_name(r.kind)) + " to tick " + std::to_string(loop.world().tick));
     request_state_publish();
     nlohmann::ordered_json j;
     j["tick"] = o.tick;
-    if (r.kind == R::SAVE || r.kind == R::LOAD) {
-      j["bytes"] = o.bytes;
-      j["path"] = r.text;
-    }
     j["warning"] = o.warning;
     j["history"] = history_json(rs.history_info());
     reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
@@ -154,6 +385,7 @@ void Server::refresh_replay_json() {
 }
 
 void Server::stop_replay() {
+  if (replay_) replay_->worker.stop();
   if (replay_ && replay_->system) replay_->system->flush_journal();
 }
 
@@ -180,6 +412,8 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
 int8_t Server::replay_mode_on_sim_thread() const { return 0; }
 void Server::refresh_replay_json() {}
 void Server::stop_replay() {}
+void Server::sync_tuning_in_force(const SimLoop&, const std::string&) {}
+void Server::sync_journal_before_acks() {}
 
 #endif
 

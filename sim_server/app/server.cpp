@@ -182,6 +182,7 @@ void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
     tick_callback_armed_ = true;
     loop.after_next_tick([this](uint64_t tick) {
       tick_callback_armed_ = false;
+      sync_journal_before_acks();  // acknowledged = in the journal file (--journal)
       answer_awaiting(tick);
     });
   }
@@ -348,6 +349,8 @@ void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickR
     fill_events(w, report, ev);
     if (auto e = transport::publish_message(*bus_, channel("EVENTS"), ev); !e.empty()) log_warn(e);
   }
+  if (applied.tuning && replay_mode_on_sim_thread() == 2)  // a replayed retune is what GET_TUNING reports
+    sync_tuning_in_force(loop, "replayed retune at tick " + std::to_string(w.tick));
   bool reset = false;
   for (InputEvent e : applied.events) reset = reset || e == InputEvent::ResetCar;
   const bool last_step = loop.paused() && loop.steps_pending() == 0;

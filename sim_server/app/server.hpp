@@ -104,6 +104,12 @@ class Server final : public TickPublisher {
   // Posts a command that copies the replay summary into replay_json_ (STATUS, 1 s late).
   void refresh_replay_json();
   void stop_replay();  // after the sim thread stopped: flush the journal
+  void handle_save(const tunesim::request_t& r);  // name check here, serialize on the sim thread, write on the file worker
+  void handle_load(const tunesim::request_t& r);  // read + parse + check on the file worker, adopt on the sim thread
+  // Sim thread: the world's physics become what GET_TUNING / TUNING report when they differ.
+  void sync_tuning_in_force(const SimLoop& loop, const std::string& source);
+  // Sim thread: the ticks recorded so far go to the journal file before their inputs are acked.
+  void sync_journal_before_acks();
   int32_t frame_queue_depth() const;
 
   // transport thread only

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim_server/app/data_dir.hpp"
 #include "sim_server/app/log.hpp"
+#include "sim_server/tuning/parameter_table.hpp"
 
 #ifndef TUNESIM_DEFAULT_DATA_DIR
 #define TUNESIM_DEFAULT_DATA_DIR "data"
@@ -13,11 +15,7 @@
 namespace tunesim::app {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_number(v); }  // exact: integers never as 2.14748e+09
 }  // namespace
 
 int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& error) {
@@ -53,8 +51,25 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                  "needs CAP_SYS_NICE) keep ticks on time on a busy machine")
       ->capture_default_str();
   app.add_option("--journal", o.journal_path,
-                 "while recording, append history to this crash-safe journal (flushed every 50 ms); after a crash "
-                 "`tunesim-replay verify FILE` or LOAD reads it");
+                 "while recording, append history to this crash-safe journal; an input is acknowledged only once "
+                 "its tick is written to the file (kill -9 loses no acknowledged input). An existing FILE is never "
+                 "truncated: it is moved aside to FILE.1 (or the first free FILE.N) at start. After a crash "
+                 "`tunesim-replay verify FILE` reads it");
+  app.add_option("--journal-fsync", o.journal_fsync,
+                 "how often the journal is also flushed to disk (fdatasync): never (the kernel decides, ~30 s), "
+                 "interval (every --journal-fsync-interval-ms, on a background thread: a power loss loses at most "
+                 "about that much acknowledged input) or every (each write, on the sim thread: nothing is lost, "
+                 "ticks may be late by a disk flush)")
+      ->capture_default_str();
+  app.add_option("--journal-fsync-interval-ms", o.journal_fsync_interval_ms,
+                 "journal fdatasync interval for --journal-fsync interval, [1, 60000] ms")
+      ->capture_default_str();
+  app.add_option("--data-dir", o.data_dir,
+                 "directory of the files SAVE writes and LOAD reads, by plain name only (no '/', '..', symlinks); "
+                 "created with mode 0700 (default $XDG_DATA_HOME/tunesim or ~/.local/share/tunesim)");
+  app.add_option("--max-load-bytes", o.max_load_bytes,
+                 "LOAD refuses replay files larger than this, [1048576, 17179869184] bytes")
+      ->capture_default_str();
   app.add_option("--snapshot-interval", o.snapshot_interval_ticks,
                  "replay snapshot (CRC keyframe) every N ticks, [1, 1000000]; 1 = every tick")
       ->capture_default_str();
@@ -73,6 +88,8 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   o.tuning_path_given = tuning->count() > 0 || !o.tuning_path.empty();
   if (o.track_path.empty()) o.track_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tracks/gym.toml";
   if (o.tuning_path.empty()) o.tuning_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tunings/default.toml";
+  o.data_dir_given = !o.data_dir.empty();
+  if (o.data_dir.empty()) o.data_dir = default_data_dir();
   return -1;
 }
 
@@ -98,6 +115,13 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
   if (o.nice < -20 || o.nice > 19) errors.push_back("nice = " + std::to_string(o.nice) + " out of range [-20, 19]");
   if (o.snapshot_interval_ticks < 1 || o.snapshot_interval_ticks > 1000000)
     errors.push_back("snapshot-interval = " + std::to_string(o.snapshot_interval_ticks) + " out of range [1, 1000000]");
+  if (o.max_load_bytes < (1ll << 20) || o.max_load_bytes > (16ll << 30))
+    errors.push_back("max-load-bytes = " + std::to_string(o.max_load_bytes) + " out of range [1048576, 17179869184]");
+  if (o.journal_fsync != "never" && o.journal_fsync != "interval" && o.journal_fsync != "every")
+    errors.push_back("journal-fsync = '" + o.journal_fsync + "' is not one of: never, interval, every");
+  if (o.journal_fsync_interval_ms < 1 || o.journal_fsync_interval_ms > 60000)
+    errors.push_back("journal-fsync-interval-ms = " + std::to_string(o.journal_fsync_interval_ms) +
+                     " out of range [1, 60000]");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     errors.push_back("rt-priority = " + std::to_string(o.rt_priority) + " out of range [0, 99]");
   LogLevel level;

@@ -32,6 +32,11 @@ struct ServerOptions {
   int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)
   std::string journal_path;               // crash-safe replay journal (append-only); empty = none
   int64_t snapshot_interval_ticks = 100;  // [1, 1000000]: replay snapshot every N ticks (1 = every tick)
+  std::string data_dir;                   // SAVE / LOAD names live here; default default_data_dir() (set by parse)
+  bool data_dir_given = false;            // an unusable default only disables SAVE / LOAD; a given one is fatal
+  int64_t max_load_bytes = 256ll << 20;   // [1 MiB, 16 GiB]: LOAD refuses larger files (checked before reading)
+  std::string journal_fsync = "interval"; // never | interval | every
+  int64_t journal_fsync_interval_ms = 100;  // [1, 60000], journal_fsync = interval
   int rt_priority = 0;                    // [0, 99]: SCHED_FIFO priority of the sim thread; 0 = normal scheduling
 };
 

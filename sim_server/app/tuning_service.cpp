@@ -1,5 +1,6 @@
 #include "sim_server/app/tuning_service.hpp"
 
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -80,6 +81,7 @@ TuningChange TuningService::accept(DesignerParams designer, const std::string& s
   derived_json_ = physics_params_json(solved.physics, solved.binding_limits, solved.forced);
   warnings_ = solved.binding_limits;
   source_ = source;
+  designer_in_force_ = true;
   change.revision = ++revision_;
   return change;
 }
@@ -128,6 +130,30 @@ void TuningService::mark_applied(int64_t revision, int64_t tick) {
   }
 }
 
+namespace {
+// Field by field, bit for bit (a NaN field never compares equal to itself with ==).
+bool same_physics(const PhysicsParams& a, const PhysicsParams& b) {
+  std::vector<double> va, vb;
+  PhysicsParams x = a, y = b;
+  for_each_field(x, [&](const std::string&, auto& v) { va.push_back(static_cast<double>(v)); });
+  for_each_field(y, [&](const std::string&, auto& v) { vb.push_back(static_cast<double>(v)); });
+  return va.size() == vb.size() && std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)) == 0;
+}
+}  // namespace
+
+bool TuningService::adopt_physics(const PhysicsParams& physics, const std::string& source, int64_t tick) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (same_physics(physics, physics_)) return false;
+  physics_ = physics;
+  derived_json_ = physics_params_json(physics, {}, false);
+  warnings_.clear();
+  source_ = source;
+  designer_in_force_ = false;
+  revision_ = applied_revision_ = revision_ + 1;
+  applied_tick_ = tick;
+  return true;
+}
+
 PhysicsParams TuningService::initial_physics() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return physics_;
@@ -148,6 +174,10 @@ tunesim::tuning_t TuningService::message() const {
   t.applied_tick = applied_tick_;
   t.source = source_;
   t.designer_toml = tuning_to_toml(designer_);
+  if (!designer_in_force_)
+    t.designer_toml = "# The physics in force came from " + source_ +
+                      "; the designer parameters below are the last accepted ones and do not derive it.\n" +
+                      t.designer_toml;
   t.derived_json = derived_json_;
   return t;
 }
@@ -159,6 +189,10 @@ std::string TuningService::get_json() const {
   j["applied_tick"] = t.applied_tick;
   j["source"] = t.source;
   j["designer_toml"] = t.designer_toml;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    j["designer_in_force"] = designer_in_force_;
+  }
   j["derived"] = nlohmann::json::parse(t.derived_json, nullptr, false);
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }

@@ -34,6 +34,12 @@ class TuningService {
   TuningChange accept_assignments(const std::string& text, const std::string& source);
   // The sim thread applied revision at tick.
   void mark_applied(int64_t revision, int64_t tick);
+  // The sim thread runs with physics that did not come from accept(): a loaded replay file, a
+  // revert to an earlier state, a replayed retune, a takeover. When they differ from the
+  // tuning in force they become it (revision + 1, applied at tick, derived JSON of physics);
+  // the designer parameters stay the last accepted ones, marked as not describing the physics
+  // (replay files hold physics only). Returns true when something changed.
+  bool adopt_physics(const PhysicsParams& physics, const std::string& source, int64_t tick);
 
   PhysicsParams initial_physics() const;
   int64_t revision() const;
@@ -50,6 +56,7 @@ class TuningService {
   std::string derived_json_ = "{}";
   std::string source_;
   std::vector<std::string> warnings_;
+  bool designer_in_force_ = true;  // false after adopt_physics(): designer_ no longer derives physics_
   int64_t revision_ = 0;
   int64_t applied_revision_ = 0;
   int64_t applied_tick_ = 0;

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "sim_server/tuning/parameter_table.hpp"
+
 namespace tunesim {
 namespace {
 
@@ -17,11 +19,7 @@ struct Reader {
     if (error.empty()) error = origin + ": " + msg;
     return false;
   }
-  std::string fmt(double v) {
-    std::ostringstream o;
-    o << v;
-    return o.str();
-  }
+  std::string fmt(double v) { return format_number(v); }  // exact, never rounded to 6 digits
   // Reads a number key into out; missing keys keep the default unless required.
   bool number(const toml::table& t, const std::string& where, const char* key, double lo,
               double hi, double& out, bool required) {

@@ -30,10 +30,25 @@ std::string node_text(const toml::node& node) {
   return out.str();
 }
 
-bool read_number(const toml::node& node, double& value) {
-  if (!node.is_number()) return false;
-  value = node.value<double>().value_or(0.0);
-  return true;
+// Empty when node is a number that a double holds exactly; else why not. toml++ answers
+// value<double>() with nothing for an integer it cannot convert exactly (2^53 + 1): that must
+// be an error naming the value, never a silent 0.
+std::string read_number(const toml::node& node, double& value) {
+  if (const auto* f = node.as_floating_point()) {
+    value = f->get();
+    return "";
+  }
+  const auto* i = node.as_integer();
+  if (!i) return "is not a number";
+  const int64_t iv = i->get();
+  constexpr int64_t kExact = int64_t(1) << 53;
+  const double d = static_cast<double>(iv);
+  const bool exact = (iv >= -kExact && iv <= kExact) || (d < 9.223372036854775807e18 && static_cast<int64_t>(d) == iv);
+  if (!exact)
+    return "is an integer that a double cannot hold exactly (integers are exact up to 2^53 = 9007199254740992 in "
+           "magnitude; write a float such as " + format_number(d) + " if that is meant)";
+  value = d;
+  return "";
 }
 
 void read_parameter(const ParameterInfo& info, const toml::node& node, const std::string& origin,
@@ -41,9 +56,9 @@ void read_parameter(const ParameterInfo& info, const toml::node& node, const std
   const std::string unit = info.unit_suffix();
   if (info.kind == ParameterKind::kScalar) {
     double v = 0;
-    if (!read_number(node, v)) {
-      problems.push_back(where(origin, node) + ": " + info.key() + " = " + node_text(node) +
-                         " is not a number; allowed " + info.range_text() + unit);
+    if (auto why = read_number(node, v); !why.empty()) {
+      problems.push_back(where(origin, node) + ": " + info.key() + " = " + node_text(node) + " " + why +
+                         "; allowed " + info.range_text() + unit);
       return;
     }
     info.scalar(out) = v;
@@ -59,9 +74,9 @@ void read_parameter(const ParameterInfo& info, const toml::node& node, const std
   std::vector<double> values;
   for (size_t i = 0; i < arr->size(); ++i) {
     double v = 0;
-    if (!read_number(*arr->get(i), v)) {
+    if (auto why = read_number(*arr->get(i), v); !why.empty()) {
       problems.push_back(where(origin, *arr->get(i)) + ": " + info.key() + "[" + std::to_string(i) +
-                         "] = " + node_text(*arr->get(i)) + " is not a number; allowed " + info.range_text() + unit);
+                         "] = " + node_text(*arr->get(i)) + " " + why + "; allowed " + info.range_text() + unit);
       return;
     }
     values.push_back(v);

@@ -158,22 +158,13 @@ void TickChunkBuilder::finish(std::vector<uint8_t>& out) {
 
 // ------------------------------------------------------------------ write
 
-std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written,
-                            uint32_t keyframe_every) {
+std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every) {
   const History& h = rec.history;
   if (!h.active()) return "save: history is empty";
   const Snapshot* start = rec.keyframes.find(h.first_tick());
   if (!start) return "save: no keyframe at the first tick " + std::to_string(h.first_tick());
-  const std::string tmp = path + ".tmp";
-  std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-  if (!f) return "save: cannot create " + tmp + ": " + std::strerror(errno);
-  uint64_t total = 0;
-  std::vector<uint8_t> buf;
-  auto drain = [&] {
-    f.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
-    total += buf.size();
-    buf.clear();
-  };
+  out.clear();
+  std::vector<uint8_t>& buf = out;
   RecordingHeader header = rec.header;
   header.journal = false;
   header.first_tick = h.first_tick();
@@ -184,7 +175,6 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
   for (size_t i = 0; i < crcs.size(); i += 4096) {
     append_snapshot_crcs_chunk(crcs, i, std::min(crcs.size(), i + 4096), buf);
     ++chunks;
-    drain();
   }
   TickChunkBuilder tb;
   std::vector<uint8_t> record;
@@ -201,7 +191,6 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
       if (c.next_tick() - tb.next_tick() == 0 && (c.next_tick() - h.first_tick() - 1) % 4096 == 0) {
         tb.finish(buf);
         ++chunks;
-        drain();
         tb.start(c.next_tick(), c.values(), h.component_count());
       }
     }
@@ -217,18 +206,42 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
     if (!pinned && tick % keyframe_step != 0) continue;
     append_keyframe_chunk(snap, pinned, buf);
     ++chunks;
-    if (buf.size() > (1u << 20)) drain();
   }
   std::vector<uint8_t> end;
   ByteWriter ew(end);
   ew.put<uint64_t>(h.last_tick());
   ew.put<uint64_t>(chunks);
   append_chunk(kChunkEnd, end, buf);
-  drain();
-  f.close();
-  if (!f) return "save: writing " + tmp + " failed: " + std::strerror(errno);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) return "save: cannot rename to " + path + ": " + std::strerror(errno);
-  if (bytes_written) *bytes_written = total;
+  return {};
+}
+
+std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written,
+                            uint32_t keyframe_every) {
+  std::vector<uint8_t> bytes;
+  if (auto err = serialize_recording(rec, bytes, keyframe_every); !err.empty()) return err;
+  // Atomic and never through a link: an O_EXCL temp file beside path, fsync, rename.
+  const std::string tmp = path + "." + std::to_string(::getpid()) + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) return "save: cannot create " + tmp + ": " + std::strerror(errno);
+  size_t done = 0;
+  int err = 0;
+  while (done < bytes.size() && err == 0) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno != EINTR) err = errno;
+    if (n > 0) done += size_t(n);
+  }
+  if (err == 0 && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    ::unlink(tmp.c_str());
+    return "save: writing " + tmp + " failed: " + std::strerror(err);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    err = errno;
+    ::unlink(tmp.c_str());
+    return "save: cannot rename to " + path + ": " + std::strerror(err);
+  }
+  if (bytes_written) *bytes_written = bytes.size();
   return {};
 }
 
@@ -443,39 +456,6 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
     return fail("offset " + std::to_string(bytes.size()) + ": file ends without its END chunk (truncated)");
   if (!have_end) out.warnings.push_back("journal without END chunk: loaded up to tick " + std::to_string(rec.history.last_tick()));
   return out;
-}
-
-// ------------------------------------------------------------------ journal
-
-JournalFile::~JournalFile() { close(); }
-
-std::string JournalFile::open(const std::string& path) {
-  close();
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) return "journal: cannot open " + path + ": " + std::strerror(errno);
-  path_ = path;
-  written_ = 0;
-  return {};
-}
-
-void JournalFile::close() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-}
-
-std::string JournalFile::write(const std::vector<uint8_t>& bytes) {
-  if (fd_ < 0) return "journal: not open";
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return "journal: write to " + path_ + " failed: " + std::strerror(errno);
-    }
-    done += size_t(n);
-  }
-  written_ += bytes.size();
-  return {};
 }
 
 }  // namespace tunesim

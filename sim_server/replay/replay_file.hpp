@@ -46,6 +46,8 @@ class TickChunkBuilder {
   std::vector<uint8_t> values_before_, records_, hashes_;
 };
 
+// The whole file in memory (what write_recording writes). Empty on success.
+std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every_snapshots = 1);
 // Whole-file writer: atomically (temp file + rename). Keeps pinned keyframes and those on every
 // keyframe_every_snapshots-th snapshot tick (1 = all retained). Empty on success, else names
 // the path and the system error.
@@ -63,23 +65,5 @@ struct ReplayFileError {
 std::variant<LoadedRecording, ReplayFileError> read_recording(const std::string& path, const SnapshotRegistry& registry);
 std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
                                                                const SnapshotRegistry& registry);
-
-// Append-only journal file; whole chunks go to the kernel in one write() each flush, so a
-// killed process leaves every flushed chunk intact.
-class JournalFile {
- public:
-  ~JournalFile();
-  std::string open(const std::string& path);  // truncates; empty on success
-  void close();
-  bool is_open() const { return fd_ >= 0; }
-  std::string write(const std::vector<uint8_t>& bytes);  // empty on success
-  uint64_t bytes_written() const { return written_; }
-  const std::string& path() const { return path_; }
-
- private:
-  int fd_ = -1;
-  uint64_t written_ = 0;
-  std::string path_;
-};
 
 }  // namespace tunesim

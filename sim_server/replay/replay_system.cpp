@@ -2,6 +2,7 @@
 
 #include "sim_server/replay/replay_engine.hpp"
 #include "sim_server/replay/byte_io.hpp"
+#include "sim_server/replay/journal_file.hpp"
 #include "sim_server/replay/replay_file.hpp"
 #include "sim_server/replay/tick_codec.hpp"
 
@@ -25,6 +26,8 @@ std::string validate_replay_config(const ReplayConfig& c, const SnapshotRegistry
     return "journal_flush_interval_ns: " + std::to_string(c.journal_flush_interval_ns) + " outside [1000000, 100000000]";
   if (c.journal_keyframe_every_snapshots < 1 || c.journal_keyframe_every_snapshots > 1000000)
     return "journal_keyframe_every_snapshots: " + std::to_string(c.journal_keyframe_every_snapshots) + " outside [1, 1000000]";
+  if (c.journal_sync_interval_ms < 1 || c.journal_sync_interval_ms > 60000)
+    return "journal_sync_interval_ms: " + std::to_string(c.journal_sync_interval_ms) + " outside [1, 60000]";
   if (c.save_keyframe_every_snapshots < 1 || c.save_keyframe_every_snapshots > 1000000)
     return "save_keyframe_every_snapshots: " + std::to_string(c.save_keyframe_every_snapshots) + " outside [1, 1000000]";
   if (c.inject_desync) return validate_fault_injection(*c.inject_desync, registry);
@@ -231,7 +234,9 @@ struct ReplaySystem::Impl {
 };
 
 ReplaySystem::ReplaySystem(SimLoop& loop, const SnapshotRegistry& registry, ReplayConfig config)
-    : impl_(std::make_unique<Impl>(loop, registry, std::move(config))) {}
+    : impl_(std::make_unique<Impl>(loop, registry, std::move(config))) {
+  impl_->journal.set_sync(impl_->cfg.journal_sync, impl_->cfg.journal_sync_interval_ms);
+}
 
 ReplaySystem::~ReplaySystem() { impl_->journal_flush(); }
 
@@ -258,6 +263,7 @@ HistoryInfo ReplaySystem::history_info() const {
   i.snapshots_compared = m.compared;
   i.journal_open = m.journal.is_open();
   i.journal_bytes = m.journal.bytes_written();
+  i.journal_syncs = m.journal.syncs();
   i.journal_error = m.journal_error;
   return i;
 }
@@ -399,12 +405,25 @@ ReplayOutcome ReplaySystem::save(const std::string& path) {
   return o;
 }
 
+ReplayOutcome ReplaySystem::serialize(std::vector<uint8_t>& out) {
+  Impl& m = *impl_;
+  if (!m.rec.history.active()) return m.error("save: history is empty (recording is off and nothing was loaded)");
+  if (auto err = serialize_recording(m.rec, out, m.cfg.save_keyframe_every_snapshots); !err.empty()) return m.error(err);
+  ReplayOutcome o = m.done();
+  o.bytes = out.size();
+  return o;
+}
+
 ReplayOutcome ReplaySystem::load(const std::string& path) {
   Impl& m = *impl_;
   if (path.empty()) return m.error("load.path: empty");
   auto loaded = read_recording(path, m.reg);
   if (auto* e = std::get_if<ReplayFileError>(&loaded)) return m.error("load: " + e->message);
-  auto& lr = std::get<LoadedRecording>(loaded);
+  return adopt(std::move(std::get<LoadedRecording>(loaded)), path);
+}
+
+ReplayOutcome ReplaySystem::adopt(LoadedRecording lr, const std::string& path) {
+  Impl& m = *impl_;
   std::string warning;
   for (const auto& w : lr.warnings) warning += (warning.empty() ? "" : "; ") + w;
   if (!m.cfg.track_toml.empty() && lr.recording.header.track_toml != m.cfg.track_toml)

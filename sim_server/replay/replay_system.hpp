@@ -13,6 +13,8 @@
 
 #include "sim_server/core/sim_loop.hpp"
 #include "sim_server/replay/desync.hpp"
+#include "sim_server/replay/journal_file.hpp"
+#include "sim_server/replay/replay_file.hpp"
 #include "sim_server/replay/snapshot_processor.hpp"
 
 namespace tunesim {
@@ -29,6 +31,8 @@ struct ReplayConfig {
   uint64_t keyframe_budget_bytes = 64ull << 20;    // [1 MiB, 64 GiB]; older keyframes are thinned past it
   std::string journal_path;                        // crash-safe append-only journal; empty = none
   int64_t journal_flush_interval_ns = 50000000;    // [1 ms, 100 ms] of loop clock time
+  JournalSync journal_sync = JournalSync::Interval;  // how often the journal is also fdatasync'ed
+  int64_t journal_sync_interval_ms = 100;          // [1, 60000], JournalSync::Interval
   uint32_t journal_keyframe_every_snapshots = 100; // [1, 1000000]: journal keeps every n-th keyframe
   uint32_t save_keyframe_every_snapshots = 5;      // [1, 1000000]: saved files keep every n-th keyframe
   std::string track_name;                          // stored in files
@@ -61,6 +65,7 @@ struct HistoryInfo {
   uint64_t snapshots_compared = 0;  // this replay so far
   bool journal_open = false;
   uint64_t journal_bytes = 0;
+  uint64_t journal_syncs = 0;       // completed fdatasync calls of the journal
   std::string journal_error;        // last journal write / open error, empty if none
 };
 
@@ -97,10 +102,15 @@ class ReplaySystem final : public TickHook {
   ReplayOutcome clear_history();
   // Writes the whole history as a replay file (FORMAT.md).
   ReplayOutcome save(const std::string& path);
+  // The replay file of the whole history, in memory (what save() writes); o.bytes is its size.
+  ReplayOutcome serialize(std::vector<uint8_t>& out);
   // Replaces history with the file's; reverts to its first tick in Replaying mode. Warns when
   // the build fingerprint differs; errors (naming the offset) on corrupt / truncated files and
   // when the file's track differs from this server's.
   ReplayOutcome load(const std::string& path);
+  // load() of a file already read and parsed (off the sim thread): one step on the sim thread.
+  // origin names the file in errors.
+  ReplayOutcome adopt(LoadedRecording loaded, const std::string& origin);
   // Fault injection for the detector's tests: perturb COMPONENT.FIELD right after tick TICK
   // of a replay. nullopt = off.
   ReplayOutcome set_fault_injection(std::optional<FaultInjection> fault);

@@ -208,6 +208,8 @@ std::string format_number(double v) {
 }
 
 std::string format_short(double v) {
+  // Integral values exactly (2147483648, not 2.14748e+09); others to six digits.
+  if (std::isfinite(v) && v == std::trunc(v) && std::fabs(v) < 1e15) return format_number(v);
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;

@@ -21,6 +21,9 @@ using json = nlohmann::json;
 
 namespace {
 
+// Strings from a file may be any bytes: invalid UTF-8 is printed as U+FFFD, never thrown.
+std::string dump(const json& j) { return j.dump(2, ' ', false, json::error_handler_t::replace); }
+
 json desync_json(const DesyncReport& d) {
   json fields = json::array();
   for (const auto& f : d.fields)
@@ -55,7 +58,7 @@ json header_json(const LoadedRecording& lr, const std::string& path) {
 }
 
 int fail(bool as_json, const std::string& message) {
-  if (as_json) std::cout << json{{"ok", false}, {"error", message}}.dump(2) << "\n";
+  if (as_json) std::cout << dump(json{{"ok", false}, {"error", message}}) << "\n";
   else std::cerr << "error: " << message << "\n";
   return 2;
 }
@@ -98,7 +101,7 @@ int main(int argc, char** argv) {
   if (info->parsed()) {
     if (as_json) {
       out["ok"] = true;
-      std::cout << out.dump(2) << "\n";
+      std::cout << dump(out) << "\n";
     } else {
       std::printf("%s: format %u%s, track %s, dt %.6g s, ticks [%llu, %llu], %zu snapshot CRCs every %u ticks, %zu keyframes\n",
                   path.c_str(), lr.recording.header.format_version, lr.recording.header.journal ? " (journal)" : "",
@@ -140,7 +143,7 @@ int main(int argc, char** argv) {
   if (opt.fault) out["inject_desync"] = inject;
   if (r.desync) out["desync"] = desync_json(*r.desync);
   if (as_json) {
-    std::cout << out.dump(2) << "\n";
+    std::cout << dump(out) << "\n";
   } else if (r.ok()) {
     std::printf("OK: %llu ticks [%llu, %llu] re-simulated, %llu snapshots compared, all CRCs match (%.3f s, %.0fx real time)\n",
                 (unsigned long long)r.ticks_simulated, (unsigned long long)r.from_tick, (unsigned long long)r.to_tick,
