@@ -201,7 +201,8 @@ std::string format_number(double v) {
   // Shortest round-trip text; plain decimals for everyday magnitudes, exponent form otherwise.
   char buf[400];
   const double a = std::fabs(v);
-  const bool plain = a == 0.0 || (a >= 1e-4 && a < 1e15);
+  // Integral values below 1e18 always in full: an integer in a message is never rounded.
+  const bool plain = a == 0.0 || (a >= 1e-4 && a < 1e15) || (a < 1e18 && v == std::trunc(v));
   auto res = plain ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
                    : std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
   return std::string(buf, res.ptr);

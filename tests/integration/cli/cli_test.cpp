@@ -312,7 +312,9 @@ TEST_P(CliTest, NoServerTimesOutWithExitStatus3) {
 }
 
 TEST_P(CliTest, ReplayCommandsRoundTrip) {
-  start_server(9);
+  const std::string data = "/tmp/tunesim-cli-test-data-" + GetParam() + "-" + std::to_string(::getpid());
+  std::filesystem::remove_all(data);
+  start_server(9, {"--data-dir", data});
   sleep_s(1.2);  // some history to work with
   RunResult h = cli({"--json", "history"});
   ASSERT_EQ(h.exit_code, 0) << h.err;
@@ -321,12 +323,17 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
     GTEST_SKIP() << "server built without replay";
   EXPECT_GT(hj["result"]["snapshot_count"].get<int64_t>(), 0) << h.out;
   ASSERT_EQ(cli({"snapshot"}).exit_code, 0);
-  const std::string file = "/tmp/tunesim-cli-test-" + GetParam() + ".tsr";
-  std::filesystem::remove(file);
-  RunResult save = cli({"--json", "save", file});
+  const std::string name = "cli-test-" + GetParam() + ".tsr";
+  const std::string file = data + "/" + name;
+  RunResult save = cli({"--json", "save", name});
   ASSERT_EQ(save.exit_code, 0) << save.err;
   EXPECT_TRUE(std::filesystem::exists(file));
   EXPECT_GT(std::filesystem::file_size(file), 100u);
+  RunResult again = cli({"save", name});
+  EXPECT_EQ(again.exit_code, 1) << "an existing file is kept without --overwrite";
+  EXPECT_NE(again.err.find("already exists"), std::string::npos) << again.err;
+  RunResult over = cli({"save", "--overwrite", name});
+  EXPECT_EQ(over.exit_code, 0) << over.err;
   RunResult rv = cli({"--json", "revert", "500"});
   ASSERT_EQ(rv.exit_code, 0) << rv.err;
   EXPECT_LE(parse_json(rv)["tick"].get<int64_t>(), 500);
@@ -337,12 +344,15 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
   ASSERT_EQ(st.exit_code, 0);
   EXPECT_EQ(parse_json(st)["result"]["tick"].get<int64_t>(), 900) << "replay stops at TO";
   ASSERT_EQ(cli({"takeover"}).exit_code, 0);
-  RunResult ld = cli({"--json", "load", file});
+  RunResult ld = cli({"--json", "load", name});
   EXPECT_EQ(ld.exit_code, 0) << ld.err;
   RunResult bad = cli({"load", "/nonexistent/x.tsr"});
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.err.find("/nonexistent/x.tsr"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("'/nonexistent/x.tsr': file names must be plain names inside the data directory"),
+            std::string::npos)
+      << bad.err;
   EXPECT_EQ(cli({"clear-history"}).exit_code, 0);
+  std::filesystem::remove_all(data);
 }
 
 TEST_P(CliTest, FramesAreFetchedAndChecked) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../server/server_fixture.hpp"
+#include "files_support.hpp"
 
 namespace tunesim::testing {
 namespace {
@@ -29,7 +30,8 @@ std::pair<int, std::string> run_command(const std::string& cmd) {
 class ReplayDaemonTest : public ServerTest {};
 
 TEST_P(ReplayDaemonTest, FileFromOneServerVerifiesOfflineAndReplaysInAnother) {
-  Start(250, {"--paused"});  // LCM port 7950
+  TempDir data;
+  Start(250, {"--paused", "--data-dir", data.path()});  // LCM port 7950
   auto drive = [&](double throttle, double steer, int64_t ticks) {
     auto in = c().make_input();
     in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;
@@ -45,9 +47,9 @@ TEST_P(ReplayDaemonTest, FileFromOneServerVerifiesOfflineAndReplaysInAnother) {
   auto recorded = StateAt(3000, 8000ms);
   ASSERT_TRUE(recorded);
 
-  const std::string path = "/tmp/tunesim-replay-daemon-test-" + std::to_string(::getpid()) + ".tsr";
+  const std::string path = data / "session.tsr";
   auto save = c().make_request(R::SAVE);
-  save.text = path;
+  save.text = "session.tsr";
   auto saved = Request(save);
   ASSERT_TRUE(saved.ok) << saved.error;
 
@@ -70,12 +72,12 @@ TEST_P(ReplayDaemonTest, FileFromOneServerVerifiesOfflineAndReplaysInAnother) {
   Endpoint ep2;
   ep2.transport = "lcm";
   ep2.index = 251;  // LCM port 7951
-  ServerProcess server2(ep2, {"--paused"}, "/tmp/tunesim-replay-daemon-test-2.log");
+  ServerProcess server2(ep2, {"--paused", "--data-dir", data.path()}, "/tmp/tunesim-replay-daemon-test-2.log");
   TestClient c2(ep2);
   ASSERT_EQ(c2.error(), "");
   ASSERT_TRUE(c2.wait_ready());
   auto load = c2.make_request(R::LOAD);
-  load.text = path;
+  load.text = "session.tsr";
   auto loaded = c2.request(load);
   ASSERT_TRUE(loaded && loaded->ok) << (loaded ? loaded->error : "no reply");
   EXPECT_EQ(json::parse(loaded->payload_json)["warning"], "");  // same build
@@ -96,7 +98,6 @@ TEST_P(ReplayDaemonTest, FileFromOneServerVerifiesOfflineAndReplaysInAnother) {
   auto hist = c2.request(c2.make_request(R::HISTORY));
   ASSERT_TRUE(hist && hist->ok);
   EXPECT_EQ(json::parse(hist->payload_json)["snapshots_compared"].get<uint64_t>(), 30u);
-  std::remove(path.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Lcm, ReplayDaemonTest, ::testing::Values("lcm"), TransportName);

@@ -3,6 +3,9 @@
 // published as a DESYNC event naming the tick and component, TAKEOVER goes live again.
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <fstream>
 #include <thread>
 
@@ -15,8 +18,16 @@ using R = tunesim::request_t;
 
 class ReplayRequestTest : public ServerTest {};
 
+// A fresh data directory for one test (left in /tmp for inspection after a failure).
+std::string fresh_data_dir() {
+  char tmpl[] = "/tmp/tunesim-server-test-data-XXXXXX";
+  const char* p = ::mkdtemp(tmpl);
+  return p ? p : "/tmp";
+}
+
 TEST_P(ReplayRequestTest, RecordSaveRevertReplayTakeover) {
-  Start(10, {"--paused"});
+  const std::string data = fresh_data_dir();
+  Start(10, {"--paused", "--data-dir", data});
   auto in = c().make_input();
   in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;
   in.throttle = 0.8;
@@ -32,13 +43,13 @@ TEST_P(ReplayRequestTest, RecordSaveRevertReplayTakeover) {
   EXPECT_EQ(h["last_tick"].get<int64_t>(), 600);
   EXPECT_GE(h["snapshot_count"].get<int64_t>(), 6);
 
-  const std::string path = "/tmp/tunesim-server-test-replay-" + GetParam() + ".tsr";
-  std::remove(path.c_str());
+  const std::string path = data + "/replay-" + GetParam() + ".tsr";
   auto save = c().make_request(R::SAVE);
-  save.text = path;
+  save.text = "replay-" + GetParam() + ".tsr";
   auto saved = Request(save);
   ASSERT_TRUE(saved.ok) << saved.error;
   EXPECT_TRUE(std::ifstream(path).good());
+  std::remove(path.c_str());
 
   auto recorded = StateAt(600);
   ASSERT_TRUE(recorded);
@@ -60,10 +71,11 @@ TEST_P(ReplayRequestTest, RecordSaveRevertReplayTakeover) {
   ASSERT_TRUE(take.ok) << take.error;
   EXPECT_EQ(nlohmann::json::parse(take.payload_json)["history"]["mode"], "recording");
   auto bad = c().make_request(R::LOAD);
-  bad.text = "/nonexistent/file.tsr";
+  bad.text = "nonexistent.tsr";
   auto loaded = Request(bad);
   EXPECT_FALSE(loaded.ok);
-  EXPECT_NE(loaded.error.find("/nonexistent/file.tsr"), std::string::npos) << loaded.error;
+  EXPECT_NE(loaded.error.find("'nonexistent.tsr': no such file in the data directory"), std::string::npos) << loaded.error;
+  ::rmdir(data.c_str());
 }
 
 TEST_P(ReplayRequestTest, InjectedDesyncIsPublished) {
@@ -94,11 +106,12 @@ TEST_P(ReplayRequestTest, InjectedDesyncIsPublished) {
     }
 }
 
-// A LOAD of something that is not a regular file is refused at once (no sim-thread stall, no
+// A LOAD of a path (not a plain name in the data directory) is refused at once (no sim-thread stall, no
 // memory blow-up), and a client id with non-ASCII bytes neither crashes STATUS nor TUNING.
 TEST_P(ReplayRequestTest, HostileLoadPathsAndClientIdsAreRefusedAndTheServerKeepsRunning) {
-  Start(14, {"--paused"});
-  for (const char* path : {"/dev/zero", "/tmp", "/nonexistent/file.tsr"}) {
+  const std::string data = fresh_data_dir();
+  Start(14, {"--paused", "--data-dir", data});
+  for (const char* path : {"/dev/zero", "/tmp", "/nonexistent/file.tsr", "../../dev/zero"}) {
     auto load = c().make_request(R::LOAD);
     load.text = path;
     auto r = Request(load);
@@ -121,6 +134,7 @@ TEST_P(ReplayRequestTest, HostileLoadPathsAndClientIdsAreRefusedAndTheServerKeep
   auto tuning = Simple(R::GET_TUNING);
   ASSERT_TRUE(tuning.ok) << tuning.error;
   EXPECT_TRUE(Step(5).ok);
+  ::rmdir(data.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, ReplayRequestTest, ::testing::Values("lcm", "dds"), TransportName);

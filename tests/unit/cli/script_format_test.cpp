@@ -112,13 +112,21 @@ TEST(ScriptFormat, ShippedScriptsParse) {
   EXPECT_TRUE(has_drive);
 }
 
-TEST(RequestWords, SaveAndLoadPathsBecomeAbsolute) {
+// Names go to the server as typed: it resolves them inside its data directory (and refuses
+// paths), so the client must not turn them into absolute paths of its own host.
+TEST(RequestWords, SaveAndLoadNamesAreSentAsTypedAndOverwriteIsExplicit) {
   std::string err;
   auto r = parse_request_words({"save", "rec.tsr"}, &err);
   ASSERT_TRUE(r) << err;
   EXPECT_EQ(r->kind, RequestKind::Save);
-  EXPECT_EQ(r->text.front(), '/');
-  EXPECT_NE(r->text.find("rec.tsr"), std::string::npos);
+  EXPECT_EQ(r->text, "rec.tsr");
+  EXPECT_FALSE(r->overwrite);
+  auto o = parse_request_words({"save", "rec.tsr", "--overwrite"}, &err);
+  ASSERT_TRUE(o) << err;
+  EXPECT_TRUE(o->overwrite);
+  EXPECT_FALSE(parse_request_words({"save", "rec.tsr", "--force"}, &err));
+  EXPECT_NE(err.find("--force"), std::string::npos) << err;
+  EXPECT_FALSE(parse_request_words({"load", "rec.tsr", "--overwrite"}, &err));
 }
 
 }  // namespace

@@ -246,7 +246,7 @@ TEST(ReplaySystem, RequestsOutsideTheirModeGiveClearErrors) {
   s.drive(250);
   EXPECT_TRUE(s.replay.snapshot_now().ok());
   const ReplayOutcome bad_save = s.replay.save("/nonexistent_dir_for_tunesim/x.tsr");
-  EXPECT_NE(bad_save.error.find("cannot create /nonexistent_dir_for_tunesim/x.tsr.tmp"), std::string::npos) << bad_save.error;
+  EXPECT_NE(bad_save.error.find("cannot create /nonexistent_dir_for_tunesim/x.tsr."), std::string::npos) << bad_save.error;
   EXPECT_NE(s.replay.load("").error.find("load.path: empty"), std::string::npos);
   EXPECT_EQ(s.replay.mode(), ReplayMode::Recording);  // failed requests change nothing
   EXPECT_EQ(s.replay.history_info().keyframe_count, 4u);  // 0, 100, 200, 250
