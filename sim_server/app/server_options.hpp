@@ -34,6 +34,11 @@ struct ServerOptions {
   int64_t snapshot_interval_ticks = 100;  // [1, 1000000]: replay snapshot every N ticks (1 = every tick)
   std::string key_file;                   // authentication key; empty = transport::default_key_path()
   bool insecure = false;                  // accept unauthenticated control messages, sign nothing
+  std::string data_dir;                   // SAVE / LOAD names live here; default default_data_dir() (set by parse)
+  bool data_dir_given = false;            // an unusable default only disables SAVE / LOAD; a given one is fatal
+  int64_t max_load_bytes = 256ll << 20;   // [1 MiB, 16 GiB]: LOAD refuses larger files (checked before reading)
+  std::string journal_fsync = "interval"; // never | interval | every
+  int64_t journal_fsync_interval_ms = 100;  // [1, 60000], journal_fsync = interval
   int rt_priority = 0;                    // [0, 99]: SCHED_FIFO priority of the sim thread; 0 = normal scheduling
 };
 
