@@ -4,45 +4,48 @@
 #include <chrono>
 #include <cmath>
 
+#include "sim_server/physics/blockers.hpp"
+#include "sim_server/physics/clamp_limits.hpp"
+#include "sim_server/physics/suspension.hpp"
+#include "sim_server/physics/tyre.hpp"
+
 namespace tunesim {
 namespace {
 
-// RK4 state: position(3) quaternion wxyz(4) velocity(3) angular velocity(3) L(4) L'(4) spin(4).
-constexpr int kDim = 25;
+// RK4 state: position(3) quaternion wxyz(4) velocity(3) angular velocity(3), then per wheel
+// L(4) L'(4) spin(4) tread deflection x(4) and y(4) brake wind-up(4).
+constexpr int kDim = 37;
 constexpr int kPos = 0, kQuat = 3, kVel = 7, kAng = 10, kLen = 13, kLenVel = 17, kSpin = 21;
+constexpr int kTreadX = 25, kTreadY = 29, kBrake = 33;
 using StateVec = Eigen::Matrix<double, kDim, 1>;
-
-constexpr int kMaxBlockerCandidates = 16;
-struct BlockerCandidate {
-  bool is_bollard;
-  int index;
-};
 
 // Everything frozen for the duration of one tick.
 struct TickContext {
+  TickContext(const PhysicsParams& params, const Track& t, double dt_s) : p(params), track(t), dt(dt_s) {}
   const PhysicsParams& p;
   const Track& track;
   double dt;
-  std::array<Vec3, kWheelCount> contact_point;
-  std::array<Vec3, kWheelCount> contact_normal;
-  std::array<double, kWheelCount> steer_rad;
-  std::array<Vec3, kWheelCount> steer_forward_body;  // (cos, sin, 0) of the steer angle
-  std::array<double, kWheelCount> drive_torque_nm;
-  std::array<double, kWheelCount> brake_torque_nm;
-  double suspension_mass_eff_kg;  // reduced mass of quarter car and wheel
-  std::array<BlockerCandidate, kMaxBlockerCandidates> blockers;
-  int blocker_count = 0;
+  std::array<Vec3, kWheelCount> contact_point{};
+  std::array<Vec3, kWheelCount> contact_normal{};
+  std::array<Vec3, kWheelCount> steer_forward_body{};  // (cos, sin, 0) of the steer angle
+  std::array<Vec3, kWheelCount> axle_body{};           // (-sin, cos, 0): the spin axis, to the left
+  WheelTorques torques;
+  double suspension_damper_limit = 0;
+  ClampCheck contact_damper;
+  TreadCoefficients tread;
+  BrakeCoefficients brake;
+  BlockerCandidates blockers;
 };
 
 // Per-wheel outputs of a derivative evaluation, kept from the first RK4 stage for the state.
 struct WheelOutputs {
   double normal_force_n = 0, slip_ratio = 0, slip_angle_rad = 0;
-  bool sliding = false, clamp_hit = false;
+  double requested_damper_n_s_per_m = 0;
+  bool sliding = false, in_contact = false, damper_clamped = false, outside_travel = false;
 };
 struct Outputs {
   std::array<WheelOutputs, kWheelCount> wheels;
-  bool blocker_contact = false;
-  double blocker_normal_speed_m_per_s = 0;
+  BlockerContact blocker;
 };
 
 int64_t now_ns() {
@@ -53,100 +56,13 @@ int64_t now_ns() {
 Vec3 seg3(const StateVec& y, int i) { return Vec3(y[i], y[i + 1], y[i + 2]); }
 void put3(StateVec& y, int i, const Vec3& v) { y[i] = v.x(); y[i + 1] = v.y(); y[i + 2] = v.z(); }
 
-// Penalty contact of one chassis point against a blocker with outward normal n (horizontal).
-Vec3 blocker_force(double penetration_m, const Vec3& n, const Vec3& point_velocity) {
-  constexpr double kStiffness = 1000000.0;  // N/m
-  // ~0.7 of critical for the whole car: a hit barely bounces (the seed's erratic bounces), and
-  // c dt / m_eff stays below 1 even for a corner hit (m_eff ~ 300 kg).
-  constexpr double kDamper = 50000.0;      // N s/m
-  constexpr double kFriction = 0.3;
-  constexpr double kFrictionSlope = 4000.0;  // N per m/s of sliding, regularised Coulomb
-  const double vn = point_velocity.dot(n);
-  const double fn = std::max(0.0, kStiffness * penetration_m - kDamper * vn);
-  Vec3 vt = point_velocity - vn * n;
-  vt.z() = 0;
-  const double vt_norm = vt.norm();
-  Vec3 f = fn * n;
-  if (vt_norm > 1e-9) f -= vt * std::min(kFrictionSlope, kFriction * fn / vt_norm);
-  return f;
-}
-
-// Force and torque (about the centre of mass) from all blocker candidates.
-void blocker_forces(const TickContext& ctx, const Vec3& pos, const Mat3& R, const Vec3& v,
-                    const Vec3& w, Vec3& force, Vec3& torque, Outputs* out) {
-  const BodyParams& b = ctx.p.body;
-  const Vec3 h = b.half_extents_m;
-  for (int k = 0; k < ctx.blocker_count; ++k) {
-    const BlockerCandidate& c = ctx.blockers[k];
-    if (c.is_bollard) {
-      const Bollard& bo = ctx.track.bollards()[c.index];
-      // Closest point of the box's mid-height footprint to the bollard axis, in the body frame.
-      const Vec3 rel_body = R.transpose() * (bo.position_m - pos);
-      const bool inside = std::abs(rel_body.x()) <= h.x() && std::abs(rel_body.y()) <= h.y();
-      Vec3 q_body(std::clamp(rel_body.x(), -h.x(), h.x()), std::clamp(rel_body.y(), -h.y(), h.y()), 0.0);
-      Vec3 n;
-      double pen;
-      if (inside) {
-        // A fast hit pushed the axis past the box edge: push out through the nearest edge, so a
-        // deep penetration never lets the car through.
-        const double exit_x = h.x() - std::abs(rel_body.x()), exit_y = h.y() - std::abs(rel_body.y());
-        const double sx = rel_body.x() < 0 ? -1.0 : 1.0, sy = rel_body.y() < 0 ? -1.0 : 1.0;
-        Vec3 n_body(0, 0, 0);
-        if (exit_x < exit_y) { q_body.x() = sx * h.x(); n_body.x() = -sx; pen = bo.radius_m + exit_x; }
-        else { q_body.y() = sy * h.y(); n_body.y() = -sy; pen = bo.radius_m + exit_y; }
-        n = R * n_body;
-        n.z() = 0;
-        n.normalize();
-      }
-      const Vec3 rq = R * q_body;
-      const Vec3 q = pos + rq;
-      if (q.z() > bo.position_m.z() + bo.height_m || q.z() < bo.position_m.z() - 0.5) continue;
-      if (!inside) {
-        Vec3 d = q - bo.position_m;
-        d.z() = 0;
-        const double dist = d.norm();
-        if (dist >= bo.radius_m || dist < 1e-12) continue;
-        n = d / dist;
-        pen = bo.radius_m - dist;
-      }
-      const Vec3 vp = v + w.cross(rq);
-      const Vec3 f = blocker_force(pen, n, vp);
-      force += f;
-      torque += rq.cross(f);
-      if (out) { out->blocker_contact = true; out->blocker_normal_speed_m_per_s = std::max(out->blocker_normal_speed_m_per_s, -vp.dot(n)); }
-    } else {
-      const WallPiece& wp = ctx.track.wall_pieces()[c.index];
-      const Vec3 ab = wp.b_m - wp.a_m;
-      const double ab2 = ab.x() * ab.x() + ab.y() * ab.y();
-      for (int corner = 0; corner < 8; ++corner) {
-        const Vec3 cb((corner & 1) ? h.x() : -h.x(), (corner & 2) ? h.y() : -h.y(), (corner & 4) ? h.z() : -h.z());
-        const Vec3 rc = R * cb;
-        const Vec3 pt = pos + rc;
-        const Vec3 ap = pt - wp.a_m;
-        const double t = (ap.x() * ab.x() + ap.y() * ab.y()) / ab2;
-        if (t < 0 || t > 1) continue;
-        const double side = ap.x() * wp.normal_xy.x() + ap.y() * wp.normal_xy.y();
-        const double pen = -side;
-        if (pen <= 0 || pen > 1.0) continue;
-        const double wall_z = wp.a_m.z() + t * ab.z();
-        if (pt.z() > wall_z + wp.height_m) continue;
-        const Vec3 vp = v + w.cross(rc);
-        const Vec3 f = blocker_force(pen, wp.normal_xy, vp);
-        force += f;
-        torque += rc.cross(f);
-        if (out) { out->blocker_contact = true; out->blocker_normal_speed_m_per_s = std::max(out->blocker_normal_speed_m_per_s, -vp.dot(wp.normal_xy)); }
-      }
-    }
-  }
-}
-
-// dy/dt of the RK4 state.
+// dy/dt of the RK4 state (equations in car_physics.hpp).
 void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs* out) {
   const PhysicsParams& p = ctx.p;
   const BodyParams& body = p.body;
-  const SuspensionParams& s = p.suspension;
   const TyreParams& t = p.tyre;
   const double m_w = body.wheel_mass_kg;
+  const double r = t.radius_m;
   const Vec3 g(0, 0, -p.gravity_m_per_s2);
 
   const Vec3 pos = seg3(y, kPos);
@@ -156,89 +72,89 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
   const Mat3 R = q.normalized().toRotationMatrix();
   const Vec3 axis = -R.col(2);  // suspension axis, pointing from mount to wheel
 
-  const double damper_limit = ctx.suspension_mass_eff_kg / ctx.dt;
-  const double spin_mass_eff = t.spin_inertia_kg_m2 / (t.radius_m * t.radius_m);
-  const double long_slope_limit = 1.0 / (1.0 / spin_mass_eff + 4.0 / body.car_mass_kg) / ctx.dt;
-  const double lat_slope_limit = 0.25 * body.car_mass_kg / ctx.dt;
-
-  std::array<Vec3, kWheelCount> wheel_force, wheel_torque, r_mount;
-  std::array<double, kWheelCount> axial_force, susp_force, tyre_fx;
+  std::array<Vec3, kWheelCount> wheel_force, wheel_torque, r_mount, r_centre;
+  std::array<double, kWheelCount> axial_force, susp_force;
   for (int i = 0; i < kWheelCount; ++i) {
     const double L = y[kLen + i], Ld = y[kLenVel + i], spin = y[kSpin + i];
     r_mount[i] = R * body.mount_m[i];
-    const Vec3 rc = r_mount[i] + axis * L;
-    const Vec3 vc = v + w.cross(rc) + axis * Ld;
+    r_centre[i] = r_mount[i] + axis * L;
+    const Vec3 e_axle = R * ctx.axle_body[i];
 
-    // Suspension: spring + damper, plus the compressed pair on the excess outside the range.
-    double damper = s.damper_n_s_per_m;
-    double fs = s.elasticity_n_per_m * (s.rest_length_m - L);
-    if (L < s.min_length_m) {
-      fs += s.compressed_elasticity_n_per_m * (s.min_length_m - L);
-      damper += s.compressed_damper_n_s_per_m;
-    } else if (L > s.max_length_m) {
-      fs -= s.compressed_elasticity_n_per_m * (L - s.max_length_m);
-      damper += s.compressed_damper_n_s_per_m;
-    }
-    if (damper > damper_limit) {
-      damper = damper_limit;
-      if (out) out->wheels[i].clamp_hit = true;
-    }
-    fs -= damper * Ld;
+    const SuspensionForce sf = suspension_force(p.suspension, ctx.suspension_damper_limit, L, Ld);
 
-    // Tyre against the contact plane found at the start of the tick.
-    Vec3 ft(0, 0, 0);
-    double fx = 0;
+    // Tyre against the contact plane found at the start of the tick, acting at the patch.
+    Vec3 ft(0, 0, 0), couple(0, 0, 0);
+    double ex_rate = 0, ey_rate = 0;
     const Vec3& n = ctx.contact_normal[i];
-    const double dist = (pos + rc - ctx.contact_point[i]).dot(n);
-    const double pen = t.radius_m - dist;
+    const double dist = (pos + r_centre[i] - ctx.contact_point[i]).dot(n);
+    const double pen = r - dist;
     if (pen > 0) {
-      const double vn = vc.dot(n);
-      const double normal = std::max(0.0, t.contact_stiffness_n_per_m * pen - t.contact_damper_n_s_per_m * vn);
+      const Vec3 r_patch = r_centre[i] - r * n;
+      const Vec3 v_patch = v + w.cross(r_patch) + axis * Ld;
+      const double normal = tyre_normal_force_n(t, ctx.contact_damper.effective, pen, v_patch.dot(n));
       const Vec3 fwd_world = R * ctx.steer_forward_body[i];
       Vec3 f = fwd_world - n * fwd_world.dot(n);
       f.normalize();
       const Vec3 side = n.cross(f);
-      const double vx = vc.dot(f), vy = vc.dot(side);
-      const double denom = std::max(std::abs(vx), t.low_speed_m_per_s);
-      const double slope_x = std::min(t.longitudinal_stiffness_n / denom, long_slope_limit);
-      const double slope_y = std::min(t.cornering_stiffness_n_per_rad / denom, lat_slope_limit);
-      const double vsx = spin * t.radius_m - vx;
-      fx = slope_x * vsx;
-      double fy = -slope_y * vy;
-      const double fmax = t.friction_coefficient * normal;
-      const double mag = std::sqrt(fx * fx + fy * fy);
-      bool sliding = false;
-      if (mag > fmax) {
-        const double scale = mag > 0 ? fmax / mag : 0;
-        fx *= scale;
-        fy *= scale;
-        sliding = normal > 0;
-      }
-      ft = normal * n + fx * f + fy * side;
+      const double vx = v_patch.dot(f), vy = v_patch.dot(side);
+      const double ux = vx - spin * r;
+      const TreadForce tf = tread_force(ctx.tread, t.friction_coefficient * normal, vx, ux, vy,
+                                        y[kTreadX + i], y[kTreadY + i]);
+      ex_rate = tf.ex_rate;
+      ey_rate = tf.ey_rate;
+      ft = normal * n + tf.fx_n * f + tf.fy_n * side;
+      couple = (-r * n).cross(ft);
       if (out) {
-        out->wheels[i].normal_force_n = normal;
-        out->wheels[i].slip_ratio = vsx / denom;
-        out->wheels[i].slip_angle_rad = std::atan2(vy, std::max(std::abs(vx), 1e-3));
-        out->wheels[i].sliding = sliding;
+        WheelOutputs& o = out->wheels[i];
+        const double denom = std::max(std::abs(vx), t.low_speed_m_per_s);
+        o.normal_force_n = normal;
+        o.slip_ratio = -ux / denom;
+        o.slip_angle_rad = std::atan2(vy, std::max(std::abs(vx), 1e-3));
+        o.sliding = tf.sliding;
+        o.in_contact = true;
       }
     }
-    tyre_fx[i] = fx;
+    if (out) {
+      out->wheels[i].damper_clamped = sf.clamped;
+      out->wheels[i].outside_travel = sf.outside_travel;
+      out->wheels[i].requested_damper_n_s_per_m = sf.requested_damper_n_s_per_m;
+    }
+
+    // Spin about the axle: drive, brake and the tyre couple's axle component.
+    const double t_drive = ctx.torques.drive_nm[i];
+    const double t_brake = brake_torque_nm(ctx.brake, ctx.torques.brake_max_nm[i], y[kBrake + i], spin);
+    const double couple_axle = couple.dot(e_axle);
+    dy[kSpin + i] = (t_drive + t_brake + couple_axle) / t.spin_inertia_kg_m2;
+    dy[kTreadX + i] = ex_rate;
+    dy[kTreadY + i] = ey_rate;
+    dy[kBrake + i] = spin;
+
+    // What the chassis feels from this corner.
     const Vec3 f_ext = ft + m_w * g;
     axial_force[i] = f_ext.dot(axis);
-    susp_force[i] = fs;
+    susp_force[i] = sf.force_n;
     const Vec3 f_perp = f_ext - axial_force[i] * axis;
-    const Vec3 f_mount = -fs * axis;
+    const Vec3 f_mount = -sf.force_n * axis;
     wheel_force[i] = f_mount + f_perp;
-    wheel_torque[i] = r_mount[i].cross(f_mount) + rc.cross(f_perp);
+    wheel_torque[i] = r_mount[i].cross(f_mount) + r_centre[i].cross(f_perp) + (couple - couple_axle * e_axle) -
+                      (t_drive + t_brake) * e_axle;
   }
 
   // Pairwise sums keep the left/right mirror exact in floating point.
   Vec3 force = (wheel_force[0] + wheel_force[1]) + (wheel_force[2] + wheel_force[3]);
   Vec3 torque = (wheel_torque[0] + wheel_torque[1]) + (wheel_torque[2] + wheel_torque[3]);
   force += body.car_mass_kg * g - body.drag_coefficient_n_s2_per_m2 * v.norm() * v;
-  if (ctx.blocker_count > 0) blocker_forces(ctx, pos, R, v, w, force, torque, out);
+  if (ctx.blockers.count > 0)
+    blocker_forces(ctx.blockers, ctx.track, body, pos, R, v, w, force, torque, out ? &out->blocker : nullptr);
 
-  const Vec3 acc = force / body.car_mass_kg;
+  // Along the axis only the chassis moves; perpendicular to it the wheels ride along.
+  const double force_axial = force.dot(axis);
+  const Vec3 acc_perp = (force - force_axial * axis) / (body.car_mass_kg + kWheelCount * m_w);
+  const Vec3 acc = (force_axial / body.car_mass_kg) * axis + acc_perp;
+  // The wheels' inertial force -m_w acc_perp acts at their centres, not at the centre of mass.
+  const Vec3 centre_sum = (r_centre[0] + r_centre[1]) + (r_centre[2] + r_centre[3]);
+  torque += centre_sum.cross(-m_w * acc_perp);
+
   // Euler's equations in the body frame: I dw_b/dt = tau_b - w_b x (I w_b).
   const Vec3 w_body = R.transpose() * w;
   const Vec3 tau_body = R.transpose() * torque;
@@ -258,123 +174,58 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
     const Vec3 mount_acc = acc + alpha.cross(rm) + w.cross(w.cross(rm));
     dy[kLen + i] = y[kLenVel + i];
     dy[kLenVel + i] = (susp_force[i] + axial_force[i]) / m_w - axis.dot(mount_acc) + w_axis.squaredNorm() * L;
-    // Brakes: limited to the torque that stops the wheel within one step.
-    const double spin = y[kSpin + i];
-    const double brake_limit = ctx.brake_torque_nm[i];
-    const double brake = -std::clamp(spin * t.spin_inertia_kg_m2 / ctx.dt, -brake_limit, brake_limit);
-    dy[kSpin + i] = (ctx.drive_torque_nm[i] + brake - tyre_fx[i] * t.radius_m) / t.spin_inertia_kg_m2;
   }
 }
 
-double gear_ratio(const DrivetrainParams& d, int gear) {
-  if (gear == 0) return 0;
-  if (gear < 0) return -d.reverse_ratio * d.final_drive_ratio;
-  // Clamped index: a tuning or state from a file never reads outside the array.
-  const int index = std::clamp(std::min(gear, d.gear_count), 1, kMaxGears) - 1;
-  return d.gear_ratios[index] * d.final_drive_ratio;
-}
-
-void begin_shift(DrivetrainState& dt_state, const DrivetrainParams& d, int target) {
-  target = std::clamp(target, -1, d.gear_count);
-  if (target == dt_state.gear || dt_state.shift_timer_s > 0) return;
-  dt_state.target_gear = target;
-  dt_state.shift_timer_s = d.shift_delay_s;
-  if (d.shift_delay_s <= 0) dt_state.gear = target;
-}
-
-// Gearbox, engine speed and the torques for this tick.
-void update_drivetrain(CarState& car, const PhysicsParams& p, const InputValues& in, double dt,
-                       TickContext& ctx, TickReport& report) {
-  const DrivetrainParams& d = p.drivetrain;
-  DrivetrainState& ds = car.drivetrain;
-  if (ds.shift_timer_s > 0) {
-    ds.shift_timer_s -= dt;
-    if (ds.shift_timer_s <= 0) {
-      ds.shift_timer_s = 0;
-      ds.gear = ds.target_gear;
-      report.events.push_back({SimEventKind::GearShift, -1, static_cast<double>(ds.gear)});
-    }
-  }
-  const double rear_spin = 0.5 * (car.wheels[2].spin_rad_per_s + car.wheels[3].spin_rad_per_s);
-  const double ratio = gear_ratio(d, ds.gear);
-  const double wheel_rpm = std::abs(rear_spin) * 60.0 / (2 * kPi);
-  ds.engine_rpm = std::clamp(wheel_rpm * std::abs(ratio), d.idle_rpm, d.redline_rpm * 1.05);
-  // The automatic gearbox decides on the engine speed at the car's road speed, so wheelspin
-  // at launch does not make it hunt between gears.
-  if (ds.auto_gearbox && ds.shift_timer_s == 0 && ds.gear >= 1) {
-    const Vec3 fwd = car.chassis.orientation * Vec3::UnitX();
-    const double road_spin = std::abs(car.chassis.velocity_m_per_s.dot(fwd)) / p.tyre.radius_m;
-    const double road_rpm = road_spin * std::abs(ratio) * 60.0 / (2 * kPi);
-    if (road_rpm > d.shift_up_rpm && ds.gear < d.gear_count) begin_shift(ds, d, ds.gear + 1);
-    else if (road_rpm < d.shift_down_rpm && ds.gear > 1) begin_shift(ds, d, ds.gear - 1);
-  }
-  double wheel_torque = 0;
-  if (ds.shift_timer_s == 0 && ds.gear != 0)
-    wheel_torque = in.throttle * engine_torque_nm(d, ds.engine_rpm) * ratio * d.drivetrain_efficiency;
-  ctx.drive_torque_nm = {0, 0, 0.5 * wheel_torque, 0.5 * wheel_torque};
-  const double front = in.brake * d.brake_torque_front_nm;
-  const double rear = in.brake * d.brake_torque_rear_nm + in.handbrake * d.handbrake_torque_nm;
-  ctx.brake_torque_nm = {front, front, rear, rear};
-}
-
-void find_blocker_candidates(const CarState& car, const PhysicsParams& p, const Track& track, TickContext& ctx) {
-  const Vec3 pos = car.chassis.position_m;
-  const double reach = p.body.half_extents_m.head<2>().norm() + 3.0;
-  ctx.blocker_count = 0;
-  const auto& bollards = track.bollards();
-  for (int i = 0; i < static_cast<int>(bollards.size()) && ctx.blocker_count < kMaxBlockerCandidates; ++i) {
-    const Vec3 d = bollards[i].position_m - pos;
-    const double r = reach + bollards[i].radius_m;
-    if (d.x() * d.x() + d.y() * d.y() < r * r) ctx.blockers[ctx.blocker_count++] = {true, i};
-  }
-  const auto& walls = track.wall_pieces();
-  for (int i = 0; i < static_cast<int>(walls.size()) && ctx.blocker_count < kMaxBlockerCandidates; ++i) {
-    // Cheap reject on the piece's bounding box, grown by the reach.
-    if (pos.x() < walls[i].min_xy_m.x() - reach || pos.x() > walls[i].max_xy_m.x() + reach ||
-        pos.y() < walls[i].min_xy_m.y() - reach || pos.y() > walls[i].max_xy_m.y() + reach)
-      continue;
-    const Vec3 ab = walls[i].b_m - walls[i].a_m;
-    const Vec3 ap = pos - walls[i].a_m;
-    const double t = std::clamp((ap.x() * ab.x() + ap.y() * ab.y()) / (ab.x() * ab.x() + ab.y() * ab.y()), 0.0, 1.0);
-    const Vec3 c = walls[i].a_m + t * ab;
-    const double dx = pos.x() - c.x(), dy = pos.y() - c.y();
-    if (dx * dx + dy * dy < reach * reach) ctx.blockers[ctx.blocker_count++] = {false, i};
-  }
+void count_clamp(CarCounters& c, ClampName name, double requested, double allowed) {
+  ClampCounter& k = c.clamps[static_cast<int>(name)];
+  ++k.ticks;
+  k.requested = requested;
+  k.allowed = allowed;
 }
 
 }  // namespace
 
-double engine_torque_nm(const DrivetrainParams& d, double rpm) {
-  const int n = std::clamp(d.torque_point_count, 0, kMaxTorquePoints);
-  if (n <= 0 || rpm >= d.redline_rpm) return 0;
-  if (rpm <= d.torque_curve_rpm[0]) return d.torque_curve_nm[0];
-  for (int i = 1; i < n; ++i) {
-    if (rpm <= d.torque_curve_rpm[i]) {
-      const double a = (rpm - d.torque_curve_rpm[i - 1]) / (d.torque_curve_rpm[i] - d.torque_curve_rpm[i - 1]);
-      return d.torque_curve_nm[i - 1] + a * (d.torque_curve_nm[i] - d.torque_curve_nm[i - 1]);
-    }
-  }
-  return d.torque_curve_nm[n - 1];
-}
-
 CarState car_at_rest(const PhysicsParams& p, const Track& track, const Vec3& ground_point_m, double heading_rad) {
   CarState car;
   const SuspensionParams& s = p.suspension;
-  // Static tyre deflection under the quarter load plus the wheel's own weight.
-  const double load = (0.25 * p.body.car_mass_kg + p.body.wheel_mass_kg) * p.gravity_m_per_s2;
-  const double deflection = load / p.tyre.contact_stiffness_n_per_m;
-  const double mount_height = p.tyre.radius_m - deflection + s.grounded_length_m;
-  car.chassis.orientation = Quat(Eigen::AngleAxisd(heading_rad, Vec3::UnitZ()));
-  car.chassis.position_m = ground_point_m + Vec3(0, 0, mount_height - p.body.mount_m[0].z());
+  const BodyParams& b = p.body;
+  const ClosestPoint ground = track.project(ground_point_m);
+  const Vec3 n = ground.normal;
+  // Body frame: z along the surface normal, x the heading projected into the surface.
+  const Vec3 heading(std::cos(heading_rad), std::sin(heading_rad), 0);
+  const Vec3 x_axis = (heading - n * heading.dot(n)).normalized();
+  Mat3 frame;
+  frame.col(0) = x_axis;
+  frame.col(1) = n.cross(x_axis);
+  frame.col(2) = n;
+  car.chassis.orientation = Quat(frame).normalized();
+  // Static loads along the normal: the spring carries the quarter car, the tyre also the wheel.
+  const double g_normal = p.gravity_m_per_s2 * n.z();
+  const double spring_load = 0.25 * b.car_mass_kg * g_normal;
+  const double length = static_suspension_length_m(s, spring_load);
+  const double deflection = (0.25 * b.car_mass_kg + b.wheel_mass_kg) * g_normal / p.tyre.contact_stiffness_n_per_m;
+  const double mount_height = p.tyre.radius_m - deflection + length;
+  car.chassis.position_m = ground.point_m + n * (mount_height - b.mount_m[0].z());
+  // The tread carries the weight's component along the surface, shared by the four wheels; the
+  // lateral share is stored in the tread so the car does not settle sideways (the longitudinal
+  // one needs a brake and is left to the brake's wind-up).
+  const TreadCoefficients tread = tread_coefficients(p, p.tick_dt_s);
+  const Vec3 g(0, 0, -p.gravity_m_per_s2);
+  const Vec3 g_tangent = g - n * g.dot(n);
+  const double lateral_force = -(0.25 * b.car_mass_kg + b.wheel_mass_kg) * g_tangent.dot(frame.col(1));
   for (int i = 0; i < kWheelCount; ++i) {
     WheelState& w = car.wheels[i];
-    w.suspension_length_m = s.grounded_length_m;
-    const Vec3 centre = car.chassis.position_m + car.chassis.orientation * p.body.mount_m[i] - Vec3(0, 0, s.grounded_length_m);
+    w.suspension_length_m = length;
+    const Vec3 centre = car.chassis.position_m + car.chassis.orientation * b.mount_m[i] - n * length;
     const ClosestPoint cp = track.project(centre);
     w.contact_u_m = cp.u_m;
     w.contact_v_m = cp.v_m;
     w.contact_point_m = cp.point_m;
     w.contact_normal = cp.normal;
+    double ex = 0, ey = 0;
+    tread_deflection_for_force(tread, 0.0, lateral_force, ex, ey);
+    w.tread_deflection_y_m = ey;
   }
   car.drivetrain.gear = 1;
   car.drivetrain.target_gear = 1;
@@ -383,6 +234,7 @@ CarState car_at_rest(const PhysicsParams& p, const Track& track, const Vec3& gro
 }
 
 void apply_car_event(CarState& car, const PhysicsParams& p, InputEvent e, TickReport& report) {
+  (void)report;
   DrivetrainState& ds = car.drivetrain;
   switch (e) {
     case InputEvent::ShiftUp: begin_shift(ds, p.drivetrain, ds.gear + 1); break;
@@ -395,20 +247,25 @@ void apply_car_event(CarState& car, const PhysicsParams& p, InputEvent e, TickRe
 void step_car(CarState& car, const PhysicsParams& p, const Track& track, const InputValues& in,
               double dt, TickReport& report, PhysicsTimings* timings) {
   const int64_t t0 = timings ? now_ns() : 0;
-  TickContext ctx{p, track, dt, {}, {}, {}, {}, {}, {}, 0, {}, 0};
-  const double quarter = 0.25 * p.body.car_mass_kg;
-  ctx.suspension_mass_eff_kg = quarter * p.body.wheel_mass_kg / (quarter + p.body.wheel_mass_kg);
+  TickContext ctx{p, track, dt};
+  ctx.suspension_damper_limit = damper_limit_n_s_per_m(suspension_effective_mass_kg(p.body), dt);
+  ctx.contact_damper = check_damper(p.tyre.contact_damper_n_s_per_m, p.body.wheel_mass_kg, dt);
+  ctx.tread = tread_coefficients(p, dt);
+  ctx.brake = brake_coefficients(p.tyre, dt);
   const double steer = in.steer * p.drivetrain.max_steer_angle_rad;
-  ctx.steer_rad = {steer, steer, 0, 0};
-  for (int i = 0; i < kWheelCount; ++i)
-    ctx.steer_forward_body[i] = Vec3(std::cos(ctx.steer_rad[i]), std::sin(ctx.steer_rad[i]), 0);
+  const std::array<double, kWheelCount> steer_rad = {steer, steer, 0, 0};
+  for (int i = 0; i < kWheelCount; ++i) {
+    const double c = std::cos(steer_rad[i]), s = std::sin(steer_rad[i]);
+    ctx.steer_forward_body[i] = Vec3(c, s, 0);
+    ctx.axle_body[i] = Vec3(-s, c, 0);
+  }
 
   // Contact: closest surface point of each wheel centre, warm-started from the last tick.
   const Mat3 R = car.chassis.orientation.toRotationMatrix();
   const Vec3 axis = -R.col(2);
   for (int i = 0; i < kWheelCount; ++i) {
     WheelState& w = car.wheels[i];
-    w.steer_angle_rad = ctx.steer_rad[i];
+    w.steer_angle_rad = steer_rad[i];
     const Vec3 centre = car.chassis.position_m + R * p.body.mount_m[i] + axis * w.suspension_length_m;
     ClosestPoint cp = track.closest_point(centre, w.contact_u_m, w.contact_v_m, kNewtonToleranceM, kNewtonMaxIterations);
     if (!cp.converged) {
@@ -426,8 +283,8 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
     ctx.contact_point[i] = cp.point_m;
     ctx.contact_normal[i] = cp.normal;
   }
-  find_blocker_candidates(car, p, track, ctx);
-  update_drivetrain(car, p, in, dt, ctx, report);
+  ctx.blockers = find_blocker_candidates(car.chassis, p.body, track);
+  ctx.torques = update_drivetrain(car, p, in, dt, report);
   const int64_t t1 = timings ? now_ns() : 0;
 
   StateVec y;
@@ -437,9 +294,13 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
   put3(y, kVel, c.velocity_m_per_s);
   put3(y, kAng, c.angular_velocity_rad_per_s);
   for (int i = 0; i < kWheelCount; ++i) {
-    y[kLen + i] = car.wheels[i].suspension_length_m;
-    y[kLenVel + i] = car.wheels[i].suspension_velocity_m_per_s;
-    y[kSpin + i] = car.wheels[i].spin_rad_per_s;
+    const WheelState& w = car.wheels[i];
+    y[kLen + i] = w.suspension_length_m;
+    y[kLenVel + i] = w.suspension_velocity_m_per_s;
+    y[kSpin + i] = w.spin_rad_per_s;
+    y[kTreadX + i] = w.tread_deflection_x_m;
+    y[kTreadY + i] = w.tread_deflection_y_m;
+    y[kBrake + i] = w.brake_wind_up_rad;
   }
 
   Outputs out;
@@ -456,37 +317,66 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
   cs.orientation = Quat(y[kQuat], y[kQuat + 1], y[kQuat + 2], y[kQuat + 3]).normalized();
   cs.velocity_m_per_s = seg3(y, kVel);
   cs.angular_velocity_rad_per_s = seg3(y, kAng);
-  bool clamp_hit = false;
+  bool damper_clamped = false, any_contact = false;
+  double damper_requested = 0, damper_allowed = 0, suspension_requested = 0, compressed_requested = 0;
   for (int i = 0; i < kWheelCount; ++i) {
     WheelState& w = car.wheels[i];
+    const WheelOutputs& o = out.wheels[i];
     w.suspension_length_m = y[kLen + i];
     w.suspension_velocity_m_per_s = y[kLenVel + i];
     w.spin_rad_per_s = y[kSpin + i];
     w.spin_angle_rad = std::fmod(w.spin_angle_rad + w.spin_rad_per_s * dt, 2 * kPi);
     if (w.spin_angle_rad < 0) w.spin_angle_rad += 2 * kPi;
-    const WheelOutputs& o = out.wheels[i];
+    // Static friction anchors slip where the friction circle or the brake's limit is exceeded.
+    w.tread_deflection_x_m = y[kTreadX + i];
+    w.tread_deflection_y_m = y[kTreadY + i];
+    release_tread(ctx.tread, p.tyre.friction_coefficient * o.normal_force_n, w.tread_deflection_x_m,
+                  w.tread_deflection_y_m);
+    w.brake_wind_up_rad = y[kBrake + i];
+    release_brake(ctx.brake, ctx.torques.brake_max_nm[i], w.brake_wind_up_rad);
     if (o.sliding != w.sliding)
       report.events.push_back({o.sliding ? SimEventKind::GripLost : SimEventKind::GripRegained, i, o.slip_ratio});
     w.normal_force_n = o.normal_force_n;
     w.slip_ratio = o.slip_ratio;
     w.slip_angle_rad = o.slip_angle_rad;
     w.sliding = o.sliding;
-    clamp_hit = clamp_hit || o.clamp_hit;
+    any_contact = any_contact || o.in_contact;
+    if (o.damper_clamped) {
+      damper_clamped = true;
+      damper_requested = std::max(damper_requested, o.requested_damper_n_s_per_m);
+      damper_allowed = ctx.suspension_damper_limit;
+      double& worst = o.outside_travel ? compressed_requested : suspension_requested;
+      worst = std::max(worst, o.requested_damper_n_s_per_m);
+    }
   }
-  if (clamp_hit) {
+  if (suspension_requested > 0)
+    count_clamp(car.counters, ClampName::SuspensionDamper, suspension_requested, ctx.suspension_damper_limit);
+  if (compressed_requested > 0)
+    count_clamp(car.counters, ClampName::CompressedDamper, compressed_requested, ctx.suspension_damper_limit);
+  if (any_contact && ctx.contact_damper.binds) {
+    damper_clamped = true;
+    damper_requested = std::max(damper_requested, ctx.contact_damper.requested);
+    damper_allowed = ctx.contact_damper.allowed;
+    count_clamp(car.counters, ClampName::TyreContactDamper, ctx.contact_damper.requested, ctx.contact_damper.allowed);
+  }
+  if (any_contact && ctx.tread.damper_x.binds)
+    count_clamp(car.counters, ClampName::TyreLongitudinalSlope, ctx.tread.damper_x.requested, ctx.tread.damper_x.allowed);
+  if (any_contact && ctx.tread.damper_y.binds)
+    count_clamp(car.counters, ClampName::TyreLateralSlope, ctx.tread.damper_y.requested, ctx.tread.damper_y.allowed);
+  if (damper_clamped) {
     ++car.counters.damper_clamp_hits;
-    report.events.push_back({SimEventKind::DamperClamp, -1, 0});
+    report.events.push_back({SimEventKind::DamperClamp, -1, damper_requested / damper_allowed});
   }
-  if (out.blocker_contact && !car.counters.blocker_contact) {
+  if (out.blocker.contact && !car.counters.blocker_contact) {
     ++car.counters.blocker_hits;
-    report.events.push_back({SimEventKind::BlockerHit, -1, out.blocker_normal_speed_m_per_s});
+    report.events.push_back({SimEventKind::BlockerHit, -1, out.blocker.normal_speed_m_per_s});
   }
-  car.counters.blocker_contact = out.blocker_contact;
+  car.counters.blocker_contact = out.blocker.contact;
   if (timings) {
     const int64_t t3 = now_ns();
     timings->contact_ns += t1 - t0;       // closest points, blocker candidates, drivetrain
     timings->forces_ns += t2 - t1;        // the four RK4 derivative evaluations
-    timings->integration_ns += t3 - t2;   // RK4 combination and state write-back
+    timings->integration_ns += t3 - t2;   // RK4 combination, state write-back, anchor release
   }
 }
 

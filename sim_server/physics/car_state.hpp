@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "sim_server/physics/car_params.hpp"
+#include "sim_server/physics/clamp_limits.hpp"
 
 namespace tunesim {
 
@@ -22,6 +23,11 @@ struct WheelState {
   double spin_rad_per_s = 0;             // positive rolls the car forward
   double spin_angle_rad = 0;             // wrapped to [0, 2 pi), for rendering
   double steer_angle_rad = 0;            // positive = left
+  // Tread deflection at the contact patch (tyre.hpp), along the wheel's forward and left ground
+  // directions: the static-friction anchor. Released to the friction circle after each tick.
+  double tread_deflection_x_m = 0;
+  double tread_deflection_y_m = 0;
+  double brake_wind_up_rad = 0;          // brake pad wind-up angle while the brake holds (drivetrain.hpp)
   // Contact found at the start of the last tick (also the Newton warm start).
   double contact_u_m = 0;                // track surface parameters of the closest point
   double contact_v_m = 0;
@@ -44,9 +50,17 @@ struct DrivetrainState {
   bool auto_gearbox = true;
 };
 
+// One named run-time clamp (clamp_limits.hpp): ticks it bound, and its last requested / allowed value.
+struct ClampCounter {
+  uint64_t ticks = 0;
+  double requested = 0;  // N s/m
+  double allowed = 0;    // N s/m
+};
+
 // Counters since the last reset; they feed STATUS / EVENTS and the demo's report.
 struct CarCounters {
-  uint64_t damper_clamp_hits = 0;   // ticks where a runtime damper or brake clamp bound
+  uint64_t damper_clamp_hits = 0;   // ticks where a suspension, compressed or contact damper clamp bound
+  std::array<ClampCounter, kClampCount> clamps{};  // indexed by ClampName
   uint64_t blocker_hits = 0;        // contacts with blockers that began
   uint32_t max_newton_iterations = 0;
   uint32_t newton_failures = 0;     // solves that did not converge in the iteration limit
@@ -75,6 +89,9 @@ void for_each_field(WheelState& w, V&& visit) {
   visit("spin_rad_per_s", w.spin_rad_per_s);
   visit("spin_angle_rad", w.spin_angle_rad);
   visit("steer_angle_rad", w.steer_angle_rad);
+  visit("tread_deflection_x_m", w.tread_deflection_x_m);
+  visit("tread_deflection_y_m", w.tread_deflection_y_m);
+  visit("brake_wind_up_rad", w.brake_wind_up_rad);
   visit("contact_u_m", w.contact_u_m);
   visit("contact_v_m", w.contact_v_m);
   visit_vec3("contact_point_m", w.contact_point_m, visit);
@@ -100,6 +117,12 @@ void for_each_field(DrivetrainState& d, V&& visit) {
 template <class V>
 void for_each_field(CarCounters& c, V&& visit) {
   visit("damper_clamp_hits", c.damper_clamp_hits);
+  for (int i = 0; i < kClampCount; ++i) {
+    const std::string name = std::string("clamp.") + clamp_name(static_cast<ClampName>(i));
+    visit(name + ".ticks", c.clamps[i].ticks);
+    visit(name + ".requested", c.clamps[i].requested);
+    visit(name + ".allowed", c.clamps[i].allowed);
+  }
   visit("blocker_hits", c.blocker_hits);
   visit("max_newton_iterations", c.max_newton_iterations);
   visit("newton_failures", c.newton_failures);

@@ -1,9 +1,10 @@
 # tunesim_tuning: designer parameters -> physics parameters, validation, stability report.
-# Depends only on the standard library, Eigen and the header sim_server/physics/car_params.hpp.
+# Depends only on the standard library, Eigen, the header sim_server/physics/car_params.hpp and the
+# clamp rule it shares with the physics (sim_server/physics/clamp_limits.hpp, in tunesim_physics).
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(tunesim_tuning STATIC ${_srcs})
 target_include_directories(tunesim_tuning PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(tunesim_tuning PUBLIC Eigen3::Eigen)
+target_link_libraries(tunesim_tuning PUBLIC tunesim_physics Eigen3::Eigen)
 
 # tunesim-tune: solve a tuning file and print derived parameters and the stability report.
 add_executable(tunesim-tune ${CMAKE_CURRENT_SOURCE_DIR}/tool/tunesim_tune.cpp)
