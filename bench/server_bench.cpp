@@ -3,6 +3,10 @@
 //             rate to a real-time 1 kHz server.
 //   lateness: tick lateness p50 / p99 (from STATUS, per 1 s window) and achieved tick rate
 //             (ticks seen in STATE over the wall time) with STATE published every tick.
+//   flood:    4 publishers send INPUT as fast as they can for --flood-seconds while a fifth,
+//             well-behaved client sends at 100 Hz: its ack p50 / p99 and share acknowledged, the
+//             tick rate, flood inputs applied more than 100 ms after the flood ended, the
+//             server's RSS before / after, and STATUS's drops by reason (issue 8).
 // Starts build/bin/tunesim-server itself on its own LCM port / DDS domain. Prints figures
 // (--json for one JSON object); never asserts. Exit status 0, or 1 when the server failed.
 #include <signal.h>
@@ -49,6 +53,9 @@ struct Settings {
   std::string server;
   int server_nice = 0;
   int server_rt_priority = 0;
+  double flood_seconds = 10;
+  int flooders = 4;
+  double good_rate_hz = 100;
 };
 
 std::string self_dir() {
@@ -105,7 +112,22 @@ class Child {
 
  private:
   pid_t pid_ = -1;
+
+ public:
+  pid_t pid() const { return pid_; }
 };
+
+// VmRSS of pid in MiB from /proc/PID/status, or -1.
+double rss_mib(pid_t pid) {
+  FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/status").c_str(), "r");
+  if (!f) return -1;
+  char line[256];
+  double kb = -1;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmRSS: %lf kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb < 0 ? -1 : kb / 1024.0;
+}
 
 struct Percentiles {
   double p50 = 0, p99 = 0, max = 0;
@@ -301,6 +323,201 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
   return out;
 }
 
+nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
+  nlohmann::ordered_json out;
+  out["transport"] = kind;
+  Child server(s, kind, {"--mode", "realtime"});
+  std::string err;
+  auto bus = transport::make_bus(transport_options(s, kind), &err);
+  if (!bus) {
+    out["error"] = err;
+    return out;
+  }
+  const std::string id = "bench-good-" + std::to_string(getpid());
+  const std::string flood_prefix = "bench-flood-" + std::to_string(getpid()) + "-";
+  const int max_good = 100000;
+  std::mutex m;
+  std::vector<int64_t> sent_ns(max_good, 0), acked_ns(max_good, 0);
+  int64_t flood_start_ns = 0, flood_end_ns = 0;
+  int64_t flood_acks = 0, flood_acks_late = 0, last_flood_ack_ns = 0;
+  std::vector<std::pair<int64_t, int64_t>> states;  // (receive ns, tick)
+  tunesim::status_t last_status{};
+  int64_t last_status_ns = 0;
+  bus->subscribe(channels::name("sim", "INPUT_ACK"), [&](const transport::ReceivedMessage& msg) {
+    tunesim::input_ack_t a;
+    if (!transport::decode_message(msg, a)) return;
+    std::lock_guard<std::mutex> lock(m);
+    if (a.client_id == id) {
+      if (a.ok && a.seq >= 0 && a.seq < max_good && acked_ns[static_cast<size_t>(a.seq)] == 0)
+        acked_ns[static_cast<size_t>(a.seq)] = msg.receive_time_ns;
+    } else if (a.ok && a.client_id.rfind(flood_prefix, 0) == 0) {
+      ++flood_acks;
+      last_flood_ack_ns = std::max(last_flood_ack_ns, msg.receive_time_ns);
+      // Applied more than 100 ms after the flood ended: it had waited more than 100 ms.
+      if (flood_end_ns > 0 && msg.receive_time_ns > flood_end_ns + 100'000'000) ++flood_acks_late;
+    }
+  });
+  bus->subscribe(channels::name("sim", "STATE"), [&](const transport::ReceivedMessage& msg) {
+    tunesim::state_t st;
+    if (!transport::decode_message(msg, st)) return;
+    std::lock_guard<std::mutex> lock(m);
+    states.emplace_back(msg.receive_time_ns, st.tick);
+  });
+  bus->subscribe(channels::name("sim", "STATUS"), [&](const transport::ReceivedMessage& msg) {
+    tunesim::status_t st;
+    if (!transport::decode_message(msg, st)) return;
+    std::lock_guard<std::mutex> lock(m);
+    last_status = st;
+    last_status_ns = msg.receive_time_ns;
+  });
+  bus->start();
+  if (!wait_ready(*bus, id)) {
+    out["error"] = "server did not answer";
+    return out;
+  }
+  std::this_thread::sleep_for(1500ms);
+  auto status_after = [&](int64_t t_ns) {  // the first STATUS received after t_ns
+    for (int i = 0; i < 300; ++i) {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (last_status_ns > t_ns) return last_status;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    std::lock_guard<std::mutex> lock(m);
+    return last_status;
+  };
+  const tunesim::status_t before = status_after(transport::monotonic_ns());
+  const double rss_before = rss_mib(server.pid());
+
+  // The well-behaved client: 100 Hz from 1 s before the flood to 1 s after it.
+  std::atomic<bool> good_stop{false};
+  std::atomic<int> good_sent{0};
+  std::thread good([&] {
+    const int64_t period = static_cast<int64_t>(1e9 / s.good_rate_hz);
+    int64_t next = transport::monotonic_ns();
+    for (int i = 0; i < max_good && !good_stop; ++i) {
+      while (transport::monotonic_ns() < next) std::this_thread::sleep_for(200us);
+      next += period;
+      tunesim::input_t in{};
+      in.client_id = id;
+      in.seq = i;
+      in.value_mask = tunesim::input_t::THROTTLE;
+      in.throttle = 0.2;
+      const auto bytes = transport::encode_message(in);
+      {
+        std::lock_guard<std::mutex> lock(m);
+        sent_ns[static_cast<size_t>(i)] = transport::monotonic_ns();
+      }
+      bus->publish(channels::name("sim", "INPUT"), bytes.data(), bytes.size());
+      good_sent = i + 1;
+    }
+  });
+  std::this_thread::sleep_for(1000ms);
+
+  // The flood: each publisher on its own bus, as fast as it can, for flood_seconds.
+  std::vector<std::thread> flooders;
+  std::vector<int64_t> flood_sent(static_cast<size_t>(s.flooders), 0);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    flood_start_ns = transport::monotonic_ns();
+  }
+  const int64_t flood_deadline = flood_start_ns + static_cast<int64_t>(s.flood_seconds * 1e9);
+  for (int k = 0; k < s.flooders; ++k) {
+    flooders.emplace_back([&, k] {
+      std::string e;
+      auto fbus = transport::make_bus(transport_options(s, kind), &e);  // never started: it only sends
+      if (!fbus) return;
+      tunesim::input_t in{};
+      in.client_id = flood_prefix + std::to_string(k);
+      in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;
+      int64_t n = 0;
+      while ((n & 63) != 0 || transport::monotonic_ns() < flood_deadline) {
+        in.seq = n;
+        in.throttle = (n % 100) / 100.0;
+        in.steer = 0;
+        const auto bytes = transport::encode_message(in);
+        fbus->publish(channels::name("sim", "INPUT"), bytes.data(), bytes.size());
+        ++n;
+      }
+      flood_sent[static_cast<size_t>(k)] = n;
+    });
+  }
+  for (auto& t : flooders) t.join();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    flood_end_ns = transport::monotonic_ns();
+  }
+  std::this_thread::sleep_for(1000ms);
+  const double rss_after = rss_mib(server.pid());
+  good_stop = true;
+  good.join();
+  const tunesim::status_t after = status_after(transport::monotonic_ns() + 100'000'000);
+  std::this_thread::sleep_for(300ms);
+  bus->stop();
+
+  std::lock_guard<std::mutex> lock(m);
+  // The good client's inputs sent while the flood ran.
+  std::vector<double> lat_ms;
+  int64_t during = 0, during_acked = 0, all = 0, all_acked = 0;
+  for (int i = 0; i < good_sent; ++i) {
+    const int64_t t0 = sent_ns[static_cast<size_t>(i)], t1 = acked_ns[static_cast<size_t>(i)];
+    ++all;
+    if (t1 > 0) ++all_acked;
+    if (t0 < flood_start_ns || t0 > flood_end_ns) continue;
+    ++during;
+    if (t1 > 0) {
+      ++during_acked;
+      lat_ms.push_back(static_cast<double>(t1 - t0) / 1e6);
+    }
+  }
+  const Percentiles p = percentiles(lat_ms);
+  // Tick rate from STATE ticks over the flood.
+  int64_t t_first = 0, t_last = 0, k_first = -1, k_last = -1;
+  for (auto& [t, k] : states) {
+    if (t < flood_start_ns || t > flood_end_ns) continue;
+    if (k_first < 0) {
+      t_first = t;
+      k_first = k;
+    }
+    t_last = t;
+    k_last = k;
+  }
+  const double rate = t_last > t_first ? static_cast<double>(k_last - k_first) / (static_cast<double>(t_last - t_first) / 1e9) : 0;
+  int64_t sent_total = 0;
+  for (int64_t n : flood_sent) sent_total += n;
+  const double flood_s = static_cast<double>(flood_end_ns - flood_start_ns) / 1e9;
+  out["flood_seconds"] = flood_s;
+  out["flooders"] = s.flooders;
+  out["flood_inputs_sent"] = sent_total;
+  out["flood_send_rate_hz"] = flood_s > 0 ? static_cast<double>(sent_total) / flood_s : 0;
+  out["flood_inputs_acked"] = flood_acks;
+  out["good_rate_hz"] = s.good_rate_hz;
+  out["good_inputs_during_flood"] = during;
+  out["good_acked_during_flood"] = during_acked;
+  out["good_share_acked"] = during > 0 ? static_cast<double>(during_acked) / static_cast<double>(during) : 0;
+  out["good_share_acked_whole_run"] = all > 0 ? static_cast<double>(all_acked) / static_cast<double>(all) : 0;
+  out["good_ack_p50_ms"] = p.p50;
+  out["good_ack_p99_ms"] = p.p99;
+  out["good_ack_max_ms"] = p.max;
+  out["tick_rate_hz_during_flood"] = rate;
+  out["tick_rate_error_percent"] = (rate - 1000.0) / 10.0;
+  const int64_t samples = after.tick_lateness_samples - before.tick_lateness_samples;
+  out["ticks_later_than_0_5ms_fraction"] =
+      samples > 0 ? static_cast<double>(after.tick_lateness_over_0_5ms - before.tick_lateness_over_0_5ms) / samples : 0;
+  out["flood_inputs_applied_after_flood_plus_100ms"] = flood_acks_late;
+  out["last_flood_ack_after_flood_end_ms"] =
+      last_flood_ack_ns > flood_end_ns ? static_cast<double>(last_flood_ack_ns - flood_end_ns) / 1e6 : 0.0;
+  out["rss_before_mib"] = rss_before;
+  out["rss_after_mib"] = rss_after;
+  out["inputs_applied"] = after.inputs_applied - before.inputs_applied;
+  out["dropped_messages"] = after.dropped_messages - before.dropped_messages;
+  nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
+  for (int32_t i = 0; i < after.reason_count; ++i) reasons[after.reasons[i]] = after.reason_counts[i];
+  out["dropped_by_reason"] = reasons;
+  return out;
+}
+
 void print_human(const nlohmann::ordered_json& r) {
   for (auto it = r.begin(); it != r.end(); ++it) {
     std::printf("  %-32s %s\n", it.key().c_str(), it.value().dump().c_str());
@@ -313,7 +530,11 @@ int main(int argc, char** argv) {
   Settings s;
   CLI::App app{"tunesim-server-bench: input->ack latency and tick lateness of a real tunesim-server on loopback"};
   std::string which = "all";
-  app.add_option("bench", which, "ack | lateness | all")->check(CLI::IsMember({"ack", "lateness", "all"}));
+  app.add_option("bench", which, "ack | lateness | flood | all (ack and lateness)")
+      ->check(CLI::IsMember({"ack", "lateness", "flood", "all"}));
+  app.add_option("--flood-seconds", s.flood_seconds, "flood: how long the publishers flood")->check(CLI::Range(1.0, 600.0))->capture_default_str();
+  app.add_option("--flooders", s.flooders, "flood: publishers")->check(CLI::Range(1, 16))->capture_default_str();
+  app.add_option("--good-rate-hz", s.good_rate_hz, "flood: the well-behaved client's input rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   app.add_option("--transport", s.transport, "lcm | dds | both")->check(CLI::IsMember({"lcm", "dds", "both"}))->capture_default_str();
   app.add_option("--inputs", s.inputs, "inputs for the ack bench (>= 1)")->check(CLI::Range(1, 10000000))->capture_default_str();
   app.add_option("--input-rate-hz", s.input_rate_hz, "input send rate")->check(CLI::Range(1.0, 100000.0))->capture_default_str();
@@ -344,6 +565,16 @@ int main(int argc, char** argv) {
       all["ack"][k] = r;
       if (!s.json) {
         std::printf("ack latency, %s, %d inputs at %.0f Hz, server real time 1 kHz:\n", k.c_str(), s.inputs, s.input_rate_hz);
+        print_human(r);
+      }
+    }
+    if (which == "flood") {
+      auto r = bench_flood(s, k);
+      failed = failed || r.contains("error");
+      all["flood"][k] = r;
+      if (!s.json) {
+        std::printf("flood, %s, %d publishers for %.0f s + one client at %.0f Hz, server real time 1 kHz:\n", k.c_str(),
+                    s.flooders, s.flood_seconds, s.good_rate_hz);
         print_human(r);
       }
     }

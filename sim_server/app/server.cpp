@@ -28,8 +28,9 @@
 namespace tunesim::app {
 
 namespace {
-constexpr size_t kMaxCommandQueue = 20000;     // inputs beyond this are dropped (counted)
 constexpr size_t kMaxTrackedClients = 100000;  // input sequence state kept per client id
+constexpr int kInputTransportQueue = 1024;     // ~2 ms of bus-thread work: older arrivals are dropped
+constexpr int kRequestTransportQueue = 256;
 
 RunMode run_mode_from(const std::string& s) {
   if (s == "factor") return RunMode::Factor;
@@ -72,6 +73,7 @@ std::string Server::init() {
 
   World world = make_world(*track_, tuning_.initial_physics());
   loop_ = std::make_unique<SimLoop>(std::move(world), *track_, clock_);
+  init_admission();
   loop_->add_publisher(this);
   loop_->set_run_mode(run_mode_from(options_.mode), options_.factor);
   if (options_.start_paused) loop_->pause();
@@ -84,11 +86,16 @@ std::string Server::init() {
   if (auto e = init_frames(); !e.empty()) log_warn("frames disabled: " + e);
 
   auto ok = [](int id) { return id >= 0; };
-  if (!ok(bus_->subscribe(channel("INPUT"), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); })) ||
-      !ok(bus_->subscribe(channel("REQUEST"), [this](const transport::ReceivedMessage& m) { on_request_bytes(m); })) ||
+  const int input_sub = bus_->subscribe(channel("INPUT"), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); });
+  const int request_sub =
+      bus_->subscribe(channel("REQUEST"), [this](const transport::ReceivedMessage& m) { on_request_bytes(m); });
+  if (!ok(input_sub) || !ok(request_sub) ||
       !ok(bus_->subscribe(channel("FRAME_REQUEST"),
                           [this](const transport::ReceivedMessage& m) { on_frame_request_bytes(m); })))
     return "transport: cannot subscribe to the server's channels";
+  // What waits in the transport for the bus thread is bounded in count (so in age) per channel.
+  bus_->set_queue_capacity(input_sub, kInputTransportQueue);
+  bus_->set_queue_capacity(request_sub, kRequestTransportQueue);
   {
     std::lock_guard<std::mutex> lock(summary_mutex_);
     summary_.tick = loop_->world().tick;
@@ -219,7 +226,7 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
         err = "input_t.seq = " + std::to_string(in.seq) + " must be greater than the last seq " +
               std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)";
       } else {
-        if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.dropped += in.seq - it->second - 1;
+        if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.drop("seq_gap.INPUT", in.seq - it->second - 1);
         if (it == last_input_seq_.end() && last_input_seq_.size() >= kMaxTrackedClients) last_input_seq_.clear();
         last_input_seq_[in.client_id] = in.seq;
       }
@@ -232,32 +239,7 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
     publish_ack(in.client_id, in.seq, false, -1, err);
     return;
   }
-  if (loop_->queue_depth() > kMaxCommandQueue) {
-    ++stats_.dropped;
-    publish_ack(in.client_id, in.seq, false, -1, "server command queue is full (" + std::to_string(kMaxCommandQueue) +
-                                                     " commands): input dropped");
-    return;
-  }
-  loop_->post([this, in = std::move(in)](SimLoop& loop) {
-    TickInputs& live = loop.live_inputs();
-    if (live.events.size() + in.events.size() > kMaxEventsPerTick) {  // held while paused; history keeps 255
-      ++stats_.rejected;
-      publish_ack(in.client_id, in.seq, false, -1,
-                  "input_t.events: " + std::to_string(live.events.size()) + " events already wait for the next tick; at most " +
-                      std::to_string(kMaxEventsPerTick) + " per tick (step or play first)");
-      return;
-    }
-    const int mask = static_cast<uint8_t>(in.value_mask);
-    if (mask & tunesim::input_t::THROTTLE) live.values.throttle = in.throttle;
-    if (mask & tunesim::input_t::BRAKE) live.values.brake = in.brake;
-    if (mask & tunesim::input_t::STEER) live.values.steer = in.steer;
-    if (mask & tunesim::input_t::HANDBRAKE) live.values.handbrake = in.handbrake;
-    for (int8_t e : in.events) live.events.push_back(static_cast<InputEvent>(e));
-    ++stats_.inputs_applied;
-    when_applied(loop, [this, id = in.client_id, seq = in.seq](uint64_t tick) {
-      publish_ack(id, seq, true, static_cast<int64_t>(tick), "");
-    });
-  });
+  admit_input(std::move(in), m.receive_time_ns);
 }
 
 // ---------------------------------------------------------------- REQUEST
@@ -277,6 +259,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
     return;
   }
   stats_.saw_client(r.client_id);
+  if (!admit_request(m, r)) return;
   tunesim::reply_t cached;
   switch (replies_.begin(r.client_id, r.request_id, &cached)) {
     case ReplyCache::Lookup::Pending:
@@ -336,7 +319,15 @@ void Server::publish_sim_event(int16_t kind, const char* name, double value, con
   e.text = text;
   ev.events.push_back(e);
   ev.count = 1;
-  if (auto err = transport::publish_message(*bus_, channel("EVENTS"), ev); !err.empty()) log_warn(err);
+  publish_events(std::move(ev));
+}
+
+void Server::publish_events(tunesim::events_t&& ev) {
+  // At most 100 EVENTS messages per second, whatever the car or a client does (event_budget.hpp).
+  auto out = event_budget_.offer(std::move(ev), transport::monotonic_ns());
+  if (auto n = event_budget_.take_dropped(); n > 0) stats_.drop("events_over_budget", n);
+  if (!out) return;
+  if (auto err = transport::publish_message(*bus_, channel("EVENTS"), *out); !err.empty()) log_warn(err);
 }
 
 void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickReport& report) {
@@ -346,7 +337,7 @@ void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickR
   if (!report.events.empty()) {
     tunesim::events_t ev;
     fill_events(w, report, ev);
-    if (auto e = transport::publish_message(*bus_, channel("EVENTS"), ev); !e.empty()) log_warn(e);
+    publish_events(std::move(ev));
   }
   bool reset = false;
   for (InputEvent e : applied.events) reset = reset || e == InputEvent::ResetCar;
@@ -387,6 +378,9 @@ void Server::on_update(const SimLoop& loop) {
     pending_steps_.swap(still);
   }
   if (force_state_) publish_state(loop);
+  if (event_budget_.held() > 0)
+    if (auto held = event_budget_.flush(transport::monotonic_ns()))
+      if (auto e = transport::publish_message(*bus_, channel("EVENTS"), *held); !e.empty()) log_warn(e);
   std::lock_guard<std::mutex> lock(summary_mutex_);
   summary_.tick = tick;
   summary_.tick_dt_s = loop.world().params.tick_dt_s;

@@ -14,12 +14,15 @@
 #include <thread>
 #include <vector>
 
+#include <tunesim/events_t.hpp>
 #include <tunesim/frame_request_t.hpp>
 #include <tunesim/input_t.hpp>
 #include <tunesim/reply_t.hpp>
 #include <tunesim/request_t.hpp>
 #include <tunesim/status_t.hpp>
 
+#include "sim_server/app/event_budget.hpp"
+#include "sim_server/app/input_admission.hpp"
 #include "sim_server/app/reply_cache.hpp"
 #include "sim_server/app/server_options.hpp"
 #include "sim_server/app/server_stats.hpp"
@@ -68,6 +71,7 @@ class Server final : public TickPublisher {
   void at_end_of_update(std::function<void(const SimLoop&)> fn) { end_of_update_.push_back(std::move(fn)); }
   void request_state_publish() { force_state_ = true; }   // sim thread
   void publish_sim_event(int16_t kind, const char* name, double value, const std::string& text);  // sim thread
+  void publish_events(tunesim::events_t&& ev);  // sim thread, within the EVENTS budget
 
  private:
   void on_input_bytes(const transport::ReceivedMessage& m);
@@ -80,6 +84,13 @@ class Server final : public TickPublisher {
   void publish_tuning();
   tunesim::status_t collect_status(bool take_window);
   void publish_ack(const std::string& client_id, int64_t seq, bool ok, int64_t tick, const std::string& error);
+  // admitted_inputs.cpp: after decode + validation + authentication
+  void init_admission();
+  void admit_input(tunesim::input_t&& in, int64_t receive_ns);         // bus thread
+  void drain_admitted_inputs(SimLoop& loop);                           // sim thread
+  void apply_input(SimLoop& loop, const tunesim::input_t& in);         // sim thread
+  bool admit_request(const transport::ReceivedMessage& m, const tunesim::request_t& r);  // false: answered busy / dropped
+  void reply_busy(const tunesim::request_t& r, const std::string& why);
 
   ServerOptions options_;
   int state_every_ = 10;
@@ -108,6 +119,12 @@ class Server final : public TickPublisher {
 
   // transport thread only
   std::map<std::string, int64_t> last_input_seq_;
+  // admitted_inputs.cpp
+  std::unique_ptr<InputAdmission> admission_;
+  std::unique_ptr<ClientBuckets> request_buckets_;
+  std::unique_ptr<ClientBuckets> busy_reply_buckets_;
+  std::atomic<bool> drain_posted_{false};
+  std::vector<InputAdmission::Item> admitted_;  // sim thread scratch
 
   // sim thread only
   struct PendingStep {
@@ -125,6 +142,7 @@ class Server final : public TickPublisher {
   bool tick_callback_armed_ = false;                          // sim thread
   bool end_callback_armed_ = false;                           // sim thread
   bool force_state_ = true;
+  EventBudget event_budget_;  // sim thread
   uint64_t last_state_tick_ = UINT64_MAX;
 
   // sim -> status thread

@@ -45,6 +45,11 @@ class ServerStats {
   std::atomic<int64_t> rejected{0};
   std::atomic<int64_t> dropped{0};
   ReasonCounters reasons;  // the same messages as malformed / rejected / dropped, by reason
+  // n messages dropped for reason: the dropped total and its reason together.
+  void drop(const std::string& reason, int64_t n = 1) {
+    dropped += n;
+    reasons.add(reason, n);
+  }
 
   // Sim thread: one lateness sample per rate-limited tick.
   void add_lateness_ns(int64_t ns);

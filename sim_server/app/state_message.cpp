@@ -1,6 +1,7 @@
 #include "sim_server/app/state_message.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace tunesim::app {
 
@@ -69,6 +70,11 @@ void fill_state(const SimLoop& loop, const StateExtras& extras, tunesim::state_t
   s.damper_clamp_hits = static_cast<int64_t>(w.car.counters.damper_clamp_hits);
   s.blocker_hits = static_cast<int64_t>(w.car.counters.blocker_hits);
   s.blocker_contact = w.car.counters.blocker_contact;
+  s.newton_failure_ticks = static_cast<int64_t>(w.events.newton_failure_ticks);
+  s.grip_loss_ticks = static_cast<int64_t>(w.events.grip_loss_ticks);
+  s.damper_clamp_ticks = static_cast<int64_t>(w.events.damper_clamp_ticks);
+  s.blocker_contact_ticks = static_cast<int64_t>(w.events.blocker_contact_ticks);
+  s.events_folded = static_cast<int64_t>(w.events.events_folded);
 }
 
 const char* event_name(SimEventKind kind) {
@@ -82,6 +88,9 @@ const char* event_name(SimEventKind kind) {
     case SimEventKind::CarReset: return "CAR_RESET";
     case SimEventKind::TuningApplied: return "TUNING_APPLIED";
     case SimEventKind::StateNotFinite: return "STATE_NOT_FINITE";
+    case SimEventKind::NewtonConverged: return "NEWTON_CONVERGED";
+    case SimEventKind::DamperClampEnded: return "DAMPER_CLAMP_ENDED";
+    case SimEventKind::BlockerContactEnded: return "BLOCKER_CONTACT_ENDED";
   }
   return "UNKNOWN";
 }
@@ -98,6 +107,9 @@ void fill_events(const World& world, const TickReport& report, tunesim::events_t
     m.name = event_name(e.kind);
     m.wheel = e.wheel;
     m.value = e.value;
+    if (e.kind == SimEventKind::NewtonConverged || e.kind == SimEventKind::GripRegained ||
+        e.kind == SimEventKind::DamperClampEnded || e.kind == SimEventKind::BlockerContactEnded)
+      m.text = "{\"ticks\":" + std::to_string(static_cast<int64_t>(e.value)) + "}";  // how long it lasted
     out.events.push_back(std::move(m));
   }
   out.count = static_cast<int32_t>(out.events.size());

@@ -1,5 +1,6 @@
 #include "sim_server/core/sim_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -42,8 +43,9 @@ void SimLoop::drain_commands() {
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     if (queue_.empty()) return;
-    draining_.assign(std::make_move_iterator(queue_.begin()), std::make_move_iterator(queue_.end()));
-    queue_.clear();
+    const size_t n = std::min(queue_.size(), max_commands_per_update_);
+    draining_.assign(std::make_move_iterator(queue_.begin()), std::make_move_iterator(queue_.begin() + static_cast<std::ptrdiff_t>(n)));
+    queue_.erase(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(n));
   }
   for (auto& cmd : draining_) {
     cmd(*this);

@@ -63,9 +63,14 @@ class SimLoop {
 
   SimLoop(World world, const Track& track, Clock& clock);
 
-  // Thread-safe. Runs cmd on the sim thread at the start of the next update.
+  // Thread-safe. Runs cmd on the sim thread at the start of the next update (or a later one
+  // when more than max_commands_per_update() wait: order is kept, the tick is never held up).
   void post(Command cmd);
   size_t queue_depth() const;
+  // Bound on the commands one update runs, so a burst cannot stretch one tick (>= 1).
+  static constexpr size_t kDefaultMaxCommandsPerUpdate = 512;
+  void set_max_commands_per_update(size_t n) { max_commands_per_update_ = n < 1 ? 1 : n; }
+  size_t max_commands_per_update() const { return max_commands_per_update_; }
 
   // Sim thread. One pass of the pipeline; returns the number of ticks simulated (0 or 1).
   int update();
@@ -112,6 +117,7 @@ class SimLoop {
   std::condition_variable queue_cv_;
   std::deque<Command> queue_;
   std::vector<Command> draining_;
+  size_t max_commands_per_update_ = kDefaultMaxCommandsPerUpdate;
 
   TickInputs live_;
   TickReport report_;

@@ -20,12 +20,16 @@ enum class SimEventKind : uint8_t {
   GearShift = 1,      // value = new gear
   BlockerHit = 2,     // value = impact normal speed, m/s
   GripLost = 3,       // wheel started sliding; value = slip speed, m/s
-  GripRegained = 4,
+  GripRegained = 4,   // after coalescing (event_coalescer.hpp): value = ticks the slide lasted
   DamperClamp = 5,    // a runtime clamp bound (damper, brake); value = requested / allowed
   NewtonNotConverged = 6,  // value = iterations used
   CarReset = 7,
   TuningApplied = 8,
   StateNotFinite = 9,  // the integration produced NaN / Inf (e.g. a forced unstable tuning): car reset
+  // Ends of coalesced conditions (event_coalescer.hpp): value = ticks the condition lasted.
+  NewtonConverged = 10,
+  DamperClampEnded = 11,
+  BlockerContactEnded = 12,
 };
 const char* to_string(SimEventKind k);
 

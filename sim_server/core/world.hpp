@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim_server/core/event_coalescer.hpp"
 #include "sim_server/core/input.hpp"
 #include "sim_server/physics/car_state.hpp"
 
@@ -30,6 +31,7 @@ struct World {
   InputValues input;     // values applied on the last tick
   PhysicsParams params;  // tuning in force
   TrailState trails;
+  EventCoalescerState events;  // running conditions behind EVENTS' start / end reports
 };
 
 template <class V>

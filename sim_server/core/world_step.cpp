@@ -17,6 +17,9 @@ const char* to_string(SimEventKind k) {
     case SimEventKind::CarReset: return "car_reset";
     case SimEventKind::TuningApplied: return "tuning_applied";
     case SimEventKind::StateNotFinite: return "state_not_finite";
+    case SimEventKind::NewtonConverged: return "newton_converged";
+    case SimEventKind::DamperClampEnded: return "damper_clamp_ended";
+    case SimEventKind::BlockerContactEnded: return "blocker_contact_ended";
   }
   return "unknown";
 }
@@ -78,6 +81,7 @@ void step_world(World& world, const Track& track, const TickInputs& inputs, Tick
   }
   ++world.tick;
   if (world.tick % kTrailSampleTicks == 0) record_trails(world);
+  coalesce_events(world.events, world.tick, world.params.tick_dt_s, world.car.counters.blocker_contact, report);
 }
 
 }  // namespace tunesim

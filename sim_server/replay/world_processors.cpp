@@ -48,6 +48,8 @@ void register_world_processors(SnapshotRegistry& r) {
                      [](World& w) -> PhysicsParams& { return w.params; });
   add<TrailState>(r, "trails", "wheel trail tracer ring buffers", plain_layout<TrailState>(),
                   [](World& w) -> TrailState& { return w.trails; });
+  add<EventCoalescerState>(r, "events", "running conditions behind EVENTS' start / end reports",
+                           plain_layout<EventCoalescerState>(), [](World& w) -> EventCoalescerState& { return w.events; });
 }
 
 }  // namespace tunesim

@@ -16,7 +16,8 @@ struct ReceivedMessage {
   std::string_view channel;
   const uint8_t* data = nullptr;
   size_t size = 0;
-  int64_t receive_time_ns = 0;  // CLOCK_MONOTONIC when the bus thread got it
+  int64_t receive_time_ns = 0;  // CLOCK_MONOTONIC when it reached this host (LCM: the kernel's
+                                // stamp; DDS: when taken), so queueing delay counts in its age
 };
 
 using Handler = std::function<void(const ReceivedMessage&)>;
@@ -32,6 +33,9 @@ class Bus {
   // pattern: ECMAScript regex that must match the whole channel name (as LCM does).
   virtual SubscriptionId subscribe_pattern(const std::string& pattern, Handler handler) = 0;
   virtual void unsubscribe(SubscriptionId id) = 0;
+  // Bounds the messages waiting for this subscription's handler; beyond it the transport drops
+  // new arrivals (LCM: per subscription; DDS: reader history, shared by its QoS class). > 0.
+  virtual void set_queue_capacity(SubscriptionId id, int messages) {}
   // Starts the receive thread. Empty on success, else why it failed.
   virtual std::string start() = 0;
   // Stops and joins the receive thread (returns within ~100 ms); no handler runs afterwards.

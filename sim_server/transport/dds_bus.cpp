@@ -10,6 +10,8 @@
 namespace tunesim::transport {
 
 namespace {
+constexpr int32_t kDdsReaderMaxSamples = 65536;
+
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string("dds: ") + what + " failed: " + dds_strretcode(rc);
 }
@@ -108,6 +110,9 @@ void DdsBus::ensure_reader(DdsQosClass c) {
   const int i = static_cast<int>(c);
   if (readers_[i] > 0 || participant_ <= 0) return;
   dds_qos_t* q = make_qos(c);
+  // KEEP_ALL readers hold at most this many samples not yet taken: memory stays bounded under
+  // a flood (reliable writers then wait, at most their blocking time, instead of growing it).
+  if (c == DdsQosClass::Reliable) dds_qset_resource_limits(q, kDdsReaderMaxSamples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   const dds_entity_t r = dds_create_reader(participant_, topics_[i], q, nullptr);
   dds_delete_qos(q);
   if (r < 0) return;

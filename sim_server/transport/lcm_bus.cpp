@@ -3,6 +3,7 @@
 #include <lcm/lcm.h>
 #include <time.h>
 
+#include <algorithm>
 #include <fstream>
 #include <regex>
 
@@ -45,6 +46,20 @@ struct LcmBus::Subscription {
 };
 
 namespace {
+int64_t realtime_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000LL + ts.tv_nsec / 1000;
+}
+// LCM stamps each datagram with the wall time it reached the socket (SO_TIMESTAMP); its age
+// moved onto CLOCK_MONOTONIC includes the wait in LCM's queue. Clamped to [now - 60 s, now].
+int64_t receive_monotonic_ns(int64_t recv_utime) {
+  const int64_t now = monotonic_ns();
+  const int64_t age_us = realtime_us() - recv_utime;
+  if (recv_utime <= 0 || age_us <= 0) return now;
+  return now - std::min<int64_t>(age_us, 60'000'000) * 1000;
+}
+
 void on_lcm_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
   auto* sub = static_cast<LcmBus::Subscription*>(user);
   if (!sub->active.load()) return;
@@ -52,7 +67,7 @@ void on_lcm_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
   m.channel = channel;
   m.data = static_cast<const uint8_t*>(rbuf->data);
   m.size = rbuf->data_size;
-  m.receive_time_ns = monotonic_ns();
+  m.receive_time_ns = receive_monotonic_ns(rbuf->recv_utime);
   sub->handler(m);
 }
 }  // namespace
@@ -116,6 +131,17 @@ void LcmBus::unsubscribe(SubscriptionId id) {
     it->second->lcm_sub = nullptr;
   }
   if (lcm_sub) lcm_unsubscribe(lcm_, lcm_sub);
+}
+
+void LcmBus::set_queue_capacity(SubscriptionId id, int messages) {
+  lcm_subscription_t* lcm_sub = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = subs_.find(id);
+    if (it != subs_.end()) lcm_sub = it->second->lcm_sub;
+  }
+  // Outside mutex_, as in subscribe_pattern (LCM takes its own lock).
+  if (lcm_sub && messages > 0) lcm_subscription_set_queue_capacity(lcm_sub, messages);
 }
 
 std::string LcmBus::start() {

@@ -31,6 +31,7 @@ class LcmBus final : public Bus {
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
   SubscriptionId subscribe_pattern(const std::string& pattern, Handler handler) override;
   void unsubscribe(SubscriptionId id) override;
+  void set_queue_capacity(SubscriptionId id, int messages) override;
   std::string start() override;
   void stop() override;
   std::string kind() const override { return "lcm"; }

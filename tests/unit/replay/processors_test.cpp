@@ -38,7 +38,7 @@ TEST(Crc32, KnownValues) {
 
 TEST(Processors, RegistryHasEveryWorldComponent) {
   const auto& r = Env::get().registry;
-  for (const char* name : {"tick", "chassis", "wheels", "drivetrain", "counters", "input", "tuning", "trails"})
+  for (const char* name : {"tick", "chassis", "wheels", "drivetrain", "counters", "input", "tuning", "trails", "events"})
     EXPECT_GE(r.find(name), 0) << name;
   SnapshotRegistry again;
   register_world_processors(again);

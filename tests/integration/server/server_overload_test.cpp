@@ -1,0 +1,191 @@
+// Through the real daemon, under load: a flood of INPUT from two publishers neither starves a
+// well-behaved client nor leaves stale control behind, drops are counted by reason, memory
+// stays bounded; and a car pinned against a blocker does not flood EVENTS.
+// Bounds are properties a correct server meets on a loaded 2-core machine with wide margin;
+// the exact figures are measured by `tunesim-server-bench flood`.
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "server_fixture.hpp"
+
+namespace tunesim::testing {
+namespace {
+
+using R = tunesim::request_t;
+constexpr int64_t kMs = 1'000'000;
+
+double rss_mib(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return -1;
+}
+
+class OverloadTest : public ServerTest {};
+
+TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl) {
+  Start(15);
+  const std::string flood_prefix = "flood-" + std::to_string(::getpid()) + "-";
+  std::mutex m;
+  std::map<int64_t, int64_t> good_sent, good_acked;  // seq -> monotonic ns
+  int64_t flood_end_ns = 0, last_flood_ack_ns = 0, flood_acks = 0;
+  c().bus().subscribe(c().channel("INPUT_ACK"), [&](const transport::ReceivedMessage& msg) {
+    tunesim::input_ack_t a;
+    if (!transport::decode_message(msg, a) || !a.ok) return;
+    std::lock_guard<std::mutex> lock(m);
+    if (a.client_id == c().client_id()) good_acked.emplace(a.seq, msg.receive_time_ns);
+    if (a.client_id.rfind(flood_prefix, 0) == 0) {
+      ++flood_acks;
+      last_flood_ack_ns = std::max(last_flood_ack_ns, msg.receive_time_ns);
+    }
+  });
+  std::this_thread::sleep_for(300ms);
+  auto before = c().status();
+  ASSERT_TRUE(before);
+  const double rss_before = rss_mib(server_->pid());
+
+  // The well-behaved client: 100 Hz for 0.5 s before, 5 s during and 1 s after the flood.
+  std::atomic<bool> flooding{true};
+  std::thread good([&] {
+    auto next = Clock::now();
+    for (int i = 0; i < 650; ++i) {
+      std::this_thread::sleep_until(next);
+      next += 10ms;
+      auto in = c().make_input();
+      in.value_mask = tunesim::input_t::THROTTLE;
+      in.throttle = 0.1;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        good_sent[in.seq] = transport::monotonic_ns();
+      }
+      c().send_input(in);
+    }
+  });
+  std::this_thread::sleep_for(500ms);
+  // Two flooders, each on its own bus, as fast as they can for 5 s (bounded in count too).
+  std::vector<std::thread> flooders;
+  std::atomic<int64_t> flood_sent{0};
+  for (int k = 0; k < 2; ++k)
+    flooders.emplace_back([&, k] {
+      std::string err;
+      auto bus = transport::make_bus(ep_.options(), &err);
+      if (!bus) return;
+      tunesim::input_t in{};
+      in.client_id = flood_prefix + std::to_string(k);
+      in.value_mask = tunesim::input_t::THROTTLE;
+      const auto end = Clock::now() + 5s;
+      for (int64_t n = 0; n < 3'000'000 && Clock::now() < end; ++n) {
+        in.seq = n;
+        in.throttle = (n % 10) / 10.0;
+        transport::publish_message(*bus, c().channel("INPUT"), in);
+        ++flood_sent;
+      }
+    });
+  for (auto& t : flooders) t.join();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    flood_end_ns = transport::monotonic_ns();
+  }
+  flooding = false;
+  good.join();
+  std::this_thread::sleep_for(1000ms);
+  const double rss_after = rss_mib(server_->pid());
+  auto after = c().status();
+  ASSERT_TRUE(after);
+  ASSERT_TRUE(server_->running());
+
+  std::lock_guard<std::mutex> lock(m);
+  // Every input of the well-behaved client is applied and acknowledged, none later than 1 s.
+  int64_t missing = 0, slow = 0;
+  for (auto& [seq, t0] : good_sent) {
+    auto it = good_acked.find(seq);
+    if (it == good_acked.end()) ++missing;
+    else if (it->second - t0 > 1000 * kMs) ++slow;
+  }
+  std::printf("flood: %lld inputs sent by 2 flooders, %lld applied; good client %zu sent, %lld missing, %lld slower than 1 s\n",
+              static_cast<long long>(flood_sent.load()), static_cast<long long>(flood_acks), good_sent.size(),
+              static_cast<long long>(missing), static_cast<long long>(slow));
+  EXPECT_EQ(missing, 0);
+  EXPECT_EQ(slow, 0);
+  // Nothing of the flood is applied more than 0.5 s after it ended.
+  EXPECT_LT(last_flood_ack_ns - flood_end_ns, 500 * kMs);
+  // The flood was throttled, and every drop is counted by reason: the reasons sum to the totals.
+  EXPECT_GT(after->dropped_messages, before->dropped_messages);
+  int64_t reasons = 0;
+  for (int64_t n : after->reason_counts) reasons += n;
+  EXPECT_EQ(reasons, after->malformed_messages + after->rejected_messages + after->dropped_messages);
+  EXPECT_LT(after->inputs_applied - before->inputs_applied, flood_sent.load() + 650);
+  // Memory stays bounded.
+  std::printf("RSS %.1f MiB before, %.1f MiB after\n", rss_before, rss_after);
+  EXPECT_LT(rss_after - rss_before, 50.0);
+}
+
+// A plane with a large bollard 10 m ahead of the start: throttle held pins the car against it.
+std::string write_pin_track() {
+  const std::string path = "/tmp/tunesim-pin-track-" + std::to_string(::getpid()) + ".toml";
+  std::ofstream f(path);
+  f << "name = \"pin\"\ntype = \"plane\"\n[[bollard]]\nu_m = 10.0\nv_m = 0.0\nradius_m = 1.0\nheight_m = 1.0\n";
+  return path;
+}
+
+TEST_P(OverloadTest, ACarPinnedAgainstABlockerReportsStartAndEndNotEveryTick) {
+  const std::string track = write_pin_track();
+  Start(16, {"--track", track});
+  auto in = c().make_input();
+  in.value_mask = tunesim::input_t::THROTTLE;
+  in.throttle = 0.6;
+  c().send_input(in);
+  ASSERT_TRUE(c().wait_ack(in.seq));
+  // Pinned against the bollard for 5 s after the hit.
+  auto hit = c().wait_for<tunesim::state_t>(c().states_, [](const tunesim::state_t& s) { return s.blocker_contact; }, 8000ms);
+  ASSERT_TRUE(hit) << "the car never reached the bollard";
+  const size_t events_from = c().count(c().events_);
+  const auto t0 = Clock::now();
+  std::this_thread::sleep_for(5s);
+  const double pinned_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  auto pinned = LatestState();
+  ASSERT_TRUE(pinned);
+  EXPECT_TRUE(pinned->blocker_contact);
+  EXPECT_GT(pinned->blocker_contact_ticks, 4000);  // STATE carries the condition's ticks
+  // Reset: every running condition ends at once, with its tick count.
+  auto reset = c().make_input();
+  reset.value_mask = tunesim::input_t::THROTTLE;
+  reset.throttle = 0;
+  reset.events = {tunesim::input_t::EVENT_RESET_CAR};
+  reset.event_count = 1;
+  c().send_input(reset);
+  ASSERT_TRUE(c().wait_ack(reset.seq));
+  std::this_thread::sleep_for(500ms);
+
+  const auto all = c().snapshot(c().events_);
+  const size_t during = std::min(all.size(), c().count(c().events_)) - events_from;
+  std::printf("EVENTS messages while pinned: %zu in %.1f s\n", during, pinned_s);
+  EXPECT_LE(static_cast<double>(during), 100.0 * pinned_s + 10);  // the budget: 100/s after a burst of 10
+  bool start = false, end = false;
+  int64_t end_ticks = 0;
+  for (const auto& ev : all)
+    for (const auto& e : ev.events) {
+      start = start || e.name == "BLOCKER_HIT";
+      if (e.name == "BLOCKER_CONTACT_ENDED") {
+        end = true;
+        end_ticks = static_cast<int64_t>(e.value);
+        EXPECT_NE(e.text.find("\"ticks\":" + std::to_string(end_ticks)), std::string::npos) << e.text;
+      }
+    }
+  EXPECT_TRUE(start);
+  EXPECT_TRUE(end);
+  EXPECT_GT(end_ticks, 4000) << "the contact lasted the 5 s pinned";
+  // No condition is reported once per tick: each kind-and-wheel starts at most a few times.
+  std::map<std::pair<std::string, int>, int> starts;
+  for (size_t i = events_from; i < all.size(); ++i)
+    for (const auto& e : all[i].events) ++starts[{e.name, e.wheel}];
+  for (auto& [k, n] : starts) EXPECT_LT(n, 50) << k.first << " wheel " << k.second;
+  std::remove(track.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Lcm, OverloadTest, ::testing::Values(std::string("lcm")), TransportName);
+
+}  // namespace
+}  // namespace tunesim::testing
