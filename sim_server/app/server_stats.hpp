@@ -35,6 +35,13 @@ class ReasonCounters {
   std::map<std::string, int64_t> counts_;
 };
 
+// counter += n, stopping at INT64_MAX (a spoofed seq gap must not wrap the count).
+inline void add_saturating(std::atomic<int64_t>& counter, int64_t n) {
+  int64_t cur = counter.load();
+  while (!counter.compare_exchange_weak(cur, n > INT64_MAX - cur ? INT64_MAX : cur + n)) {
+  }
+}
+
 class ServerStats {
  public:
   std::atomic<int64_t> messages_received{0};
@@ -45,6 +52,11 @@ class ServerStats {
   std::atomic<int64_t> rejected{0};
   std::atomic<int64_t> dropped{0};
   ReasonCounters reasons;  // the same messages as malformed / rejected / dropped, by reason
+  // n messages dropped for reason: the dropped total and its reason together.
+  void drop(const std::string& reason, int64_t n = 1) {
+    add_saturating(dropped, n);
+    reasons.add(reason, n);
+  }
 
   // Sim thread: one lateness sample per rate-limited tick.
   void add_lateness_ns(int64_t ns);
