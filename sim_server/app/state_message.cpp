@@ -75,6 +75,14 @@ void fill_state(const SimLoop& loop, const StateExtras& extras, tunesim::state_t
   s.damper_clamp_ticks = static_cast<int64_t>(w.events.damper_clamp_ticks);
   s.blocker_contact_ticks = static_cast<int64_t>(w.events.blocker_contact_ticks);
   s.events_folded = static_cast<int64_t>(w.events.events_folded);
+  s.clamp_count = kClampCount;
+  for (int i = 0; i < kClampCount; ++i) {
+    const ClampCounter& c = w.car.counters.clamps[i];
+    s.clamp_names.push_back(clamp_name(static_cast<ClampName>(i)));
+    s.clamp_ticks.push_back(static_cast<int64_t>(c.ticks));
+    s.clamp_requested_n_s_per_m.push_back(c.requested);
+    s.clamp_allowed_n_s_per_m.push_back(c.allowed);
+  }
 }
 
 const char* event_name(SimEventKind kind) {

@@ -2,6 +2,7 @@
 
 #include <type_traits>
 
+#include "sim_server/physics/tyre.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
 
 namespace tunesim {
@@ -129,6 +130,14 @@ json solve_result_to_json(const DesignerParams& designer, const SolveResult& res
                       {"binds", c.binds}});
   }
   out["damper_clamps"] = clamps;
+  // The tread's low-speed slip dampers C / v_low (sim_server/physics/tyre.hpp): a binding one
+  // limits only how fast a deflection settles at walking pace, never grip at speed.
+  const TreadCoefficients tread = tread_coefficients(p, p.tick_dt_s);
+  json slopes = json::array();
+  for (const auto& [name, c] : {std::pair{"tyre_longitudinal_slope", tread.damper_x}, std::pair{"tyre_lateral_slope", tread.damper_y}})
+    slopes.push_back({{"clamp", name}, {"requested_n_s_per_m", c.requested}, {"limit_n_s_per_m", c.allowed},
+                      {"effective_n_s_per_m", c.effective}, {"binds", c.binds}});
+  out["tyre_slope_clamps"] = slopes;
   const auto& st = result.stability;
   out["stability"] = {{"rk4_real_axis_limit", kRk4RealAxisLimit},
                       {"naive_undamped_bound", kNaiveUndampedBound},

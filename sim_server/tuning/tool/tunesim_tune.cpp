@@ -16,6 +16,7 @@
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/config/tuning_json.hpp"
 #include "sim_server/demo/lap_run.hpp"
+#include "sim_server/physics/tyre.hpp"
 #include "sim_server/tuning/clearance.hpp"
 #include "sim_server/tuning/limit_advice.hpp"
 #include "sim_server/tuning/mode_damping.hpp"
@@ -96,6 +97,13 @@ void print_human(const std::string& file, const SolveResult& r) {
     std::printf("  %-44s requested %.6g, limit %.6g N s/m (m_eff %.6g kg): %s\n", c.parameter.c_str(),
                 c.requested_n_s_per_m, c.limit_n_s_per_m, c.effective_mass_kg, c.binds ? "BINDS" : "free");
   }
+  // The tread's low-speed slip dampers: binding limits only the settling of a tread deflection at
+  // walking pace (sim_server/physics/tyre.hpp), never grip at speed.
+  const TreadCoefficients tread = tread_coefficients(p, p.tick_dt_s);
+  for (const auto& [name, c] : {std::pair{"tyre_longitudinal_slope (C_x / v_low)", tread.damper_x},
+                                std::pair{"tyre_lateral_slope (C_a / v_low)", tread.damper_y}})
+    std::printf("  %-44s requested %.6g, limit %.6g N s/m: %s\n", name, c.requested, c.allowed,
+                c.binds ? "BINDS (tread settling at low speed only; grip is not limited)" : "free");
   std::printf("\nstability of the quarter car under RK4 (|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1, z = lambda dt)\n");
   print_regime("requested", r.stability.requested.normal);
   print_regime("requested", r.stability.requested.compressed);
