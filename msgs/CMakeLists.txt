@@ -54,3 +54,18 @@ if(Java_FOUND AND EXISTS ${LCM_JAR})
 else()
   message(STATUS "msgs: no JDK or ${LCM_JAR}; tunesim-types.jar is not built")
 endif()
+
+# tunesim_msgs_schema: the schemas embedded as text and read at run time (msgs/lcm_schema.hpp):
+# the checked path every decode of received bytes takes first, and `tunesim spy`'s decoder.
+set(_schema_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_lcm_schemas.cpp)
+add_custom_command(OUTPUT ${_schema_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${_schema_cpp} -DSCHEMA_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_schemas.cmake
+  DEPENDS ${_lcm_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_schemas.cmake
+  COMMENT "Embedding msgs/*.lcm for the checked decoder")
+add_library(tunesim_msgs_schema STATIC ${_schema_cpp}
+  ${CMAKE_CURRENT_SOURCE_DIR}/lcm_schema.cpp ${CMAKE_CURRENT_SOURCE_DIR}/embedded_schema.cpp)
+target_include_directories(tunesim_msgs_schema PUBLIC ${_repo_root})
+target_link_libraries(tunesim_msgs_schema PUBLIC nlohmann_json::nlohmann_json)
+set_target_properties(tunesim_msgs_schema PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(tunesim_msgs INTERFACE tunesim_msgs_schema)

@@ -1,22 +1,15 @@
 # The `tunesim` command-line client. tunesim_cli_core (script format, request/input parsing,
 # run-time LCM schema decoding, spy and lap statistics) needs no transport and is unit tested;
 # tunesim_cli adds the connection and the subcommands; main.cpp is the executable.
-set(_schema_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_lcm_schemas.cpp)
-file(GLOB _lcm_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/msgs/*.lcm)
-add_custom_command(OUTPUT ${_schema_cpp}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${_schema_cpp} -DSCHEMA_DIR=${CMAKE_SOURCE_DIR}/msgs
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_schemas.cmake
-  DEPENDS ${_lcm_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_schemas.cmake
-  COMMENT "Embedding msgs/*.lcm for tunesim spy")
-
-set(_core_names lcm_schema embedded_schema request_spec input_spec script_format lap_summary spy_stats)
-set(_core_srcs ${_schema_cpp})
+# The run-time schema decoder (lcm_schema.hpp) is msgs/'s tunesim_msgs_schema.
+set(_core_names request_spec input_spec script_format lap_summary spy_stats)
+set(_core_srcs "")
 foreach(n ${_core_names})
   list(APPEND _core_srcs ${CMAKE_CURRENT_SOURCE_DIR}/${n}.cpp)
 endforeach()
 add_library(tunesim_cli_core STATIC ${_core_srcs})
 target_include_directories(tunesim_cli_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(tunesim_cli_core PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(tunesim_cli_core PUBLIC tunesim_msgs_schema nlohmann_json::nlohmann_json)
 
 if(NOT TARGET tunesim_msgs OR NOT TARGET tunesim_transport)
   message(STATUS "clients/cli: msgs or transport missing; the tunesim executable is not built")

@@ -13,9 +13,6 @@ std::string num(double v) {
   o << v;
   return o.str();
 }
-int32_t read_be32(const uint8_t* p) {
-  return static_cast<int32_t>((uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]));
-}
 std::string range_error(const std::string& field, double v, const std::string& range) {
   return field + " = " + num(v) + " out of range " + range;
 }
@@ -23,15 +20,6 @@ bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= 
 }  // namespace
 
 bool decode_input(const uint8_t* data, size_t size, tunesim::input_t& out) {
-  // Guard the generated decoder against an absurd event_count (it resizes before checking):
-  // fingerprint(8) client_id(4 + n) seq(8) value_mask(1) 4 doubles(32) event_count(4) events.
-  if (data == nullptr || size < 8 + 4) return false;
-  const int32_t id_len = read_be32(data + 8);
-  if (id_len < 1 || static_cast<size_t>(id_len) > size) return false;
-  const size_t count_at = 8 + 4 + static_cast<size_t>(id_len) + 8 + 1 + 32;
-  if (count_at + 4 > size) return false;
-  const int32_t count = read_be32(data + count_at);
-  if (count < 0 || static_cast<size_t>(count) != size - count_at - 4) return false;
   return transport::decode_message(data, size, out);
 }
 

@@ -20,7 +20,8 @@ constexpr double kMinSpeedFactor = 0.01;
 constexpr size_t kMaxEventsPerTick = 255;  // what one tick's history record holds  // slower would sleep minutes between ticks, deaf to commands
 constexpr size_t kMaxRequestTextBytes = 1 << 20;
 
-// Decoders: false for undecodable, truncated or trailing bytes (counted as malformed).
+// Decoders: false for undecodable, truncated or trailing bytes, or a length beyond the schema's
+// limit (counted as malformed); all go through transport::decode_message's checked path.
 bool decode_input(const uint8_t* data, size_t size, tunesim::input_t& out);
 bool decode_request(const uint8_t* data, size_t size, tunesim::request_t& out);
 bool decode_frame_request(const uint8_t* data, size_t size, tunesim::frame_request_t& out);

@@ -207,6 +207,7 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
   tunesim::input_t in;
   if (!decode_input(m.data, m.size, in)) {
     ++stats_.malformed;
+    stats_.reasons.add("malformed.INPUT");
     log_debug("malformed INPUT (" + std::to_string(m.size) + " bytes) ignored");
     return;
   }
@@ -267,6 +268,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
   tunesim::request_t r;
   if (!decode_request(m.data, m.size, r)) {
     ++stats_.malformed;
+    stats_.reasons.add("malformed.REQUEST");
     log_debug("malformed REQUEST (" + std::to_string(m.size) + " bytes) ignored");
     return;
   }
@@ -305,6 +307,7 @@ void Server::on_frame_request_bytes(const transport::ReceivedMessage& m) {
   tunesim::frame_request_t r;
   if (!decode_frame_request(m.data, m.size, r)) {
     ++stats_.malformed;
+    stats_.reasons.add("malformed.FRAME_REQUEST");
     return;
   }
   if (validate_client_id("frame_request_t", r.client_id).empty()) stats_.saw_client(r.client_id);

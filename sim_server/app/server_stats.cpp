@@ -25,7 +25,7 @@ void ReasonCounters::add(const std::string& reason, int64_t n) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = counts_.find(reason);
   if (it == counts_.end()) {
-    if (counts_.size() >= kMaxReasons) it = counts_.try_emplace("other", 0).first;
+    if (counts_.size() >= kMaxReasons - 1) it = counts_.try_emplace("other", 0).first;
     else it = counts_.emplace(reason, 0).first;
   }
   // Saturating: a counter never wraps, whatever a flood does.

@@ -11,5 +11,5 @@ add_library(tunesim_transport STATIC ${_srcs})
 get_filename_component(_repo_root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 target_include_directories(tunesim_transport PUBLIC ${_repo_root})
 target_link_libraries(tunesim_transport
-  PUBLIC PkgConfig::LCM Threads::Threads
+  PUBLIC PkgConfig::LCM Threads::Threads tunesim_msgs_schema
   PRIVATE tunesim_dds_envelope CycloneDDS::ddsc)

@@ -1,11 +1,17 @@
 #pragma once
 // Typed encode / decode of lcm-gen message types to and from bus bytes. decode never throws:
 // truncated, oversized or corrupt bytes (including absurd array counts) give false.
+// Every decode of received bytes goes through decode_message: the generated decoders trust
+// their length fields (a string length of 0x80000000 makes them copy 2 GiB; an array count
+// makes them allocate before checking), so the encoding is walked against the schema first
+// (msgs/lcm_schema.hpp: fingerprint, each string and array length against the bytes left and
+// the schema's limit) and the generated code only ever sees well-formed bytes.
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "msgs/lcm_schema.hpp"
 #include "sim_server/transport/bus.hpp"
 
 namespace tunesim::transport {
@@ -18,19 +24,27 @@ std::vector<uint8_t> encode_message(const T& msg) {
 }
 
 // True when bytes hold exactly one well-formed T (fingerprint, every field, no trailing bytes).
+// On false, error (if given) says which field and value made it malformed.
 template <class T>
-bool decode_message(const uint8_t* data, size_t size, T& out) {
-  if (data == nullptr || size < 8 || size > static_cast<size_t>(INT32_MAX)) return false;
+bool decode_message(const uint8_t* data, size_t size, T& out, std::string* error = nullptr) {
+  if (data == nullptr || size < 8 || size > static_cast<size_t>(INT32_MAX)) {
+    if (error) *error = std::to_string(size) + " bytes: outside [8, 2^31)";
+    return false;
+  }
+  static const int type_index = msgs::tunesim_schema().type_index(T::getTypeName());
+  if (!msgs::tunesim_schema().check_index(type_index, data, size, error)) return false;
   try {
     const int n = out.decode(data, 0, static_cast<int>(size));
+    if (n != static_cast<int>(size) && error) *error = "generated decoder rejected the bytes";
     return n == static_cast<int>(size);
-  } catch (...) {  // bad_alloc / length_error from negative or absurd lengths
+  } catch (...) {  // bad_alloc: the check bounds every length, so this is memory exhaustion
+    if (error) *error = "out of memory while decoding";
     return false;
   }
 }
 template <class T>
-bool decode_message(const ReceivedMessage& m, T& out) {
-  return decode_message(m.data, m.size, out);
+bool decode_message(const ReceivedMessage& m, T& out, std::string* error = nullptr) {
+  return decode_message(m.data, m.size, out, error);
 }
 
 template <class T>

@@ -3,9 +3,9 @@
 #include <utility>
 #include <vector>
 
-#include "clients/cli/lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
-namespace tunesim::cli {
+namespace tunesim::msgs {
 
 const std::vector<std::pair<const char*, const char*>>& embedded_lcm_schemas();
 
@@ -23,4 +23,4 @@ const LcmSchema& tunesim_schema() {
   return schema;
 }
 
-}  // namespace tunesim::cli
+}  // namespace tunesim::msgs

@@ -1,10 +1,12 @@
-#include "clients/cli/lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
 #include <cctype>
 #include <cstring>
+#include <limits>
+#include <regex>
 #include <stdexcept>
 
-namespace tunesim::cli {
+namespace tunesim::msgs {
 namespace {
 
 const char* const kPrimitives[] = {"int8_t", "int16_t", "int32_t", "int64_t", "byte",
@@ -15,7 +17,7 @@ struct Token {
   int line = 0;
 };
 
-std::vector<Token> tokenize(const std::string& s) {
+std::vector<Token> tokenize(const std::string& s, std::map<int, std::string>* line_comments) {
   std::vector<Token> out;
   int line = 1;
   size_t i = 0;
@@ -24,7 +26,9 @@ std::vector<Token> tokenize(const std::string& s) {
     if (c == '\n') { ++line; ++i; continue; }
     if (std::isspace(static_cast<unsigned char>(c))) { ++i; continue; }
     if (c == '/' && i + 1 < s.size() && s[i + 1] == '/') {
+      const size_t from = i;
       while (i < s.size() && s[i] != '\n') ++i;
+      (*line_comments)[line] += s.substr(from + 2, i - from - 2);
       continue;
     }
     if (c == '/' && i + 1 < s.size() && s[i + 1] == '*') {
@@ -60,6 +64,34 @@ int64_t hash_string_update(int64_t v, const std::string& s) {
   return v;
 }
 
+// The limit a member's comment states, -1 when none (see LcmMember::max_value).
+int64_t comment_limit(const std::string& type, const std::string& comment) {
+  static const std::regex range(R"(\[\s*-?[0-9]+\s*,\s*([0-9]+(\s*\*\s*[0-9]+)*)\s*\])");
+  static const std::regex at_most(R"(at most ([0-9]+))");
+  static const std::regex chars(R"([0-9]+\.\.([0-9]+) chars)");
+  std::smatch m;
+  if (type == "string") {
+    if (std::regex_search(comment, m, chars)) return std::stoll(m[1].str());
+    return -1;
+  }
+  if (type != "int8_t" && type != "int16_t" && type != "int32_t" && type != "int64_t") return -1;
+  if (std::regex_search(comment, m, range)) {
+    int64_t v = 1;
+    std::string expr = m[1].str();
+    for (size_t at = 0; at < expr.size();) {
+      size_t star = expr.find('*', at);
+      if (star == std::string::npos) star = expr.size();
+      const int64_t f = std::stoll(expr.substr(at, star - at));
+      if (f != 0 && v > std::numeric_limits<int64_t>::max() / f) return -1;
+      v *= f;
+      at = star + 1;
+    }
+    return v;
+  }
+  if (std::regex_search(comment, m, at_most)) return std::stoll(m[1].str());
+  return -1;
+}
+
 struct Reader {
   const uint8_t* p;
   size_t size;
@@ -89,7 +121,8 @@ bool lcm_is_primitive(const std::string& type) {
 }
 
 std::string LcmSchema::add_text(const std::string& text, const std::string& origin) {
-  std::vector<Token> t = tokenize(text);
+  std::map<int, std::string> line_comments;
+  std::vector<Token> t = tokenize(text, &line_comments);
   size_t i = 0;
   std::string package;
   auto err = [&](const std::string& what) {
@@ -143,6 +176,10 @@ std::string LcmSchema::add_text(const std::string& text, const std::string& orig
         LcmMember m;
         m.type = type;
         m.name = peek();
+        if (i < t.size()) {
+          auto c = line_comments.find(t[i].line);
+          if (c != line_comments.end()) m.max_value = comment_limit(type, c->second);
+        }
         ++i;
         if (m.name.empty() || !(std::isalpha(static_cast<unsigned char>(m.name[0])) || m.name[0] == '_'))
           return err("expected a member name, got '" + m.name + "'");
@@ -202,7 +239,219 @@ std::string LcmSchema::finish() {
     fingerprints_[name] = fp;
     by_fingerprint_[fp] = name;
   }
+  return compile();
+}
+
+std::string LcmSchema::compile() {
+  compiled_.clear();
+  std::map<std::string, int> index;
+  for (const auto& [name, st] : structs_) {
+    index[name] = static_cast<int>(compiled_.size());
+    compiled_.push_back({});
+  }
+  static const std::map<std::string, Compiled::Kind> kinds = {
+      {"int8_t", Compiled::I8},  {"int16_t", Compiled::I16}, {"int32_t", Compiled::I32},
+      {"int64_t", Compiled::I64}, {"float", Compiled::F32},  {"double", Compiled::F64},
+      {"string", Compiled::STR}, {"boolean", Compiled::BOOL}, {"byte", Compiled::BYTE}};
+  for (const auto& [name, st] : structs_) {
+    Compiled& c = compiled_[static_cast<size_t>(index[name])];
+    c.full_name = name;
+    c.fingerprint = fingerprints_.at(name);
+    std::map<std::string, size_t> member_at;
+    int slots = 0;
+    for (const LcmMember& m : st.members) {
+      Compiled::Member cm;
+      cm.name = m.name;
+      cm.max_value = m.max_value;
+      auto k = kinds.find(m.type);
+      if (k != kinds.end()) {
+        cm.kind = k->second;
+      } else {
+        cm.kind = Compiled::STRUCT;
+        cm.sub = index.at(m.type);
+      }
+      for (const LcmDimension& d : m.dims) {
+        Compiled::Dim cd;
+        if (!d.variable) {
+          cd.fixed = std::stoll(d.size);
+        } else {
+          auto at = member_at.find(d.size);
+          if (at == member_at.end())
+            return "struct " + name + ": array " + m.name + " is sized by " + d.size + ", not an earlier member";
+          Compiled::Member& sizer = c.members[at->second];
+          if (sizer.kind != Compiled::I8 && sizer.kind != Compiled::I16 && sizer.kind != Compiled::I32 &&
+              sizer.kind != Compiled::I64)
+            return "struct " + name + ": array " + m.name + " is sized by " + d.size + ", not an integer";
+          if (!sizer.dims.empty())
+            return "struct " + name + ": array " + m.name + " is sized by the array " + d.size;
+          if (sizer.slot < 0) {
+            if (slots == kMaxSlots) return "struct " + name + ": more than 16 array size members";
+            sizer.slot = slots++;
+          }
+          cd.slot = sizer.slot;
+        }
+        cm.dims.push_back(cd);
+      }
+      member_at[m.name] = c.members.size();
+      c.members.push_back(std::move(cm));
+    }
+  }
+  // Smallest encodings, innermost first (the schema has no cycles: compute_hash would loop).
+  static const size_t prim_bytes[] = {1, 2, 4, 8, 4, 8, 5, 1, 1};
+  for (size_t pass = 0; pass < compiled_.size(); ++pass) {
+    for (Compiled& c : compiled_) {
+      size_t total = 0;
+      for (const Compiled::Member& m : c.members) {
+        size_t n = 1;
+        for (const Compiled::Dim& d : m.dims) n = d.fixed < 0 ? 0 : n * static_cast<size_t>(d.fixed);
+        const size_t each = m.kind == Compiled::STRUCT ? compiled_[static_cast<size_t>(m.sub)].min_bytes
+                                                       : prim_bytes[m.kind];
+        total += n * each;
+      }
+      c.min_bytes = total;
+    }
+  }
   return {};
+}
+
+int LcmSchema::type_index(const std::string& type_name) const {
+  for (size_t k = 0; k < compiled_.size(); ++k) {
+    const std::string& full = compiled_[k].full_name;
+    const size_t dot = full.rfind('.');
+    if (full == type_name || (dot != std::string::npos && full.compare(dot + 1, std::string::npos, type_name) == 0))
+      return static_cast<int>(k);
+  }
+  return -1;
+}
+
+namespace {
+
+using Compiled = LcmSchema::Compiled;
+
+// Walks an encoding without building anything; every read is bounds-checked first.
+struct Checker {
+  const std::vector<Compiled>& types;
+  const uint8_t* p;
+  size_t size;
+  size_t pos = 0;
+  std::string* err;
+
+  size_t remaining() const { return size - pos; }
+  bool fail(const std::string& what) {
+    *err = what;
+    return false;
+  }
+  bool truncated(const std::string& field, size_t need) {
+    return fail(field + ": needs " + std::to_string(need) + " bytes at byte " + std::to_string(pos) + ", only " +
+                std::to_string(remaining()) + " remain");
+  }
+  int64_t read_int(size_t n) {
+    uint64_t v = 0;
+    for (size_t k = 0; k < n; ++k) v = (v << 8) | p[pos + k];
+    pos += n;
+    const int shift = static_cast<int>(64 - 8 * n);  // sign-extend from n bytes
+    return static_cast<int64_t>(v << shift) >> shift;
+  }
+
+  bool strings(const std::string& field, int64_t count, int64_t max_chars) {
+    for (int64_t k = 0; k < count; ++k) {
+      if (remaining() < 4) return truncated(field + " length", 4);
+      const int64_t len = read_int(4);  // counts the terminating NUL
+      if (len < 1) return fail(field + " length = " + std::to_string(len) + " out of range [1, 2^31) (counts the NUL)");
+      if (static_cast<uint64_t>(len) > remaining())
+        return fail(field + " length = " + std::to_string(len) + " exceeds the " + std::to_string(remaining()) +
+                    " bytes that remain");
+      if (max_chars >= 0 && len - 1 > max_chars)
+        return fail(field + " length = " + std::to_string(len - 1) + " characters out of range [0, " +
+                    std::to_string(max_chars) + "]");
+      pos += static_cast<size_t>(len);
+    }
+    return true;
+  }
+
+  bool structure(const Compiled& st, const std::string& prefix, int depth) {
+    if (depth > 32) return fail(prefix + ": nested too deeply");
+    int64_t slots[LcmSchema::kMaxSlots] = {};
+    static const size_t prim_bytes[] = {1, 2, 4, 8, 4, 8, 0, 1, 1};
+    for (const Compiled::Member& m : st.members) {
+      const std::string field = prefix.empty() ? m.name : prefix + "." + m.name;
+      // Elements in this member: the product of its dimensions, each checked against the bytes left.
+      uint64_t count = 1;  // every element takes at least one byte, so count <= remaining()
+      for (const Compiled::Dim& d : m.dims) {
+        const int64_t n = d.fixed >= 0 ? d.fixed : slots[d.slot];
+        if (n > 0 && count > remaining() / static_cast<uint64_t>(n))
+          return fail(field + " size = " + std::to_string(n) + " cannot fit in the " + std::to_string(remaining()) +
+                      " bytes that remain");
+        count *= static_cast<uint64_t>(n);
+      }
+      if (m.kind == Compiled::STR) {
+        if (count > remaining() / 4)
+          return fail(field + ": " + std::to_string(count) + " strings cannot fit in the " +
+                      std::to_string(remaining()) + " bytes that remain");
+        if (!strings(field, static_cast<int64_t>(count), m.max_value)) return false;
+        continue;
+      }
+      if (m.kind == Compiled::STRUCT) {
+        const Compiled& sub = types[static_cast<size_t>(m.sub)];
+        if (sub.min_bytes > 0 && count > remaining() / sub.min_bytes)
+          return fail(field + ": " + std::to_string(count) + " elements of at least " + std::to_string(sub.min_bytes) +
+                      " bytes cannot fit in the " + std::to_string(remaining()) + " bytes that remain");
+        for (uint64_t k = 0; k < count; ++k) {
+          const std::string name = m.dims.empty() ? field : field + "[" + std::to_string(k) + "]";
+          if (!structure(sub, name, depth + 1)) return false;
+        }
+        continue;
+      }
+      const size_t each = prim_bytes[m.kind];
+      if (count > remaining() / each) return truncated(field, static_cast<size_t>(count) * each);
+      if (m.slot >= 0) {  // an array size: checked against the schema's limit before any use
+        const int64_t v = read_int(each);
+        const int64_t hi = m.max_value >= 0 ? m.max_value : std::numeric_limits<int32_t>::max();
+        if (v < 0 || v > hi)
+          return fail(field + " = " + std::to_string(v) + " out of range [0, " + std::to_string(hi) + "]");
+        slots[m.slot] = v;
+        continue;
+      }
+      pos += static_cast<size_t>(count) * each;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+bool LcmSchema::check_index(int type_index, const uint8_t* data, size_t size, std::string* error) const {
+  std::string local;
+  std::string* err = error ? error : &local;
+  if (type_index < 0 || static_cast<size_t>(type_index) >= compiled_.size()) {
+    *err = "unknown message type";
+    return false;
+  }
+  const Compiled& st = compiled_[static_cast<size_t>(type_index)];
+  if (data == nullptr || size < 8) {
+    *err = st.full_name + ": " + std::to_string(size) + " bytes, shorter than the 8-byte fingerprint";
+    return false;
+  }
+  uint64_t fp = 0;
+  for (size_t k = 0; k < 8; ++k) fp = (fp << 8) | data[k];
+  if (fp != st.fingerprint) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "fingerprint 0x%016llx is not %s's 0x%016llx", static_cast<unsigned long long>(fp),
+                  st.full_name.c_str(), static_cast<unsigned long long>(st.fingerprint));
+    *err = buf;
+    return false;
+  }
+  Checker c{compiled_, data, size, 8, err};
+  if (!c.structure(st, st.full_name, 0)) return false;
+  if (c.pos != size) {
+    *err = st.full_name + ": " + std::to_string(size - c.pos) + " trailing bytes after " + std::to_string(c.pos);
+    return false;
+  }
+  return true;
+}
+
+bool LcmSchema::check(const std::string& type_name, const uint8_t* data, size_t size, std::string* error) const {
+  return check_index(type_index(type_name), data, size, error);
 }
 
 std::optional<uint64_t> LcmSchema::fingerprint(const std::string& full_name) const {
@@ -349,6 +598,7 @@ std::optional<nlohmann::ordered_json> LcmSchema::decode(const uint8_t* data, siz
     return std::nullopt;
   }
   if (type_name) *type_name = st->full_name;
+  if (!check(st->full_name, data, size, err)) return std::nullopt;  // the one checked path first
   Decoder d{*this, r, err, max_bytes_shown};
   nlohmann::ordered_json out;
   if (!d.structure(*st, out)) return std::nullopt;
@@ -360,4 +610,4 @@ std::optional<nlohmann::ordered_json> LcmSchema::decode(const uint8_t* data, siz
   return out;
 }
 
-}  // namespace tunesim::cli
+}  // namespace tunesim::msgs
