@@ -9,6 +9,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libosmesa6-dev libpng-dev
   default-jdk-headless python3
+  clang-14 libclang-rt-14-dev ccache
 )
 missing=()
 for p in "${packages[@]}"; do

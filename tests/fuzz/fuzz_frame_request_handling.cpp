@@ -1,0 +1,27 @@
+// libFuzzer harness: a FRAME_REQUEST datagram as Server::handle_frame_request checks it before
+// it is queued for the renderer: checked decode, request validation, the FrameParams it maps to
+// and their validation (render/frame_params.cpp).
+#include <cstdint>
+
+#include "sim_server/app/message_validation.hpp"
+#include "sim_server/render/frame_service.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace tunesim;
+  using namespace tunesim::app;
+  frame_request_t r;
+  if (!decode_frame_request(data, size, r)) return 0;
+  (void)validate_client_id("frame_request_t", r.client_id);
+  if (!validate_frame_request(r).empty()) return 0;
+  FrameParams params;
+  params.width = r.width;
+  params.height = r.height;
+  params.camera = static_cast<CameraKind>(r.camera);
+  params.format = static_cast<FrameFormat>(r.format);
+  params.orbit_angle_rad = r.orbit_angle_rad;
+  params.eye_m = Vec3(r.eye_m[0], r.eye_m[1], r.eye_m[2]);
+  params.target_m = Vec3(r.target_m[0], r.target_m[1], r.target_m[2]);
+  params.hud = r.hud;
+  (void)validate_frame_params(params);
+  return 0;
+}

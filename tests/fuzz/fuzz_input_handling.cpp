@@ -1,0 +1,15 @@
+// libFuzzer harness: an INPUT datagram as Server::on_input_bytes handles it before anything is
+// queued for the sim thread: checked decode, client id check, value validation.
+#include <cstdint>
+
+#include "sim_server/app/message_validation.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace tunesim::app;
+  tunesim::input_t in;
+  if (!decode_input(data, size, in)) return 0;
+  std::string err = validate_client_id("input_t", in.client_id);
+  if (err.empty()) err = validate_input(in);
+  if (err.empty() && (in.events.size() > static_cast<size_t>(kMaxInputEvents) || in.seq < 0)) __builtin_trap();
+  return 0;
+}

@@ -1,0 +1,16 @@
+// libFuzzer harness: a REQUEST datagram as Server::on_request_bytes handles it before the
+// request reaches the sim thread: checked decode, client id check, kind and argument validation.
+#include <cstdint>
+
+#include "sim_server/app/message_validation.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace tunesim::app;
+  tunesim::request_t r;
+  if (!decode_request(data, size, r)) return 0;
+  if (!validate_client_id("request_t", r.client_id).empty()) return 0;
+  const std::string err = validate_request(r);
+  (void)request_kind_name(r.kind);
+  if (err.empty() && r.kind == tunesim::request_t::STEP && (r.count < 1 || r.count > kMaxStepCount)) __builtin_trap();
+  return 0;
+}

@@ -1,0 +1,18 @@
+// libFuzzer harness: a designer tuning TOML document (tuning files, SET_TUNING text) as
+// parse_tuning_toml reads it; what it accepts is written back and must read again.
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <variant>
+
+#include "sim_server/config/tuning_file.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace tunesim;
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  auto parsed = parse_tuning_toml(text, "fuzz.toml");
+  if (!std::holds_alternative<DesignerParams>(parsed)) return 0;
+  const std::string again = tuning_to_toml(std::get<DesignerParams>(parsed));
+  if (!std::holds_alternative<DesignerParams>(parse_tuning_toml(again, "again.toml"))) std::abort();
+  return 0;
+}
