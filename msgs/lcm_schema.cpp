@@ -361,6 +361,14 @@ struct Checker {
       if (static_cast<uint64_t>(len) > remaining())
         return fail(field + " length = " + std::to_string(len) + " exceeds the " + std::to_string(remaining()) +
                     " bytes that remain");
+      // LCM strings are C strings: lcm-gen's decoder keeps bytes after an embedded NUL (and any
+      // last byte), its encoder stops at the first NUL, so such a string would not survive a
+      // round trip (and a path would be cut short). Both are malformed.
+      const uint8_t* chars = p + pos;
+      if (chars[len - 1] != 0) return fail(field + " is not NUL-terminated");
+      if (const void* nul = std::memchr(chars, 0, static_cast<size_t>(len - 1)))
+        return fail(field + " contains a NUL byte at character " +
+                    std::to_string(static_cast<const uint8_t*>(nul) - chars));
       if (max_chars >= 0 && len - 1 > max_chars)
         return fail(field + " length = " + std::to_string(len - 1) + " characters out of range [0, " +
                     std::to_string(max_chars) + "]");

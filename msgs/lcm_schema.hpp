@@ -60,7 +60,7 @@ class LcmSchema {
 
   // True when data holds exactly one well-formed message of the named type (full or short name):
   // its fingerprint, every string length (>= 1, within the remaining bytes and the schema's
-  // limit), every array size (>= 0, within the schema's limit, and the elements fit in the
+  // limit; NUL-terminated, no NUL inside), every array size (>= 0, within the schema's limit, and the elements fit in the
   // remaining bytes), no trailing bytes. Never reads outside [data, data + size) and never
   // allocates in proportion to a length field. On failure error names the field and the value.
   bool check(const std::string& type_name, const uint8_t* data, size_t size, std::string* error) const;

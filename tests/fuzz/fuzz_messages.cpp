@@ -30,8 +30,8 @@ int try_type(const uint8_t* data, size_t size) {
   if (!tunesim::transport::decode_message(data, size, msg)) return 0;
   const std::vector<uint8_t> again = tunesim::transport::encode_message(msg);
   if (again.size() != size || std::memcmp(again.data(), data, size) != 0) {
-    // The one exception: a string's bytes after an embedded NUL are not kept by every binding;
-    // lcm-gen's C++ keeps them (std::string::assign with a length), so any difference is a bug.
+    // E.g. a string with a NUL inside: the generated decoder keeps the bytes after it, the
+    // encoder stops at it (found by this harness; the checked path now rejects such strings).
     std::abort();
   }
   return 1;

@@ -165,7 +165,7 @@ std::vector<uint8_t> read_bytes(const fs::path& p) {
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
-// 300 ticks with a few inputs, events and a retune, saved as a replay file and as a journal.
+// 160 ticks with a few inputs, events and a retune, saved as a replay file and as a journal.
 int recordings(const fs::path& source_dir) {
   const std::string track_path = (source_dir / "data/tracks/gym.toml").string();
   std::ifstream tf(track_path);
@@ -188,20 +188,20 @@ int recordings(const fs::path& source_dir) {
     ManualClock clock;
     SimLoop loop(make_world(std::get<Track>(track), solved.physics), std::get<Track>(track), clock);
     ReplayConfig cfg;
-    cfg.snapshot_interval_ticks = 50;
+    cfg.snapshot_interval_ticks = 50;  // a few snapshot CRCs, one keyframe: small, fast seeds
     cfg.journal_path = journal.string();
-    cfg.journal_keyframe_every_snapshots = 2;
-    cfg.save_keyframe_every_snapshots = 2;
+    cfg.journal_keyframe_every_snapshots = 1000;
+    cfg.save_keyframe_every_snapshots = 1000;
     cfg.track_name = "gym";
     cfg.track_toml = track_toml;
     ReplaySystem replay(loop, registry, cfg);
     loop.set_hook(&replay);
     loop.set_run_mode(RunMode::AsFastAsPossible);
     if (!replay.set_recording(true).ok()) return 1;
-    for (int i = 0; i < 300; ++i) {
+    for (int i = 0; i < 160; ++i) {
       TickInputs& live = loop.live_inputs();
-      live.values.throttle = i < 150 ? 0.8 : 0.0;
-      live.values.brake = i < 150 ? 0.0 : 0.6;
+      live.values.throttle = i < 80 ? 0.8 : 0.0;
+      live.values.brake = i < 80 ? 0.0 : 0.6;
       live.values.steer = 0.1;
       if (i == 20) live.events.push_back(InputEvent::ShiftUp);
       if (i == 120) {
