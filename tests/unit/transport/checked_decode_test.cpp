@@ -64,6 +64,26 @@ TEST(CheckedDecode, StringLengthsOutOfRangeAreRejected) {
   EXPECT_NE(check_error("request_t", b).find("client_id length = 1073741824 exceeds"), std::string::npos);
 }
 
+// The generated decoder keeps the bytes after a NUL inside a string, its encoder stops there: a
+// SAVE path "a.tsr\0../../x" would be cut. Such strings, and strings whose last byte is not
+// the NUL, are malformed.
+TEST(CheckedDecode, StringsWithANulInsideOrNoNulAtTheEndAreRejected) {
+  tunesim::request_t r{};
+  r.client_id = "abc";
+  r.text = "a.tsr-../../x";
+  const Bytes good = encode_message(r);
+  const size_t text_chars = good.size() - r.text.size() - 1;
+  Bytes inside = good;
+  inside[text_chars + 5] = 0;
+  EXPECT_NE(check_error("request_t", inside).find("request_t.text contains a NUL byte at character 5"), std::string::npos);
+  Bytes unterminated = good;
+  unterminated.back() = 'y';
+  EXPECT_NE(check_error("request_t", unterminated).find("request_t.text is not NUL-terminated"), std::string::npos);
+  tunesim::request_t out;
+  EXPECT_TRUE(decode_message(good.data(), good.size(), out));
+  EXPECT_EQ(out.text, r.text);
+}
+
 TEST(CheckedDecode, SchemaLimitsFromTheCommentsAreEnforced) {
   // input_t.event_count is "[0, 16]"; client_id is "1..64 chars".
   tunesim::input_t in{};
@@ -122,8 +142,10 @@ TEST(CheckedDecode, ArrayCountsAreCheckedBeforeTheGeneratedDecoderAllocates) {
   ev.events.resize(2);
   ev.count = 2;
   Bytes e = encode_message(ev);
-  put_be32(e, 8 + 8 + 8, 1000);
-  EXPECT_NE(check_error("events_t", e).find("elements of at least 24 bytes"), std::string::npos);
+  put_be32(e, 8 + 8 + 8, 1000);  // more elements than bytes left
+  EXPECT_NE(check_error("events_t", e).find("events_t.events size = 1000 cannot fit in the 48 bytes"), std::string::npos);
+  put_be32(e, 8 + 8 + 8, 10);  // 10 bytes-sized, but not 10 events of 24 bytes
+  EXPECT_NE(check_error("events_t", e).find("10 elements of at least 24 bytes cannot fit in the 48"), std::string::npos);
 }
 
 TEST(CheckedDecode, EveryTruncationOfAStateIsRejectedAndTheWholeOneDecodes) {
