@@ -28,7 +28,6 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
       {[](auto& in) { in.value_mask = 0x30; }, "input_t.value_mask"},
       {[](auto& in) { in.events = {9}; in.event_count = 1; }, "input_t.events[0]"},
       {[](auto& in) { in.events = {1, 2, 0}; in.event_count = 3; }, "input_t.events[2]"},
-      {[](auto& in) { in.events.assign(17, 2); in.event_count = 17; }, "input_t.event_count"},
   };
   for (const auto& k : cases) {
     auto in = c().make_input();
@@ -55,8 +54,12 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
   ASSERT_TRUE(ack);
   EXPECT_NE(ack->error.find("input_t.seq"), std::string::npos) << ack->error;
 
-  // Malformed bytes: garbage, a truncated INPUT, an INPUT with a huge event count, an empty message.
+  // Malformed bytes: garbage, a truncated INPUT, an INPUT with a huge event count, an empty
+  // message, and 17 events (beyond the schema's event_count [0, 16]: malformed, so never acked).
   auto bytes = transport::encode_message(c().make_input());
+  auto seventeen = c().make_input();
+  seventeen.events.assign(17, 2);
+  seventeen.event_count = 17;
   const std::vector<std::vector<uint8_t>> junk = {
       {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13},
       std::vector<uint8_t>(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2)),
@@ -66,6 +69,7 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
         return b;
       }(),
       {},
+      transport::encode_message(seventeen),
   };
   for (const auto& j : junk) c().bus().publish(c().channel("INPUT"), j.data(), j.size());
   for (const auto& j : junk) c().bus().publish(c().channel("REQUEST"), j.data(), j.size());
@@ -124,7 +128,8 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
 
   auto status = c().status();
   ASSERT_TRUE(status);
-  EXPECT_GE(status->malformed_messages, 12);
+  EXPECT_GE(status->malformed_messages, 15);
+  EXPECT_FALSE(c().wait_ack(seventeen.seq, 10ms).has_value());
   EXPECT_GE(status->rejected_messages, static_cast<int64_t>(cases.size() + 1 + reqs.size() + 1));
 }
 
