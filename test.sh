@@ -4,8 +4,8 @@ set -euo pipefail
 cd "$(dirname "$0")"
 ./scripts/deps.sh
 ./scripts/build.sh
-build_dir=${TUNESIM_BUILD_DIR:-build}
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 600
 # The fuzz harnesses (clang, ASan + UBSan, build-fuzz/): every kept corpus input, then each
 # harness for FUZZ_SECONDS (all of them together under 2 minutes).
 FUZZ_SECONDS=${FUZZ_SECONDS:-12} ./scripts/fuzz.sh
+build_dir=${TUNESIM_BUILD_DIR:-build}
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 600
