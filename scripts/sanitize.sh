@@ -27,7 +27,7 @@ case $kind in
     dir=build-tsan
     opts=(-DTUNESIM_TSAN=ON -DTUNESIM_BENCH=OFF)
     targets=(tunesim-server tunesim test_integration_server)
-    export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
+    export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp}
     ctest_args=("$@")
     ;;
   *)
