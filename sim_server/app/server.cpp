@@ -216,6 +216,7 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
   tunesim::input_t in;
   if (!decode_input(m.data, m.size, in)) {
     ++stats_.malformed;
+    stats_.reasons.add("malformed.INPUT");
     log_debug("malformed INPUT (" + std::to_string(m.size) + " bytes) ignored");
     return;
   }
@@ -253,6 +254,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
   tunesim::request_t r;
   if (!decode_request(m.data, m.size, r)) {
     ++stats_.malformed;
+    stats_.reasons.add("malformed.REQUEST");
     log_debug("malformed REQUEST (" + std::to_string(m.size) + " bytes) ignored");
     return;
   }
@@ -296,6 +298,7 @@ void Server::on_frame_request_bytes(const transport::ReceivedMessage& m) {
   tunesim::frame_request_t r;
   if (!decode_frame_request(m.data, m.size, r)) {
     ++stats_.malformed;
+    stats_.reasons.add("malformed.FRAME_REQUEST");
     return;
   }
   if (!authentic(m, "FRAME_REQUEST", r.client_id)) return;
