@@ -56,13 +56,17 @@ std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, co
   }
   Reader r{origin, {}};
   TrackDescription d;
-  r.only_keys(root, "track", {"name", "type", "half_width_m", "segment", "bump", "bollard", "wall"});
+  r.only_keys(root, "track", {"name", "type", "half_width_m", "shoulder_width_m", "ground_z_m",
+                              "embankment_slope", "segment", "bump", "bollard", "wall"});
   d.name = root["name"].value_or(std::string("unnamed"));
   const std::string type = root["type"].value_or(std::string("loop"));
   if (type != "loop" && type != "plane") r.fail("type = \"" + type + "\" must be \"loop\" or \"plane\"");
   d.flat_plane = type == "plane";
   d.half_width_m = d.flat_plane ? 1000 : 6;
   r.number(root, "track", "half_width_m", 1, d.flat_plane ? 1e6 : 50, d.half_width_m, false);
+  r.number(root, "track", "shoulder_width_m", 0, 20, d.shoulder_width_m, false);
+  r.number(root, "track", "ground_z_m", -100, 100, d.ground_z_m, false);
+  r.number(root, "track", "embankment_slope", 0.1, 2, d.embankment_slope, false);
 
   auto each = [&](const char* key, auto&& fn) {
     const auto* arr = root[key].as_array();
@@ -88,7 +92,7 @@ std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, co
       s.turn_sign = turn == "right" ? -1 : 1;
       double angle_deg = 0, bank_deg = 0;
       s.bank_transition_m = 20;
-      r.number(t, w, "radius_m", d.half_width_m + 1, 10000, s.radius_m, true);
+      r.number(t, w, "radius_m", d.half_width_m + d.shoulder_width_m + 1, 10000, s.radius_m, true);
       r.number(t, w, "angle_deg", 1e-3, 360, angle_deg, true);
       r.number(t, w, "bank_deg", 0, 45, bank_deg, false);
       s.length_m = s.radius_m * angle_deg * kPi / 180;
@@ -134,6 +138,26 @@ std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, co
     o << origin << ": the loop does not close: its end misses the start by " << track.closure_error_m()
       << " m and " << track.closure_heading_error_rad() << " rad (allowed 0.001)";
     return TrackFileError{o.str()};
+  }
+  // The road and the embankment on the inside of each arc must stay clear of its centre, or the
+  // world's cross-sections would cross there (the surface would fold).
+  for (size_t i = 0; track.is_loop() && i < track.description().segments.size(); ++i) {
+    const TrackSegment& seg = track.description().segments[i];
+    if (seg.kind != TrackSegment::Kind::Arc) continue;
+    double u0 = 0;
+    for (size_t j = 0; j < i; ++j) u0 += track.description().segments[j].length_m;
+    double need = 0;
+    for (double s = 0; s <= seg.length_m; s += 0.5) {
+      const EdgeSample e = track.edge(u0 + std::min(s, seg.length_m - 1e-9), seg.turn_sign);
+      need = std::max(need, e.edge_offset_m + e.ramp_width_m + 1.0);
+    }
+    if (seg.radius_m < need) {
+      std::ostringstream o;
+      o << origin << ": segment[" << i << "].radius_m = " << seg.radius_m
+        << " is outside the allowed range [" << need << ", 10000]: the road (half_width_m + shoulder_width_m)"
+        << " and the inside embankment (bank, ground_z_m, embankment_slope) need " << need << " m";
+      return TrackFileError{o.str()};
+    }
   }
   return track;
 }

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "sim_server/physics/body_contact.hpp"
+
 namespace tunesim {
 namespace {
 
@@ -32,6 +34,7 @@ struct TickContext {
   double suspension_mass_eff_kg;  // reduced mass of quarter car and wheel
   std::array<BlockerCandidate, kMaxBlockerCandidates> blockers;
   int blocker_count = 0;
+  BodyContactFrame body;  // body points' contact planes for this tick
 };
 
 // Per-wheel outputs of a derivative evaluation, kept from the first RK4 stage for the state.
@@ -237,6 +240,7 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
   Vec3 torque = (wheel_torque[0] + wheel_torque[1]) + (wheel_torque[2] + wheel_torque[3]);
   force += body.car_mass_kg * g - body.drag_coefficient_n_s2_per_m2 * v.norm() * v;
   if (ctx.blocker_count > 0) blocker_forces(ctx, pos, R, v, w, force, torque, out);
+  body_ground_forces(ctx.body, pos, R, v, w, force, torque);
 
   const Vec3 acc = force / body.car_mass_kg;
   // Euler's equations in the body frame: I dw_b/dt = tau_b - w_b x (I w_b).
@@ -427,6 +431,7 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
     ctx.contact_normal[i] = cp.normal;
   }
   find_blocker_candidates(car, p, track, ctx);
+  prepare_body_contact(car, p, track, dt, ctx.body);
   update_drivetrain(car, p, in, dt, ctx, report);
   const int64_t t1 = timings ? now_ns() : 0;
 

@@ -1,6 +1,7 @@
 #include "sim_server/physics/track.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 
@@ -26,7 +27,7 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
     double heading = 0;
     double u = 0;
     for (const auto& seg : desc_.segments) {
-      frames_.push_back({u, pos, heading, std::cos(heading), std::sin(heading)});
+      SegmentFrame f{u, pos, heading, std::cos(heading), std::sin(heading)};
       if (seg.kind == TrackSegment::Kind::Straight) {
         pos += seg.length_m * Vec3(std::cos(heading), std::sin(heading), 0);
       } else {
@@ -34,13 +35,28 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
         const double h1 = heading + k * seg.length_m;
         pos += Vec3(std::sin(h1) - std::sin(heading), -(std::cos(h1) - std::cos(heading)), 0) / k;
         heading = h1;
+        f.centre_m = f.position_m + Vec3(-f.sin_heading, f.cos_heading, 0) / k;
+        f.r0 = (f.position_m - f.centre_m) / seg.radius_m;
+        f.r1 = (pos - f.centre_m) / seg.radius_m;
       }
+      f.end_m = pos;
+      f.end_cos_heading = std::cos(heading);
+      f.end_sin_heading = std::sin(heading);
+      frames_.push_back(f);
       u += seg.length_m;
     }
     length_m_ = u;
     closure_error_m_ = pos.norm();
     closure_heading_error_rad_ = std::remainder(heading, 2 * kPi);
     for (TrackBump& b : desc_.bumps) b.u_m = wrap_u(b.u_m);
+  }
+  road_half_width_m_ = desc_.half_width_m + desc_.shoulder_width_m;
+  min_edge_offset_m_ = road_half_width_m_;
+  if (!desc_.flat_plane) {
+    // Sampled every 0.25 m (bumps are >= 1 m long in practice) and kept 5 cm conservative.
+    for (double u = 0; u < length_m_; u += 0.25)
+      for (double side : {-1.0, 1.0}) min_edge_offset_m_ = std::min(min_edge_offset_m_, edge(u, side).edge_offset_m);
+    min_edge_offset_m_ -= 0.05;
   }
   for (Bollard b : desc_.bollards) {
     b.position_m = surface(b.u_m, b.v_m).position_m;
@@ -165,82 +181,315 @@ CentrelineSample Track::centreline_frame(double u_m, double& cos_h, double& sin_
   return c;
 }
 
+Track::Section Track::section(double u_m) const {
+  Section x;
+  double cos_h, sin_h, s_in;
+  int i;
+  const CentrelineSample c = centreline_frame(u_m, cos_h, sin_h, i, s_in);
+  double dphi;
+  const double phi = bank_at(i, s_in, &dphi);
+  x.b = bump_at(wrap_u(u_m), &x.db);
+  x.k = c.curvature_per_m;
+  x.C = c.position_m;
+  x.T = Vec3(cos_h, sin_h, 0);
+  x.N = Vec3(-sin_h, cos_h, 0);
+  const double cp = phi == 0 ? 1.0 : std::cos(phi), sp = phi == 0 ? 0.0 : std::sin(phi);
+  x.L = cp * x.N - sp * kUp;
+  x.U = sp * x.N + cp * kUp;
+  x.dL = -dphi * x.U - x.k * cp * x.T;
+  x.dU = dphi * x.L - x.k * sp * x.T;
+  return x;
+}
+
 SurfaceSample Track::surface(double u_m, double v_m) const {
   SurfaceSample out;
   u_m = wrap_u(u_m);
-  double db;
-  const double b = bump_at(u_m, &db);
   if (desc_.flat_plane) {
+    double db;
+    const double b = bump_at(u_m, &db);
     out.position_m = Vec3(u_m, v_m, b);
     out.du = Vec3(1, 0, db);
     out.dv = Vec3(0, 1, 0);
     out.normal = out.du.cross(out.dv).normalized();
     return out;
   }
-  double cos_h, sin_h, s;
-  int i;
-  const CentrelineSample c = centreline_frame(u_m, cos_h, sin_h, i, s);
-  double dphi;
-  const double phi = bank_at(i, s, &dphi);
-  const double k = c.curvature_per_m;
-  const Vec3 T(cos_h, sin_h, 0);
-  const Vec3 N(-T.y(), T.x(), 0);
-  const double cp = phi == 0 ? 1.0 : std::cos(phi), sp = phi == 0 ? 0.0 : std::sin(phi);
-  const Vec3 L = cp * N - sp * kUp;
-  const Vec3 U = sp * N + cp * kUp;
-  const Vec3 dL = -dphi * U - k * cp * T;
-  const Vec3 dU = dphi * L - k * sp * T;
-  out.position_m = c.position_m + v_m * L + b * U;
-  out.du = T + v_m * dL + db * U + b * dU;
-  out.dv = L;
+  const Section x = section(u_m);
+  out.position_m = x.C + v_m * x.L + x.b * x.U;
+  out.du = x.T + v_m * x.dL + x.db * x.U + x.b * x.dU;
+  out.dv = x.L;
   out.normal = out.du.cross(out.dv).normalized();
   return out;
 }
 
-ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double tolerance_m,
-                                  uint32_t max_iterations) const {
+EdgeSample Track::edge(double u_m, double side) const {
+  EdgeSample e;
+  const Section x = section(u_m);
+  e.edge_m = x.C + side * road_half_width_m_ * x.L + x.b * x.U;
+  e.outward = side * x.N;
+  e.edge_offset_m = (e.edge_m - x.C).dot(e.outward);
+  const double rise = e.edge_m.z() - desc_.ground_z_m;
+  e.ramp_width_m = std::abs(rise) / desc_.embankment_slope;
+  e.ramp_rise = rise > 0 ? -desc_.embankment_slope : desc_.embankment_slope;
+  return e;
+}
+
+Track::PieceSample Track::road_piece(double u, double v) const {
+  const SurfaceSample s = surface(u, v);
+  return {s.position_m, s.du, s.dv, s.normal, road_half_width_m_};
+}
+
+// Ramp R(u, t) = E(u) + t w(u) D(u), t in [0, 1] from the edge to the foot (a constant range, so
+// the clamp of the solver follows the foot exactly), with E = S(u, side W), D = side N + m z
+// (m the signed rise, piecewise constant), w = |E_z - ground| / slope. Then
+// R_u = E_u + t (w' D + w D_u), D_u = -side k T, w' = sign(E_z - ground) E_u.z / slope; R_t = w D.
+Track::PieceSample Track::ramp_piece(double u, double t, double side) const {
+  const Section x = section(u);
+  const double W = side * road_half_width_m_;
+  const Vec3 E = x.C + W * x.L + x.b * x.U;
+  const Vec3 E_u = x.T + W * x.dL + x.db * x.U + x.b * x.dU;
+  const double rise = E.z() - desc_.ground_z_m;
+  const double m = rise > 0 ? -desc_.embankment_slope : desc_.embankment_slope;
+  const double w = std::abs(rise) / desc_.embankment_slope;
+  const double w_u = (rise > 0 ? 1.0 : -1.0) * E_u.z() / desc_.embankment_slope;
+  const Vec3 D = side * x.N + m * kUp;
+  PieceSample s;
+  s.position_m = E + t * w * D;
+  s.du = E_u + t * (w_u * D - w * side * x.k * x.T);
+  s.dw = w * D;
+  s.normal = (side * s.du.cross(D)).normalized();
+  s.w_max = 1.0;
+  return s;
+}
+
+HorizontalFoot Track::horizontal_foot(const Vec3& p) const {
+  HorizontalFoot foot;
+  if (desc_.flat_plane) {
+    foot.u_m = p.x();
+    foot.lateral_m = p.y();
+    foot.distance_m = std::abs(p.y());
+    return foot;
+  }
+  // Each segment's nearest point in closed form (no trig); the strictly nearest wins, in order.
+  double best_d2 = 1e300;
+  int best = 0;
+  int best_where = 0;  // 0 start, 1 interior, 2 end
+  auto d2xy = [&](const Vec3& q) { return (p.x() - q.x()) * (p.x() - q.x()) + (p.y() - q.y()) * (p.y() - q.y()); };
+  for (int i = 0; i < static_cast<int>(frames_.size()); ++i) {
+    const SegmentFrame& f = frames_[i];
+    const TrackSegment& seg = desc_.segments[i];
+    double d2;
+    int where;
+    if (seg.kind == TrackSegment::Kind::Straight) {
+      const double t = (p.x() - f.position_m.x()) * f.cos_heading + (p.y() - f.position_m.y()) * f.sin_heading;
+      const double n = -(p.x() - f.position_m.x()) * f.sin_heading + (p.y() - f.position_m.y()) * f.cos_heading;
+      if (t <= 0) { d2 = d2xy(f.position_m); where = 0; }
+      else if (t >= seg.length_m) { d2 = d2xy(f.end_m); where = 2; }
+      else { d2 = n * n; where = 1; }
+    } else {
+      const double dx = p.x() - f.centre_m.x(), dy = p.y() - f.centre_m.y();
+      const double c0 = seg.turn_sign * (f.r0.x() * dy - f.r0.y() * dx);
+      const double c1 = seg.turn_sign * (dx * f.r1.y() - dy * f.r1.x());
+      const bool wide = seg.length_m / seg.radius_m > kPi;
+      const bool inside = wide ? !(c0 < 0 && c1 < 0) : (c0 >= 0 && c1 >= 0);
+      if (inside) {
+        const double rho = std::sqrt(dx * dx + dy * dy);
+        d2 = (rho - seg.radius_m) * (rho - seg.radius_m);
+        where = 1;
+      } else {
+        const double a = d2xy(f.position_m), b = d2xy(f.end_m);
+        d2 = std::min(a, b);
+        where = a <= b ? 0 : 2;
+      }
+    }
+    if (d2 < best_d2) { best_d2 = d2; best = i; best_where = where; }
+  }
+  const SegmentFrame& f = frames_[best];
+  const TrackSegment& seg = desc_.segments[best];
+  double s_in = 0;
+  const double px = p.x() - f.position_m.x(), py = p.y() - f.position_m.y();
+  if (best_where == 0) {
+    foot.lateral_m = -px * f.sin_heading + py * f.cos_heading;
+  } else if (best_where == 2) {
+    s_in = seg.length_m;
+    foot.lateral_m = -(p.x() - f.end_m.x()) * f.end_sin_heading + (p.y() - f.end_m.y()) * f.end_cos_heading;
+  } else if (seg.kind == TrackSegment::Kind::Straight) {
+    s_in = px * f.cos_heading + py * f.sin_heading;
+    foot.lateral_m = -px * f.sin_heading + py * f.cos_heading;
+  } else {
+    // N points to the centre on a left turn and away from it on a right turn.
+    const double dx = p.x() - f.centre_m.x(), dy = p.y() - f.centre_m.y();
+    double angle = std::atan2(seg.turn_sign * (f.r0.x() * dy - f.r0.y() * dx), f.r0.x() * dx + f.r0.y() * dy);
+    if (angle < 0) angle += 2 * kPi;
+    s_in = std::clamp(angle * seg.radius_m, 0.0, seg.length_m);
+    foot.lateral_m = seg.turn_sign * (seg.radius_m - std::sqrt(dx * dx + dy * dy));
+  }
+  foot.u_m = wrap_u(f.u_start_m + s_in);
+  foot.distance_m = std::sqrt(best_d2);
+  return foot;
+}
+
+double Track::height_m(double x_m, double y_m) const {
+  const Vec3 p(x_m, y_m, 0);
+  if (desc_.flat_plane) {
+    double db;
+    return bump_at(x_m, &db);
+  }
+  const HorizontalFoot foot = horizontal_foot(p);
+  const double side = foot.lateral_m >= 0 ? 1.0 : -1.0;
+  const Section x = section(foot.u_m);
+  // Road: horizontal offset v L.N + b U.N = v cos(phi) + b sin(phi), height v L.z + b U.z.
+  const double v = (foot.lateral_m - x.b * x.U.dot(x.N)) / x.L.dot(x.N);
+  if (std::abs(v) <= road_half_width_m_) return x.C.z() + v * x.L.z() + x.b * x.U.z();
+  const EdgeSample e = edge(foot.u_m, side);
+  const double d = side * foot.lateral_m - e.edge_offset_m;
+  if (d <= e.ramp_width_m) return e.edge_m.z() + e.ramp_rise * std::max(d, 0.0);
+  return desc_.ground_z_m;
+}
+
+template <class Eval>
+ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, const Eval& eval,
+                                double tolerance_m, uint32_t max_iterations) const {
   ClosestPoint cp;
-  double u = u0, v = v0;
-  SurfaceSample s = surface(u, v);
+  PieceSample s = eval(u, w);
+  w = std::clamp(w, w_lo, std::max(w_lo, s.w_max));
+  s = eval(u, w);
   for (uint32_t it = 0; it < max_iterations; ++it) {
-    // Gauss-Newton on f(u, v) = |S(u, v) - p|^2 / 2: (J^T J) delta = -J^T r.
+    // Gauss-Newton on f(u, w) = |X(u, w) - p|^2 / 2: (J^T J) delta = -J^T r, w kept in range.
     const Vec3 r = s.position_m - p;
-    const double a11 = s.du.dot(s.du), a12 = s.du.dot(s.dv), a22 = s.dv.dot(s.dv);
-    const double g1 = s.du.dot(r), g2 = s.dv.dot(r);
+    const double a11 = s.du.dot(s.du), a12 = s.du.dot(s.dw), a22 = s.dw.dot(s.dw);
+    const double g1 = s.du.dot(r), g2 = s.dw.dot(r);
     const double det = a11 * a22 - a12 * a12;
+    if (!std::isfinite(det)) break;
+    if (!(det > 1e-18 * a11 * a22)) {
+      // The piece has shrunk to a line here (a ramp of no width): its points are the road
+      // edge's, which the road piece covers; report this point as final.
+      cp.converged = true;
+      break;
+    }
     double du = -(a22 * g1 - a12 * g2) / det;
-    double dv = -(a11 * g2 - a12 * g1) / det;
+    double dw = -(a11 * g2 - a12 * g1) / det;
+    const double w_new = std::clamp(w + dw, w_lo, std::max(w_lo, s.w_max));
+    if (w_new != w + dw) {
+      // Active bound: the model's minimiser in u with the lateral step fixed.
+      dw = w_new - w;
+      du = -(g1 + a12 * dw) / a11;
+    }
     const double step_limit_m = 5.0;  // keeps a bad start from jumping across the circuit
-    const double step = std::sqrt(du * du + dv * dv);
-    if (step > step_limit_m) { du *= step_limit_m / step; dv *= step_limit_m / step; }
+    const double step = std::sqrt(du * du + dw * dw);
+    if (step > step_limit_m) { du *= step_limit_m / step; dw *= step_limit_m / step; }
     u += du;
-    v += dv;
+    w += dw;
     cp.iterations = it + 1;
-    s = surface(u, v);
+    s = eval(u, w);
     if (step < tolerance_m) { cp.converged = true; break; }
   }
   cp.u_m = wrap_u(u);
-  cp.v_m = v;
+  cp.v_m = w;
   cp.point_m = s.position_m;
   cp.normal = s.normal;
-  cp.signed_distance_m = (p - s.position_m).dot(s.normal);
+  // On a bound the closest point may sit on a crease: report the direction to p there.
+  const bool on_bound = w <= w_lo + 1e-9 || w >= s.w_max - 1e-9;
+  const Vec3 d = p - s.position_m;
+  const double dist = d.norm();
+  cp.on_edge = on_bound;
+  if (on_bound && dist > 1e-9) cp.normal = d / dist * (d.dot(s.normal) >= 0 ? 1.0 : -1.0);
+  cp.signed_distance_m = d.dot(cp.normal);
   return cp;
+}
+
+ClosestPoint Track::closest_point_plane(const Vec3& p, double u0, double v0, double tolerance_m,
+                                        uint32_t max_iterations) const {
+  auto eval = [&](double u, double v) {
+    const SurfaceSample s = surface(u, v);
+    return PieceSample{s.position_m, s.du, s.dv, s.normal, 1e300};
+  };
+  return solve_piece(p, u0, v0, -1e300, eval, tolerance_m, max_iterations);
+}
+
+ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double tolerance_m,
+                                  uint32_t max_iterations) const {
+  if (desc_.flat_plane) return closest_point_plane(p, u0, v0, tolerance_m, max_iterations);
+  const double W = road_half_width_m_;
+  const HorizontalFoot foot = horizontal_foot(p);
+  const double side = foot.lateral_m >= 0 ? 1.0 : -1.0;
+  const double x = side * foot.lateral_m;  // horizontal distance outwards from the centreline
+  const bool warm = std::abs(std::remainder(u0 - foot.u_m, length_m_)) < 1.0;
+
+  auto solve_road = [&]() {
+    const bool use_warm = warm && std::abs(v0) <= W;
+    ClosestPoint c = solve_piece(p, use_warm ? u0 : foot.u_m, use_warm ? v0 : foot.lateral_m, -W,
+                                 [&](double u, double v) { return road_piece(u, v); }, tolerance_m, max_iterations);
+    c.piece = SurfacePiece::Road;
+    return c;
+  };
+  ClosestPoint road;
+  bool have_road = false;
+  // Well inside the road: no other piece can be nearer than the road edge is horizontally.
+  if (x < min_edge_offset_m_) {
+    road = solve_road();
+    have_road = true;
+    if (road.converged && x + std::abs(road.signed_distance_m) < min_edge_offset_m_) return road;
+  }
+
+  const EdgeSample e = edge(foot.u_m, side);
+  const double beyond = x - e.edge_offset_m;  // horizontal distance past the road edge
+  const bool has_ramp = e.ramp_width_m > 1e-9;
+  // Horizontal distance from p to each piece's footprint; a piece farther than the best
+  // distance found cannot hold the closest point.
+  struct Candidate { double reach_m; int piece; };
+  std::array<Candidate, 3> order{{{std::max(0.0, beyond), 0},
+                                  {has_ramp ? std::max({0.0, -beyond, beyond - e.ramp_width_m}) : 1e300, 1},
+                                  {std::max(0.0, e.ramp_width_m - beyond), 2}}};
+  std::sort(order.begin(), order.end(), [](const Candidate& a, const Candidate& b) {
+    return a.reach_m < b.reach_m || (a.reach_m == b.reach_m && a.piece < b.piece);
+  });
+  ClosestPoint best;
+  double best_dist = 1e300;
+  uint32_t iterations = 0;
+  bool converged = true;
+  for (const Candidate& c : order) {
+    if (c.reach_m >= best_dist || c.reach_m >= 1e299) break;
+    ClosestPoint cp;
+    if (c.piece == 0) {
+      if (!have_road) { road = solve_road(); have_road = true; }
+      cp = road;
+    } else if (c.piece == 1) {
+      const bool use_warm = warm && side * v0 > W;
+      const double d0 = use_warm ? side * v0 - W : beyond;
+      cp = solve_piece(p, use_warm ? u0 : foot.u_m, d0 / e.ramp_width_m, 0.0,
+                       [&](double u, double t) { return ramp_piece(u, t, side); }, tolerance_m, max_iterations);
+      cp.v_m = side * (W + cp.v_m * edge(cp.u_m, side).ramp_width_m);
+      cp.piece = SurfacePiece::Embankment;
+    } else {
+      if (beyond < e.ramp_width_m) continue;  // over the ramp or the road: their edges cover it
+      cp.u_m = foot.u_m;
+      cp.v_m = side * (W + beyond);
+      cp.point_m = Vec3(p.x(), p.y(), desc_.ground_z_m);
+      cp.normal = kUp;
+      cp.signed_distance_m = p.z() - desc_.ground_z_m;
+      cp.converged = true;
+      cp.piece = SurfacePiece::Ground;
+    }
+    iterations += cp.iterations;
+    converged = converged && cp.converged;
+    const double dist = (p - cp.point_m).norm();
+    if (dist < best_dist) { best_dist = dist; best = cp; }
+  }
+  if (have_road && best.piece != SurfacePiece::Road && best_dist > 1e299) best = road;
+  // Sign from the height field: below the world surface is below, whichever piece is nearest.
+  if (best.on_edge) {
+    const double below = p.z() < height_m(p.x(), p.y()) ? -1.0 : 1.0;
+    if (best.signed_distance_m * below < 0) { best.signed_distance_m = -best.signed_distance_m; best.normal = -best.normal; }
+  }
+  best.iterations = iterations;
+  best.converged = converged;
+  return best;
 }
 
 ClosestPoint Track::project(const Vec3& p) const {
   if (desc_.flat_plane) return closest_point(p, p.x(), p.y());
-  double best_u = 0, best_d2 = 1e300;
-  const int samples = std::max(8, static_cast<int>(length_m_ / 1.0));
-  for (int i = 0; i < samples; ++i) {
-    const double u = length_m_ * i / samples;
-    const Vec3 c = centreline(u).position_m;
-    const double d2 = (c.x() - p.x()) * (c.x() - p.x()) + (c.y() - p.y()) * (c.y() - p.y());
-    if (d2 < best_d2) { best_d2 = d2; best_u = u; }
-  }
-  const CentrelineSample c = centreline(best_u);
-  const Vec3 N(-std::sin(c.heading_rad), std::cos(c.heading_rad), 0);
-  const double v = (p - c.position_m).dot(N);
-  return closest_point(p, best_u, v);
+  // No warm start: a u0 half a lap away is never within 1 m of the horizontal foot.
+  return closest_point(p, wrap_u(horizontal_foot(p).u_m + 0.5 * length_m_), 0.0);
 }
 
 Vec3 Track::start_position_m() const {

@@ -4,6 +4,17 @@
 // sim_server/config. Surface: S(u,v) = C(u) + v L(u) + b(u) U(u), with C the centreline,
 // L = cos(phi) N - sin(phi) z the banked lateral direction (N = left normal, phi = signed bank,
 // positive raises the right side), U = T x L the unbumped surface normal, b(u) a cosine bump.
+//
+// The world around a loop: the road is S(u, v) for |v| <= W = half_width + shoulder_width only.
+// Every cross-section of the world at u lies in the vertical plane through C(u) normal to T(u)
+// (L and U are in span(N, z)), so beyond the road edge E(u) = S(u, +-W) the cross-section goes on
+// horizontally along +-N: an embankment ramp of slope m (rise over run) from the edge height to
+// the ground height (fill where the edge is raised, a cut where it is sunk), then the flat ground
+// plane z = ground_z_m. The world is thus a height field over the plane; points are located on it
+// by their horizontal foot on the centreline (closed form per segment, global, no iteration).
+// Arcs must leave room for the road and the inside ramp (checked by the loader), so the
+// parametrisation never crosses an arc centre.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -50,6 +61,9 @@ struct TrackDescription {
   std::string name = "unnamed";
   bool flat_plane = false;     // infinite plane z = 0 with u = x, v = y (mirror symmetric)
   double half_width_m = 6.0;   // drivable half width (for rendering and the driver)
+  double shoulder_width_m = 2.0;  // paved run-off beyond the half width, banked like the road
+  double ground_z_m = 0.0;        // height of the flat ground around a loop
+  double embankment_slope = 0.5;  // rise over run of the ramp between road edge and ground
   std::vector<TrackSegment> segments;
   std::vector<TrackBump> bumps;
   std::vector<Bollard> bollards;
@@ -71,13 +85,36 @@ struct CentrelineSample {
   double bank_rad = 0;        // signed bank phi(u)
 };
 
+// Which piece of the world a closest point lies on.
+enum class SurfacePiece : uint8_t { Road = 0, Embankment = 1, Ground = 2 };
+
+// Horizontal foot of a point on the centreline: u, and the horizontal lateral offset along N.
+struct HorizontalFoot {
+  double u_m = 0;
+  double lateral_m = 0;   // (p - C(u)) . N, positive to the left
+  double distance_m = 0;  // horizontal distance to the centreline
+};
+
+// Cross-section beyond the road edge on one side (side = +1 left, -1 right) at u.
+struct EdgeSample {
+  Vec3 edge_m{0, 0, 0};      // road edge S(u, side * W)
+  Vec3 outward{0, 1, 0};     // side * N, horizontal unit
+  double edge_offset_m = 0;  // horizontal offset of the edge from the centreline, along outward
+  double ramp_width_m = 0;   // horizontal width of the embankment ramp (0 where edge = ground)
+  double ramp_rise = 0;      // dz per metre outward on the ramp (+ slope on a cut, - on a fill)
+};
+
 struct ClosestPoint {
+  // u along the centreline; v the unified lateral coordinate: the road's v for |v| <= W, and
+  // side * (W + horizontal distance beyond the edge) on the embankment and the ground.
   double u_m = 0, v_m = 0;
   Vec3 point_m{0, 0, 0};
   Vec3 normal{0, 0, 1};
   double signed_distance_m = 0;  // along the normal, > 0 above the surface
-  uint32_t iterations = 0;
+  uint32_t iterations = 0;  // Gauss-Newton iterations summed over the pieces searched
   bool converged = false;
+  SurfacePiece piece = SurfacePiece::Road;
+  bool on_edge = false;  // on a piece's boundary (a crease): normal is the direction to p
 };
 
 class Track {
@@ -89,18 +126,33 @@ class Track {
   bool is_loop() const { return !desc_.flat_plane; }
   double length_m() const { return length_m_; }
   double half_width_m() const { return desc_.half_width_m; }
+  // Half width of the road surface: drivable half width plus shoulder.
+  double road_half_width_m() const { return road_half_width_m_; }
+  double ground_z_m() const { return desc_.ground_z_m; }
 
   CentrelineSample centreline(double u_m) const;
   SurfaceSample surface(double u_m, double v_m) const;
   // Wraps u into [0, length) on loops; identity on planes.
   double wrap_u(double u_m) const;
 
-  // Closest surface point to p by Gauss-Newton on (u, v), starting from (u0, v0).
-  // Stops when the step is below tolerance_m or after max_iterations.
+  // Closest point of the world (road, embankments, ground) to p. Each piece is solved by
+  // Gauss-Newton with its lateral parameter clamped to the piece (an active-set step: when the
+  // clamp binds, u minimises the same quadratic model with the lateral step fixed); the pieces
+  // are tried nearest first and skipped once their horizontal distance exceeds the best found.
+  // (u0, v0) warm-starts the search when it is within 1 m of the horizontal foot of p.
+  // Stops when the step is below tolerance_m or after max_iterations per piece. The sign of
+  // signed_distance_m says whether p is above the height field; normal points from the surface
+  // to p (the piece normal inside a piece, the direction to p on a crease).
   ClosestPoint closest_point(const Vec3& p, double u0, double v0, double tolerance_m = 1e-10,
                              uint32_t max_iterations = 20) const;
-  // Cold start: coarse search along the centreline, then closest_point().
+  // Cold start (no warm start).
   ClosestPoint project(const Vec3& p) const;
+  // Horizontal foot of p on the centreline (loops only): closed form, the nearest segment wins.
+  HorizontalFoot horizontal_foot(const Vec3& p) const;
+  // The cross-section beyond the road edge at u on side +1 (left) or -1 (right).
+  EdgeSample edge(double u_m, double side) const;
+  // Height of the world (road, embankment or ground) straight above/below (x, y).
+  double height_m(double x_m, double y_m) const;
 
   const std::vector<Bollard>& bollards() const { return bollards_; }
   const std::vector<WallPiece>& wall_pieces() const { return wall_pieces_; }
@@ -117,7 +169,25 @@ class Track {
     Vec3 position_m;
     double heading_rad;
     double cos_heading, sin_heading;
+    Vec3 end_m{0, 0, 0};     // position at the segment's end
+    double end_cos_heading = 1, end_sin_heading = 0;
+    Vec3 centre_m{0, 0, 0};  // arcs: centre of the circle
+    Vec3 r0{0, 0, 0}, r1{0, 0, 0};  // arcs: unit radial directions at start and end
   };
+  struct Section {  // centreline frame, bank and bump at u, and their u-derivatives
+    Vec3 C, T, N, L, U, dL, dU;
+    double b, db, k;
+  };
+  Section section(double u_m) const;
+  struct PieceSample { Vec3 position_m, du, dw, normal; double w_max; };
+  PieceSample road_piece(double u, double v) const;
+  PieceSample ramp_piece(double u, double d, double side) const;
+  // Gauss-Newton on one piece with w clamped to [0 or -W, w_max(u)]; returns the point.
+  template <class Eval>
+  ClosestPoint solve_piece(const Vec3& p, double u, double w, double w_lo, const Eval& eval,
+                           double tolerance_m, uint32_t max_iterations) const;
+  ClosestPoint closest_point_plane(const Vec3& p, double u0, double v0, double tolerance_m,
+                                   uint32_t max_iterations) const;
   CentrelineSample centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
                                     double& s_in_segment) const;
   int segment_index(double u_wrapped) const;
@@ -129,6 +199,8 @@ class Track {
   std::vector<Bollard> bollards_;
   std::vector<WallPiece> wall_pieces_;
   double length_m_ = 0;
+  double road_half_width_m_ = 0;
+  double min_edge_offset_m_ = 0;  // least horizontal offset of a road edge from the centreline
   double closure_error_m_ = 0;
   double closure_heading_error_rad_ = 0;
 };

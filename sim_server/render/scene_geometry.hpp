@@ -23,9 +23,10 @@ struct SurfaceMesh {
 
 struct SceneGeometry {
   bool flat_plane = true;      // the surface is the infinite plane z = 0 (no ground drawn)
-  double half_width_m = 6.0;   // drivable half width; kerbs are drawn beyond it
+  double half_width_m = 6.0;   // drivable half width; kerbs (1 m) then shoulders beyond it
   SurfaceMesh surface;         // track (or plane) mesh
-  SurfaceMesh ground;          // dark ground plane under a loop (empty for planes)
+  SurfaceMesh ground;          // around a loop: embankment ramps, then flat ground at ground_z_m
+                               // (empty for planes)
   std::vector<Bollard> bollards;
   std::vector<WallPiece> walls;
   Vec3 centre_m{0, 0, 0};      // centre of the track's bounding box
@@ -41,7 +42,7 @@ struct SceneGeometryOptions {
   double max_turn_rad = 0.035;   // largest heading change per step in arcs (2 degrees)
   int bump_samples = 12;         // steps per bump length over bumps
   int v_samples = 5;             // lateral samples across the surface (>= 2)
-  double kerb_width_m = 1.0;     // extra width past the drivable half width each side
+  double kerb_width_m = 1.0;     // unused: the road mesh spans the track's shoulders
   double plane_half_size_m = 2000;  // flat plane / ground extent
 };
 

@@ -1,6 +1,7 @@
 #version 330 core
-// Track surface (mode 0: loop, u along the centreline, v lateral; kerbs past the half width),
-// infinite plane (mode 1: u = x, v = y) and the ground under a loop (mode 2). Grid lines are
+// Track surface (mode 0: loop, u along the centreline, v lateral; kerbs for 1 m past the half
+// width, then the shoulders), infinite plane (mode 1: u = x, v = y) and the world around a loop
+// (mode 2: embankment ramps where the normal tilts, flat green ground elsewhere). Grid lines are
 // anti-aliased with screen-space derivatives (taken once per pixel) and fade before they
 // alias. On the loop, bumps are tinted amber by height with 2 cm contours, and 0.5 m height
 // contours of world z make banks readable; distance fog blends into the sky's horizon colour, computed as in sky_cube.frag
@@ -39,7 +40,11 @@ void main() {
     base = mix(base, vec3(0.85, 0.85, 0.90), grid_line(v_uv.x, fw.x, 25.0, 2.0));
     float centre_dash = step(0.5, fract(v_uv.x / 4.0)) * (1.0 - smoothstep(0.06, 0.10, v_abs));
     base = mix(base, vec3(0.95, 0.85, 0.30), centre_dash);
-    if (v_abs > u_half_width_m) {
+    if (v_abs > u_half_width_m + 1.0) {
+      // Shoulder: paved run-off, sandy and unlined, so the drivable width reads at a glance.
+      base = vec3(0.46, 0.38, 0.28);
+      base = mix(base, vec3(0.56, 0.47, 0.35), grid_line(v_uv.x, fw.x, 5.0, 1.0));
+    } else if (v_abs > u_half_width_m) {
       float stripe = step(0.5, fract(v_uv.x / 4.0));
       base = mix(vec3(0.85, 0.12, 0.18), vec3(0.92, 0.92, 0.92), stripe);
     }
@@ -54,8 +59,12 @@ void main() {
     base = mix(base, vec3(0.26, 0.24, 0.33), max(grid_line(v_uv.x, fw.x, 1.0, 1.0), grid_line(v_uv.y, fw.y, 1.0, 1.0)));
     base = mix(base, vec3(0.55, 0.55, 0.65), max(grid_line(v_uv.x, fw.x, 5.0, 1.5), grid_line(v_uv.y, fw.y, 5.0, 1.5)));
     base = mix(base, vec3(0.10, 0.90, 1.00), max(grid_line(v_uv.x, fw.x, 25.0, 2.0), grid_line(v_uv.y, fw.y, 25.0, 2.0)));
+  } else if (n.z < 0.999) {
+    // Embankment ramp (fill or cut) between the road edge and the ground: earth, 0.5 m contours.
+    base = vec3(0.30, 0.22, 0.12);
+    base = mix(base, vec3(0.55, 0.42, 0.22), grid_line(v_world.z + 0.25, fwidth(v_world.z), 0.5, 1.2));
   } else {
-    base = vec3(0.05, 0.02, 0.08);
+    base = vec3(0.07, 0.16, 0.08);
     base = mix(base, vec3(0.95, 0.15, 0.75), max(grid_line(v_uv.x, fw.x, 10.0, 1.5), grid_line(v_uv.y, fw.y, 10.0, 1.5)));
   }
   float diffuse = max(dot(n, u_light_dir), 0.0);

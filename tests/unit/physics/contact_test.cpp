@@ -36,15 +36,18 @@ TEST(Contact, NewtonConvergesWithin12IterationsEverywhereOnTheGymCircuit) {
   RecordProperty("worst_iterations", static_cast<int>(worst));
 }
 
-TEST(Contact, WarmStartFromTheLastTickConvergesFaster) {
+TEST(Contact, WarmStartFromTheLastTickConvergesNoSlowerAndToTheSamePoint) {
   const Track track = testing::load_track("gym.toml");
   const SurfaceSample s = track.surface(66.0, 1.0);  // on the tallest bump
   const Vec3 p = s.position_m + 0.35 * s.normal;
-  const ClosestPoint warm = track.closest_point(p, 66.02, 1.0);
+  const ClosestPoint warm = track.closest_point(p, 66.0 + 1e-4, 1.0);
+  // A start far from p is replaced by p's horizontal foot on the centre line (global, closed form).
   const ClosestPoint cold = track.closest_point(p, 60.0, 0.0);
   EXPECT_TRUE(warm.converged);
   EXPECT_TRUE(cold.converged);
-  EXPECT_LT(warm.iterations, cold.iterations);
+  EXPECT_LE(warm.iterations, cold.iterations);
+  EXPECT_LT((warm.point_m - cold.point_m).norm(), 1e-9);
+  EXPECT_NEAR(warm.signed_distance_m, 0.35, 1e-9);
 }
 
 TEST(Track, GymCircuitClosesAndHasBankedTurnBumpsAndBlockers) {
