@@ -6,8 +6,8 @@
 namespace tunesim {
 namespace {
 
-constexpr double kStiffnessNPerM = 1000000.0;
-constexpr double kDamperNSPerM = 24000.0;
+constexpr double kStiffnessNPerM = 10000000.0;
+constexpr double kDamperNSPerM = 75000.0;
 constexpr double kFriction = 0.5;
 constexpr double kFrictionSlopeNSPerM = 20000.0;
 constexpr int kBottomPoints = 6;

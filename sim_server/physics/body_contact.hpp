@@ -11,14 +11,16 @@
 // the surface is at least cos(slope) times the height, and no slope here exceeds 45 degrees).
 //
 // Force per touching point (penetration p = -(P - q).n, normal speed v_n = v_P.n):
-//   F_n = max(0, k p - c v_n),  k = 1e6 N/m, c = 24,000 N s/m;
+//   F_n = max(0, k p - c v_n),  k = 1e7 N/m, c = 75,000 N s/m;
 //   F_t = -v_t min(s, mu F_n / |v_t|), regularised Coulomb, mu = 0.5, s = 20,000 N/(m/s).
-// Why these numbers: with four corners carrying the 1,200 kg car, omega = sqrt(4k/M) = 58 rad/s,
-// so omega dt = 0.058 (RK4's limit is 2.8) and the static sag is M g / 4k = 3 mm; c is 0.7 of
-// critical for a quarter of the car, 2 sqrt(k M/4) = 34,600 N s/m, which leaves a rebound
-// of exp(-0.7 pi / sqrt(1 - 0.49)) = 5 % of the impact speed. The damper-clamp rule c dt / m_eff < 1
-// holds with margin down to m_eff = 24 kg (a corner of this box is never lighter than ~200 kg),
-// and s dt / m_eff < 1 likewise down to 20 kg.
+// Why these numbers: the body must stop a car that runs nose first into an embankment at
+// highway speed within a few centimetres: two corners at 15 m/s normal speed meet
+// 2 c v = 2.25 MN, i.e. ~1,900 m/s^2 on 1,200 kg, stopping it in v^2 / 2a = 6 cm. c is 0.7 of
+// critical for a quarter of the car, 2 sqrt(k M / 4) = 110,000 N s/m, which leaves a rebound of
+// exp(-0.7 pi / sqrt(1 - 0.49)) = 5 % of the impact speed. Stability: the lightest effective mass
+// of a corner of the default box is ~184 kg (1/m = 1/M + |r x n|^2 over the inertia), so
+// omega dt = sqrt(k / 184) dt = 0.23 (RK4's limit is 2.8) and the damper-clamp rule
+// c dt / m_eff = 0.41 < 1; s dt / m_eff = 0.11. At rest on four corners the sag is M g / 4k = 0.3 mm.
 #include <array>
 #include <cstdint>
 

@@ -10,10 +10,11 @@ namespace {
 
 const Vec3 kUp{0, 0, 1};
 
-double smoothstep(double x, double* dx) {
-  if (x <= 0) { *dx = 0; return 0; }
-  if (x >= 1) { *dx = 0; return 1; }
+double smoothstep(double x, double* dx, double* ddx) {
+  if (x <= 0) { *dx = 0; *ddx = 0; return 0; }
+  if (x >= 1) { *dx = 0; *ddx = 0; return 1; }
   *dx = 6 * x * (1 - x);
+  *ddx = 6 - 12 * x;
   return x * x * (3 - 2 * x);
 }
 
@@ -109,23 +110,25 @@ int Track::segment_index(double u) const {
   return i;
 }
 
-double Track::bank_at(int segment, double s, double* dbank_du) const {
+double Track::bank_at(int segment, double s, double* dbank_du, double* ddbank_du2) const {
   const TrackSegment& seg = desc_.segments[segment];
   *dbank_du = 0;
+  if (ddbank_du2) *ddbank_du2 = 0;
   if (seg.kind != TrackSegment::Kind::Arc || seg.bank_rad == 0) return 0;
   const double signed_bank = seg.bank_rad * seg.turn_sign;
   const double t = std::max(seg.bank_transition_m, 1e-6);
-  double d_in, d_out;
-  const double in = smoothstep(s / t, &d_in);
-  const double out = smoothstep((seg.length_m - s) / t, &d_out);
+  double d_in, d_out, dd_in, dd_out;
+  const double in = smoothstep(s / t, &d_in, &dd_in);
+  const double out = smoothstep((seg.length_m - s) / t, &d_out, &dd_out);
   const double ramp = std::min(in, out);
   const double dramp = in < out ? d_in / t : -d_out / t;
   *dbank_du = signed_bank * dramp;
+  if (ddbank_du2) *ddbank_du2 = signed_bank * (in < out ? dd_in : dd_out) / (t * t);
   return signed_bank * ramp;
 }
 
-double Track::bump_at(double u, double* dbump_du) const {
-  double h = 0, dh = 0;
+double Track::bump_at(double u, double* dbump_du, double* ddbump_du2) const {
+  double h = 0, dh = 0, ddh = 0;
   for (const auto& b : desc_.bumps) {
     double x = u - b.u_m;  // u is wrapped; bumps may sit across the start line
     if (!desc_.flat_plane && x < 0) x += length_m_;
@@ -133,8 +136,10 @@ double Track::bump_at(double u, double* dbump_du) const {
     const double w = 2 * kPi / b.length_m;
     h += 0.5 * b.height_m * (1 - std::cos(w * x));
     dh += 0.5 * b.height_m * w * std::sin(w * x);
+    ddh += 0.5 * b.height_m * w * w * std::cos(w * x);
   }
   *dbump_du = dh;
+  if (ddbump_du2) *ddbump_du2 = ddh;
   return h;
 }
 
@@ -186,9 +191,9 @@ Track::Section Track::section(double u_m) const {
   double cos_h, sin_h, s_in;
   int i;
   const CentrelineSample c = centreline_frame(u_m, cos_h, sin_h, i, s_in);
-  double dphi;
-  const double phi = bank_at(i, s_in, &dphi);
-  x.b = bump_at(wrap_u(u_m), &x.db);
+  double dphi, ddphi;
+  const double phi = bank_at(i, s_in, &dphi, &ddphi);
+  x.b = bump_at(wrap_u(u_m), &x.db, &x.ddb);
   x.k = c.curvature_per_m;
   x.C = c.position_m;
   x.T = Vec3(cos_h, sin_h, 0);
@@ -198,6 +203,11 @@ Track::Section Track::section(double u_m) const {
   x.U = sp * x.N + cp * kUp;
   x.dL = -dphi * x.U - x.k * cp * x.T;
   x.dU = dphi * x.L - x.k * sp * x.T;
+  // With T' = k N, N' = -k T (k constant within a segment):
+  // L'' = -phi'' U - phi' U' + k sin(phi) phi' T - k^2 cos(phi) N,
+  // U'' =  phi'' L + phi' L' - k cos(phi) phi' T - k^2 sin(phi) N.
+  x.ddL = -ddphi * x.U - dphi * x.dU + x.k * sp * dphi * x.T - x.k * x.k * cp * x.N;
+  x.ddU = ddphi * x.L + dphi * x.dL - x.k * cp * dphi * x.T - x.k * x.k * sp * x.N;
   return x;
 }
 
@@ -233,9 +243,28 @@ EdgeSample Track::edge(double u_m, double side) const {
   return e;
 }
 
+// S_uu = k N + v L'' + b'' U + 2 b' U' + b U'',  S_uv = L',  S_vv = 0.
 Track::PieceSample Track::road_piece(double u, double v) const {
-  const SurfaceSample s = surface(u, v);
-  return {s.position_m, s.du, s.dv, s.normal, road_half_width_m_};
+  PieceSample p;
+  p.w_max = road_half_width_m_;
+  if (desc_.flat_plane) {
+    double db, ddb;
+    const double b = bump_at(wrap_u(u), &db, &ddb);
+    p.position_m = Vec3(wrap_u(u), v, b);
+    p.du = Vec3(1, 0, db);
+    p.dw = Vec3(0, 1, 0);
+    p.normal = p.du.cross(p.dw).normalized();
+    p.duu = Vec3(0, 0, ddb);
+    return p;
+  }
+  const Section x = section(u);
+  p.position_m = x.C + v * x.L + x.b * x.U;
+  p.du = x.T + v * x.dL + x.db * x.U + x.b * x.dU;
+  p.dw = x.L;
+  p.normal = p.du.cross(p.dw).normalized();
+  p.duu = x.k * x.N + v * x.ddL + x.ddb * x.U + 2 * x.db * x.dU + x.b * x.ddU;
+  p.duw = x.dL;
+  return p;
 }
 
 // Ramp R(u, t) = E(u) + t w(u) D(u), t in [0, 1] from the edge to the foot (a constant range, so
@@ -254,10 +283,18 @@ Track::PieceSample Track::ramp_piece(double u, double t, double side) const {
   const Vec3 D = side * x.N + m * kUp;
   PieceSample s;
   s.position_m = E + t * w * D;
-  s.du = E_u + t * (w_u * D - w * side * x.k * x.T);
+  s.du = E_u + t * (w_u * D - w * side * x.k * x.T);  // D_u = -side k T
   s.dw = w * D;
   s.normal = (side * s.du.cross(D)).normalized();
   s.w_max = 1.0;
+  // Second derivatives: E_uu = S_uu(u, side W), D_u = -side k T, D_uu = -side k^2 N,
+  // w'' = sign(E_z - ground) E_uu.z / slope; R_uu = E_uu + t (w'' D + 2 w' D_u + w D_uu),
+  // R_ut = w' D + w D_u.
+  const Vec3 E_uu = x.k * x.N + W * x.ddL + x.ddb * x.U + 2 * x.db * x.dU + x.b * x.ddU;
+  const double w_uu = (rise > 0 ? 1.0 : -1.0) * E_uu.z() / desc_.embankment_slope;
+  const Vec3 D_u = -side * x.k * x.T, D_uu = -side * x.k * x.k * x.N;
+  s.duu = E_uu + t * (w_uu * D + 2 * w_u * D_u + w * D_uu);
+  s.duw = w_u * D + w * D_u;
   return s;
 }
 
@@ -354,10 +391,18 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
   w = std::clamp(w, w_lo, std::max(w_lo, s.w_max));
   s = eval(u, w);
   for (uint32_t it = 0; it < max_iterations; ++it) {
-    // Gauss-Newton on f(u, w) = |X(u, w) - p|^2 / 2: (J^T J) delta = -J^T r, w kept in range.
+    // Newton on f(u, w) = |X(u, w) - p|^2 / 2: H delta = -J^T r with H = J^T J + r . X'' (the
+    // curvature term makes bumps and arcs converge quadratically; Gauss-Newton, H = J^T J, is
+    // only linear there, at a rate ~ distance x curvature). Falls back to Gauss-Newton where H
+    // is not positive definite. w is kept in range.
     const Vec3 r = s.position_m - p;
-    const double a11 = s.du.dot(s.du), a12 = s.du.dot(s.dw), a22 = s.dw.dot(s.dw);
+    double a11 = s.du.dot(s.du), a12 = s.du.dot(s.dw);
+    const double a22 = s.dw.dot(s.dw);
     const double g1 = s.du.dot(r), g2 = s.dw.dot(r);
+    const double h11 = a11 + r.dot(s.duu), h12 = a12 + r.dot(s.duw);
+    // On a bound only the u-curvature matters (1-D Newton along the bound).
+    const double b11 = h11 > 0 ? h11 : a11, b12 = h11 > 0 ? h12 : a12;
+    if (h11 > 0 && h11 * a22 - h12 * h12 > 0) { a11 = h11; a12 = h12; }
     const double det = a11 * a22 - a12 * a12;
     if (!std::isfinite(det)) break;
     if (!(det > 1e-18 * a11 * a22)) {
@@ -372,7 +417,7 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
     if (w_new != w + dw) {
       // Active bound: the model's minimiser in u with the lateral step fixed.
       dw = w_new - w;
-      du = -(g1 + a12 * dw) / a11;
+      du = -(g1 + b12 * dw) / b11;
     }
     const double step_limit_m = 5.0;  // keeps a bad start from jumping across the circuit
     const double step = std::sqrt(du * du + dw * dw);
@@ -380,6 +425,7 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
     u += du;
     w += dw;
     cp.iterations = it + 1;
+    cp.max_piece_iterations = it + 1;
     s = eval(u, w);
     if (step < tolerance_m) { cp.converged = true; break; }
   }
@@ -400,8 +446,9 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
 ClosestPoint Track::closest_point_plane(const Vec3& p, double u0, double v0, double tolerance_m,
                                         uint32_t max_iterations) const {
   auto eval = [&](double u, double v) {
-    const SurfaceSample s = surface(u, v);
-    return PieceSample{s.position_m, s.du, s.dv, s.normal, 1e300};
+    PieceSample s = road_piece(u, v);
+    s.w_max = 1e300;
+    return s;
   };
   return solve_piece(p, u0, v0, -1e300, eval, tolerance_m, max_iterations);
 }
@@ -445,7 +492,7 @@ ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double to
   });
   ClosestPoint best;
   double best_dist = 1e300;
-  uint32_t iterations = 0;
+  uint32_t iterations = 0, max_piece = 0;
   bool converged = true;
   for (const Candidate& c : order) {
     if (c.reach_m >= best_dist || c.reach_m >= 1e299) break;
@@ -471,6 +518,7 @@ ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double to
       cp.piece = SurfacePiece::Ground;
     }
     iterations += cp.iterations;
+    max_piece = std::max(max_piece, cp.iterations);
     converged = converged && cp.converged;
     const double dist = (p - cp.point_m).norm();
     if (dist < best_dist) { best_dist = dist; best = cp; }
@@ -482,6 +530,7 @@ ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double to
     if (best.signed_distance_m * below < 0) { best.signed_distance_m = -best.signed_distance_m; best.normal = -best.normal; }
   }
   best.iterations = iterations;
+  best.max_piece_iterations = max_piece;
   best.converged = converged;
   return best;
 }

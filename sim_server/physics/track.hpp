@@ -111,7 +111,8 @@ struct ClosestPoint {
   Vec3 point_m{0, 0, 0};
   Vec3 normal{0, 0, 1};
   double signed_distance_m = 0;  // along the normal, > 0 above the surface
-  uint32_t iterations = 0;  // Gauss-Newton iterations summed over the pieces searched
+  uint32_t iterations = 0;  // Newton iterations summed over the pieces searched
+  uint32_t max_piece_iterations = 0;  // the most any one piece took
   bool converged = false;
   SurfacePiece piece = SurfacePiece::Road;
   bool on_edge = false;  // on a piece's boundary (a crease): normal is the direction to p
@@ -136,7 +137,7 @@ class Track {
   double wrap_u(double u_m) const;
 
   // Closest point of the world (road, embankments, ground) to p. Each piece is solved by
-  // Gauss-Newton with its lateral parameter clamped to the piece (an active-set step: when the
+  // Newton (Gauss-Newton where the Hessian is not positive definite) with its lateral parameter clamped to the piece (an active-set step: when the
   // clamp binds, u minimises the same quadratic model with the lateral step fixed); the pieces
   // are tried nearest first and skipped once their horizontal distance exceeds the best found.
   // (u0, v0) warm-starts the search when it is within 1 m of the horizontal foot of p.
@@ -175,11 +176,13 @@ class Track {
     Vec3 r0{0, 0, 0}, r1{0, 0, 0};  // arcs: unit radial directions at start and end
   };
   struct Section {  // centreline frame, bank and bump at u, and their u-derivatives
-    Vec3 C, T, N, L, U, dL, dU;
-    double b, db, k;
+    Vec3 C, T, N, L, U, dL, dU, ddL, ddU;  // ddL, ddU: second u-derivatives
+    double b, db, ddb, k;
   };
   Section section(double u_m) const;
-  struct PieceSample { Vec3 position_m, du, dw, normal; double w_max; };
+  // A piece point with its first derivatives and, where known, the second ones (for Newton's
+  // Hessian; zero makes the step Gauss-Newton).
+  struct PieceSample { Vec3 position_m, du, dw, normal; double w_max; Vec3 duu{0, 0, 0}, duw{0, 0, 0}; };
   PieceSample road_piece(double u, double v) const;
   PieceSample ramp_piece(double u, double d, double side) const;
   // Gauss-Newton on one piece with w clamped to [0 or -W, w_max(u)]; returns the point.
@@ -191,8 +194,8 @@ class Track {
   CentrelineSample centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
                                     double& s_in_segment) const;
   int segment_index(double u_wrapped) const;
-  double bank_at(int segment, double s_in_segment, double* dbank_du) const;
-  double bump_at(double u, double* dbump_du) const;
+  double bank_at(int segment, double s_in_segment, double* dbank_du, double* ddbank_du2 = nullptr) const;
+  double bump_at(double u, double* dbump_du, double* ddbump_du2 = nullptr) const;
 
   TrackDescription desc_;
   std::vector<SegmentFrame> frames_;

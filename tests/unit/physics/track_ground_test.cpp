@@ -90,7 +90,7 @@ TEST(TrackGround, ClosestPointIsNearestOnTheHeightFieldNearEdgesAndEmbankments) 
 // heights above the world, plus a 4 m grid over the whole infield and surroundings.
 TEST(TrackGround, ContactSearchConvergesEverywhereAWheelCanReach) {
   const Track track = testing::load_track("gym.toml");
-  uint32_t worst = 0;
+  uint32_t worst = 0, worst_piece = 0;
   int samples = 0;
   auto check = [&](const Vec3& p, double height) {
     const ClosestPoint cp = track.project(p);
@@ -99,6 +99,7 @@ TEST(TrackGround, ContactSearchConvergesEverywhereAWheelCanReach) {
     ASSERT_GT(cp.signed_distance_m, 0.0) << p.transpose();
     ASSERT_LE(cp.signed_distance_m, height + 1e-9) << p.transpose();
     worst = std::max(worst, cp.iterations);
+    worst_piece = std::max(worst_piece, cp.max_piece_iterations);
     ++samples;
   };
   for (double u = 0; u < track.length_m(); u += 0.5) {
@@ -113,9 +114,13 @@ TEST(TrackGround, ContactSearchConvergesEverywhereAWheelCanReach) {
   for (double x = -60; x <= 280; x += 4)
     for (double y = -60; y <= 180; y += 4) check(Vec3(x, y, track.height_m(x, y) + 0.35), 0.35);
   EXPECT_GT(samples, 10000);
-  EXPECT_LE(worst, 8u) << "worst Gauss-Newton iteration count over all pieces searched";
+  // Newton converges quadratically inside a piece (<= 4 steps including the final check from
+  // the horizontal foot); on a crease the bound is active and up to three pieces are solved.
+  EXPECT_LE(worst_piece, 6u) << "worst Newton iteration count of one piece";
+  EXPECT_LE(worst, 10u) << "worst Newton iteration count summed over the pieces searched";
   RecordProperty("worst_iterations", static_cast<int>(worst));
-  std::printf("contact search: %d points, worst %u iterations\n", samples, worst);
+  std::printf("contact search: %d points, worst %u iterations summed over pieces, %u in one piece\n", samples,
+              worst, worst_piece);
 }
 
 TEST(TrackGround, LoaderReadsGroundKeysAndNamesBadOnes) {

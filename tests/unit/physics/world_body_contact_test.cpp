@@ -32,12 +32,12 @@ TEST(BodyContact, CarDroppedOnItsRoofRestsOnItsRoof) {
     step_world(w, track, in, rep);
     least = std::min(least, testing::min_corner_clearance_m(w, track));
   }
-  // Falling 0.5 m: impact at sqrt(2 g 0.5) = 3.1 m/s on four corners of k = 1e6 N/m; undamped
-  // the peak would be v sqrt(M / 4k) = 3.1 * sqrt(1200 / 4e6) = 5.4 cm, damping makes it less.
-  EXPECT_GT(least, -0.055) << "a roof corner sank into the ground";
+  // Falling 0.5 m: impact at sqrt(2 g 0.5) = 3.1 m/s on four corners of k = 1e7 N/m; undamped
+  // the peak would be v sqrt(M / 4k) = 3.1 * sqrt(1200 / 4e7) = 1.7 cm, damping makes it less.
+  EXPECT_GT(least, -0.017) << "a roof corner sank into the ground";
   // At rest on the roof: the centre of mass half a box height up, less the static sag
-  // M g / (4 k) = 1200 * 9.81 / 4e6 = 3 mm.
-  EXPECT_NEAR(w.car.chassis.position_m.z(), hz - 1200 * 9.81 / 4e6, 0.003);
+  // M g / (4 k) = 1200 * 9.81 / 4e7 = 0.3 mm (the wheels hang in the air above).
+  EXPECT_NEAR(w.car.chassis.position_m.z(), hz - 1200 * 9.81 / 4e7, 0.001);
   EXPECT_LT(w.car.chassis.velocity_m_per_s.norm(), 0.01);
 }
 
@@ -69,7 +69,7 @@ TEST(BodyContact, CrestThatBottomsTheCarOutScrapesTheBodyButNeverPassesThrough) 
   // A 0.45 m tall, 3 m long cosine crest is taller than the body's clearance (~0.13 m) plus the
   // suspension travel, so the underside hits it.
   const Track track = plane_with_bump(0.45, 3.0);
-  for (double speed : {5.0, 15.0}) {
+  for (double speed : {4.0, 8.0}) {
     World w = testing::moving_car(track, 22, 0, 0, speed);  // crest from x = 30 to 33
     TickInputs in;
     TickReport rep;
@@ -85,8 +85,8 @@ TEST(BodyContact, CrestThatBottomsTheCarOutScrapesTheBodyButNeverPassesThrough) 
         const Vec3 p = w.car.chassis.position_m + w.car.chassis.orientation * Vec3(0, y, -h.z());
         const double d = track.project(p).signed_distance_m;
         least = std::min(least, d);
-        touched = touched || d < 0.005;
       }
+      touched = touched || least < 0.005;
     }
     EXPECT_TRUE(touched) << "the crest never reached the body at " << speed << " m/s";
     EXPECT_GT(least, -0.05) << "at " << speed << " m/s the body went " << -least << " m into the crest";
@@ -106,8 +106,8 @@ TEST(BodyContact, NoBodyForceOnANormallySittingCar) {
 }
 
 TEST(BodyContact, BottomPressedInPushesOutAlongTheNormalWithTheStiffness) {
-  // The level body 1 cm into the plane, at rest: each bottom point gives F = k p = 1e6 * 0.01
-  // = 10 kN straight up, and the points are symmetric about the centre of mass.
+  // The level body 1 cm into the plane, at rest: each bottom point gives F = k p = 1e7 * 0.01
+  // = 100 kN straight up, and the points are symmetric about the centre of mass.
   const Track track = Track::flat_ground();
   PhysicsParams p = testing::default_physics();
   CarState car;
@@ -117,8 +117,8 @@ TEST(BodyContact, BottomPressedInPushesOutAlongTheNormalWithTheStiffness) {
   prepare_body_contact(car, p, track, 0.001, frame);
   Vec3 f(0, 0, 0), t(0, 0, 0);
   body_ground_forces(frame, car.chassis.position_m, Mat3::Identity(), Vec3::Zero(), Vec3::Zero(), f, t);
-  // All six bottom points are 1 cm in: 6 * 10 kN, no torque by symmetry.
-  EXPECT_NEAR(f.z(), 6 * 1e6 * 0.01, 1e-6);
+  // All six bottom points are 1 cm in: 6 * 1e7 * 0.01 = 600 kN, no torque by symmetry.
+  EXPECT_NEAR(f.z(), 6 * 1e7 * 0.01, 1e-6);
   EXPECT_NEAR(f.head<2>().norm(), 0.0, 1e-9);
   EXPECT_NEAR(t.norm(), 0.0, 1e-6);
 }

@@ -67,11 +67,14 @@ Impact run_impact(const Track& track, World w, const Vec3& n) {
     const double ke = testing::kinetic_energy_j(w);
     const double e = testing::mechanical_energy_j(w) + blocker_spring_energy_j(w, track);
     if (w.car.counters.blocker_contact) {
-      if (!r.hit) { r.hit = true; r.impact_normal_speed = -vn_before; r.ke_at_hit_j = ke_prev; }
+      if (!r.hit) { r.hit = true; r.ke_at_hit_j = ke_prev; }
       r.ke_rise_j = std::max(r.ke_rise_j, ke - ke_prev);
       r.energy_rise_j = std::max(r.energy_rise_j, e - e_prev);
     }
     e_prev = e;
+    // The first contact tick already brakes within its RK4 stages: take the approach speed from
+    // the ticks before it.
+    if (!r.hit) r.impact_normal_speed = std::max(r.impact_normal_speed, -vn_before);
     if (r.hit) r.rebound_normal_speed = std::max(r.rebound_normal_speed, w.car.chassis.velocity_m_per_s.dot(n));
     r.max_abs_vz = std::max(r.max_abs_vz, std::abs(w.car.chassis.velocity_m_per_s.z()));
     ke_prev = ke;
