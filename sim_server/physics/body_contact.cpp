@@ -34,7 +34,7 @@ void prepare_body_contact(const CarState& car, const PhysicsParams& p, const Tra
     const Vec3 r = R * points[i];
     const Vec3 world = car.chassis.position_m + r;
     const Vec3 vp = car.chassis.velocity_m_per_s + car.chassis.angular_velocity_rad_per_s.cross(r);
-    const double reach_m = 0.1 + 2.0 * vp.norm() * dt;
+    const double reach_m = 0.02 + 2.0 * vp.norm() * dt;
     if (world.z() - track.height_m(world.x(), world.y()) > reach_m) continue;
     const ClosestPoint cp = track.project(world);
     frame.max_iterations = std::max(frame.max_iterations, cp.iterations);

@@ -7,8 +7,9 @@
 // ~73 degrees (R_zz < 0.3). Like the tyres, each point's contact plane (closest world point and
 // normal, Track::closest_point from a cold start, so no extra state) is found once per tick from
 // the state at the start of the tick and frozen for the RK4 stages. A point whose height above the
-// world is more than 0.1 m + 2 |v| dt cannot touch within the tick and is skipped (the distance to
-// the surface is at least cos(slope) times the height, and no slope here exceeds 45 degrees).
+// world (Track::height_m, closed form) is more than 2 cm + 2 |v| dt cannot touch within the tick
+// and is skipped: in one tick it moves |v| dt, and the surface under it rises by at most
+// slope * |v| dt with no slope here above 45 degrees.
 //
 // Force per touching point (penetration p = -(P - q).n, normal speed v_n = v_P.n):
 //   F_n = max(0, k p - c v_n),  k = 1e7 N/m, c = 75,000 N s/m;

@@ -253,7 +253,7 @@ Track::PieceSample Track::road_piece(double u, double v) const {
     p.position_m = Vec3(wrap_u(u), v, b);
     p.du = Vec3(1, 0, db);
     p.dw = Vec3(0, 1, 0);
-    p.normal = p.du.cross(p.dw).normalized();
+    p.normal = Vec3::Zero();
     p.duu = Vec3(0, 0, ddb);
     return p;
   }
@@ -261,7 +261,7 @@ Track::PieceSample Track::road_piece(double u, double v) const {
   p.position_m = x.C + v * x.L + x.b * x.U;
   p.du = x.T + v * x.dL + x.db * x.U + x.b * x.dU;
   p.dw = x.L;
-  p.normal = p.du.cross(p.dw).normalized();
+  p.normal = Vec3::Zero();  // filled by the solver for the final point only
   p.duu = x.k * x.N + v * x.ddL + x.ddb * x.U + 2 * x.db * x.dU + x.b * x.ddU;
   p.duw = x.dL;
   return p;
@@ -345,12 +345,15 @@ HorizontalFoot Track::horizontal_foot(const Vec3& p) const {
   double s_in = 0;
   const double px = p.x() - f.position_m.x(), py = p.y() - f.position_m.y();
   if (best_where == 0) {
+    foot.left = Vec3(-f.sin_heading, f.cos_heading, 0);
     foot.lateral_m = -px * f.sin_heading + py * f.cos_heading;
   } else if (best_where == 2) {
     s_in = seg.length_m;
+    foot.left = Vec3(-f.end_sin_heading, f.end_cos_heading, 0);
     foot.lateral_m = -(p.x() - f.end_m.x()) * f.end_sin_heading + (p.y() - f.end_m.y()) * f.end_cos_heading;
   } else if (seg.kind == TrackSegment::Kind::Straight) {
     s_in = px * f.cos_heading + py * f.sin_heading;
+    foot.left = Vec3(-f.sin_heading, f.cos_heading, 0);
     foot.lateral_m = -px * f.sin_heading + py * f.cos_heading;
   } else {
     // N points to the centre on a left turn and away from it on a right turn.
@@ -358,13 +361,21 @@ HorizontalFoot Track::horizontal_foot(const Vec3& p) const {
     double angle = std::atan2(seg.turn_sign * (f.r0.x() * dy - f.r0.y() * dx), f.r0.x() * dx + f.r0.y() * dy);
     if (angle < 0) angle += 2 * kPi;
     s_in = std::clamp(angle * seg.radius_m, 0.0, seg.length_m);
-    foot.lateral_m = seg.turn_sign * (seg.radius_m - std::sqrt(dx * dx + dy * dy));
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    foot.lateral_m = seg.turn_sign * (seg.radius_m - rho);
+    foot.left = rho > 1e-12 ? Vec3(-seg.turn_sign * dx / rho, -seg.turn_sign * dy / rho, 0)
+                            : Vec3(-f.sin_heading, f.cos_heading, 0);
   }
+  foot.segment = best;
+  foot.s_in_segment_m = s_in;
   foot.u_m = wrap_u(f.u_start_m + s_in);
   foot.distance_m = std::sqrt(best_d2);
   return foot;
 }
 
+// In closed form at the horizontal foot (no iteration, no trigonometry off banks and bumps):
+// road v from lateral = v cos(phi) + b sin(phi), z = -v sin(phi) + b cos(phi); past the edge
+// (offset W cos(phi) + side b sin(phi), height -side W sin(phi) + b cos(phi)) the ramp, then ground.
 double Track::height_m(double x_m, double y_m) const {
   const Vec3 p(x_m, y_m, 0);
   if (desc_.flat_plane) {
@@ -372,14 +383,20 @@ double Track::height_m(double x_m, double y_m) const {
     return bump_at(x_m, &db);
   }
   const HorizontalFoot foot = horizontal_foot(p);
-  const double side = foot.lateral_m >= 0 ? 1.0 : -1.0;
-  const Section x = section(foot.u_m);
-  // Road: horizontal offset v L.N + b U.N = v cos(phi) + b sin(phi), height v L.z + b U.z.
-  const double v = (foot.lateral_m - x.b * x.U.dot(x.N)) / x.L.dot(x.N);
-  if (std::abs(v) <= road_half_width_m_) return x.C.z() + v * x.L.z() + x.b * x.U.z();
-  const EdgeSample e = edge(foot.u_m, side);
-  const double d = side * foot.lateral_m - e.edge_offset_m;
-  if (d <= e.ramp_width_m) return e.edge_m.z() + e.ramp_rise * std::max(d, 0.0);
+  double dphi, db;
+  const double phi = bank_at(foot.segment, foot.s_in_segment_m, &dphi);
+  const double b = bump_at(foot.u_m, &db);
+  const double cp = phi == 0 ? 1.0 : std::cos(phi), sp = phi == 0 ? 0.0 : std::sin(phi);
+  const double v = (foot.lateral_m - b * sp) / cp;
+  const double W = road_half_width_m_;
+  if (std::abs(v) <= W) return -v * sp + b * cp;
+  const double side = v > 0 ? 1.0 : -1.0;
+  const double edge_offset = W * cp + side * b * sp;
+  const double edge_z = -side * W * sp + b * cp;
+  const double rise = edge_z - desc_.ground_z_m;
+  const double width = std::abs(rise) / desc_.embankment_slope;
+  const double d = side * foot.lateral_m - edge_offset;
+  if (d <= width) return edge_z + (rise > 0 ? -desc_.embankment_slope : desc_.embankment_slope) * std::max(d, 0.0);
   return desc_.ground_z_m;
 }
 
@@ -402,7 +419,8 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
     const double h11 = a11 + r.dot(s.duu), h12 = a12 + r.dot(s.duw);
     // On a bound only the u-curvature matters (1-D Newton along the bound).
     const double b11 = h11 > 0 ? h11 : a11, b12 = h11 > 0 ? h12 : a12;
-    if (h11 > 0 && h11 * a22 - h12 * h12 > 0) { a11 = h11; a12 = h12; }
+    const bool newton = h11 > 0 && h11 * a22 - h12 * h12 > 0;
+    if (newton) { a11 = h11; a12 = h12; }
     const double det = a11 * a22 - a12 * a12;
     if (!std::isfinite(det)) break;
     if (!(det > 1e-18 * a11 * a22)) {
@@ -414,7 +432,8 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
     double du = -(a22 * g1 - a12 * g2) / det;
     double dw = -(a11 * g2 - a12 * g1) / det;
     const double w_new = std::clamp(w + dw, w_lo, std::max(w_lo, s.w_max));
-    if (w_new != w + dw) {
+    const bool clamped = w_new != w + dw;
+    if (clamped) {
       // Active bound: the model's minimiser in u with the lateral step fixed.
       dw = w_new - w;
       du = -(g1 + b12 * dw) / b11;
@@ -422,13 +441,18 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
     const double step_limit_m = 5.0;  // keeps a bad start from jumping across the circuit
     const double step = std::sqrt(du * du + dw * dw);
     if (step > step_limit_m) { du *= step_limit_m / step; dw *= step_limit_m / step; }
-    u += du;
-    w += dw;
     cp.iterations = it + 1;
     cp.max_piece_iterations = it + 1;
-    s = eval(u, w);
+    // A step below the tolerance is not taken: the point is already that close.
     if (step < tolerance_m) { cp.converged = true; break; }
+    u += du;
+    w += dw;
+    s = eval(u, w);
+    // Newton converges quadratically: after a full Newton step below 0.1 sqrt(tolerance) the
+    // next one would be below ~curvature x step^2 << tolerance, so it need not be taken.
+    if (newton && !clamped && step < 0.1 * std::sqrt(tolerance_m)) { cp.converged = true; break; }
   }
+  if (s.normal.squaredNorm() == 0) s.normal = s.du.cross(s.dw).normalized();
   cp.u_m = wrap_u(u);
   cp.v_m = w;
   cp.point_m = s.position_m;
@@ -463,8 +487,14 @@ ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double to
   const bool warm = std::abs(std::remainder(u0 - foot.u_m, length_m_)) < 1.0;
 
   auto solve_road = [&]() {
-    const bool use_warm = warm && std::abs(v0) <= W;
-    ClosestPoint c = solve_piece(p, use_warm ? u0 : foot.u_m, use_warm ? v0 : foot.lateral_m, -W,
+    // Start in the cross-section at the foot, where S(u, .) is the line C + v L + b U: its
+    // nearest point to p is v = (p - C).L = lateral cos(phi) - p_z sin(phi) (C_z = 0, U . L = 0),
+    // exact wherever the closest point shares p's cross-section (straights and arcs off bumps
+    // and bank transitions), so a wheel's search there is one step.
+    double dphi;
+    const double phi = bank_at(foot.segment, foot.s_in_segment_m, &dphi);
+    const double v_start = phi == 0 ? foot.lateral_m : foot.lateral_m * std::cos(phi) - p.z() * std::sin(phi);
+    ClosestPoint c = solve_piece(p, foot.u_m, v_start, -W,
                                  [&](double u, double v) { return road_piece(u, v); }, tolerance_m, max_iterations);
     c.piece = SurfacePiece::Road;
     return c;

@@ -93,6 +93,9 @@ struct HorizontalFoot {
   double u_m = 0;
   double lateral_m = 0;   // (p - C(u)) . N, positive to the left
   double distance_m = 0;  // horizontal distance to the centreline
+  Vec3 left{0, 1, 0};     // N(u), the horizontal left normal there
+  int segment = -1;       // loops: the segment holding u, and u's offset inside it
+  double s_in_segment_m = 0;
 };
 
 // Cross-section beyond the road edge on one side (side = +1 left, -1 right) at u.
@@ -140,8 +143,10 @@ class Track {
   // Newton (Gauss-Newton where the Hessian is not positive definite) with its lateral parameter clamped to the piece (an active-set step: when the
   // clamp binds, u minimises the same quadratic model with the lateral step fixed); the pieces
   // are tried nearest first and skipped once their horizontal distance exceeds the best found.
-  // (u0, v0) warm-starts the search when it is within 1 m of the horizontal foot of p.
-  // Stops when the step is below tolerance_m or after max_iterations per piece. The sign of
+  // The road search starts from p's cross-section at its horizontal foot (exact off bumps and
+  // bank transitions); (u0, v0) warm-starts the embankment search when within 1 m of the foot.
+  // Stops when the step is below tolerance_m (that step is not taken), after a Newton step below
+  // 0.1 sqrt(tolerance_m), or after max_iterations per piece. The sign of
   // signed_distance_m says whether p is above the height field; normal points from the surface
   // to p (the piece normal inside a piece, the direction to p on a crease).
   ClosestPoint closest_point(const Vec3& p, double u0, double v0, double tolerance_m = 1e-10,
