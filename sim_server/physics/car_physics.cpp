@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "sim_server/physics/blockers.hpp"
+#include "sim_server/physics/body_contact.hpp"
 #include "sim_server/physics/clamp_limits.hpp"
 #include "sim_server/physics/suspension.hpp"
 #include "sim_server/physics/tyre.hpp"
@@ -35,6 +36,7 @@ struct TickContext {
   TreadCoefficients tread;
   BrakeCoefficients brake;
   BlockerCandidates blockers;
+  BodyContactFrame body;  // body points' contact planes for this tick
 };
 
 // Per-wheel outputs of a derivative evaluation, kept from the first RK4 stage for the state.
@@ -146,6 +148,7 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
   force += body.car_mass_kg * g - body.drag_coefficient_n_s2_per_m2 * v.norm() * v;
   if (ctx.blockers.count > 0)
     blocker_forces(ctx.blockers, ctx.track, body, pos, R, v, w, force, torque, out ? &out->blocker : nullptr);
+  body_ground_forces(ctx.body, pos, R, v, w, force, torque);
 
   // Along the axis only the chassis moves; perpendicular to it the wheels ride along.
   const double force_axial = force.dot(axis);
@@ -284,6 +287,7 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
     ctx.contact_normal[i] = cp.normal;
   }
   ctx.blockers = find_blocker_candidates(car.chassis, p.body, track);
+  prepare_body_contact(car, p, track, dt, ctx.body);
   ctx.torques = update_drivetrain(car, p, in, dt, report);
   const int64_t t1 = timings ? now_ns() : 0;
 
