@@ -77,9 +77,10 @@ void flatten(const nlohmann::ordered_json& j, const std::string& prefix, std::st
     bool scalars = true;
     for (const auto& e : j)
       if (e.is_structured()) scalars = false;
-    if (scalars && j.size() <= 8) {
+    if (scalars) {
+      // Long scalar arrays (e.g. the 32-byte auth_tag) on one line: the first 8 and a count.
       std::string v = "[";
-      for (size_t i = 0; i < j.size(); ++i) {
+      for (size_t i = 0; i < std::min<size_t>(j.size(), 8); ++i) {
         if (i) v += ", ";
         if (j[i].is_number_float()) {
           std::snprintf(buf, sizeof buf, "%.6g", j[i].get<double>());
@@ -88,6 +89,7 @@ void flatten(const nlohmann::ordered_json& j, const std::string& prefix, std::st
           v += j[i].dump();
         }
       }
+      if (j.size() > 8) v += ", ... (" + std::to_string(j.size()) + " values)";
       v += "]";
       std::snprintf(buf, sizeof buf, "  %-40s %s\n", prefix.c_str(), v.c_str());
       out += buf;
