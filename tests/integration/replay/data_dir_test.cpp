@@ -1,8 +1,9 @@
 // SAVE and LOAD confined to the daemon's data directory, through the real daemon and real
-// files: absolute paths, '..', a NUL byte, symlinks at the name and at the temp name, an
-// existing file without overwrite, a FIFO and a sparse 2 GiB file are all refused with a clear
-// error; nothing outside the data directory changes (a sentinel directory is compared byte for
-// byte); STATE keeps coming while every request runs (the sim thread never waits for a file).
+// files: absolute paths, '..', symlinks at the name and at the temp name, an existing file
+// without overwrite, a FIFO and a sparse 2 GiB file are all refused with a clear error; a NUL
+// byte inside the name is malformed (counted, not answered); nothing outside the data
+// directory changes (a sentinel directory is compared byte for byte); STATE keeps coming while
+// every request runs (the sim thread never waits for a file).
 // LCM port 7960.
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -24,25 +25,47 @@ using json = nlohmann::json;
 class DataDirTest : public ServerTest {
  protected:
   // The generated encoder stops a string at its first NUL, but a hostile sender's bytes need
-  // not: encode with a placeholder byte, then put the NUL into the datagram itself.
-  tunesim::reply_t FileWithNul(int32_t kind, const std::string& before, const std::string& after) {
+  // not: encode with a placeholder byte, then put the NUL into the datagram itself. The client's
+  // bus signs it as sent (the trailer follows the text, so the NUL stays and the tag is valid):
+  // what refuses it is the checked decoder, which rejects a string with a NUL inside as
+  // malformed. So it is counted under malformed.REQUEST, never answered, and never reaches
+  // SAVE or LOAD (the caller checks no file appeared).
+  void FileWithNul(int32_t kind, const std::string& before, const std::string& after) {
     auto r = c().make_request(kind);
     r.text = before + "#" + after;
     std::vector<uint8_t> bytes = transport::encode_message(r);
     const std::string needle = r.text;
     auto it = std::search(bytes.begin(), bytes.end(), needle.begin(), needle.end());
-    EXPECT_NE(it, bytes.end());
-    if (it != bytes.end()) *(it + static_cast<long>(before.size())) = 0;
-    const auto deadline = Clock::now() + 8000ms;
-    while (Clock::now() < deadline) {
-      c().bus().publish(c().channel("REQUEST"), bytes.data(), bytes.size());
-      auto rep = c().wait_for<tunesim::reply_t>(
-          c().replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
-          250ms);
-      if (rep) return *rep;
+    ASSERT_NE(it, bytes.end());
+    *(it + static_cast<long>(before.size())) = 0;
+    tunesim::request_t decoded;
+    std::string err;
+    ASSERT_FALSE(transport::decode_message(bytes.data(), bytes.size(), decoded, &err));
+    EXPECT_NE(err.find("request_t.text contains a NUL byte at character " + std::to_string(before.size())),
+              std::string::npos) << err;
+
+    const auto st0 = c().status();
+    ASSERT_TRUE(st0.has_value());
+    const size_t replies = c().count(c().replies_);
+    ASSERT_EQ(c().bus().publish(c().channel("REQUEST"), bytes.data(), bytes.size()), "");
+    std::optional<tunesim::status_t> st1;
+    for (const auto deadline = Clock::now() + 8000ms; Clock::now() < deadline;) {
+      st1 = c().status();
+      if (st1 && Reason(*st1, "malformed.REQUEST") > Reason(*st0, "malformed.REQUEST")) break;
     }
-    ADD_FAILURE() << "no reply to the request with a NUL byte";
-    return {};
+    ASSERT_TRUE(st1.has_value());
+    EXPECT_EQ(Reason(*st1, "malformed.REQUEST"), Reason(*st0, "malformed.REQUEST") + 1);
+    EXPECT_EQ(st1->malformed_messages, st0->malformed_messages + 1);
+    EXPECT_EQ(st1->rejected_messages, st0->rejected_messages) << "counted malformed, not rejected by auth or value";
+    EXPECT_FALSE(c().wait_for<tunesim::reply_t>(
+        c().replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
+        300ms, replies))
+        << "a request with a NUL byte in its text was answered";
+  }
+  static int64_t Reason(const tunesim::status_t& s, const std::string& name) {
+    for (int32_t i = 0; i < s.reason_count; ++i)
+      if (s.reasons[static_cast<size_t>(i)] == name) return s.reason_counts[static_cast<size_t>(i)];
+    return 0;
   }
   tunesim::reply_t File(int32_t kind, const std::string& name, bool overwrite = false) {
     auto r = c().make_request(kind);
@@ -104,12 +127,7 @@ TEST_P(DataDirTest, NamesOutsideTheDirectoryLinksAndExistingFilesAreRefusedAndTh
       EXPECT_EQ(rep.error.find("No such file"), std::string::npos) << rep.error;
     }
   }
-  for (int32_t kind : {int32_t(R::SAVE), int32_t(R::LOAD)}) {
-    auto nul = FileWithNul(kind, "ok.tsr", "/../../outside/victim");
-    EXPECT_FALSE(nul.ok);
-    EXPECT_NE(nul.error.find("'ok.tsr\\x00/../../outside/victim': " + rule), std::string::npos)
-        << "the whole name, NUL shown: " << nul.error;
-  }
+  for (int32_t kind : {int32_t(R::SAVE), int32_t(R::LOAD)}) FileWithNul(kind, "ok.tsr", "/../../outside/victim");
   EXPECT_NE(::access((data + "/ok.tsr").c_str(), F_OK), 0) << "the name was not cut at the NUL";
 
   auto link_load = File(R::LOAD, "link.tsr");
