@@ -13,6 +13,7 @@
 
 #include "msgs/lcm_schema.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "tests/support/lcm_layout.hpp"
 
 namespace tunesim::transport {
 namespace {
@@ -20,11 +21,25 @@ namespace {
 using Bytes = std::vector<uint8_t>;
 
 void put_be32(Bytes& b, size_t at, uint32_t v) {
+  if (at + 4 > b.size()) {
+    ADD_FAILURE() << "offset " << at << " is outside the " << b.size() << " bytes";
+    return;
+  }
   for (int k = 0; k < 4; ++k) b[at + static_cast<size_t>(k)] = static_cast<uint8_t>(v >> (24 - 8 * k));
 }
 template <class T>
 bool dec(const Bytes& b, T& out, std::string* err) {
   return decode_message(b.data(), b.size(), out, err);
+}
+uint32_t get_be32(const Bytes& b, size_t at) {
+  if (at + 4 > b.size()) return 0xdeadbeefu;
+  return uint32_t(b[at]) << 24 | uint32_t(b[at + 1]) << 16 | uint32_t(b[at + 2]) << 8 | b[at + 3];
+}
+// Where a member's encoding starts in b, from the schema (tests/support/lcm_layout.hpp).
+size_t offset_of(const char* type, const char* member, const Bytes& b) {
+  const auto at = tunesim::testing::lcm_member_offset(type, member, b);
+  if (!at) ADD_FAILURE() << "no offset for " << type << "." << member;
+  return at.value_or(b.size());
 }
 std::string check_error(const char* type, const Bytes& b) {
   std::string err;
@@ -32,19 +47,30 @@ std::string check_error(const char* type, const Bytes& b) {
   return err;
 }
 
-// request_t layout: fingerprint 8 | client_id 4+n | request_id 8 | kind 4 | count 8 | mode 4 |
-// factor 8 | tick 8 | from_tick 8 | to_tick 8 | text 4+m  (72 + n + m bytes with the NULs).
+// The REQUEST of the crash report: client_id "attack1", and the message ends right after a text
+// length field of 0x80000000 (80 bytes when the issue was filed: 72 + "attack1\0" - the text's
+// NUL). Built from the current encoding, so it carries today's fingerprint and reaches the
+// length check. The same field in an otherwise whole message (overwrite and the
+// authentication trailer after it) is rejected the same way.
 TEST(CheckedDecode, TheEightyByteRequestThatCrashedTheDaemonIsRejected) {
   tunesim::request_t r{};
   r.client_id = "attack1";
-  Bytes b = encode_message(r);
-  ASSERT_EQ(b.size(), 81u);  // 72 + "attack1\0" + "\0"
-  b.pop_back();
-  put_be32(b, 76, 0x80000000u);
-  tunesim::request_t out;
-  std::string err;
-  EXPECT_FALSE(decode_message(b.data(), b.size(), out, &err));
-  EXPECT_NE(err.find("request_t.text length = -2147483648"), std::string::npos) << err;
+  const Bytes good = encode_message(r);
+  const size_t text_at = offset_of("request_t", "text", good);
+  ASSERT_EQ(get_be32(good, text_at), 1u) << "the empty text is its NUL alone";
+
+  Bytes crash(good.begin(), good.begin() + static_cast<long>(text_at + 4));
+  put_be32(crash, text_at, 0x80000000u);
+  EXPECT_EQ(crash.size(), 80u) << "the fields before text are no longer those of the report";
+  Bytes whole = good;
+  whole.erase(whole.begin() + static_cast<long>(text_at + 4));  // the NUL, as in the report
+  put_be32(whole, text_at, 0x80000000u);
+  for (const Bytes* b : {&crash, &whole}) {
+    tunesim::request_t out;
+    std::string err;
+    EXPECT_FALSE(decode_message(b->data(), b->size(), out, &err)) << b->size();
+    EXPECT_NE(err.find("request_t.text length = -2147483648"), std::string::npos) << err;
+  }
 }
 
 TEST(CheckedDecode, StringLengthsOutOfRangeAreRejected) {
@@ -52,15 +78,17 @@ TEST(CheckedDecode, StringLengthsOutOfRangeAreRejected) {
   r.client_id = "abc";
   r.text = "hello";
   const Bytes good = encode_message(r);
-  const size_t text_at = 8 + 4 + 4 + 8 + 4 + 8 + 4 + 8 + 8 + 8 + 8;
-  for (uint32_t v : {0u, 0xffffffffu, 7u, 0x7fffffffu}) {  // NUL missing, negative, too long
+  const size_t text_at = offset_of("request_t", "text", good);
+  ASSERT_EQ(get_be32(good, text_at), 6u);  // "hello" and its NUL
+  const uint32_t left = static_cast<uint32_t>(good.size() - text_at - 4);
+  for (uint32_t v : {0u, 0xffffffffu, left + 1, 0x7fffffffu}) {  // NUL missing, negative, too long
     Bytes b = good;
     put_be32(b, text_at, v);
     const std::string err = check_error("request_t", b);
     EXPECT_NE(err.find("request_t.text length"), std::string::npos) << v << ": " << err;
   }
   Bytes b = good;
-  put_be32(b, 8, 0x40000000u);  // client_id claims 1 GiB
+  put_be32(b, offset_of("request_t", "client_id", good), 0x40000000u);  // client_id claims 1 GiB
   EXPECT_NE(check_error("request_t", b).find("client_id length = 1073741824 exceeds"), std::string::npos);
 }
 
@@ -72,12 +100,12 @@ TEST(CheckedDecode, StringsWithANulInsideOrNoNulAtTheEndAreRejected) {
   r.client_id = "abc";
   r.text = "a.tsr-../../x";
   const Bytes good = encode_message(r);
-  const size_t text_chars = good.size() - r.text.size() - 1;
+  const size_t text_chars = offset_of("request_t", "text", good) + 4;
   Bytes inside = good;
   inside[text_chars + 5] = 0;
   EXPECT_NE(check_error("request_t", inside).find("request_t.text contains a NUL byte at character 5"), std::string::npos);
   Bytes unterminated = good;
-  unterminated.back() = 'y';
+  unterminated[text_chars + r.text.size()] = 'y';
   EXPECT_NE(check_error("request_t", unterminated).find("request_t.text is not NUL-terminated"), std::string::npos);
   tunesim::request_t out;
   EXPECT_TRUE(decode_message(good.data(), good.size(), out));
@@ -125,11 +153,14 @@ TEST(CheckedDecode, ArrayCountsAreCheckedBeforeTheGeneratedDecoderAllocates) {
   f.data = {1, 2, 3};
   f.size = 3;
   Bytes b = encode_message(f);
-  const size_t size_at = b.size() - 3 - 4;
-  for (uint32_t v : {8294400u, 4u}) {  // within the limit, more than the bytes
+  const size_t size_at = offset_of("frame_t", "size", b);
+  ASSERT_EQ(get_be32(b, size_at), 3u);
+  const size_t left = b.size() - size_at - 4;  // the data and what follows it
+  for (uint32_t v : {8294400u, static_cast<uint32_t>(left + 1)}) {  // within the limit, more than the bytes
     Bytes x = b;
     put_be32(x, size_at, v);
-    EXPECT_NE(check_error("frame_t", x).find("frame_t.data size = " + std::to_string(v) + " cannot fit in the 3 bytes"),
+    EXPECT_NE(check_error("frame_t", x).find("frame_t.data size = " + std::to_string(v) + " cannot fit in the " +
+                                             std::to_string(left) + " bytes"),
               std::string::npos) << v;
   }
   for (uint32_t v : {8294401u, 0xffffffffu}) {  // beyond the limit, or negative
@@ -142,10 +173,18 @@ TEST(CheckedDecode, ArrayCountsAreCheckedBeforeTheGeneratedDecoderAllocates) {
   ev.events.resize(2);
   ev.count = 2;
   Bytes e = encode_message(ev);
-  put_be32(e, 8 + 8 + 8, 1000);  // more elements than bytes left
-  EXPECT_NE(check_error("events_t", e).find("events_t.events size = 1000 cannot fit in the 48 bytes"), std::string::npos);
-  put_be32(e, 8 + 8 + 8, 10);  // 10 bytes-sized, but not 10 events of 24 bytes
-  EXPECT_NE(check_error("events_t", e).find("10 elements of at least 24 bytes cannot fit in the 48"), std::string::npos);
+  const size_t count_at = offset_of("events_t", "count", e);
+  ASSERT_EQ(get_be32(e, count_at), 2u);
+  const size_t events_left = e.size() - count_at - 4;  // 2 events of 24 bytes and what follows them
+  ASSERT_GE(events_left, 48u);
+  ASSERT_LT(events_left, 10u * 24);
+  const std::string left_s = std::to_string(events_left);
+  put_be32(e, count_at, static_cast<uint32_t>(events_left + 1));  // more elements than bytes left
+  EXPECT_NE(check_error("events_t", e).find("events_t.events size = " + std::to_string(events_left + 1) + " cannot fit in the " +
+                                            left_s + " bytes"),
+            std::string::npos);
+  put_be32(e, count_at, 10);  // 10 bytes-sized, but not 10 events of 24 bytes
+  EXPECT_NE(check_error("events_t", e).find("10 elements of at least 24 bytes cannot fit in the " + left_s), std::string::npos);
 }
 
 TEST(CheckedDecode, EveryTruncationOfAStateIsRejectedAndTheWholeOneDecodes) {
