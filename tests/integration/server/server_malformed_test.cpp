@@ -1,14 +1,18 @@
 // Hostile bytes against the real daemon: the 80-byte REQUEST whose text length is 0x80000000
 // (it crashed the generated decoder), every input the fuzzers kept (tests/fuzz/corpus/), and
-// truncated and length-corrupted encodings of every message type, on every channel. The daemon
-// stays up and ticks on; STATUS counts exactly the messages the checked decoder rejects, per
-// channel (malformed.<CHANNEL>), and the state is byte for byte what it was.
+// truncated and length-corrupted encodings of every message type, on every channel. They are
+// sent unsigned and exactly as built (a signing bus would rewrite their last 40 bytes). The
+// daemon decodes before it authenticates, so it stays up and ticks on; STATUS counts exactly
+// the messages the checked decoder rejects, per channel (malformed.<CHANNEL>), none under
+// auth.*, and the state is byte for byte what it was.
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 
 #include "server_fixture.hpp"
+#include "sim_server/transport/bus_factory.hpp"
+#include "tests/support/lcm_layout.hpp"
 
 namespace tunesim::testing {
 namespace {
@@ -33,15 +37,22 @@ bool decodes_on(const std::string& channel, const Bytes& b) {
   return transport::decode_message(b.data(), b.size(), m);
 }
 
-// The 80-byte REQUEST of the report: client_id "attack1", text length field 0x80000000, no text.
-Bytes crash_request() {
+// The REQUEST of the report, from the current encoding: client_id "attack1", and the bytes end
+// right after a text length field of 0x80000000 (80 bytes). whole: the same field in an
+// otherwise complete message (overwrite and the authentication trailer after it), text's NUL cut.
+Bytes crash_request(bool whole) {
   tunesim::request_t r{};
   r.client_id = "attack1";
   r.kind = tunesim::request_t::SAVE;
-  Bytes b = transport::encode_message(r);  // ends with the text: length 1, then its NUL
-  b.pop_back();
-  b[b.size() - 4] = 0x80;
-  b[b.size() - 3] = b[b.size() - 2] = b[b.size() - 1] = 0;
+  Bytes b = transport::encode_message(r);
+  const size_t text_at = lcm_member_offset("request_t", "text", b).value_or(0);
+  EXPECT_GT(text_at, 0u);
+  if (whole)
+    b.erase(b.begin() + static_cast<long>(text_at + 4));  // the empty text's NUL
+  else
+    b.resize(text_at + 4);
+  b[text_at] = 0x80;
+  b[text_at + 1] = b[text_at + 2] = b[text_at + 3] = 0;
   return b;
 }
 
@@ -124,9 +135,53 @@ int64_t reason(const tunesim::status_t& s, const std::string& name) {
 
 class MalformedTest : public ServerTest {
  protected:
-  // Publishes in bursts so the loopback receive buffer never overflows.
+  void TearDown() override {
+    if (raw_) raw_->stop();
+    raw_.reset();
+    ServerTest::TearDown();
+  }
+  // A bus that publishes bytes as they are: the client's bus signs, i.e. rewrites the last 40
+  // bytes of everything it sends (and would turn a damaged trailer into a valid one).
+  bool OpenRawBus() {
+    transport::TransportOptions o = ep_.options();
+    o.sign_key.reset();
+    std::string err;
+    raw_ = transport::make_bus(o, &err);
+    if (!raw_) {
+      ADD_FAILURE() << err;
+      return false;
+    }
+    err = raw_->start();
+    EXPECT_EQ(err, "");
+    return err.empty();
+  }
+  // Until the raw bus's messages reach the daemon (DDS matches a new participant after a
+  // while): a 1-byte message on each inbound channel until each channel counts one more
+  // malformed; then a pause so that none of them is still in flight.
+  bool RawBusReachesDaemon() {
+    const auto st = c().status();
+    if (!st) return false;
+    const auto deadline = Clock::now() + 10s;
+    const Bytes probe = {0};
+    while (Clock::now() < deadline) {
+      for (const char* ch : kInbound) raw_->publish(c().channel(ch), probe.data(), probe.size());
+      std::this_thread::sleep_for(200ms);
+      const auto now = c().status();
+      bool all = now.has_value();
+      for (const char* ch : kInbound)
+        all = all && reason(*now, std::string("malformed.") + ch) > reason(*st, std::string("malformed.") + ch);
+      if (all) {
+        std::this_thread::sleep_for(500ms);
+        return true;
+      }
+    }
+    return false;
+  }
+  // Publishes in bursts so the loopback receive buffer never overflows: unsigned once the raw
+  // bus is open, else signed by the client's bus (well-formed messages then pass the tag check).
   void Send(const std::string& name, const Bytes& b) {
-    c().bus().publish(c().channel(name.c_str()), b.data(), b.size());
+    transport::Bus& bus = raw_ ? *raw_ : c().bus();
+    bus.publish(c().channel(name.c_str()), b.data(), b.size());
     if (++sent_ % 50 == 0) std::this_thread::sleep_for(3ms);
   }
   // The next STATUS whose malformed counts reach want (they only grow); nullopt after timeout.
@@ -143,7 +198,8 @@ class MalformedTest : public ServerTest {
     }
     return last;
   }
-  // The state the daemon publishes on PAUSE (re-published while paused), encoded.
+  // The state the daemon publishes on PAUSE (re-published while paused), encoded, with the
+  // authentication trailer zeroed: its counter and tag are new on every publication.
   Bytes PausedState() {
     const size_t n = c().count(c().states_);
     const tunesim::reply_t rep = Simple(tunesim::request_t::PAUSE);
@@ -151,16 +207,28 @@ class MalformedTest : public ServerTest {
     auto s = c().wait_for<tunesim::state_t>(
         c().states_, [&](const tunesim::state_t& x) { return x.tick == rep.tick; }, 3000ms, n);
     EXPECT_TRUE(s.has_value()) << "no STATE after PAUSE";
-    return s ? transport::encode_message(*s) : Bytes{};
+    if (!s) return {};
+    s->auth_counter = 0;
+    std::fill(std::begin(s->auth_tag), std::end(s->auth_tag), int8_t{0});
+    return transport::encode_message(*s);
   }
   size_t sent_ = 0;
+  std::unique_ptr<transport::Bus> raw_;
 };
 
 TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
   Start(15);
-  const Bytes crash = crash_request();
-  ASSERT_EQ(crash.size(), 80u);
-  ASSERT_FALSE(decodes_on("REQUEST", crash));
+  const Bytes crash = crash_request(false);
+  EXPECT_EQ(crash.size(), 80u) << "the fields before request_t.text are no longer those of the report";
+  const Bytes crash_whole = crash_request(true);
+  for (const Bytes* b : {&crash, &crash_whole}) {
+    tunesim::request_t m;
+    std::string err;
+    ASSERT_FALSE(transport::decode_message(b->data(), b->size(), m, &err));
+    EXPECT_NE(err.find("request_t.text length = -2147483648"), std::string::npos) << err;
+  }
+  ASSERT_TRUE(OpenRawBus());
+  ASSERT_TRUE(RawBusReachesDaemon()) << "unsigned bytes never reached the daemon";
 
   const Bytes before = PausedState();
   const auto st0 = c().status();
@@ -168,7 +236,7 @@ TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
 
   // Everything the daemon's decoder rejects, on each of its channels, and the same bytes on
   // the channels it only publishes (which it must not read).
-  std::vector<Bytes> hostile = {crash};
+  std::vector<Bytes> hostile = {crash, crash_whole};
   for (const Bytes& good : valid_messages())
     for (Bytes& b : damaged(good)) hostile.push_back(std::move(b));
   for (Bytes& b : kept_fuzz_inputs()) hostile.push_back(std::move(b));
@@ -191,7 +259,10 @@ TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
   ASSERT_TRUE(server_->running()) << "the daemon died";
   for (const auto& [ch, v] : want) EXPECT_EQ(reason(*st1, "malformed." + ch), v) << ch;
   EXPECT_EQ(st1->malformed_messages - st0->malformed_messages, inbound_sent);
+  // Malformed is counted before authentication: nothing of it reaches the tag check.
   EXPECT_EQ(st1->rejected_messages, st0->rejected_messages);
+  for (const char* r : {"auth.missing_tag", "auth.bad_tag", "auth.replayed", "auth.out_of_window"})
+    EXPECT_EQ(reason(*st1, r), reason(*st0, r)) << r;
   EXPECT_EQ(st1->inputs_applied, st0->inputs_applied);
   // The GET_STATUS requests of c().status() are the only other messages it received.
   EXPECT_GE(st1->messages_received - st0->messages_received, inbound_sent);
