@@ -35,8 +35,10 @@ void prepare_body_contact(const CarState& car, const PhysicsParams& p, const Tra
     const Vec3 world = car.chassis.position_m + r;
     const Vec3 vp = car.chassis.velocity_m_per_s + car.chassis.angular_velocity_rad_per_s.cross(r);
     const double reach_m = 0.02 + 2.0 * vp.norm() * dt;
-    if (world.z() - track.height_m(world.x(), world.y()) > reach_m) continue;
-    const ClosestPoint cp = track.project(world);
+    // One horizontal foot serves the gate and the projection.
+    const HorizontalFoot foot = track.horizontal_foot(world);
+    if (world.z() - track.height_at_foot_m(foot) > reach_m) continue;
+    const ClosestPoint cp = track.project_at_foot(world, foot);
     frame.max_iterations = std::max(frame.max_iterations, cp.iterations);
     frame.converged = frame.converged && cp.converged;
     const int k = frame.count++;

@@ -151,7 +151,7 @@ CentrelineSample Track::centreline(double u_m) const {
 }
 
 CentrelineSample Track::centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
-                                         double& s_in_segment) const {
+                                         double& s_in_segment, bool with_bank) const {
   CentrelineSample c;
   if (desc_.flat_plane) {
     c.position_m = Vec3(u_m, 0, 0);
@@ -181,8 +181,10 @@ CentrelineSample Track::centreline_frame(double u_m, double& cos_h, double& sin_
     sin_h = std::sin(c.heading_rad);
     c.position_m = f.position_m + Vec3(sin_h - f.sin_heading, -(cos_h - f.cos_heading), 0) / k;
   }
-  double dbank;
-  c.bank_rad = bank_at(i, s, &dbank);
+  if (with_bank) {
+    double dbank;
+    c.bank_rad = bank_at(i, s, &dbank);
+  }
   return c;
 }
 
@@ -190,7 +192,8 @@ Track::Section Track::section(double u_m) const {
   Section x;
   double cos_h, sin_h, s_in;
   int i;
-  const CentrelineSample c = centreline_frame(u_m, cos_h, sin_h, i, s_in);
+  // The bank with its derivatives is evaluated here, so the frame skips its own.
+  const CentrelineSample c = centreline_frame(u_m, cos_h, sin_h, i, s_in, false);
   double dphi, ddphi;
   const double phi = bank_at(i, s_in, &dphi, &ddphi);
   x.b = bump_at(wrap_u(u_m), &x.db, &x.ddb);
@@ -377,12 +380,14 @@ HorizontalFoot Track::horizontal_foot(const Vec3& p) const {
 // road v from lateral = v cos(phi) + b sin(phi), z = -v sin(phi) + b cos(phi); past the edge
 // (offset W cos(phi) + side b sin(phi), height -side W sin(phi) + b cos(phi)) the ramp, then ground.
 double Track::height_m(double x_m, double y_m) const {
-  const Vec3 p(x_m, y_m, 0);
+  return height_at_foot_m(horizontal_foot(Vec3(x_m, y_m, 0)));
+}
+
+double Track::height_at_foot_m(const HorizontalFoot& foot) const {
   if (desc_.flat_plane) {
     double db;
-    return bump_at(x_m, &db);
+    return bump_at(foot.u_m, &db);
   }
-  const HorizontalFoot foot = horizontal_foot(p);
   double dphi, db;
   const double phi = bank_at(foot.segment, foot.s_in_segment_m, &dphi);
   const double b = bump_at(foot.u_m, &db);
@@ -405,8 +410,12 @@ ClosestPoint Track::solve_piece(const Vec3& p, double u, double w, double w_lo, 
                                 double tolerance_m, uint32_t max_iterations) const {
   ClosestPoint cp;
   PieceSample s = eval(u, w);
-  w = std::clamp(w, w_lo, std::max(w_lo, s.w_max));
-  s = eval(u, w);
+  // Re-evaluated only when the clamp moved w (the same (u, w) gives the same sample).
+  const double w_start = std::clamp(w, w_lo, std::max(w_lo, s.w_max));
+  if (!(w_start == w)) {
+    w = w_start;
+    s = eval(u, w);
+  }
   for (uint32_t it = 0; it < max_iterations; ++it) {
     // Newton on f(u, w) = |X(u, w) - p|^2 / 2: H delta = -J^T r with H = J^T J + r . X'' (the
     // curvature term makes bumps and arcs converge quadratically; Gauss-Newton, H = J^T J, is
@@ -480,8 +489,12 @@ ClosestPoint Track::closest_point_plane(const Vec3& p, double u0, double v0, dou
 ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double tolerance_m,
                                   uint32_t max_iterations) const {
   if (desc_.flat_plane) return closest_point_plane(p, u0, v0, tolerance_m, max_iterations);
+  return closest_point_at_foot(p, horizontal_foot(p), u0, v0, tolerance_m, max_iterations);
+}
+
+ClosestPoint Track::closest_point_at_foot(const Vec3& p, const HorizontalFoot& foot, double u0, double v0,
+                                          double tolerance_m, uint32_t max_iterations) const {
   const double W = road_half_width_m_;
-  const HorizontalFoot foot = horizontal_foot(p);
   const double side = foot.lateral_m >= 0 ? 1.0 : -1.0;
   const double x = side * foot.lateral_m;  // horizontal distance outwards from the centreline
   const bool warm = std::abs(std::remainder(u0 - foot.u_m, length_m_)) < 1.0;
@@ -556,7 +569,7 @@ ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double to
   if (have_road && best.piece != SurfacePiece::Road && best_dist > 1e299) best = road;
   // Sign from the height field: below the world surface is below, whichever piece is nearest.
   if (best.on_edge) {
-    const double below = p.z() < height_m(p.x(), p.y()) ? -1.0 : 1.0;
+    const double below = p.z() < height_at_foot_m(foot) ? -1.0 : 1.0;  // foot depends on x, y only
     if (best.signed_distance_m * below < 0) { best.signed_distance_m = -best.signed_distance_m; best.normal = -best.normal; }
   }
   best.iterations = iterations;
@@ -566,9 +579,13 @@ ClosestPoint Track::closest_point(const Vec3& p, double u0, double v0, double to
 }
 
 ClosestPoint Track::project(const Vec3& p) const {
+  return project_at_foot(p, horizontal_foot(p));
+}
+
+ClosestPoint Track::project_at_foot(const Vec3& p, const HorizontalFoot& foot) const {
   if (desc_.flat_plane) return closest_point(p, p.x(), p.y());
   // No warm start: a u0 half a lap away is never within 1 m of the horizontal foot.
-  return closest_point(p, wrap_u(horizontal_foot(p).u_m + 0.5 * length_m_), 0.0);
+  return closest_point_at_foot(p, foot, wrap_u(foot.u_m + 0.5 * length_m_), 0.0, 1e-10, 20);
 }
 
 Vec3 Track::start_position_m() const {

@@ -159,6 +159,10 @@ class Track {
   EdgeSample edge(double u_m, double side) const;
   // Height of the world (road, embankment or ground) straight above/below (x, y).
   double height_m(double x_m, double y_m) const;
+  // The same from a horizontal foot already found for (x, y) (height_m = height_at_foot_m(foot)).
+  double height_at_foot_m(const HorizontalFoot& foot) const;
+  // project(p) with p's horizontal foot already found (the same result, one search fewer).
+  ClosestPoint project_at_foot(const Vec3& p, const HorizontalFoot& foot) const;
 
   const std::vector<Bollard>& bollards() const { return bollards_; }
   const std::vector<WallPiece>& wall_pieces() const { return wall_pieces_; }
@@ -197,7 +201,9 @@ class Track {
   ClosestPoint closest_point_plane(const Vec3& p, double u0, double v0, double tolerance_m,
                                    uint32_t max_iterations) const;
   CentrelineSample centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
-                                    double& s_in_segment) const;
+                                    double& s_in_segment, bool with_bank = true) const;
+  ClosestPoint closest_point_at_foot(const Vec3& p, const HorizontalFoot& foot, double u0, double v0,
+                                     double tolerance_m, uint32_t max_iterations) const;
   int segment_index(double u_wrapped) const;
   double bank_at(int segment, double s_in_segment, double* dbank_du, double* ddbank_du2 = nullptr) const;
   double bump_at(double u, double* dbump_du, double* ddbump_du2 = nullptr) const;
