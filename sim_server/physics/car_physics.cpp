@@ -257,8 +257,10 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
   ctx.brake = brake_coefficients(p.tyre, dt);
   const double steer = in.steer * p.drivetrain.max_steer_angle_rad;
   const std::array<double, kWheelCount> steer_rad = {steer, steer, 0, 0};
+  // Front wheels share the steer angle; the rear ones are straight (cos 0 = 1, sin 0 = 0 exactly).
+  const double steer_cos = std::cos(steer), steer_sin = std::sin(steer);
   for (int i = 0; i < kWheelCount; ++i) {
-    const double c = std::cos(steer_rad[i]), s = std::sin(steer_rad[i]);
+    const double c = i < 2 ? steer_cos : 1.0, s = i < 2 ? steer_sin : 0.0;
     ctx.steer_forward_body[i] = Vec3(c, s, 0);
     ctx.axle_body[i] = Vec3(-s, c, 0);
   }

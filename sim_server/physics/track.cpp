@@ -39,6 +39,7 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
         f.centre_m = f.position_m + Vec3(-f.sin_heading, f.cos_heading, 0) / k;
         f.r0 = (f.position_m - f.centre_m) / seg.radius_m;
         f.r1 = (pos - f.centre_m) / seg.radius_m;
+        f.wide = seg.length_m / seg.radius_m > kPi;
       }
       f.end_m = pos;
       f.end_cos_heading = std::cos(heading);
@@ -329,8 +330,7 @@ HorizontalFoot Track::horizontal_foot(const Vec3& p) const {
       const double dx = p.x() - f.centre_m.x(), dy = p.y() - f.centre_m.y();
       const double c0 = seg.turn_sign * (f.r0.x() * dy - f.r0.y() * dx);
       const double c1 = seg.turn_sign * (dx * f.r1.y() - dy * f.r1.x());
-      const bool wide = seg.length_m / seg.radius_m > kPi;
-      const bool inside = wide ? !(c0 < 0 && c1 < 0) : (c0 >= 0 && c1 >= 0);
+      const bool inside = f.wide ? !(c0 < 0 && c1 < 0) : (c0 >= 0 && c1 >= 0);
       if (inside) {
         const double rho = std::sqrt(dx * dx + dy * dy);
         d2 = (rho - seg.radius_m) * (rho - seg.radius_m);

@@ -183,6 +183,7 @@ class Track {
     double end_cos_heading = 1, end_sin_heading = 0;
     Vec3 centre_m{0, 0, 0};  // arcs: centre of the circle
     Vec3 r0{0, 0, 0}, r1{0, 0, 0};  // arcs: unit radial directions at start and end
+    bool wide = false;  // arcs: turns by more than pi
   };
   struct Section {  // centreline frame, bank and bump at u, and their u-derivatives
     Vec3 C, T, N, L, U, dL, dU, ddL, ddU;  // ddL, ddU: second u-derivatives
