@@ -88,10 +88,9 @@ TEST(OffTrack, DrivingOffEveryEdgeEndsAtRestOnTheWorld) {
         const std::string what = std::string(e.name) + " at " + std::to_string(speed) + " m/s, " + std::to_string(angle_deg) + " deg";
         ASSERT_TRUE(o.finite) << what;
         EXPECT_EQ(o.newton_failures, 0u) << what;
-        // At rest on level ground. A braked car on a slope (the 25-degree bank, the 27-degree
-        // embankment) still creeps at a few cm/s to ~0.3 m/s with today's tyre model (issue 9,
-        // "no grip at rest"): there it must at least not slide away; the strict test is
-        // OffTrack.DISABLED_BrakedCarComesToRestOnASlope below.
+        // At rest on level ground; on a slope (the 25-degree bank, the 27-degree embankment) at
+        // least not sliding away here, the strict rest test on the slopes is
+        // OffTrack.BrakedCarComesToRestOnASlope below.
         if (o.final_slope_deg < 5) {
           EXPECT_TRUE(o.at_rest) << what << ": not at rest within 25 s";
         } else {
@@ -116,10 +115,10 @@ TEST(OffTrack, DrivingOffEveryEdgeEndsAtRestOnTheWorld) {
   EXPECT_LE(worst, 10u);
 }
 
-// Waits for "grip at rest" (issue 9): a car that left the hairpin at 10 m/s and 20 degrees and
-// braked ends on the embankment (raised outside) or the bank (sunk inside); with mu = 1.1 both
-// slopes hold it (tan 27 = 0.5 < mu), so it must stop (speed < 0.1 m/s) within 25 s.
-TEST(OffTrack, DISABLED_BrakedCarComesToRestOnASlope) {
+// Grip at rest (issue 9): a car that left the hairpin at 10 m/s and 20 degrees and braked ends on
+// the embankment (raised outside) or the bank (sunk inside); with mu = 1.1 both slopes hold it
+// (tan 27 = 0.51 < mu), so it must stop (speed < 0.1 m/s held for 0.5 s) within 25 s.
+TEST(OffTrack, BrakedCarComesToRestOnASlope) {
   const Track track = testing::load_track("gym.toml");
   for (int k : {2, 3}) {
     const Outcome o = drive_off(track, kEdges[k], 10.0, 20.0 * kDeg);

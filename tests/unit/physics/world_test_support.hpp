@@ -4,6 +4,8 @@
 
 #include "physics_test_support.hpp"
 #include "sim_server/physics/car_physics.hpp"
+#include "sim_server/physics/drivetrain.hpp"
+#include "sim_server/physics/tyre.hpp"
 
 namespace tunesim::testing {
 
@@ -18,13 +20,10 @@ inline World moving_car(const Track& track, double u_m, double lateral_m, double
   const Vec3 xy = c.position_m + lateral_m * n;
   const double heading = c.heading_rad + heading_offset_rad;
   const Vec3 ground(xy.x(), xy.y(), track.height_m(xy.x(), xy.y()));
+  // car_at_rest already stands the car on the local surface normal (a bank) with its heading
+  // projected into the surface; tilting it once more would double the bank and put the uphill
+  // side of the body into the surface. It moves horizontally along its heading.
   w.car = car_at_rest(w.params, track, ground, heading);
-  // Tilt the car about the ground point onto the local surface (a bank), so it starts on its
-  // wheels rather than with its uphill side in the surface.
-  const Vec3 up = track.project(ground + Vec3(0, 0, 0.5)).normal;
-  const Quat tilt = Quat::FromTwoVectors(Vec3::UnitZ(), up);
-  w.car.chassis.position_m = ground + tilt * (w.car.chassis.position_m - ground);
-  w.car.chassis.orientation = (tilt * w.car.chassis.orientation).normalized();
   w.car.chassis.velocity_m_per_s = speed_m_per_s * Vec3(std::cos(heading), std::sin(heading), 0);
   for (auto& wheel : w.car.wheels) wheel.spin_rad_per_s = speed_m_per_s / w.params.tyre.radius_m;
   return w;
@@ -59,7 +58,29 @@ inline double kinetic_energy_j(const World& w) {
   return e;
 }
 
-// Kinetic + gravitational (z from 0) + suspension springs (incl. the stops) + tyre penetration.
+// Elastic energy the tyre model stores besides the penetration (tyre.hpp, drivetrain.hpp):
+// - the tread is a spring anchored on the ground, F = -k e with k_x = C_x / sigma and
+//   k_y = C_a / sigma (sigma = relaxation length = kRelaxationLengthPerRadius r); its work from
+//   0 to e is 0.5 k e^2 per direction;
+// - the brake while it holds is a torsional spring T = -k_b phi, k_b = I (kBrakeOmegaDt / dt)^2,
+//   storing 0.5 k_b phi^2.
+// Without them a car braked by a wall or a bollard seems to gain what the treads give back.
+inline double tyre_stored_energy_j(const World& w) {
+  const PhysicsParams& p = w.params;
+  const double sigma = kRelaxationLengthPerRadius * p.tyre.radius_m;
+  const double omega = kBrakeOmegaDt / p.tick_dt_s;
+  const double kb = p.tyre.spin_inertia_kg_m2 * omega * omega;
+  double e = 0;
+  for (const WheelState& wh : w.car.wheels) {
+    const double kx = p.tyre.longitudinal_stiffness_n / sigma, ky = p.tyre.cornering_stiffness_n_per_rad / sigma;
+    e += 0.5 * kx * wh.tread_deflection_x_m * wh.tread_deflection_x_m + 0.5 * ky * wh.tread_deflection_y_m * wh.tread_deflection_y_m;
+    e += 0.5 * kb * wh.brake_wind_up_rad * wh.brake_wind_up_rad;
+  }
+  return e;
+}
+
+// Kinetic + gravitational (z from 0) + suspension springs (incl. the stops) + tyre penetration
+// + tread and brake springs.
 inline double mechanical_energy_j(const World& w) {
   const PhysicsParams& p = w.params;
   const SuspensionParams& s = p.suspension;
@@ -79,7 +100,7 @@ inline double mechanical_energy_j(const World& w) {
     const double pen = p.tyre.radius_m - (centre - wh.contact_point_m).dot(wh.contact_normal);
     if (pen > 0) e += 0.5 * p.tyre.contact_stiffness_n_per_m * pen * pen;
   }
-  return e;
+  return e + tyre_stored_energy_j(w);
 }
 
 inline bool finite_state(const World& w) {
