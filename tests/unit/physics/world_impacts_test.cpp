@@ -37,9 +37,20 @@ double blocker_spring_energy_j(const World& w, const Track& track) {
     }
   for (const Bollard& bo : track.bollards()) {
     const Vec3 rel = w.car.chassis.orientation.inverse() * (bo.position_m - w.car.chassis.position_m);
+    // The contact point is the closest point q of the box's mid-height footprint (body frame) and
+    // p the horizontal (world) distance from q to the axis, as blockers.cpp defines it. Measured in
+    // the body's xy plane instead, a pitch of the braking car tilts that plane and mixes the
+    // axis' height relative to the centre of mass into p: at the 10 m/s hit's turning point that
+    // error rose by ~2 J a tick while the kinetic energy rose too (a false 3.6 J "gain").
     const double qx = std::clamp(rel.x(), -h.x(), h.x()), qy = std::clamp(rel.y(), -h.y(), h.y());
-    const double dist = std::hypot(rel.x() - qx, rel.y() - qy);
-    if (dist < bo.radius_m) e += 0.5 * k * (bo.radius_m - dist) * (bo.radius_m - dist);
+    const Vec3 q = w.car.chassis.position_m + w.car.chassis.orientation * Vec3(qx, qy, 0);
+    const double dist = std::hypot(q.x() - bo.position_m.x(), q.y() - bo.position_m.y());
+    // With the axis inside the footprint the contact pushes out through the nearest edge with
+    // p = radius + the distance to that edge (continuous with radius - dist at the edge).
+    const bool inside = std::abs(rel.x()) <= h.x() && std::abs(rel.y()) <= h.y();
+    const double pen = inside ? bo.radius_m + std::min(h.x() - std::abs(rel.x()), h.y() - std::abs(rel.y()))
+                              : bo.radius_m - dist;
+    if (pen > 0) e += 0.5 * k * pen * pen;
   }
   return e;
 }
