@@ -10,7 +10,7 @@ add_library(tunesim_fuzz_boundary STATIC
   ${CMAKE_SOURCE_DIR}/sim_server/app/message_validation.cpp
   ${CMAKE_SOURCE_DIR}/sim_server/render/frame_params.cpp)
 target_include_directories(tunesim_fuzz_boundary PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(tunesim_fuzz_boundary PUBLIC tunesim_msgs tunesim_core)
+target_link_libraries(tunesim_fuzz_boundary PUBLIC tunesim_msgs tunesim_core tunesim_tuning)
 
 set(_harness_libs
   messages tunesim_msgs
