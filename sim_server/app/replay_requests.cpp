@@ -214,34 +214,36 @@ void Server::sync_journal_before_acks() {
   if (replay_ && replay_->system) replay_->system->flush_journal();
 }
 
+namespace {
+// A SAVE / LOAD that changed nothing: counted as rejected under its reason, answered with error.
+void refuse_file_request(Server& server, const tunesim::request_t& r, const std::string& reason,
+                         const std::string& error) {
+  server.stats().reasons.add(reason);
+  ++server.stats().rejected;
+  server.reply_error(r, error);
+}
+}  // namespace
+
 void Server::handle_save(const tunesim::request_t& r) {
   if (!replay_->data_dir.is_open()) {
-    stats_.reasons.add("rejected.SAVE");
-    ++stats_.rejected;
-    reply_error(r, "SAVE: " + replay_->data_dir_error);
+    refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + replay_->data_dir_error);
     return;
   }
   if (auto e = replay_->data_dir.check_name("request_t.text", r.text); !e.empty()) {
-    stats_.reasons.add("rejected.SAVE");
-    ++stats_.rejected;
-    reply_error(r, "SAVE: " + e);
+    refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + e);
     return;
   }
   loop_->post([this, r](SimLoop&) {
     auto bytes = std::make_shared<std::vector<uint8_t>>();
     const ReplayOutcome o = replay_->system->serialize(*bytes);
     if (!o.ok()) {
-      stats_.reasons.add("rejected.SAVE");
-      ++stats_.rejected;
-      reply_error(r, "SAVE: " + o.error);
+      refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + o.error);
       return;
     }
     const HistoryInfo info = replay_->system->history_info();
     const bool queued = replay_->worker.submit([this, r, o, bytes, info] {
       if (auto e = replay_->data_dir.write_file("request_t.text", r.text, *bytes, r.overwrite); !e.empty()) {
-        stats_.reasons.add("rejected.SAVE");
-        ++stats_.rejected;
-        reply_error(r, "SAVE: " + e);
+        refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + e);
         return;
       }
       nlohmann::ordered_json j;
@@ -254,31 +256,23 @@ void Server::handle_save(const tunesim::request_t& r) {
       reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     });
     if (!queued) {
-      stats_.reasons.add("busy.file_worker");
-      ++stats_.rejected;
-      reply_error(r, "SAVE: busy: " + std::to_string(FileWorker::kMaxQueued) + " file requests are already queued; retry later");
+      refuse_file_request(*this, r, "busy.file_worker", "SAVE: busy: " + std::to_string(FileWorker::kMaxQueued) + " file requests are already queued; retry later");
     }
   });
 }
 
 void Server::handle_load(const tunesim::request_t& r) {
   if (!replay_->data_dir.is_open()) {
-    stats_.reasons.add("rejected.LOAD");
-    ++stats_.rejected;
-    reply_error(r, "LOAD: " + replay_->data_dir_error);
+    refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + replay_->data_dir_error);
     return;
   }
   if (auto e = replay_->data_dir.check_name("request_t.text", r.text); !e.empty()) {
-    stats_.reasons.add("rejected.LOAD");
-    ++stats_.rejected;
-    reply_error(r, "LOAD: " + e);
+    refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + e);
     return;
   }
   const bool queued = replay_->worker.submit([this, r] {
     auto fail = [&](const std::string& e) {
-      stats_.reasons.add("rejected.LOAD");
-      ++stats_.rejected;
-      reply_error(r, "LOAD: " + e);
+      refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + e);
     };
     DataDir::ReadResult file =
         replay_->data_dir.read_file("request_t.text", r.text, static_cast<uint64_t>(options_.max_load_bytes));
@@ -292,9 +286,7 @@ void Server::handle_load(const tunesim::request_t& r) {
     loop_->post([this, r, loaded](SimLoop& loop) {
       const ReplayOutcome o = replay_->system->adopt(std::move(*loaded), r.text);
       if (!o.ok()) {
-        stats_.reasons.add("rejected.LOAD");
-        ++stats_.rejected;
-        reply_error(r, "LOAD: " + o.error);
+        refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + o.error);
         return;
       }
       sync_tuning_in_force(loop, "replay file " + r.text + " at tick " + std::to_string(loop.world().tick));
@@ -310,9 +302,7 @@ void Server::handle_load(const tunesim::request_t& r) {
     });
   });
   if (!queued) {
-    stats_.reasons.add("busy.file_worker");
-    ++stats_.rejected;
-    reply_error(r, "LOAD: busy: " + std::to_string(FileWorker::kMaxQueued) + " file requests are already queued; retry later");
+    refuse_file_request(*this, r, "busy.file_worker", "LOAD: busy: " + std::to_string(FileWorker::kMaxQueued) + " file requests are already queued; retry later");
   }
 }
 
