@@ -5,6 +5,7 @@
 
 #include <tunesim/frame_t.hpp>
 
+#include "sim_server/app/frame_request_params.hpp"
 #include "sim_server/app/log.hpp"
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/app/server.hpp"
@@ -68,15 +69,7 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
     publish(frame_error(r, frames_ ? frames_->start_error : "frames: not available in this build"));
     return;
   }
-  FrameParams params;
-  params.width = r.width;
-  params.height = r.height;
-  params.camera = static_cast<CameraKind>(r.camera);
-  params.format = static_cast<FrameFormat>(r.format);
-  params.orbit_angle_rad = r.orbit_angle_rad;
-  params.eye_m = Vec3(r.eye_m[0], r.eye_m[1], r.eye_m[2]);
-  params.target_m = Vec3(r.target_m[0], r.target_m[1], r.target_m[2]);
-  params.hud = r.hud;
+  const FrameParams params = frame_params_from(r);
   if (auto e = validate_frame_params(params); !e.empty()) {
     ++stats_.rejected;
     publish(frame_error(r, "frame_request_t: " + e));

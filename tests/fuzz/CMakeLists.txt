@@ -8,6 +8,7 @@ set(_fuzz_link -fsanitize=fuzzer,address,undefined)
 # The daemon's message boundary, compiled in directly: tunesim_app would pull in render and DDS.
 add_library(tunesim_fuzz_boundary STATIC
   ${CMAKE_SOURCE_DIR}/sim_server/app/message_validation.cpp
+  ${CMAKE_SOURCE_DIR}/sim_server/app/frame_request_params.cpp
   ${CMAKE_SOURCE_DIR}/sim_server/render/frame_params.cpp)
 target_include_directories(tunesim_fuzz_boundary PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(tunesim_fuzz_boundary PUBLIC tunesim_msgs tunesim_core tunesim_tuning)

@@ -3,6 +3,7 @@
 // and their validation (render/frame_params.cpp).
 #include <cstdint>
 
+#include "sim_server/app/frame_request_params.hpp"
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/render/frame_service.hpp"
 
@@ -13,15 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!decode_frame_request(data, size, r)) return 0;
   (void)validate_client_id("frame_request_t", r.client_id);
   if (!validate_frame_request(r).empty()) return 0;
-  FrameParams params;
-  params.width = r.width;
-  params.height = r.height;
-  params.camera = static_cast<CameraKind>(r.camera);
-  params.format = static_cast<FrameFormat>(r.format);
-  params.orbit_angle_rad = r.orbit_angle_rad;
-  params.eye_m = Vec3(r.eye_m[0], r.eye_m[1], r.eye_m[2]);
-  params.target_m = Vec3(r.target_m[0], r.target_m[1], r.target_m[2]);
-  params.hud = r.hud;
+  const FrameParams params = frame_params_from(r);
   (void)validate_frame_params(params);
   return 0;
 }
