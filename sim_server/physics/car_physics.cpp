@@ -100,8 +100,7 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
       const Vec3 side = n.cross(f);
       const double vx = v_patch.dot(f), vy = v_patch.dot(side);
       const double ux = vx - spin * r;
-      const TreadForce tf = tread_force(ctx.tread, t.friction_coefficient * normal, vx, ux, vy,
-                                        y[kTreadX + i], y[kTreadY + i]);
+      const TreadForce tf = tread_force(ctx.tread, normal, vx, ux, vy, y[kTreadX + i], y[kTreadY + i]);
       ex_rate = tf.ex_rate;
       ey_rate = tf.ey_rate;
       ft = normal * n + tf.fx_n * f + tf.fy_n * side;
@@ -205,9 +204,11 @@ CarState car_at_rest(const PhysicsParams& p, const Track& track, const Vec3& gro
   car.chassis.orientation = Quat(frame).normalized();
   // Static loads along the normal: the spring carries the quarter car, the tyre also the wheel.
   const double g_normal = p.gravity_m_per_s2 * n.z();
+  const double corner_mass_kg = 0.25 * b.car_mass_kg + b.wheel_mass_kg;
   const double spring_load = 0.25 * b.car_mass_kg * g_normal;
   const double length = static_suspension_length_m(s, spring_load);
-  const double deflection = (0.25 * b.car_mass_kg + b.wheel_mass_kg) * g_normal / p.tyre.contact_stiffness_n_per_m;
+  const double wheel_load = corner_mass_kg * g_normal;
+  const double deflection = wheel_load / p.tyre.contact_stiffness_n_per_m;
   const double mount_height = p.tyre.radius_m - deflection + length;
   car.chassis.position_m = ground.point_m + n * (mount_height - b.mount_m[0].z());
   // The tread carries the weight's component along the surface, shared by the four wheels; the
@@ -216,7 +217,7 @@ CarState car_at_rest(const PhysicsParams& p, const Track& track, const Vec3& gro
   const TreadCoefficients tread = tread_coefficients(p, p.tick_dt_s);
   const Vec3 g(0, 0, -p.gravity_m_per_s2);
   const Vec3 g_tangent = g - n * g.dot(n);
-  const double lateral_force = -(0.25 * b.car_mass_kg + b.wheel_mass_kg) * g_tangent.dot(frame.col(1));
+  const double lateral_force = -corner_mass_kg * g_tangent.dot(frame.col(1));
   for (int i = 0; i < kWheelCount; ++i) {
     WheelState& w = car.wheels[i];
     w.suspension_length_m = length;
@@ -227,7 +228,7 @@ CarState car_at_rest(const PhysicsParams& p, const Track& track, const Vec3& gro
     w.contact_point_m = cp.point_m;
     w.contact_normal = cp.normal;
     double ex = 0, ey = 0;
-    tread_deflection_for_force(tread, 0.0, lateral_force, ex, ey);
+    tread_deflection_for_force(tread, wheel_load, 0.0, lateral_force, ex, ey);
     w.tread_deflection_y_m = ey;
   }
   car.drivetrain.gear = 1;
@@ -336,8 +337,7 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
     // Static friction anchors slip where the friction circle or the brake's limit is exceeded.
     w.tread_deflection_x_m = y[kTreadX + i];
     w.tread_deflection_y_m = y[kTreadY + i];
-    release_tread(ctx.tread, p.tyre.friction_coefficient * o.normal_force_n, w.tread_deflection_x_m,
-                  w.tread_deflection_y_m);
+    release_tread(ctx.tread, o.normal_force_n, w.tread_deflection_x_m, w.tread_deflection_y_m);
     w.brake_wind_up_rad = y[kBrake + i];
     release_brake(ctx.brake, ctx.torques.brake_max_nm[i], w.brake_wind_up_rad);
     if (o.sliding != w.sliding)

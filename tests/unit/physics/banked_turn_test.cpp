@@ -8,7 +8,21 @@
 // them may lose grip, and none may lift a wheel for more than 1 % of the turn's ticks. At 2.0 x
 // the tyres carry v^2/R cos - g sin = 12.4 m/s^2 in the road plane against a normal
 // 16.6 m/s^2, a friction use of 0.75 of the car's average mu: well inside the limit.
+//
+// Two ways in:
+// - From the straight, 60 m before the turn, holding the speed through the bank transition
+//   (0.7, 1.0, 1.5 x). The transition is part of the 60 m arc, so at its start the curvature is
+//   full and the road flat: there v_max = sqrt(mu g R) = 25.4 m/s. 2.0 x (33.2 m/s) is above the
+//   limit there, and still above 0.8 of the local limit until the bank has reached ~23 deg
+//   (v_max^2 at 20 deg: g R 1.375 / 0.562 -> 37.9 m/s, 0.8 of it 30.3): a car that enters at
+//   2.0 x must slide in the transition, as a real one would, and that is not the property here.
+// - On the full bank (all four multiples): placed at the start of the full bank on the centre
+//   line, moving along it at the speed with the yaw rate v / R, and left to settle for 1 s before
+//   counting: it starts from its rest state (1 g along the bank normal) while the turn asks for
+//   16.6 m/s^2 at 2.0 x; the ride mode (1.1 Hz, zeta 0.5) decays to exp(-0.5 2 pi 1.1 1 s) = 3 %
+//   of that step in 1 s. Then it drives the remaining ~95 m (at 2.0 x) of full bank.
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "physics_test_support.hpp"
@@ -42,15 +56,21 @@ struct TurnResult {
   double min_speed = 1e9, max_speed = 0;
 };
 
-// Drives from 60 m before the turn, holding `speed` through it; counts what happens inside the
+enum class Entry { FromStraight, OnFullBank };
+constexpr int kSettleTicks = 1000;  // on the full bank: 1 s before counting (see above)
+
+// Drives the turn holding `speed`, starting as `entry` says; counts what happens inside the
 // part of the arc at full bank (past the bank transitions).
-TurnResult drive_through(const Track& track, const Hairpin& h, double speed, double transition_m) {
+TurnResult drive_through(const Track& track, const Hairpin& h, double speed, double transition_m, Entry entry) {
   World w = make_world(track, testing::default_physics());
-  const CentrelineSample c = track.centreline(h.u_start - 60);
-  w.car = car_at_rest(w.params, track, track.surface(h.u_start - 60, 0).position_m, c.heading_rad);
+  const double u0 = entry == Entry::FromStraight ? h.u_start - 60 : h.u_start + transition_m;
+  const CentrelineSample c = track.centreline(u0);
+  w.car = car_at_rest(w.params, track, track.surface(u0, 0).position_m, c.heading_rad);
   const Vec3 fwd(std::cos(c.heading_rad), std::sin(c.heading_rad), 0);
   w.car.chassis.velocity_m_per_s = speed * fwd;
+  if (entry == Entry::OnFullBank) w.car.chassis.angular_velocity_rad_per_s = Vec3(0, 0, speed * c.curvature_per_m);
   for (auto& wheel : w.car.wheels) wheel.spin_rad_per_s = speed / w.params.tyre.radius_m;
+  const int first_counted_tick = entry == Entry::OnFullBank ? kSettleTicks : 0;
 
   DriverSettings settings;
   settings.max_speed_m_per_s = speed;
@@ -66,6 +86,7 @@ TurnResult drive_through(const Track& track, const Hairpin& h, double speed, dou
     step_world(w, track, in, rep);
     const ClosestPoint cp = track.closest_point(w.car.chassis.position_m, u_hint, 0);
     u_hint = cp.u_m;
+    if (tick < first_counted_tick) continue;
     if (cp.u_m > from && cp.u_m < to) {
       ++r.in_turn;
       for (int i = 0; i < kWheelCount; ++i) {
@@ -82,7 +103,16 @@ TurnResult drive_through(const Track& track, const Hairpin& h, double speed, dou
   return r;
 }
 
-class BankedTurn : public ::testing::TestWithParam<double> {};
+struct TurnCase {
+  double multiple;  // of the design speed
+  Entry entry;
+};
+
+void PrintTo(const TurnCase& c, std::ostream* os) {
+  *os << c.multiple << " x design speed, " << (c.entry == Entry::FromStraight ? "from the straight" : "on the full bank");
+}
+
+class BankedTurn : public ::testing::TestWithParam<TurnCase> {};
 
 TEST_P(BankedTurn, WheelsStayGroundedAndKeepGrip) {
   const Track track = testing::load_track("gym.toml");
@@ -92,14 +122,15 @@ TEST_P(BankedTurn, WheelsStayGroundedAndKeepGrip) {
   const double design = std::sqrt(g * h.radius * std::tan(h.bank));
   const double s = std::sin(h.bank), co = std::cos(h.bank);
   const double friction_limited = std::sqrt(g * h.radius * (s + mu * co) / (co - mu * s));
-  const double speed = GetParam() * design;
+  const double speed = GetParam().multiple * design;
   ASSERT_LT(speed, 0.8 * friction_limited) << "the case must lie below 80 % of the grip limit";
 
   double transition = 0;
   for (const auto& seg : track.description().segments)
     if (seg.kind == TrackSegment::Kind::Arc && seg.bank_rad > 0) transition = seg.bank_transition_m;
-  const TurnResult r = drive_through(track, h, speed, transition);
-  ASSERT_GT(r.in_turn, static_cast<int>(0.5 * (h.length - 2 * transition) / speed / 0.001))
+  const TurnResult r = drive_through(track, h, speed, transition, GetParam().entry);
+  const double settle_m = GetParam().entry == Entry::OnFullBank ? speed * kSettleTicks * 0.001 : 0.0;
+  ASSERT_GT(r.in_turn, static_cast<int>(0.5 * (h.length - 2 * transition - settle_m) / speed / 0.001))
       << "the car never drove through the turn";
   EXPECT_NEAR(r.min_speed, speed, 0.1 * speed);
   EXPECT_NEAR(r.max_speed, speed, 0.1 * speed);
@@ -112,17 +143,16 @@ TEST_P(BankedTurn, WheelsStayGroundedAndKeepGrip) {
   }
 }
 
-std::string speed_name(const ::testing::TestParamInfo<double>& p) {
-  return "x" + std::to_string(static_cast<int>(std::lround(p.param * 10)));
+std::string case_name(const ::testing::TestParamInfo<TurnCase>& p) {
+  return std::string(p.param.entry == Entry::FromStraight ? "FromStraight" : "OnFullBank") + "_x" +
+         std::to_string(static_cast<int>(std::lround(p.param.multiple * 10)));
 }
-INSTANTIATE_TEST_SUITE_P(MultiplesOfDesignSpeed, BankedTurn, ::testing::Values(0.7, 1.0, 1.5), speed_name);
-// Known failure, kept visible (ctest lists it as disabled): at 2.0 x the wheels slide on
-// hundreds of ticks. Measured: the outside struts reach the bump stop, the default body reaches
-// the road before the stop (tunesim-tune: underside -0.015 m at full compression) and rides on it
-// with mu 0.5, carrying 4-7 kN of the 21 kN normal load; the inner rear wheel spins up through
-// the open differential. Load-proportional tyre stiffness and a shorter body box were tried and
-// made it worse. Run it with --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_AtTwiceDesignSpeed, BankedTurn, ::testing::Values(2.0), speed_name);
+INSTANTIATE_TEST_SUITE_P(MultiplesOfDesignSpeed, BankedTurn,
+                         ::testing::Values(TurnCase{0.7, Entry::FromStraight}, TurnCase{1.0, Entry::FromStraight},
+                                           TurnCase{1.5, Entry::FromStraight}, TurnCase{0.7, Entry::OnFullBank},
+                                           TurnCase{1.0, Entry::OnFullBank}, TurnCase{1.5, Entry::OnFullBank},
+                                           TurnCase{2.0, Entry::OnFullBank}),
+                         case_name);
 
 }  // namespace
 }  // namespace tunesim
