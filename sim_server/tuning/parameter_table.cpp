@@ -110,9 +110,13 @@ std::vector<ParameterInfo> build_table() {
                      "radius of the friction circle relative to the normal load",
                      TS_FIELD(tyre, friction_coefficient)));
   t.push_back(scalar("tyre", "longitudinal_stiffness_n", "N", 60000, 1000, 1e6,
-                     "dFx / d(slip ratio) at zero slip", TS_FIELD(tyre, longitudinal_stiffness_n)));
+                     "dFx / d(slip ratio) at zero slip and the static wheel load (M/4 + m_w) g; "
+                     "in proportion to the load up to 3 times it",
+                     TS_FIELD(tyre, longitudinal_stiffness_n)));
   t.push_back(scalar("tyre", "cornering_stiffness_n_per_rad", "N/rad", 50000, 1000, 1e6,
-                     "dFy / d(slip angle) at zero slip", TS_FIELD(tyre, cornering_stiffness_n_per_rad)));
+                     "dFy / d(slip angle) at zero slip and the static wheel load (M/4 + m_w) g; "
+                     "in proportion to the load up to 3 times it",
+                     TS_FIELD(tyre, cornering_stiffness_n_per_rad)));
   t.push_back(scalar("tyre", "low_speed_m_per_s", "m/s", 2, 0.1, 10,
                      "slip denominators never go below this speed", TS_FIELD(tyre, low_speed_m_per_s)));
   // [drivetrain]
