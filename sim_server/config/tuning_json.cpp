@@ -54,6 +54,24 @@ json regime_json(const RegimeReport& r) {
           {"naive_bound_passes", r.naive_bound_passes}};
 }
 
+json tread_json(const std::vector<TreadModeReport>& treads) {
+  json out = json::array();
+  for (const auto& t : treads) {
+    json modes = json::array();
+    for (const auto& m : t.modes) modes.push_back(mode_json(m));
+    out.push_back({{"name", t.name},
+                   {"mass_kg", t.mass_kg},
+                   {"stiffness_n_per_m", t.stiffness_n_per_m},
+                   {"damper_n_s_per_m", t.damper_n_s_per_m},
+                   {"rolling_speed_m_per_s", t.rolling_speed_m_per_s},
+                   {"modes", modes},
+                   {"min_rk4_margin", t.min_rk4_margin},
+                   {"max_stable_dt_s", t.max_stable_dt_s},
+                   {"stable", t.stable}});
+  }
+  return out;
+}
+
 json set_json(const ParameterSetStability& s) {
   return {{"normal", regime_json(s.normal)}, {"compressed", regime_json(s.compressed)}, {"stable", s.stable}};
 }
@@ -144,7 +162,9 @@ json solve_result_to_json(const DesignerParams& designer, const SolveResult& res
                       {"requested", set_json(st.requested)},
                       {"effective", set_json(st.effective)},
                       {"ride_frequency_hz", st.ride_frequency_hz},
-                      {"ride_damping_ratio", st.ride_damping_ratio}};
+                      {"ride_damping_ratio", st.ride_damping_ratio},
+                      {"tread", tread_json(st.tread)},
+                      {"tread_stable", st.tread_stable}};
   out["binding_limits"] = result.binding_limits;
   out["physics"] = physics_json(p);
   return out;

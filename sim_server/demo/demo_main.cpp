@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     j["newton_failures"] = s.newton_failures;
     j["runtime_damper_clamp_ticks"] = s.damper_clamp_ticks;
     j["tuning_damper_clamp_binds"] = clamp_binds;
-    j["tuning_stable"] = solved.stability.effective.stable;
+    j["tuning_stable"] = solved.stability.effective.stable && solved.stability.tread_stable;
     j["tuning_forced"] = solved.forced;
     j["gear_shifts"] = s.gear_shifts;
     j["blocker_hits"] = s.blocker_hits;
@@ -80,8 +80,9 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(s.newton_failures));
     std::printf("damper clamp: %s in the tuning, bound at run time on %llu ticks\n", clamp_binds ? "binds" : "does not bind",
                 static_cast<unsigned long long>(s.damper_clamp_ticks));
-    std::printf("stability limit: %s\n", solved.stability.effective.stable ? "not hit (every mode inside the RK4 region)"
-                                                                           : "HIT (forced past an unstable mode)");
+    const bool stable = solved.stability.effective.stable && solved.stability.tread_stable;
+    std::printf("stability limit: %s\n",
+                stable ? "not hit (every mode inside the RK4 region)" : "HIT (forced past an unstable mode)");
     std::printf("gear shifts %llu, blocker hits %llu, grip losses %llu\n", static_cast<unsigned long long>(s.gear_shifts),
                 static_cast<unsigned long long>(s.blocker_hits), static_cast<unsigned long long>(s.grip_losses));
   }

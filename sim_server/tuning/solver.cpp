@@ -4,6 +4,7 @@
 
 #include "sim_server/tuning/clearance.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
+#include "sim_server/tuning/tread_stability.hpp"
 
 namespace tunesim {
 namespace {
@@ -128,6 +129,33 @@ void note_instability(const std::string& set, const RegimeReport& r, double dt_s
   }
 }
 
+// Returns whether every tread mode is stable; each unstable one becomes a binding limit and an error.
+bool note_tread_instability(const std::vector<TreadModeReport>& modes, double dt_s, std::vector<std::string>& limits,
+                            std::vector<ValidationError>& errors) {
+  bool stable = true;
+  for (const auto& t : modes) {
+    for (const auto& m : t.modes) {
+      if (m.stable) continue;
+      stable = false;
+      const std::string z = format_short(m.z_re) + (m.z_im >= 0 ? "+" : "") + format_short(m.z_im) + "i";
+      const std::string what = t.name + " mode unstable under RK4: lambda*dt = " + z + ", |R(z)| = " +
+                               format_short(m.rk4_amplification) + " > 1";
+      limits.push_back(what);
+      const bool lateral = t.name.rfind("tread_lateral", 0) == 0;
+      ValidationError e;
+      e.parameter = "stability." + t.name;
+      e.value = "lambda*dt = " + z;
+      e.allowed = "|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at tick_dt_s " + format_short(dt_s);
+      e.message = what + (lateral ? "; lower tyre.cornering_stiffness_n_per_rad or raise body.car_mass_kg"
+                                  : "; lower tyre.longitudinal_stiffness_n, or raise the spin inertia 0.5 m_w r^2 "
+                                    "(body.wheel_mass_kg, tyre.radius_m)") +
+                  ", or lower tick_dt_s";
+      errors.push_back(e);
+    }
+  }
+  return stable;
+}
+
 }  // namespace
 
 SolveResult solve(const DesignerParams& designer, double dt_s, bool force) {
@@ -191,12 +219,14 @@ SolveResult solve(const DesignerParams& designer, double dt_s, bool force) {
   st.effective = analyse_set(designer, q, damper.effective_n_s_per_m, outside_travel.effective_n_s_per_m,
                              contact.effective_n_s_per_m, dt_s);
   ride_mode(st.effective.normal.quarter_car, st.ride_frequency_hz, st.ride_damping_ratio);
+  st.tread = analyse_tread_modes(p, dt_s);
 
   std::vector<ValidationError> stability_errors;
   note_instability("requested", st.requested.normal, dt_s, result.binding_limits, nullptr);
   note_instability("requested", st.requested.compressed, dt_s, result.binding_limits, nullptr);
   note_instability("effective", st.effective.normal, dt_s, result.binding_limits, &stability_errors);
   note_instability("effective", st.effective.compressed, dt_s, result.binding_limits, &stability_errors);
+  st.tread_stable = note_tread_instability(st.tread, dt_s, result.binding_limits, stability_errors);
   // A body box inside the road at rest is refused like an unstable tuning (clearance.hpp).
   const std::vector<ValidationError> clearance_errors = validate_clearance(designer, kGravityMPerS2);
   for (const auto& e : clearance_errors) result.binding_limits.push_back(e.message);

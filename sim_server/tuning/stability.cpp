@@ -36,6 +36,26 @@ double rk4_boundary_distance(std::complex<double> direction) {
   return kMaxRadius;
 }
 
+ModeReport mode_report(std::complex<double> lambda, double dt_s, const std::string& label) {
+  ModeReport m;
+  m.oscillatory = lambda.imag() > 0;
+  m.label = label;
+  m.eigenvalue_re_per_s = lambda.real();
+  m.eigenvalue_im_per_s = lambda.imag();
+  const std::complex<double> z = lambda * dt_s;
+  m.z_re = z.real();
+  m.z_im = z.imag();
+  m.rk4_amplification = std::abs(rk4_amplification(z));
+  m.rk4_margin = 1.0 - m.rk4_amplification;
+  m.stable = m.rk4_amplification <= 1.0;
+  const double magnitude = std::abs(lambda);
+  m.natural_frequency_hz = magnitude / (2.0 * kPi);
+  m.damped_frequency_hz = std::abs(lambda.imag()) / (2.0 * kPi);
+  m.damping_ratio = magnitude > 0 ? -lambda.real() / magnitude : 0.0;
+  m.max_stable_dt_s = magnitude > 0 ? rk4_boundary_distance(lambda / magnitude) / magnitude : 0.0;
+  return m;
+}
+
 RegimeReport analyse_regime(const std::string& regime, const QuarterCar& q, double dt_s) {
   RegimeReport report;
   report.regime = regime;
@@ -49,22 +69,8 @@ RegimeReport analyse_regime(const std::string& regime, const QuarterCar& q, doub
   for (int i = 0; i < 4; ++i) {
     const std::complex<double> lambda = values[i];
     if (lambda.imag() < 0) continue;  // its conjugate carries the same mode
-    ModeReport m;
-    m.oscillatory = lambda.imag() > 0;
-    m.label = std::abs(vectors(0, i)) >= std::abs(vectors(1, i)) ? "body" : "wheel";
-    m.eigenvalue_re_per_s = lambda.real();
-    m.eigenvalue_im_per_s = lambda.imag();
-    const std::complex<double> z = lambda * dt_s;
-    m.z_re = z.real();
-    m.z_im = z.imag();
-    m.rk4_amplification = std::abs(rk4_amplification(z));
-    m.rk4_margin = 1.0 - m.rk4_amplification;
-    m.stable = m.rk4_amplification <= 1.0;
-    const double magnitude = std::abs(lambda);
-    m.natural_frequency_hz = magnitude / (2.0 * kPi);
-    m.damped_frequency_hz = std::abs(lambda.imag()) / (2.0 * kPi);
-    m.damping_ratio = magnitude > 0 ? -lambda.real() / magnitude : 0.0;
-    m.max_stable_dt_s = magnitude > 0 ? rk4_boundary_distance(lambda / magnitude) / magnitude : 0.0;
+    const ModeReport m =
+        mode_report(lambda, dt_s, std::abs(vectors(0, i)) >= std::abs(vectors(1, i)) ? "body" : "wheel");
     report.stable = report.stable && m.stable;
     report.min_rk4_margin = std::min(report.min_rk4_margin, m.rk4_margin);
     if (report.modes.empty() || m.max_stable_dt_s < report.max_stable_dt_s) report.max_stable_dt_s = m.max_stable_dt_s;

@@ -54,6 +54,20 @@ struct ParameterSetStability {
   bool stable = false;
 };
 
+// One mode of a tyre tread (tread_stability.hpp): a mass on the tread spring and damper, rolling at
+// a speed (the relaxation rate |v_x| / sigma), or held by the brake as well.
+struct TreadModeReport {
+  std::string name;                  // "tread_longitudinal", "..._rolling", "..._braked", "tread_lateral", ...
+  double mass_kg = 0;                // the mass the tread force accelerates
+  double stiffness_n_per_m = 0;      // tread spring at kMaxLoadRatio x the static load (+ brake)
+  double damper_n_s_per_m = 0;       // effective (clamped) tread damper (+ brake)
+  double rolling_speed_m_per_s = 0;
+  std::vector<ModeReport> modes;
+  double min_rk4_margin = 0;
+  double max_stable_dt_s = 0;
+  bool stable = false;
+};
+
 struct StabilityReport {
   double tick_dt_s = 0;
   ParameterSetStability requested;
@@ -62,11 +76,16 @@ struct StabilityReport {
   // omega_n = sqrt(a b), zeta = -(a + b) / (2 omega_n) (exact for a complex pair; > 1 if overdamped).
   double ride_frequency_hz = 0;
   double ride_damping_ratio = 0;
+  std::vector<TreadModeReport> tread;  // the tyre treads' modes (effective dampers)
+  bool tread_stable = false;
 };
 
 // Largest s such that |R(s w)| <= 1 for every s' in (0, s], w a unit direction (|w| = 1):
 // the distance from 0 to the RK4 region boundary along w (2.785 on -1, 2.828 on +-i).
 double rk4_boundary_distance(std::complex<double> direction);
+
+// The report of one eigenvalue lambda (1/s) at dt, labelled `label`.
+ModeReport mode_report(std::complex<double> lambda, double dt_s, const std::string& label);
 
 // Eigen analysis of one regime at dt.
 RegimeReport analyse_regime(const std::string& regime, const QuarterCar& q, double dt_s);

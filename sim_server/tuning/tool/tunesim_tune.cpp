@@ -109,6 +109,17 @@ void print_human(const std::string& file, const SolveResult& r) {
   print_regime("requested", r.stability.requested.compressed);
   print_regime("effective", r.stability.effective.normal);
   print_regime("effective", r.stability.effective.compressed);
+  std::printf("\nstability of the tyre treads under RK4 (spring at %.0f x the static load, effective dampers)\n",
+              kMaxLoadRatio);
+  for (const auto& t : r.stability.tread) {
+    std::printf("  %-27s m %.6g kg, k %.6g N/m, c %.6g N s/m, at %.0f m/s: %s, min RK4 margin %.5f, stable up to dt %.3g s\n",
+                t.name.c_str(), t.mass_kg, t.stiffness_n_per_m, t.damper_n_s_per_m, t.rolling_speed_m_per_s,
+                t.stable ? "stable" : "UNSTABLE", t.min_rk4_margin, t.max_stable_dt_s);
+    for (const auto& m : t.modes)
+      std::printf("    %-11s lambda*dt = %+.5f%+.5fi  |R| = %.5f  f_n %.3f Hz  zeta %.3f%s\n",
+                  m.oscillatory ? "oscillatory" : "overdamped", m.z_re, m.z_im, m.rk4_amplification,
+                  m.natural_frequency_hz, m.damping_ratio, m.stable ? "" : "  UNSTABLE");
+  }
   std::printf("\nride (body mode): frequency %.3f Hz, damping ratio %.3f\n", r.stability.ride_frequency_hz,
               r.stability.ride_damping_ratio);
 }
@@ -168,7 +179,7 @@ void print_advice(const SolveResult& r, const std::vector<LimitAdvice>& advice) 
 }
 
 const char* verdict(const SolveResult& r, const BodyClearance& c) {
-  const bool stable = r.stability.effective.stable;
+  const bool stable = r.stability.effective.stable && r.stability.tread_stable;
   if (stable && !c.touches_at_rest) return "stable";
   if (r.forced) return stable ? "BODY IN THE ROAD (accepted with --force)" : "UNSTABLE (accepted with --force)";
   return stable ? "BODY IN THE ROAD (refused; --force to accept)" : "UNSTABLE (refused; --force to accept)";
@@ -344,7 +355,7 @@ int main(int argc, char** argv) {
   }
   if (!result.ok) {
     for (const auto& e : result.errors) std::cerr << file << ": " << e.message << "\n";
-    return result.stability.effective.stable ? kExitBodyInRoad : kExitUnstable;
+    return result.stability.effective.stable && result.stability.tread_stable ? kExitBodyInRoad : kExitUnstable;
   }
   return 0;
 }
