@@ -10,6 +10,15 @@
 
 namespace tunesim {
 
+namespace {
+template <class T>
+T read_as(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+}  // namespace
+
 static_assert(std::endian::native == std::endian::little, "images are little-endian; port the byte order");
 
 size_t field_type_size(FieldType t) {
@@ -77,10 +86,20 @@ void FieldLayout::save_to(const void* obj, uint8_t* dst) const {
 std::string FieldLayout::check(std::span<const uint8_t> image) const {
   if (image.size() != image_size_)
     return "image is " + std::to_string(image.size()) + " bytes, expected " + std::to_string(image_size_);
-  for (const auto& f : fields_)
+  for (const auto& f : fields_) {
     if (f.type == FieldType::Bool && image[f.image_offset] > 1)
       return "field " + f.name + " at image offset " + std::to_string(f.image_offset) + ": bool byte is " +
              std::to_string(image[f.image_offset]) + ", allowed 0 or 1";
+    // The sim never keeps a non-finite value (a non-finite car is reset within its tick, tunings
+    // are validated), so one in an image is a damaged or crafted file.
+    const uint8_t* p = image.data() + f.image_offset;
+    const bool finite = f.type == FieldType::F64   ? std::isfinite(read_as<double>(p))
+                        : f.type == FieldType::F32 ? std::isfinite(read_as<float>(p))
+                                                   : true;
+    if (!finite)
+      return "field " + f.name + " at image offset " + std::to_string(f.image_offset) + " = " + format(image, f) +
+             ", allowed: a finite number";
+  }
   return {};
 }
 
@@ -95,15 +114,6 @@ void FieldLayout::load(std::span<const uint8_t> image, void* obj) const {
     }
   }
 }
-
-namespace {
-template <class T>
-T read_as(const uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-}  // namespace
 
 std::string FieldLayout::format(std::span<const uint8_t> image, const FieldEntry& f) const {
   const uint8_t* p = image.data() + f.image_offset;

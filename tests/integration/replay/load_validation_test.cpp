@@ -1,7 +1,8 @@
 // LOAD validates the physics a file would run like SET_TUNING validates a tuning: files made
-// from a real saved session by editing its keyframe tuning through the replay file API (car
-// mass NaN / -1, step time 0 / 1000 s, a step time in the header) are refused with an error
-// naming the field, and the daemon keeps ticking. GET_TUNING reports the physics in force after
+// from a real saved session by editing its keyframe through the replay file API (car mass NaN /
+// -1, step time 0 / 1000 s, a step time in the header, a NaN in the car's state) are refused with
+// an error naming the field (non-finite values already by the file reader), and the daemon
+// keeps ticking. GET_TUNING reports the physics in force after
 // REVERT, TAKEOVER and LOAD. LCM ports 7961-7962.
 #include <cmath>
 #include <limits>
@@ -34,16 +35,16 @@ class LoadValidationTest : public ServerTest {
   }
 };
 
-// The recording in path with its first keyframe holding edit(world params) (the HEAD keyframe,
-// so the file stays self-consistent and parses). Read afresh: a Recording is move-only.
-Recording edited(const std::string& path, const SnapshotRegistry& reg, void (*edit)(PhysicsParams&)) {
+// The recording in path with its first keyframe holding edit(world) (the HEAD keyframe, so the
+// file stays self-consistent). Read afresh: a Recording is move-only.
+Recording edited(const std::string& path, const SnapshotRegistry& reg, void (*edit)(World&)) {
   auto lr = read_recording(path, reg);
   EXPECT_TRUE(std::holds_alternative<LoadedRecording>(lr));
   Recording out = std::move(std::get<LoadedRecording>(lr).recording);
   const uint64_t first = out.history.first_tick();
   World w{};
   EXPECT_EQ(restore_snapshot(reg, *out.keyframes.find(first), w), "");
-  if (edit) edit(w.params);
+  if (edit) edit(w);
   Snapshot s;
   take_snapshot(reg, w, s);
   out.keyframes.put(s, true);
@@ -62,20 +63,23 @@ TEST_P(LoadValidationTest, FilesWithBadPhysicsAreRefusedNamingTheField) {
   const std::string base = data + "/base.tsr";
   struct Case {
     const char* name;
-    void (*edit)(PhysicsParams&);
+    void (*edit)(World&);
     const char* expect;
   };
   const Case cases[] = {
-      {"nan_mass.tsr", [](PhysicsParams& p) { p.body.car_mass_kg = std::numeric_limits<double>::quiet_NaN(); },
-       "tuning.body.car_mass_kg = nan is not allowed: must be finite"},
-      {"negative_mass.tsr", [](PhysicsParams& p) { p.body.car_mass_kg = -1; },
+      {"nan_mass.tsr", [](World& w) { w.params.body.car_mass_kg = std::numeric_limits<double>::quiet_NaN(); },
+       "HEAD keyframe: component tuning: field body.car_mass_kg at image offset 0 = nan, allowed: a finite number"},
+      {"negative_mass.tsr", [](World& w) { w.params.body.car_mass_kg = -1; },
        "tuning.body.car_mass_kg = -1 is not allowed: must be in (0, 100000] kg"},
-      {"zero_dt.tsr", [](PhysicsParams& p) { p.tick_dt_s = 0; },
+      {"zero_dt.tsr", [](World& w) { w.params.tick_dt_s = 0; },
        "tuning.tick_dt_s = 0 is not allowed: must be 0.001 s, this daemon's step time (--dt)"},
-      {"slow_dt.tsr", [](PhysicsParams& p) { p.tick_dt_s = 1000; },
+      {"slow_dt.tsr", [](World& w) { w.params.tick_dt_s = 1000; },
        "tuning.tick_dt_s = 1000 is not allowed: must be 0.001 s, this daemon's step time (--dt)"},
-      {"inf_tyre.tsr", [](PhysicsParams& p) { p.tyre.radius_m = std::numeric_limits<double>::infinity(); },
-       "tuning.tyre.radius_m = inf is not allowed: must be finite"},
+      {"inf_tyre.tsr", [](World& w) { w.params.tyre.radius_m = std::numeric_limits<double>::infinity(); },
+       "HEAD keyframe: component tuning: field tyre.radius_m at image offset"},
+      {"nan_position.tsr",
+       [](World& w) { w.car.chassis.position_m.z() = std::numeric_limits<double>::quiet_NaN(); },
+       "HEAD keyframe: component chassis: field position_m.z at image offset 16 = nan, allowed: a finite number"},
   };
   for (const auto& k : cases) ASSERT_EQ(write_recording(data + "/" + k.name, edited(base, reg, k.edit), nullptr), "");
   Recording slow_header = edited(base, reg, nullptr);
@@ -90,7 +94,7 @@ TEST_P(LoadValidationTest, FilesWithBadPhysicsAreRefusedNamingTheField) {
     auto rep = File(R::LOAD, k.name);
     EXPECT_FALSE(rep.ok) << k.name;
     EXPECT_NE(rep.error.find(k.expect), std::string::npos) << rep.error;
-    EXPECT_NE(rep.error.find(std::string(k.name) + ": keyframe at tick"), std::string::npos) << rep.error;
+    EXPECT_NE(rep.error.find(std::string("LOAD: ") + k.name + ": "), std::string::npos) << rep.error;
   }
   auto slow = File(R::LOAD, "slow_header.tsr");
   EXPECT_FALSE(slow.ok);
