@@ -1,5 +1,6 @@
 #include "sim_server/render/frame_service.hpp"
 
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -16,6 +17,22 @@
 #include "sim_server/render/scene_geometry.hpp"
 
 namespace tunesim {
+namespace {
+
+// Lowers the calling thread (and the llvmpipe workers it creates later, which inherit it).
+// SCHED_IDLE first: a waking sim thread then preempts it at once, where CFS lets a running
+// nice-19 thread go on until its vruntime lead is used up (up to a few ms at 1 kHz ticks).
+// An unprivileged thread may always move itself to SCHED_IDLE; nice is the fallback.
+void lower_this_thread(const FrameServiceOptions& o) {
+  if (o.render_threads_sched_idle) {
+    sched_param sp{};
+    if (sched_setscheduler(0, SCHED_IDLE, &sp) == 0) return;
+  }
+  if (o.render_thread_nice > 0)
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::clamp(o.render_thread_nice, 0, 19));
+}
+
+}  // namespace
 
 struct FrameService::Impl {
   struct Job {
@@ -65,8 +82,7 @@ void FrameService::Impl::hand_to_encoder(Encoding e) {
 }
 
 void FrameService::Impl::run_encoder() {
-  if (options.render_thread_nice > 0)
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::clamp(options.render_thread_nice, 0, 19));
+  lower_this_thread(options);
   for (;;) {
     Encoding e;
     {
@@ -84,8 +100,7 @@ void FrameService::Impl::run_encoder() {
 
 void FrameService::Impl::run(std::promise<std::string> ready) {
   // Per-thread on Linux; threads created from here on (llvmpipe's) inherit it. Best effort.
-  if (options.render_thread_nice > 0)
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), std::clamp(options.render_thread_nice, 0, 19));
+  lower_this_thread(options);
   Renderer renderer(options.renderer);
   std::string error = renderer.init();
   if (error.empty()) renderer.set_scene(geometry);

@@ -11,8 +11,10 @@ struct FrameServiceOptions {
   RendererOptions renderer;
   SceneGeometryOptions geometry;
   size_t max_queue_depth = 4;  // requests waiting beyond this are refused with an error reply
-  // Nice value of the render thread, set before the context exists so that llvmpipe's worker
-  // threads (created by it) inherit it: the sim thread wins the CPU when both want it. [0, 19]
+  // The render and encoding threads run under SCHED_IDLE, set before the GL context exists so
+  // that llvmpipe's worker threads (created by it) inherit it: a waking sim thread preempts them
+  // at once. If that is refused (or off), they run at this nice value instead. [0, 19]
+  bool render_threads_sched_idle = true;
   int render_thread_nice = 19;
   // PNG encoding on a second thread, so frame N+1 is drawn while frame N is encoded; the
   // callback then runs on that encoding thread. At most 2 frames wait for encoding.
