@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sizes = {"640x360", "1280x720"};
   double seconds = 8;
   int inflight = 2;
+  double fps = 0;  // 0: as fast as the in-flight window allows
   std::string transport_name = "lcm";
   std::string lcm_url = "udpm://239.255.76.67:7940?ttl=0&recv_buf_size=4194304";
   int dds_domain = 69;
@@ -74,6 +75,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--seconds", seconds, "streaming time per size")->check(CLI::Range(1.0, 600.0));
   app.add_option("--inflight", inflight, "requests outstanding at once")->check(CLI::Range(1, 16));
+  app.add_option("--fps", fps, "ask for at most this many frames per second (0 = as fast as they come)")
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--transport", transport_name, "lcm | dds")->check(CLI::IsMember({"lcm", "dds"}));
   app.add_option("--lcm-url", lcm_url, "LCM URL (a private port by default)");
   app.add_option("--dds-domain", dds_domain, "DDS domain id");
@@ -208,6 +211,7 @@ int main(int argc, char** argv) {
   }
   out["transport"] = transport_name;
   out["inflight"] = inflight;
+  out["fps_asked"] = fps;
   out["format"] = format;
   out["results"] = nlohmann::json::array();
   for (const std::string& size : sizes) {
@@ -235,12 +239,16 @@ int main(int argc, char** argv) {
       in.frames.clear();
       status_from = in.statuses.size();
     }
+    const auto t0 = Clock::now();
+    int sent_count = 0;
     auto send = [&] {
+      if (fps > 0) std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
+                                                          std::chrono::duration<double>(sent_count / fps)));
+      ++sent_count;
       req.request_id = next_id++;
       sent_ns[req.request_id] = tunesim::transport::monotonic_ns();
       tunesim::transport::publish_message(*bus, ch("FRAME_REQUEST"), req);
     };
-    const auto t0 = Clock::now();
     const auto end = t0 + std::chrono::duration<double>(seconds);
     for (int i = 0; i < inflight; ++i) send();
     while (Clock::now() < end) {
@@ -328,7 +336,9 @@ int main(int argc, char** argv) {
   if (json) {
     std::cout << out.dump(2) << "\n";
   } else {
-    std::printf("end to end over %s, %d in flight, %s\n", transport_name.c_str(), inflight, format.c_str());
+    std::printf("end to end over %s, %d in flight, %s", transport_name.c_str(), inflight, format.c_str());
+    if (fps > 0) std::printf(", at most %g fps asked", fps);
+    std::printf("\n");
     if (out.contains("idle"))
       std::printf("no frames (baseline): tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms\n",
                   out["idle"]["tick_lateness_p50_ms_worst"].get<double>(),
