@@ -23,6 +23,7 @@ void add_request_commands(CLI::App& app, CommonOptions& o, Commands& out);  // s
 void add_input_command(CLI::App& app, CommonOptions& o, Commands& out);
 void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out);
 void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out);
+void add_lcm_spy_command(CLI::App& app, CommonOptions& o, Commands& out);
 void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out);   // frame, frames
 void add_script_command(CLI::App& app, CommonOptions& o, Commands& out);
 

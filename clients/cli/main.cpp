@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   add_input_command(app, opts, commands);
   add_watch_command(app, opts, commands);
   add_spy_command(app, opts, commands);
+  add_lcm_spy_command(app, opts, commands);
   add_frame_commands(app, opts, commands);
   add_script_command(app, opts, commands);
   app.footer(

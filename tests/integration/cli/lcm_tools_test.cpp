@@ -174,5 +174,33 @@ TEST(LcmTools, TypesJarHasEveryMessageForLcmSpy) {
   }
 }
 
+// `tunesim lcm-spy` starts the stock GUI with lcm.jar, jchart2d.jar and the types jar: under a
+// virtual display it finds every message type and prints no class-discovery error (without
+// jchart2d it prints ~26 lines of them, and a channel's detail view throws NoClassDefFoundError).
+TEST(LcmTools, LcmSpyCommandStartsTheStockSpyWithEveryTypeAndJchart2d) {
+  const std::string jar = std::filesystem::path(kBin).parent_path().string() + "/msgs/tunesim-types.jar";
+  RunResult printed = run_process({kBin + "/tunesim", "--lcm-url", url(7852), "lcm-spy", "--print-command"}, 10);
+  ASSERT_EQ(printed.exit_code, 0) << printed.err;
+  EXPECT_NE(printed.out.find("/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:" + jar), std::string::npos)
+      << printed.out;
+  EXPECT_NE(printed.out.find("lcm.spy.Spy --lcm-url=" + url(7852)), std::string::npos) << printed.out;
+
+  RunResult missing = run_process({kBin + "/tunesim", "lcm-spy", "--types-jar", "/nonexistent/types.jar"}, 10);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("jar '/nonexistent/types.jar' not found: --types-jar"), std::string::npos) << missing.err;
+
+  ASSERT_TRUE(std::filesystem::exists("/usr/bin/xvfb-run")) << "scripts/deps.sh installs xvfb";
+  RunResult spy = run_process({"/usr/bin/xvfb-run", "-a", "/usr/bin/timeout", "6", kBin + "/tunesim", "--lcm-url",
+                               url(7852), "lcm-spy"},
+                              60);
+  const std::string all = spy.out + spy.err;
+  EXPECT_EQ(spy.exit_code, 124) << "still running when timeout stopped it: " << all;
+  EXPECT_NE(all.find("Found " + std::to_string(cli::tunesim_schema().structs().size()) + " LCM types"),
+            std::string::npos)
+      << all;
+  for (const char* bad : {"Exception", "Error", "NoClassDefFound"})
+    EXPECT_EQ(all.find(bad), std::string::npos) << bad << " in: " << all;
+}
+
 }  // namespace
 }  // namespace tunesim::test
