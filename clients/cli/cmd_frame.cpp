@@ -159,6 +159,7 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       std::string dir;
       int64_t count = 0;
       double seconds = 0;
+      int64_t every_ticks = 0;  // > 0: one frame every N simulation ticks, stepping a paused server
     };
     auto f = std::make_shared<FrameArgs>();
     auto s = std::make_shared<SeqArgs>();
@@ -168,9 +169,14 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
     c.app->add_option("--dir", s->dir, "Output directory (created)")->required();
     auto* count = c.app->add_option("--count", s->count, "Number of frames [1, 100000]");
     auto* secs = c.app->add_option("--seconds", s->seconds, "Grab for this many seconds (0, 3600]");
+    auto* every = c.app->add_option("--every-ticks", s->every_ticks,
+                                    "Take a frame every N simulation ticks [1, 1000000] instead of by the wall clock: "
+                                    "pauses the server, then steps it N ticks before each frame after the first, so a "
+                                    "replayed session gives the same ticks and the same bytes every time");
     count->excludes(secs);
+    every->excludes(secs);
     add_frame_options(c.app, *f);
-    c.run = [&o, f, s] {
+    c.run = [&o, f, s, every] {
       const std::string cmd = "frames";
       std::string err = finish_common_options(o);
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
@@ -183,6 +189,10 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       if (s->seconds < 0 || s->seconds > 3600)
         return report_error(cmd, "seconds = " + std::to_string(s->seconds) + " out of range (0, 3600]", kExitUsage,
                             o.json);
+      if (every->count() > 0 && (s->every_ticks < kStepCountMin || s->every_ticks > kStepCountMax))
+        return report_error(cmd, "every-ticks = " + std::to_string(s->every_ticks) + " out of range [" +
+                                     std::to_string(kStepCountMin) + ", " + std::to_string(kStepCountMax) + "]",
+                            kExitUsage, o.json);
       int64_t total = s->count > 0 ? s->count : static_cast<int64_t>(std::ceil(s->seconds * s->fps));
       auto req = build_request(*f, &err);
       if (!req) return report_error(cmd, err, kExitUsage, o.json);
@@ -199,13 +209,39 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       std::vector<double> latencies;
       const auto t0 = std::chrono::steady_clock::now();
       const auto period = std::chrono::duration<double>(1.0 / s->fps);
+      int64_t expected_tick = -1;  // --every-ticks: the tick the next frame must show
+      if (s->every_ticks > 0) {
+        RequestSpec pause;
+        pause.kind = RequestKind::Pause;
+        auto rep = client->request(pause, &err);
+        if (!rep) return report_error(cmd, "pause: " + err, kExitTimeout, o.json);
+        if (!rep->ok) return report_error(cmd, "pause: server error: " + rep->error, kExitFailed, o.json);
+        expected_tick = rep->tick;
+      }
       for (int64_t i = 0; i < total && !stop_requested(); ++i) {
-        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * i));
+        if (s->every_ticks > 0 && i > 0) {
+          RequestSpec step;
+          step.kind = RequestKind::Step;
+          step.count = s->every_ticks;
+          auto rep = client->request(step, &err);
+          if (!rep) return report_error(cmd, "frame " + std::to_string(i) + ": step: " + err, kExitTimeout, o.json);
+          if (!rep->ok)
+            return report_error(cmd, "frame " + std::to_string(i) + ": step: server error: " + rep->error, kExitFailed,
+                                o.json);
+          expected_tick += s->every_ticks;
+        } else if (s->every_ticks == 0) {
+          std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * i));
+        }
         auto r = client->fetch_frame(*req, &err, std::max(o.timeout_s, 5.0));
         if (!r) return report_error(cmd, "frame " + std::to_string(i) + ": " + err, kExitTimeout, o.json);
         if (!r->frame.ok)
           return report_error(cmd, "frame " + std::to_string(i) + ": server error: " + r->frame.error, kExitFailed,
                               o.json);
+        if (expected_tick >= 0 && r->frame.tick != expected_tick)
+          return report_error(cmd, "frame " + std::to_string(i) + " shows tick " + std::to_string(r->frame.tick) +
+                                       ", expected " + std::to_string(expected_tick) +
+                                       " (another client moved the paused server?)",
+                              kExitFailed, o.json);
         char name[64];
         std::snprintf(name, sizeof name, "frame_%06lld.%s", static_cast<long long>(i), ext);
         std::string path = (std::filesystem::path(s->dir) / name).string();

@@ -389,6 +389,43 @@ TEST_P(CliTest, FramesAreFetchedAndChecked) {
   EXPECT_NE(badcam.err.find("camera = 'drone'"), std::string::npos);
 }
 
+// `tunesim frames --every-ticks N` takes frames by simulation tick: it pauses the server and steps
+// it N ticks before each frame after the first, so replaying the same history twice gives the
+// same ticks and the same bytes.
+TEST_P(CliTest, FramesEveryTicksAreTheSameBytesOnEveryReplay) {
+  start_server(12, {"--render", "true", "--paused"});
+  auto grab = [&](const std::string& name) {
+    const std::string dir = "/tmp/tunesim-cli-test-every-ticks-" + GetParam() + "-" + name;
+    std::filesystem::remove_all(dir);
+    RunResult r = cli({"--json", "--timeout", "20", "frames", "--every-ticks", "50", "--count", "4", "--dir", dir,
+                       "--size", "160x90"},
+                      90);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::vector<std::pair<int64_t, std::string>> frames;
+    json j = parse_json(r);
+    for (const json& f : j["files"]) frames.emplace_back(f["tick"].get<int64_t>(), read_file(f["path"].get<std::string>()));
+    return frames;
+  };
+  const auto live = grab("live");
+  ASSERT_EQ(live.size(), 4u);
+  for (size_t i = 0; i < live.size(); ++i) EXPECT_EQ(live[i].first, static_cast<int64_t>(50 * i)) << "frame " << i;
+  EXPECT_NE(live[0].second, live[3].second) << "the car moved between tick 0 and 150 (it settles on its springs)";
+  ASSERT_EQ(cli({"revert", "0"}).exit_code, 0);
+  const auto first = grab("replay1");
+  ASSERT_EQ(cli({"revert", "0"}).exit_code, 0);
+  const auto second = grab("replay2");
+  ASSERT_EQ(first.size(), 4u);
+  ASSERT_EQ(second.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(first[i].first, live[i].first);
+    EXPECT_EQ(second[i].first, live[i].first);
+    EXPECT_TRUE(first[i].second == second[i].second) << "frame " << i << " differs between two replays";
+  }
+  RunResult bad = cli({"frames", "--every-ticks", "0", "--count", "2", "--dir", "/tmp/tunesim-cli-test-every-bad"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("every-ticks = 0 out of range [1, 1000000]"), std::string::npos) << bad.err;
+}
+
 // `tunesim reset` releases what a script held: the brake held before it is off after it; an input
 // sent after the reset holds again.
 TEST_P(CliTest, ResetPutsHeldInputsToNeutral) {
