@@ -61,11 +61,7 @@ std::optional<transport::AuthKey> client_key(const CommonOptions& o, std::string
 }
 
 std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error) {
-  transport::TransportOptions t;
-  t.transport = o.transport;
-  t.lcm_url = o.lcm_url;
-  t.dds_domain = o.dds_domain;
-  t.allow_remote = o.allow_remote;
+  transport::TransportOptions t = transport_options(o);
   if (!o.insecure) {
     t.sign_key = client_key(o, error);
     if (!t.sign_key) return nullptr;

@@ -59,12 +59,7 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
     std::string detail = a->no_detail ? "" : a->channel;
     if (!detail.empty() && detail.find('/') == std::string::npos) detail = tunesim::channels::name(o.instance, detail);
 
-    transport::TransportOptions t;
-    t.transport = o.transport;
-    t.lcm_url = o.lcm_url;
-    t.dds_domain = o.dds_domain;
-    t.allow_remote = o.allow_remote;  // spy only listens: it needs no key
-    auto bus = transport::make_bus(t, &err);
+    auto bus = transport::make_bus(transport_options(o), &err);  // spy only listens: it needs no key
     if (!bus) return report_error(cmd, err, kExitTransport, o.json);
     const LcmSchema& schema = tunesim_schema();
     std::mutex mutex;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "sim_server/transport/auth.hpp"
+#include "sim_server/transport/dds_config.hpp"
 
 namespace tunesim::cli {
 
@@ -21,7 +22,10 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
                  "~/.config/tunesim/key, which tunesim-server creates on this host; copy it for a remote server)");
   app.add_flag("--insecure", o.insecure,
                "send without authentication and accept untagged replies (for a server started with --insecure)");
-  app.add_option("--dds-domain", o.dds_domain, "DDS domain id [0, 230] (host-local)")->capture_default_str();
+  app.add_option("--dds-domain", o.dds_domain, "DDS domain id [0, 230]")->capture_default_str();
+  app.add_option("--dds-interface", o.dds_interface,
+                 "DDS: join the domain on this IPv4 interface address (network use, with the server's key file) "
+                 "instead of this host only; CYCLONEDDS_URI, when set, overrides both");
   app.add_option("--instance", o.instance, "Server instance: channels are TUNESIM/<instance>/...")->capture_default_str();
   app.add_option("--timeout", o.timeout_s, "Seconds to wait for a reply or a state before failing")->capture_default_str();
   app.add_option("--client-id", o.client_id, "Client id sent with inputs and requests (default tunesim-cli-<pid>)");
@@ -33,6 +37,8 @@ std::string finish_common_options(CommonOptions& o) {
     return "transport = '" + o.transport + "' is not one of lcm, dds";
   if (o.dds_domain < 0 || o.dds_domain > 230)
     return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, 230]";
+  if (o.transport == "dds" && !o.dds_interface.empty())
+    if (auto e = transport::validate_dds_interface(o.dds_interface); !e.empty()) return e;
   if (!std::isfinite(o.timeout_s) || o.timeout_s <= 0 || o.timeout_s > 3600) {
     std::ostringstream s;
     s << "timeout = " << o.timeout_s << " out of range (0, 3600] seconds";
@@ -48,6 +54,16 @@ std::string finish_common_options(CommonOptions& o) {
   if (o.client_id.size() > 64)
     return "client-id = '" + o.client_id + "' is " + std::to_string(o.client_id.size()) + " chars, allowed [1, 64]";
   return {};
+}
+
+transport::TransportOptions transport_options(const CommonOptions& o) {
+  transport::TransportOptions t;
+  t.transport = o.transport;
+  t.lcm_url = o.lcm_url;
+  t.dds_domain = o.dds_domain;
+  t.dds_interface = o.dds_interface;
+  t.allow_remote = o.allow_remote;
+  return t;
 }
 
 }  // namespace tunesim::cli

@@ -4,6 +4,8 @@
 // subcommand).
 #include <string>
 
+#include "sim_server/transport/bus_factory.hpp"
+
 namespace CLI {
 class App;
 }
@@ -14,6 +16,7 @@ struct CommonOptions {
   std::string transport = "lcm";  // lcm | dds
   std::string lcm_url;            // empty: the transport's host-local default
   int dds_domain = 0;             // [0, 230]
+  std::string dds_interface;      // DDS: empty = host-local; else join on this IPv4 interface
   std::string instance = "sim";   // channel namespace TUNESIM/<instance>/...
   double timeout_s = 5.0;         // per request / wait, (0, 3600]
   double retry_interval_s = 0.1;  // first resend of an unanswered request; doubles up to 1 s
@@ -27,5 +30,7 @@ struct CommonOptions {
 void add_common_options(CLI::App& app, CommonOptions& o);
 // Fills defaults (client id) and checks ranges; empty when valid, else names field, value, range.
 std::string finish_common_options(CommonOptions& o);
+// The bus these options ask for (transport, endpoint, network use), without the signing key.
+transport::TransportOptions transport_options(const CommonOptions& o);
 
 }  // namespace tunesim::cli

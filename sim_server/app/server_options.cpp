@@ -41,6 +41,12 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                "turn authentication off: accept INPUT / REQUEST / FRAME_REQUEST without a valid tag and sign "
                "nothing (STATUS says auth_mode \"insecure\")");
   app.add_option("--dds-domain", o.transport.dds_domain, "DDS domain id [0, 230]")->capture_default_str();
+  app.add_option("--dds-interface", o.transport.dds_interface,
+                 "DDS: join the domain on this IPv4 interface address, with multicast discovery on that network "
+                 "(clients on other hosts pass the same option with their address and a copy of the key file). "
+                 "Default: this host only (loopback, no multicast; the same configuration as "
+                 "data/dds/cyclonedds-loopback.xml, which third-party DDS tools can use as CYCLONEDDS_URI). "
+                 "CYCLONEDDS_URI, when set, overrides both");
   app.add_option("--instance", o.instance, "instance name in channel names TUNESIM/<instance>/...")
       ->capture_default_str();
   app.add_option("--dt", o.dt_s, "tick length in seconds, (0, 0.05]")->capture_default_str();

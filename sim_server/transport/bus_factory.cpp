@@ -13,6 +13,8 @@ std::string validate_transport_options(const TransportOptions& o) {
     return "transport = '" + o.transport + "' is not one of: lcm, dds";
   if (o.transport == "dds" && (o.dds_domain < 0 || o.dds_domain > kMaxDdsDomain))
     return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]";
+  if (o.transport == "dds" && !o.dds_interface.empty())
+    if (auto e = validate_dds_interface(o.dds_interface); !e.empty()) return e;
   if (o.transport == "lcm" && !o.lcm_url.empty() && o.lcm_url.find("://") == std::string::npos)
     return "lcm-url = '" + o.lcm_url + "' is not a URL (e.g. udpm://239.255.76.67:7667?ttl=0)";
   if (o.transport == "lcm" && !o.allow_remote && udpm_url_leaves_host(o.lcm_url))
@@ -29,7 +31,7 @@ std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
     if (o.transport == "lcm")
       bus = std::make_unique<LcmBus>(o.lcm_url, &err, o.allow_remote);
     else
-      bus = std::make_unique<DdsBus>(o.dds_domain, &err);
+      bus = std::make_unique<DdsBus>(o.dds_domain, &err, o.dds_interface);
     if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
     if (err.empty()) return bus;
   }

@@ -1,6 +1,6 @@
 #pragma once
 // Creates the Bus a server or client asked for on its command line (--transport lcm|dds,
-// --lcm-url, --dds-domain).
+// --lcm-url, --dds-domain, --dds-interface).
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +14,7 @@ struct TransportOptions {
   std::string transport = "lcm";  // "lcm" or "dds"
   std::string lcm_url;            // empty = default_lcm_url()
   int dds_domain = 0;             // [0, 230]
+  std::string dds_interface;      // DDS: empty = host-local; else join on this IPv4 interface
   std::optional<AuthKey> sign_key;  // set: every published message is signed (SigningBus)
   bool sign_ordered = true;       // clients: counters leave in order (see SigningBus)
   bool allow_remote = false;      // LCM: accept datagrams from other hosts (see LcmBus)

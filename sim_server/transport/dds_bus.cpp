@@ -40,7 +40,7 @@ dds_qos_t* make_qos(DdsQosClass c) {
 }
 }  // namespace
 
-DdsBus::DdsBus(int domain_id, std::string* error) : domain_id_(domain_id) {
+DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_address) : domain_id_(domain_id) {
   auto fail = [&](std::string msg) {
     if (error) *error = std::move(msg);
   };
@@ -51,7 +51,9 @@ DdsBus::DdsBus(int domain_id, std::string* error) : domain_id_(domain_id) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (uri == nullptr || *uri == '\0') {
     // Creating an existing domain (a second bus in this process) fails harmlessly.
-    const dds_entity_t dom = dds_create_domain(static_cast<dds_domainid_t>(domain_id), dds_loopback_config_xml().c_str());
+    const std::string config =
+        interface_address.empty() ? dds_loopback_config_xml() : dds_interface_config_xml(interface_address);
+    const dds_entity_t dom = dds_create_domain(static_cast<dds_domainid_t>(domain_id), config.c_str());
     (void)dom;
   }
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);

@@ -21,7 +21,8 @@ namespace tunesim::transport {
 class DdsBus final : public Bus {
  public:
   // domain_id in [0, 230]. Empty *error on success; the bus is unusable otherwise.
-  DdsBus(int domain_id, std::string* error);
+  // interface_address: empty = host-local (dds_config.hpp); CYCLONEDDS_URI, when set, wins.
+  DdsBus(int domain_id, std::string* error, const std::string& interface_address = "");
   ~DdsBus() override;
   std::string publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;

@@ -1,5 +1,7 @@
 #include "sim_server/transport/dds_config.hpp"
 
+#include <arpa/inet.h>
+
 namespace tunesim::transport {
 
 std::string dds_loopback_config_xml() {
@@ -10,6 +12,18 @@ std::string dds_loopback_config_xml() {
          "<MaxAutoParticipantIndex>120</MaxAutoParticipantIndex>"
          "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
          "</Domain></CycloneDDS>";
+}
+
+std::string dds_interface_config_xml(const std::string& ipv4_address) {
+  return "<CycloneDDS><Domain id=\"any\">"
+         "<General><Interfaces><NetworkInterface address=\"" + ipv4_address + "\"/></Interfaces></General>"
+         "</Domain></CycloneDDS>";
+}
+
+std::string validate_dds_interface(const std::string& address) {
+  in_addr a{};
+  if (inet_pton(AF_INET, address.c_str(), &a) == 1) return "";
+  return "dds-interface = '" + address + "' is not an IPv4 address of this host's interface (e.g. 192.168.1.20)";
 }
 
 }  // namespace tunesim::transport

@@ -1,6 +1,10 @@
 #pragma once
-// Cyclone DDS configuration for a host-local domain: loopback interface only, no multicast,
-// unicast discovery to 127.0.0.1 over every participant index up to 120.
+// Cyclone DDS configuration of the domain a bus joins when CYCLONEDDS_URI is not set:
+// - host-local (the default): loopback interface only, no multicast, unicast discovery to
+//   127.0.0.1 over every participant index up to 120. data/dds/cyclonedds-loopback.xml is the
+//   same text, for third-party tools (CYCLONEDDS_URI=file://...; a test keeps them equal);
+// - on a network interface (--dds-interface ADDRESS): that interface only, with Cyclone's
+//   default multicast discovery, so processes on other hosts of that network find each other.
 #include <string>
 
 namespace tunesim::transport {
@@ -9,5 +13,9 @@ constexpr int kDefaultDdsDomain = 0;
 constexpr int kMaxDdsDomain = 230;  // DDSI port mapping limit
 
 std::string dds_loopback_config_xml();
+std::string dds_interface_config_xml(const std::string& ipv4_address);
+
+// Empty when address is a dotted IPv4 address; else names the option, the value and the form.
+std::string validate_dds_interface(const std::string& address);
 
 }  // namespace tunesim::transport
