@@ -25,6 +25,8 @@ struct FrameArgs {
   double orbit_angle_rad = 0;
   std::string eye = "0,0,10", target = "0,0,0";
   bool no_hud = false;
+  bool legend = false;
+  double distance_m = 0, height_m = 0;  // 0 = the camera's default
 };
 
 void add_frame_options(CLI::App* app, FrameArgs& f) {
@@ -35,6 +37,11 @@ void add_frame_options(CLI::App* app, FrameArgs& f) {
   app->add_option("--eye", f.eye, "Free camera: eye position x,y,z in metres")->capture_default_str();
   app->add_option("--target", f.target, "Free camera: look-at point x,y,z in metres")->capture_default_str();
   app->add_flag("--no-hud", f.no_hud, "Do not draw the HUD text");
+  app->add_flag("--legend", f.legend, "Draw the legend of the debug shapes' colours");
+  app->add_option("--distance", f.distance_m,
+                  "Chase / orbit: eye distance from the car, top: height above it, metres [1, 500] "
+                  "(default chase 8, orbit 10, top 45)");
+  app->add_option("--height", f.height_m, "Chase / orbit: eye height above the car, metres [0.1, 200] (default chase 3, orbit 4)");
 }
 
 bool parse_vec3(const std::string& field, const std::string& text, double out[3], std::string* error) {
@@ -95,6 +102,17 @@ std::optional<tunesim::frame_request_t> build_request(const FrameArgs& f, std::s
     return std::nullopt;
   }
   r.hud = !f.no_hud;
+  r.legend = f.legend;
+  if (f.distance_m != 0 && !(f.distance_m >= 1 && f.distance_m <= 500)) {
+    *error = "distance = " + std::to_string(f.distance_m) + " is out of range [1, 500] m";
+    return std::nullopt;
+  }
+  if (f.height_m != 0 && !(f.height_m >= 0.1 && f.height_m <= 200)) {
+    *error = "height = " + std::to_string(f.height_m) + " is out of range [0.1, 200] m";
+    return std::nullopt;
+  }
+  r.camera_distance_m = f.distance_m;
+  r.camera_height_m = f.height_m;
   return r;
 }
 

@@ -128,6 +128,10 @@ std::string validate_frame_request(const tunesim::frame_request_t& r) {
   if (r.format < 0 || r.format > 1)
     return "frame_request_t.format = " + std::to_string(r.format) + " is not a format (allowed 0 PNG, 1 raw RGBA)";
   if (!std::isfinite(r.orbit_angle_rad)) return "frame_request_t.orbit_angle_rad = " + num(r.orbit_angle_rad) + " must be finite";
+  if (!std::isfinite(r.camera_distance_m) || (r.camera_distance_m != 0 && (r.camera_distance_m < 1 || r.camera_distance_m > 500)))
+    return range_error("frame_request_t.camera_distance_m", r.camera_distance_m, "0 (default) or [1, 500] m");
+  if (!std::isfinite(r.camera_height_m) || (r.camera_height_m != 0 && (r.camera_height_m < 0.1 || r.camera_height_m > 200)))
+    return range_error("frame_request_t.camera_height_m", r.camera_height_m, "0 (default) or [0.1, 200] m");
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(r.eye_m[i]) || std::fabs(r.eye_m[i]) > 1e6)
       return range_error("frame_request_t.eye_m[" + std::to_string(i) + "]", r.eye_m[i], "[-1e6, 1e6] m");

@@ -17,6 +17,12 @@ std::string validate_frame_params(const FrameParams& p) {
     s << "format = " << static_cast<int>(p.format) << " is out of range [0, 1] (0 png, 1 raw_rgba)";
   } else if (!std::isfinite(p.orbit_angle_rad)) {
     s << "orbit_angle_rad = " << p.orbit_angle_rad << " is out of range (finite)";
+  } else if (!std::isfinite(p.camera_distance_m) ||
+             (p.camera_distance_m != 0 && (p.camera_distance_m < 1 || p.camera_distance_m > 500))) {
+    s << "camera_distance_m = " << p.camera_distance_m << " is out of range (0 = default, or [1, 500] m)";
+  } else if (!std::isfinite(p.camera_height_m) ||
+             (p.camera_height_m != 0 && (p.camera_height_m < 0.1 || p.camera_height_m > 200))) {
+    s << "camera_height_m = " << p.camera_height_m << " is out of range (0 = default, or [0.1, 200] m)";
   } else if (p.camera == CameraKind::Free) {
     if (!p.eye_m.allFinite() || p.eye_m.cwiseAbs().maxCoeff() > 1e6) {
       s << "eye_m = (" << p.eye_m.x() << ", " << p.eye_m.y() << ", " << p.eye_m.z()

@@ -27,6 +27,9 @@ struct FrameParams {
   double orbit_angle_rad = 0;            // Orbit: angle around the car
   Vec3 eye_m{0, 0, 10}, target_m{0, 0, 0};  // Free camera
   bool hud = true;
+  bool legend = false;        // legend of the debug shapes' colours
+  double camera_distance_m = 0;  // Chase / Orbit distance, TopDown height; 0 = default, else [1, 500]
+  double camera_height_m = 0;    // Chase / Orbit eye height above the car; 0 = default, else [0.1, 200]
 };
 
 // What a frame shows besides the world (HUD text).

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
+
+#include "sim_server/render/debug_scene.hpp"
 
 namespace tunesim {
 
@@ -112,7 +115,10 @@ std::vector<std::string> hud_lines(const World& world, const FrameOverlay& overl
                 world.car.drivetrain.auto_gearbox ? " AUTO" : "");
   std::string mode = overlay.replaying ? "REPLAYING" : "PLAYING";
   if (overlay.paused) mode = overlay.replaying ? "REPLAYING PAUSED" : "PAUSED";
-  return {line1, line2, mode};
+  std::vector<std::string> lines = {line1, line2, mode};
+  if (world.car.counters.damper_clamp_hits > 0)
+    lines.push_back("DAMPER CLAMP " + std::to_string(world.car.counters.damper_clamp_hits) + " TICKS");
+  return lines;
 }
 
 void draw_hud(std::vector<uint8_t>& rgba, int width, int height, const World& world, const FrameOverlay& overlay) {
@@ -128,11 +134,78 @@ void draw_hud(std::vector<uint8_t>& rgba, int width, int height, const World& wo
     for (int x = 0; x < panel_w; ++x) blend_pixel(rgba, width, height, x, y, panel);
   const uint8_t text[4] = {235, 245, 255, 255};
   const uint8_t alert[4] = {255, 200, 60, 255};
+  const uint8_t clamp[4] = {255, 60, 60, 255};
   for (size_t i = 0; i < lines.size(); ++i) {
-    const bool is_mode = i + 1 == lines.size() && (overlay.paused || overlay.replaying);
+    const bool is_mode = i == 2 && (overlay.paused || overlay.replaying);
     draw_text(rgba, width, height, margin, margin + static_cast<int>(i) * line_h, lines[i], scale,
-              is_mode ? alert : text);
+              i == 3 ? clamp : is_mode ? alert : text);
   }
+}
+
+namespace {
+
+struct LegendEntry {
+  std::vector<Eigen::Vector4f> swatch;  // drawn side by side
+  const char* text;
+};
+
+std::vector<LegendEntry> legend_entries() {
+  using namespace debug_colors;
+  const Eigen::Vector4f edge(0.10f, 0.95f, 1.0f, 1), kerb(0.85f, 0.12f, 0.18f, 1), white(0.92f, 0.92f, 0.92f, 1);
+  const Eigen::Vector4f black(0.04f, 0.04f, 0.05f, 1), bump(1.0f, 0.62f, 0.15f, 1), contour(0.55f, 0.35f, 0.95f, 1);
+  return {
+      {{kExtended, kHalf, kCompressed}, "BAR: EXTENDED - COMPRESSED"},
+      {{kGaugeRail, kGaugeTick}, "DARK BAR: TRAVEL  TICK: NOW"},
+      {{kOutsideTravel}, "OUTSIDE TRAVEL (STOP)"},
+      {{kContact, kNormal}, "CONTACT / NORMAL"},
+      {{kContactSliding, kSlidingTyre}, "SLIDING: GRIP LOST"},
+      {{kClamp}, "DAMPER CLAMPED (SINCE RESET)"},
+      {{kTrail, kTrailAirborne}, "TRAIL / AIRBORNE"},
+      {{white}, "LINE ACROSS ROAD: EVERY 25 M"},
+      {{black, white}, "CHEQUER: START"},
+      {{edge, kerb}, "ROAD EDGE / KERB"},
+      {{bump, contour}, "BUMP / 0.5 M CONTOURS"},
+      {{kNose}, "NOSE"},
+  };
+}
+
+}  // namespace
+
+std::vector<std::string> legend_lines() {
+  std::vector<std::string> out;
+  for (const auto& e : legend_entries()) out.emplace_back(e.text);
+  return out;
+}
+
+PixelRect draw_legend(std::vector<uint8_t>& rgba, int width, int height) {
+  const int scale = std::clamp(height / 360, 1, 3);
+  const auto entries = legend_entries();
+  const int margin = 3 * scale, line_h = (kGlyphHeight + 3) * scale, cell = kGlyphHeight * scale;
+  const int swatch_w = 3 * cell + 2 * scale;  // room for three swatches
+  size_t longest = 0;
+  for (const auto& e : entries) longest = std::max(longest, std::string(e.text).size());
+  PixelRect r;
+  r.width = std::min(width, static_cast<int>(longest) * (kGlyphWidth + 1) * scale + swatch_w + 3 * margin);
+  r.height = std::min(height, static_cast<int>(entries.size()) * line_h + 2 * margin - 3 * scale);
+  r.x = 0;
+  r.y = height - r.height;
+  const uint8_t panel[4] = {10, 4, 24, 190};
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) blend_pixel(rgba, width, height, x, y, panel);
+  const uint8_t text[4] = {235, 245, 255, 255};
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const int y = r.y + margin + static_cast<int>(i) * line_h;
+    int x = r.x + margin;
+    for (const Eigen::Vector4f& c : entries[i].swatch) {
+      const uint8_t px[4] = {static_cast<uint8_t>(std::lround(255 * c[0])), static_cast<uint8_t>(std::lround(255 * c[1])),
+                             static_cast<uint8_t>(std::lround(255 * c[2])), 255};
+      for (int dy = 0; dy < cell; ++dy)
+        for (int dx = 0; dx < cell; ++dx) blend_pixel(rgba, width, height, x + dx, y + dy, px);
+      x += cell + scale;
+    }
+    draw_text(rgba, width, height, r.x + margin + swatch_w + margin, y, entries[i].text, scale, text);
+  }
+  return r;
 }
 
 }  // namespace tunesim

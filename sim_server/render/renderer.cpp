@@ -204,6 +204,7 @@ void Renderer::set_scene(const SceneGeometry& geometry) {
   scene_->walls = geometry.walls;
   scene_->centre_m = geometry.centre_m;
   scene_->radius_m = geometry.radius_m;
+  scene_->track = geometry.track;
   if (!ready() || !gpu_->context.make_current()) return;
   const GlApi& gl = gpu_->gl();
   upload_surface(gl, geometry.surface, &gpu_->track);
@@ -351,7 +352,7 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   gl.ClearColor(0, 0, 0, 1);
   gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-  const CameraPose pose = camera_pose(params, world);
+  const CameraPose pose = camera_pose(params, world, scene_ ? scene_->track.get() : nullptr);
   const Eigen::Matrix4f view = look_at(pose);
   const Eigen::Matrix4f proj = perspective(pose.fov_y_rad, static_cast<double>(w) / h, kNearM, kFarM);
   const Eigen::Matrix4f view_proj = proj * view;
@@ -371,7 +372,7 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   // Opaque geometry near to far (early depth rejection), the sky last on the far plane.
   // Debug shapes and blockers first.
   static const SceneGeometry kNoScene;
-  const DebugScene shapes = build_debug_scene(world, scene_ ? *scene_ : kNoScene);
+  const DebugScene shapes = build_debug_scene(world, scene_ ? *scene_ : kNoScene, pose.eye_m);
   gl.UseProgram(g.solid.id());
   set_matrix(gl, g.solid, "u_view_proj", view_proj);
   gl.Uniform3f(g.solid.uniform(gl, "u_light_dir"), kLightDir[0], kLightDir[1], kLightDir[2]);
@@ -410,7 +411,6 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   const float line_scale = std::max(1.0f, static_cast<float>(h) / 360.0f);
   gl.UseProgram(g.line.id());
   set_matrix(gl, g.line, "u_view_proj", view_proj);
-  draw_lines(gl, g.lines, shapes.normal_lines, std::min(g.line_width_max, 2.0f * line_scale));
   draw_lines(gl, g.lines, shapes.trail_lines, std::min(g.line_width_max, 3.0f * line_scale));
   gl.LineWidth(1.0f);
 
@@ -439,6 +439,13 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   gl.Disable(GL_CULL_FACE);
   gl.Disable(GL_BLEND);
   gl.DepthMask(GL_TRUE);
+  // Contact points and normals on top of everything: they sit under the wheels.
+  gl.Disable(GL_DEPTH_TEST);
+  draw_instances(gl, g.sphere, shapes.overlay_spheres);
+  gl.UseProgram(g.line.id());
+  draw_lines(gl, g.lines, shapes.normal_lines, std::min(g.line_width_max, 3.0f * line_scale));
+  gl.LineWidth(1.0f);
+  gl.Enable(GL_DEPTH_TEST);
   gl.BindVertexArray(0);
   phase(&phases_.translucent_ms);
 
@@ -467,6 +474,7 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   }
   phase(&phases_.readback_ms);
   if (params.hud) draw_hud(rgba, w, h, world, overlay);
+  if (params.legend) draw_legend(rgba, w, h);
 
   r.width = w;
   r.height = h;

@@ -104,6 +104,7 @@ SceneGeometry build_scene_geometry(const Track& track, const SceneGeometryOption
   g.half_width_m = track.half_width_m();
   g.bollards = track.bollards();
   g.walls = track.wall_pieces();
+  g.track = std::make_shared<const Track>(track);
   if (g.flat_plane) {
     const Vec3 start = track.start_position_m();
     g.surface = make_plane_mesh(0, 0, 0, options.plane_half_size_m);

@@ -2,6 +2,7 @@
 // The static part of the scene as plain CPU data: the track surface mesh sampled from
 // Track::surface(u, v), the ground under a loop, and the blockers. Built once per track.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "sim_server/core/math.hpp"
@@ -31,6 +32,7 @@ struct SceneGeometry {
   std::vector<WallPiece> walls;
   Vec3 centre_m{0, 0, 0};      // centre of the track's bounding box
   double radius_m = 50;        // half diagonal of that box
+  std::shared_ptr<const Track> track;  // the cameras keep their eyes above its surface
 };
 
 // Sampling along u is adaptive: at most u_step_m, at most max_turn_rad of heading per step in

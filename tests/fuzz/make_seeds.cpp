@@ -102,6 +102,9 @@ void messages() {
     f.eye_m[0] = 5;
     f.target_m[2] = 1;
     f.hud = true;
+    f.legend = cam % 2 == 1;
+    f.camera_distance_m = cam == 1 ? 14.0 : 0.0;  // 0 = the camera's default
+    f.camera_height_m = cam == 0 ? 2.0 : 0.0;
     message("frame_request_handling", "frame_request_" + std::to_string(cam), f);
     if (cam == 3) message("messages", "frame_request", f);
   }

@@ -1,5 +1,6 @@
 #version 330 core
-// Lit flat colour for debug solids; optional dark sectors around the local y axis.
+// Lit flat colour for debug solids; optional dark sectors around the local y axis. Stripes < 0
+// marks a flat unlit gauge or marker: its colour is exactly the legend's.
 in vec3 v_normal;
 in vec3 v_local;
 in vec4 v_color;
@@ -7,6 +8,10 @@ in float v_stripes;
 uniform vec3 u_light_dir;  // unit, towards the light
 out vec4 o_color;
 void main() {
+  if (v_stripes < 0.0) {
+    o_color = v_color;
+    return;
+  }
   vec3 n = normalize(v_normal);
   vec3 col = v_color.rgb;
   if (v_stripes > 0.0) {

@@ -1,7 +1,8 @@
 #version 330 core
 // Track surface (mode 0: loop, u along the centreline, v lateral; kerbs for 1 m past the half
 // width, then the shoulders), infinite plane (mode 1: u = x, v = y) and the world around a loop
-// (mode 2: embankment ramps where the normal tilts, flat green ground elsewhere). Grid lines are
+// (mode 2: embankment ramps where the normal tilts, flat green ground elsewhere). White lines
+// across the road every 25 m are distance marks; the chequer at u = 0 is the start. Grid lines are
 // anti-aliased with screen-space derivatives (taken once per pixel) and fade before they
 // alias. On the loop, bumps are tinted amber by height with 2 cm contours, and 0.5 m height
 // contours of world z make banks readable; distance fog blends into the sky's horizon colour, computed as in sky_cube.frag
@@ -40,6 +41,12 @@ void main() {
     base = mix(base, vec3(0.85, 0.85, 0.90), grid_line(v_uv.x, fw.x, 25.0, 2.0));
     float centre_dash = step(0.5, fract(v_uv.x / 4.0)) * (1.0 - smoothstep(0.06, 0.10, v_abs));
     base = mix(base, vec3(0.95, 0.85, 0.30), centre_dash);
+    // The white lines across the road are distance marks every 25 m of u; the start / finish
+    // line (u = 0) is a 1.2 m black and white chequer across the drivable width.
+    if (v_uv.x < 1.2 && v_abs <= u_half_width_m) {
+      float cell = mod(floor(v_uv.x / 0.6) + floor((v_uv.y + 60.0) / 0.6), 2.0);
+      base = mix(vec3(0.04, 0.04, 0.05), vec3(0.95, 0.95, 0.95), cell);
+    }
     if (v_abs > u_half_width_m + 1.0) {
       // Shoulder: paved run-off, sandy and unlined, so the drivable width reads at a glance.
       base = vec3(0.46, 0.38, 0.28);

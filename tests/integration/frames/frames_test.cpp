@@ -189,6 +189,12 @@ TEST_F(FramesTest, BadRequestsGetAnErrorNamingTheField) {
   r.camera = tunesim::frame_request_t::CAMERA_FREE;
   r.eye_m[0] = r.target_m[0] = 1, r.eye_m[1] = r.target_m[1] = 2, r.eye_m[2] = r.target_m[2] = 3;
   cases.push_back({r, "target"});
+  r = FrameClient::chase();
+  r.camera_distance_m = 0.5;
+  cases.push_back({r, "camera_distance_m"});
+  r = FrameClient::chase();
+  r.camera_height_m = 1e4;
+  cases.push_back({r, "camera_height_m"});
   for (const Case& c : cases) {
     auto f = client_->fetch(c.r);
     ASSERT_TRUE(f.has_value()) << c.field;
