@@ -74,7 +74,7 @@ constexpr float kUnlit = -1.0f;  // solid.frag: flat colour
 void add_travel_gauge(DebugScene& s, const Vec3& wheel_centre_m, const Vec3& up, const Vec3& outward,
                       const Vec3& eye_m, double k, double length_m, double min_m, double max_m) {
   using namespace debug_colors;
-  const double rail_len = 0.8 * k, width = 0.16 * k, depth = 0.06 * k, gap = 0.12 * k;
+  const double rail_len = 1.2 * k, width = 0.22 * k, depth = 0.08 * k, gap = 0.12 * k;
   Vec3 f = wheel_centre_m - eye_m;
   f = f.norm() > 1e-9 ? Vec3(f.normalized()) : Vec3(-up);
   const Vec3 up_seen = up - up.dot(f) * f;
@@ -82,7 +82,8 @@ void add_travel_gauge(DebugScene& s, const Vec3& wheel_centre_m, const Vec3& up,
   const double out_face = 0.5 * kWheelWidthM + gap + 0.5 * width;
   if (up_seen.norm() > 0.5) {
     g = up_seen.normalized();
-    centre = wheel_centre_m + out_face * outward;
+    // From just below the wheel centre upwards, so the road does not hide its lower end.
+    centre = wheel_centre_m + out_face * outward + (0.5 * rail_len - 0.15 * k) * up;
   } else {
     const Vec3 out_seen = outward - outward.dot(f) * f;
     g = out_seen.norm() > 1e-6 ? Vec3(out_seen.normalized()) : outward;
@@ -149,9 +150,10 @@ DebugScene build_debug_scene(const World& world, const SceneGeometry& geometry, 
     add_travel_gauge(s, centre, -axis, outward, eye_m, k, w.suspension_length_m, p.suspension.min_length_m,
                      p.suspension.max_length_m);
     if (w.in_contact) {
-      s.overlay_spheres.push_back(instance(trs(w.contact_point_m, Mat3::Identity(), Vec3::Constant(0.09 * k)),
-                                           w.sliding ? kContactSliding : kContact, kUnlit));
-      push_line(s.normal_lines, w.contact_point_m, w.contact_point_m + 1.0 * k * w.contact_normal, kNormal);
+      // A pin: the contact point and its normal, white in grip, orange when sliding.
+      const Eigen::Vector4f pin = w.sliding ? kContactSliding : kContact;
+      s.overlay_spheres.push_back(instance(trs(w.contact_point_m, Mat3::Identity(), Vec3::Constant(0.12 * k)), pin, kUnlit));
+      push_line(s.normal_lines, w.contact_point_m, w.contact_point_m + 0.6 * k * w.contact_normal, pin);
     }
   }
 

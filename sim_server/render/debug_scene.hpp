@@ -44,7 +44,6 @@ inline const Eigen::Vector4f kExtended(0.15f, 0.95f, 0.25f, 1), kHalf(1.0f, 0.9f
     kCompressed(1.0f, 0.15f, 0.1f, 1), kOutsideTravel(1.0f, 0.1f, 0.9f, 1);
 inline const Eigen::Vector4f kGaugeRail(0.06f, 0.05f, 0.10f, 1), kGaugeTick(1, 1, 1, 1);
 inline const Eigen::Vector4f kContact(1, 1, 1, 1), kContactSliding(1.0f, 0.45f, 0.05f, 1);
-inline const Eigen::Vector4f kNormal(1.0f, 0.95f, 0.2f, 1);
 inline const Eigen::Vector4f kSlidingTyre(0.95f, 0.42f, 0.04f, 1);  // the whole tyre of a sliding wheel
 inline const Eigen::Vector4f kClamp(1.0f, 0.1f, 0.1f, 1);           // a damper clamp has bound
 inline const Eigen::Vector4f kTrail(0.2f, 0.9f, 1.0f, 1), kTrailAirborne(1.0f, 0.2f, 0.6f, 1);
