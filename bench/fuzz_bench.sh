@@ -5,7 +5,8 @@
 # time, executions per second and coverage (cov = covered edges, ft = features) per harness.
 # Fails if a harness finds a crash (input kept in build-fuzz/fuzz-artifacts/<harness>/).
 #   bench/fuzz_bench.sh [HARNESS...]
-# FUZZ_BENCH_SECONDS=N bounds each harness by time instead (a quick look on a busy machine).
+# FUZZ_BENCH_SECONDS=N also bounds each harness by time, whichever limit comes first (a busy
+# machine); the table's executions then say how far each harness got.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
@@ -33,7 +34,7 @@ for h in "${harnesses[@]}"; do
   log="$build_dir/fuzz-bench/$h.log"
   start=$(date +%s.%N)
   limit=(-runs="$runs")
-  [ -n "${FUZZ_BENCH_SECONDS:-}" ] && limit=(-max_total_time="$FUZZ_BENCH_SECONDS")
+  [ -n "${FUZZ_BENCH_SECONDS:-}" ] && limit+=(-max_total_time="$FUZZ_BENCH_SECONDS")
   if ! nice -n 19 "$build_dir/fuzz/fuzz_$h" "${limit[@]}" -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
       -artifact_prefix="$art/" "$work" "${dirs[@]}" >"$log" 2>&1; then
     echo "| $h | FAILED: see $log | | | | | |"

@@ -166,14 +166,16 @@ std::vector<uint8_t> read_bytes(const fs::path& p) {
 }
 
 // 160 ticks with a few inputs, events and a retune, saved as a replay file and as a journal.
+// On the flat track: the header's track is built on every execution, and the gym circuit's
+// 0.25 m edge sampling made that 6 ms per input (track TOML has its own harness).
 int recordings(const fs::path& source_dir) {
-  const std::string track_path = (source_dir / "data/tracks/gym.toml").string();
+  const std::string track_path = (source_dir / "data/tracks/flat.toml").string();
   std::ifstream tf(track_path);
   const std::string track_toml((std::istreambuf_iterator<char>(tf)), std::istreambuf_iterator<char>());
   auto track = parse_track_toml(track_toml, track_path);
   auto designer = load_tuning_file((source_dir / "data/tunings/default.toml").string());
   if (!std::holds_alternative<Track>(track) || !std::holds_alternative<DesignerParams>(designer)) {
-    std::cerr << "fuzz_make_seeds: data/tracks/gym.toml or data/tunings/default.toml does not load\n";
+    std::cerr << "fuzz_make_seeds: data/tracks/flat.toml or data/tunings/default.toml does not load\n";
     return 1;
   }
   const SolveResult solved = solve(std::get<DesignerParams>(designer));
@@ -192,7 +194,7 @@ int recordings(const fs::path& source_dir) {
     cfg.journal_path = journal.string();
     cfg.journal_keyframe_every_snapshots = 1000;
     cfg.save_keyframe_every_snapshots = 1000;
-    cfg.track_name = "gym";
+    cfg.track_name = "flat";
     cfg.track_toml = track_toml;
     ReplaySystem replay(loop, registry, cfg);
     loop.set_hook(&replay);
