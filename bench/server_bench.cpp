@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <map>
@@ -57,7 +58,16 @@ struct Settings {
   double flood_seconds = 10;
   int flooders = 4;
   double good_rate_hz = 100;
+  int server_recv_buf_bytes = 0;  // 0: the default URL's recv_buf_size
+  int client_recv_buf_bytes = 0;
 };
+
+// The bench's LCM URL on its port; recv_buf_bytes > 0 replaces the default socket buffer size.
+std::string lcm_url(const Settings& s, int recv_buf_bytes) {
+  const std::string url = transport::lcm_url_for_port(s.lcm_port);
+  if (recv_buf_bytes <= 0) return url;
+  return url.substr(0, url.find("recv_buf_size=")) + "recv_buf_size=" + std::to_string(recv_buf_bytes);
+}
 
 std::string self_dir() {
   char buf[4096];
@@ -70,7 +80,7 @@ std::string self_dir() {
 transport::TransportOptions transport_options(const Settings& s, const std::string& kind) {
   transport::TransportOptions o;
   o.transport = kind;
-  o.lcm_url = transport::lcm_url_for_port(s.lcm_port);
+  o.lcm_url = lcm_url(s, s.client_recv_buf_bytes);
   o.dds_domain = s.dds_domain;
   o.sign_key = bench::load_bench_key(bench::bench_key_file());
   return o;
@@ -83,7 +93,7 @@ class Child {
                                      "--key-file", bench::bench_key_file()};
     if (kind == "lcm") {
       args.push_back("--lcm-url");
-      args.push_back(transport::lcm_url_for_port(s.lcm_port));
+      args.push_back(lcm_url(s, s.server_recv_buf_bytes));
     } else {
       args.push_back("--dds-domain");
       args.push_back(std::to_string(s.dds_domain));
@@ -475,10 +485,12 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     }
   }
   const Percentiles p = percentiles(lat_ms);
-  // Tick rate from STATE ticks over the flood.
-  int64_t t_first = 0, t_last = 0, k_first = -1, k_last = -1;
+  // Tick rate from STATE ticks over the flood; the share of those STATEs this client received
+  // is its own socket's loss (the acks it misses go the same way).
+  int64_t t_first = 0, t_last = 0, k_first = -1, k_last = -1, states_during = 0;
   for (auto& [t, k] : states) {
     if (t < flood_start_ns || t > flood_end_ns) continue;
+    ++states_during;
     if (k_first < 0) {
       t_first = t;
       k_first = k;
@@ -504,6 +516,9 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   out["good_ack_p99_ms"] = p.p99;
   out["good_ack_max_ms"] = p.max;
   out["tick_rate_hz_during_flood"] = rate;
+  const int64_t state_every = before.state_rate_hz > 0 ? std::lround(1000.0 / before.state_rate_hz) : 1;  // 1 kHz ticks
+  out["client_state_share_received_during_flood"] =
+      k_last > k_first ? static_cast<double>(states_during) / static_cast<double>((k_last - k_first) / state_every + 1) : 0;
   out["tick_rate_error_percent"] = (rate - 1000.0) / 10.0;
   const int64_t samples = after.tick_lateness_samples - before.tick_lateness_samples;
   out["ticks_later_than_0_5ms_fraction"] =
@@ -549,6 +564,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(-20, 19))->capture_default_str();
   app.add_option("--server-rt-priority", s.server_rt_priority, "pass --rt-priority N to the server (SCHED_FIFO sim thread)")
       ->check(CLI::Range(0, 99))->capture_default_str();
+  app.add_option("--server-recv-buf-bytes", s.server_recv_buf_bytes,
+                 "LCM: the server's socket receive buffer (recv_buf_size in its URL; 0 = default)")
+      ->check(CLI::Range(0, 1 << 30))->capture_default_str();
+  app.add_option("--client-recv-buf-bytes", s.client_recv_buf_bytes,
+                 "LCM: the bench clients' socket receive buffer (0 = default)")
+      ->check(CLI::Range(0, 1 << 30))->capture_default_str();
   app.add_flag("--json", s.json, "print one JSON object");
   CLI11_PARSE(app, argc, argv);
   if (s.server.empty()) s.server = self_dir() + "/tunesim-server";
