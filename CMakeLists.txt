@@ -62,7 +62,7 @@ set(TUNESIM_BUILD_FINGERPRINT
 foreach(dir
     msgs
     sim_server/core sim_server/physics sim_server/tuning sim_server/config sim_server/driver
-    sim_server/replay sim_server/render sim_server/transport sim_server/app sim_server/demo
+    sim_server/replay sim_server/render sim_server/transport sim_server/app sim_server/demo sim_server/study
     clients/cli bench)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(dir STREQUAL "bench" AND NOT TUNESIM_BENCH)

@@ -1,0 +1,25 @@
+#pragma once
+// Runs a manoeuvre in-process on a fresh World: as fast as the physics goes, no clock, no
+// threads, nothing but the manoeuvre, the track and the tuning, so the same inputs give the
+// same trace bit for bit.
+#include <string>
+
+#include "sim_server/physics/car_params.hpp"
+#include "sim_server/physics/track.hpp"
+#include "sim_server/study/manoeuvre.hpp"
+#include "sim_server/study/trace.hpp"
+
+namespace tunesim {
+
+// Input values at time t_s from the keys (step / linear, see InputKey).
+InputValues scheduled_inputs(const std::vector<InputKey>& keys, double t_s);
+
+// Empty error on success. Errors: a start the track cannot give (design speed on an unbanked
+// piece, a centreline start on a plane's far side), naming the manoeuvre key.
+struct RunResult {
+  std::string error;
+  Trace trace;
+};
+RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params);
+
+}  // namespace tunesim
