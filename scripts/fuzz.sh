@@ -40,6 +40,7 @@ corpus_dirs() {
   case $h in
     tuning_toml) echo data/tunings ;;
     track_toml) echo data/tracks ;;
+    manoeuvre_toml) echo data/manoeuvres ;;
     script) echo clients/scripts ;;
   esac
 }

@@ -1,5 +1,5 @@
 // Subcommands that are one request and one reply: status, pause, play, step, mode, reset,
-// tune get/set, history, snapshot, revert, replay, takeover, clear-history, save, load.
+// tune get/set, history, snapshot, revert, replay, takeover, clear-history, save, load, manoeuvre.
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
@@ -101,6 +101,15 @@ void add_request_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       if (*overwrite) w.push_back("--overwrite");
       return run_words(n, w, o);
     };
+    out.push_back(c);
+  }
+  {
+    auto name = std::make_shared<std::string>();
+    Command c;
+    c.app = app.add_subcommand("manoeuvre", "Run a manoeuvre for the tuning in force on a copy of the server's world "
+                                            "(the live simulation goes on) and print its metrics");
+    c.app->add_option("NAME", *name, "settle, bump, banked_hairpin, launch, braking, step_steer, lap (data/manoeuvres)")->required();
+    c.run = [&o, name] { return run_words("manoeuvre", {"manoeuvre", *name}, o); };
     out.push_back(c);
   }
   {

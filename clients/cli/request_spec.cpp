@@ -28,6 +28,7 @@ const char* to_string(RequestKind k) {
     case RequestKind::Save: return "save";
     case RequestKind::Load: return "load";
     case RequestKind::SetTuningValues: return "tune set (values)";
+    case RequestKind::RunManoeuvre: return "manoeuvre";
   }
   return "unknown";
 }
@@ -111,7 +112,7 @@ std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& w
   if (w.empty()) {
     *error = "request: missing name (pause, play, step N, mode realtime|max|factor X, reset, status, "
              "tune-get, tune k=v..., tune-file PATH, history, snapshot, revert T, replay [F [T]], "
-             "takeover, clear-history, save PATH, load PATH)";
+             "takeover, clear-history, save PATH, load PATH, manoeuvre NAME)";
     return std::nullopt;
   }
   RequestSpec r;
@@ -219,6 +220,12 @@ std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& w
       }
       r.overwrite = true;
     }
+    return r;
+  }
+  if (name == "manoeuvre") {
+    if (!nargs(1, 1)) return std::nullopt;
+    r.kind = RequestKind::RunManoeuvre;
+    r.text = w[1];  // a name in the server's data/manoeuvres; the server checks it
     return r;
   }
   *error = "request = '" + name + "' is not a known request";

@@ -12,7 +12,7 @@ namespace tunesim::cli {
 enum class RequestKind : int32_t {
   Pause = 1, Play = 2, Step = 3, SetRunMode = 4, ResetCar = 5, GetTuning = 6, SetTuning = 7,
   GetStatus = 8, History = 9, Snapshot = 10, Revert = 11, Replay = 12, Takeover = 13,
-  ClearHistory = 14, Save = 15, Load = 16, SetTuningValues = 17,
+  ClearHistory = 14, Save = 15, Load = 16, SetTuningValues = 17, RunManoeuvre = 18,
 };
 const char* to_string(RequestKind k);
 
@@ -29,7 +29,7 @@ struct RequestSpec {
   int64_t tick = 0;         // Revert
   int64_t from_tick = -1;   // Replay, -1 = current
   int64_t to_tick = -1;     // Replay, -1 = end of history
-  std::string text;         // SetTuning (TOML), SetTuningValues (key=value lines), Save / Load file name
+  std::string text;         // SetTuning (TOML), SetTuningValues (key=value lines), Save / Load file name, RunManoeuvre name
   bool overwrite = false;   // Save: replace an existing file of that name
 };
 

@@ -5,7 +5,7 @@ list(REMOVE_ITEM _srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(tunesim_app STATIC ${_srcs})
 target_include_directories(tunesim_app PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(tunesim_app PUBLIC
-  tunesim_msgs tunesim_transport tunesim_core tunesim_physics tunesim_tuning tunesim_config tunesim_render
+  tunesim_msgs tunesim_transport tunesim_core tunesim_physics tunesim_tuning tunesim_config tunesim_study tunesim_render
   CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 # The build fingerprint has spaces and ';' in it: pass it through a generated header.
 string(REPLACE "\\" "\\\\" _fp "${TUNESIM_BUILD_FINGERPRINT}")

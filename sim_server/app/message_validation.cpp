@@ -66,8 +66,9 @@ std::string validate_input(const tunesim::input_t& in) {
 const char* request_kind_name(int32_t kind) {
   static const char* names[] = {"UNKNOWN",  "PAUSE",    "PLAY",     "STEP",          "SET_RUN_MODE", "RESET_CAR",
                                 "GET_TUNING", "SET_TUNING", "GET_STATUS", "HISTORY",  "SNAPSHOT",     "REVERT",
-                                "REPLAY",   "TAKEOVER", "CLEAR_HISTORY", "SAVE",    "LOAD",         "SET_TUNING_VALUES"};
-  if (kind >= 1 && kind <= 17) return names[kind];
+                                "REPLAY",   "TAKEOVER", "CLEAR_HISTORY", "SAVE",    "LOAD",         "SET_TUNING_VALUES",
+                                "RUN_MANOEUVRE"};
+  if (kind >= 1 && kind <= 18) return names[kind];
   return names[0];
 }
 
@@ -75,11 +76,11 @@ std::string validate_request(const tunesim::request_t& r) {
   using R = tunesim::request_t;
   if (auto e = validate_client_id("request_t", r.client_id); !e.empty()) return e;
   if (r.request_id < 0) return "request_t.request_id = " + std::to_string(r.request_id) + " out of range [0, 2^63)";
-  if (r.kind < R::PAUSE || r.kind > R::SET_TUNING_VALUES)
+  if (r.kind < R::PAUSE || r.kind > R::RUN_MANOEUVRE)
     return "request_t.kind = " + std::to_string(r.kind) +
-           " is not a known request kind (allowed 1..17: PAUSE, PLAY, STEP, SET_RUN_MODE, RESET_CAR, GET_TUNING, "
+           " is not a known request kind (allowed 1..18: PAUSE, PLAY, STEP, SET_RUN_MODE, RESET_CAR, GET_TUNING, "
            "SET_TUNING, GET_STATUS, HISTORY, SNAPSHOT, REVERT, REPLAY, TAKEOVER, CLEAR_HISTORY, SAVE, LOAD, "
-           "SET_TUNING_VALUES)";
+           "SET_TUNING_VALUES, RUN_MANOEUVRE)";
   if (r.text.size() > kMaxRequestTextBytes)
     return "request_t.text is " + std::to_string(r.text.size()) + " bytes, more than the allowed " +
            std::to_string(kMaxRequestTextBytes);
@@ -111,6 +112,9 @@ std::string validate_request(const tunesim::request_t& r) {
     case R::SAVE:
     case R::LOAD:
       if (r.text.empty()) return "request_t.text is empty (expected a file path)";
+      break;
+    case R::RUN_MANOEUVRE:
+      if (r.text.empty()) return "request_t.text is empty (expected a manoeuvre name, e.g. settle)";
       break;
     default:
       break;

@@ -74,6 +74,9 @@ void Server::handle_request(const tunesim::request_t& r) {
     case R::SET_TUNING_VALUES:
       handle_tuning_request(r);
       return;
+    case R::RUN_MANOEUVRE:
+      handle_manoeuvre_request(r);
+      return;
     case R::GET_STATUS: {
       const tunesim::status_t s = collect_status(false);
       reply_ok(r, s.tick, status_json(s));

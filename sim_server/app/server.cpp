@@ -85,6 +85,7 @@ std::string Server::init() {
 
   if (auto e = init_replay(); !e.empty()) return e;
   if (auto e = init_frames(); !e.empty()) log_warn("frames disabled: " + e);
+  init_manoeuvres();
 
   auto ok = [](int id) { return id >= 0; };
   const int input_sub = bus_->subscribe(channel("INPUT"), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); });
@@ -136,6 +137,7 @@ void Server::shutdown() {
   if (sim_thread_.joinable()) sim_thread_.join();
   stop_replay();
   stop_frames();
+  stop_manoeuvres();
   if (bus_) bus_->stop();
   log_info("stopped at tick " + std::to_string(loop_->world().tick));
 }

@@ -36,6 +36,7 @@ namespace tunesim::app {
 
 struct ReplayBridge;  // replay_requests.cpp
 struct FrameBridge;   // frame_requests.cpp
+struct ManoeuvreBridge;  // manoeuvre_requests.cpp
 
 class Server final : public TickPublisher {
  public:
@@ -106,6 +107,10 @@ class Server final : public TickPublisher {
   ServerStats stats_;
   std::shared_ptr<ReplayBridge> replay_;  // shared_ptr: deletable where the type is incomplete
   std::shared_ptr<FrameBridge> frames_;
+  std::shared_ptr<ManoeuvreBridge> manoeuvres_;  // manoeuvre_requests.cpp: RUN_MANOEUVRE's worker
+  void init_manoeuvres();
+  void handle_manoeuvre_request(const tunesim::request_t& r);  // copy the world on the sim thread, run on the worker
+  void stop_manoeuvres();  // after the sim thread stopped: cancels the run under way
   // replay_requests.cpp / frame_requests.cpp
   std::string init_replay();
   std::string init_frames();

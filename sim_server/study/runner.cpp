@@ -66,7 +66,8 @@ std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& 
 
 }  // namespace
 
-RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params) {
+RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
+                        const std::atomic<bool>* cancel) {
   RunResult out;
   World w = make_world(track, params);
   double start_speed = 0;
@@ -96,6 +97,10 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
   TickReport report;
   double distance = 0;
   for (uint64_t tick = 0; tick < max_ticks; ++tick) {
+    if (cancel && (tick & 1023) == 0 && cancel->load(std::memory_order_relaxed)) {
+      out.error = "cancelled";
+      return out;
+    }
     const double t_s = static_cast<double>(tick) * params.tick_dt_s;
     if (follower) {
       in.values = follower->drive(observe(w.car));

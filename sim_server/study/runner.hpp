@@ -2,6 +2,7 @@
 // Runs a manoeuvre in-process on a fresh World: as fast as the physics goes, no clock, no
 // threads, nothing but the manoeuvre, the track and the tuning, so the same inputs give the
 // same trace bit for bit.
+#include <atomic>
 #include <string>
 
 #include "sim_server/physics/car_params.hpp"
@@ -20,6 +21,8 @@ struct RunResult {
   std::string error;
   Trace trace;
 };
-RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params);
+// cancel (may be null) is polled every 1024 ticks: set, the run stops with error "cancelled".
+RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
+                        const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace tunesim

@@ -21,6 +21,7 @@ set(_harness_libs
   replay_file tunesim_replay
   tuning_toml tunesim_config
   track_toml tunesim_config
+  manoeuvre_toml tunesim_config
   script tunesim_cli_core)
 set(TUNESIM_FUZZ_HARNESSES "" CACHE INTERNAL "")
 set(_all "")

@@ -5,3 +5,6 @@ endif()
 if(TARGET tunesim)  # server_auth_test runs the CLI against forged and real servers
   add_dependencies(${test_target} tunesim)
 endif()
+if(TARGET tunesim-eval)  # server_manoeuvre_test compares RUN_MANOEUVRE with the offline tool
+  add_dependencies(${test_target} tunesim-eval)
+endif()
