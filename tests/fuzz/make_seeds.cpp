@@ -76,6 +76,7 @@ request_t make_request(int32_t kind) {
   if (kind == request_t::SET_TUNING_VALUES) r.text = "suspension.damping_factor=0.7";
   if (kind == request_t::SAVE || kind == request_t::LOAD) r.text = "session.tsr";
   if (kind == request_t::SET_TUNING) r.text = "[suspension]\ndamping_factor = 0.5\n";
+  if (kind == request_t::RUN_MANOEUVRE) r.text = "settle";
   return r;
 }
 
@@ -85,7 +86,7 @@ void messages() {
     message("messages", "input_" + std::to_string(i), in);
     message("input_handling", "input_" + std::to_string(i), in);
   }
-  for (int32_t k = request_t::PAUSE; k <= request_t::SET_TUNING_VALUES; ++k) {
+  for (int32_t k = request_t::PAUSE; k <= request_t::RUN_MANOEUVRE; ++k) {
     const request_t r = make_request(k);
     message("request_handling", "request_" + std::to_string(k), r);
     if (k == request_t::STEP || k == request_t::SET_TUNING_VALUES) message("messages", "request_" + std::to_string(k), r);
