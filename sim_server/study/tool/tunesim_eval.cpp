@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   bool json = false, force = false, list_metrics = false;
   app.add_option("manoeuvre", manoeuvre_arg, "a manoeuvre name in --manoeuvre-dir (settle, bump, banked_hairpin, launch, braking, "
                                              "step_steer, lap) or a path to a manoeuvre file");
-  app.add_option("--tuning", tunings, "designer tuning file (TOML); repeat to compare (default data/tunings/default.toml)");
+  app.add_option("--tuning", tunings, "designer tuning file (TOML); repeat to compare (default data/tunings/default.toml)")
+      ->allow_extra_args(false);
   app.add_option("--set", assignments, "override a parameter of every tuning before solving, e.g. suspension.damping_factor=0.7 (repeatable)")
       ->allow_extra_args(false);
   app.add_flag("--json", json, "print one JSON object (metrics; with several tunings runs and differences)");
