@@ -6,6 +6,7 @@ option(TUNESIM_TSAN "Build with the thread sanitizer (scripts/sanitize.sh tsan)"
 option(TUNESIM_FUZZ "Build only the libFuzzer harnesses of tests/fuzz and what they need (clang; scripts/fuzz.sh)" OFF)
 option(TUNESIM_BENCH "Build the benchmark programs in bench/" ON)
 option(TUNESIM_TESTS "Build the tests in tests/" ON)
+option(TUNESIM_LIBM_MATH "Sim-path sin/cos/atan2/... from libm instead of SLEEF (only to measure the cost of determinism)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -46,6 +47,19 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
+
+# Deterministic transcendental functions for the sim path (sim_server/core/det_math.hpp).
+find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
+find_library(SLEEF_LIBRARY sleef REQUIRED)
+add_library(tunesim_sleef INTERFACE)
+if(TUNESIM_LIBM_MATH)
+  target_compile_definitions(tunesim_sleef INTERFACE TUNESIM_LIBM_MATH)
+  set(TUNESIM_MATH_SOURCE "libm")
+else()
+  target_include_directories(tunesim_sleef SYSTEM INTERFACE ${SLEEF_INCLUDE_DIR})
+  target_link_libraries(tunesim_sleef INTERFACE ${SLEEF_LIBRARY})
+  set(TUNESIM_MATH_SOURCE "sleef-cinz-purec-u10")
+endif()
 
 # Build fingerprint recorded in replay files: compiler, version, flags, source revision.
 execute_process(COMMAND git rev-parse --short=12 HEAD

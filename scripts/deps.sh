@@ -10,6 +10,7 @@ packages=(
   libosmesa6-dev libpng-dev libssl-dev
   default-jdk-headless python3
   clang-14 libclang-rt-14-dev ccache
+  libsleef-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "sim_server/core/det_math.hpp"
+
 namespace tunesim::app {
 
 namespace {
@@ -34,7 +36,7 @@ void fill_state(const SimLoop& loop, const StateExtras& extras, tunesim::state_t
   put3(s.velocity_m_per_s, c.velocity_m_per_s);
   put3(s.angular_velocity_rad_per_s, c.angular_velocity_rad_per_s);
   const Vec3 forward = c.orientation * Vec3(1, 0, 0);
-  s.yaw_rad = std::atan2(forward.y(), forward.x());
+  s.yaw_rad = det::atan2(forward.y(), forward.x());
   s.forward_speed_m_per_s = c.velocity_m_per_s.dot(forward);
   s.speed_m_per_s = c.velocity_m_per_s.norm();
 

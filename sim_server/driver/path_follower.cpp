@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include "sim_server/core/det_math.hpp"
 
 namespace tunesim {
 
@@ -13,7 +14,7 @@ double PathFollower::target_speed_at(double u_m) const {
   const CentrelineSample c = track_.centreline(u_m);
   const double k = std::abs(c.curvature_per_m);
   if (k < 1e-9) return settings_.max_speed_m_per_s;
-  const double a = settings_.max_lateral_accel_m_per_s2 + 9.81 * std::tan(std::abs(c.bank_rad));
+  const double a = settings_.max_lateral_accel_m_per_s2 + 9.81 * det::tan(std::abs(c.bank_rad));
   return std::min(settings_.max_speed_m_per_s, std::sqrt(a / k));
 }
 
@@ -40,10 +41,10 @@ InputValues PathFollower::drive(const DriverObservation& obs) {
   const double lookahead = settings_.lookahead_base_m + settings_.lookahead_per_speed_s * speed;
   const Vec3 target = track_.centreline(u_m_ + lookahead).position_m;
   const double dx_w = target.x() - obs.position_m.x(), dy_w = target.y() - obs.position_m.y();
-  const double cy = std::cos(obs.yaw_rad), sy = std::sin(obs.yaw_rad);
+  const double cy = det::cos(obs.yaw_rad), sy = det::sin(obs.yaw_rad);
   const double dx = cy * dx_w + sy * dy_w, dy = -sy * dx_w + cy * dy_w;
   const double curvature = 2 * dy / std::max(dx * dx + dy * dy, 1e-6);  // pure pursuit
-  const double steer_angle = std::atan(settings_.wheelbase_m * curvature);
+  const double steer_angle = det::atan(settings_.wheelbase_m * curvature);
   in.steer = std::clamp(steer_angle / settings_.max_steer_angle_rad, -1.0, 1.0);
 
   // Slowest speed needed ahead, reachable with the braking deceleration.
@@ -63,7 +64,7 @@ DriverObservation observe(const CarState& car) {
   DriverObservation o;
   o.position_m = car.chassis.position_m;
   const Vec3 fwd = car.chassis.orientation * Vec3::UnitX();
-  o.yaw_rad = std::atan2(fwd.y(), fwd.x());
+  o.yaw_rad = det::atan2(fwd.y(), fwd.x());
   o.speed_m_per_s = car.chassis.velocity_m_per_s.dot(fwd);
   return o;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include "sim_server/core/det_math.hpp"
 
 #include "sim_server/physics/blockers.hpp"
 #include "sim_server/physics/body_contact.hpp"
@@ -111,7 +112,7 @@ void derivative(const StateVec& y, const TickContext& ctx, StateVec& dy, Outputs
         const double denom = std::max(std::abs(vx), t.low_speed_m_per_s);
         o.normal_force_n = normal;
         o.slip_ratio = -ux / denom;
-        o.slip_angle_rad = std::atan2(vy, std::max(std::abs(vx), 1e-3));
+        o.slip_angle_rad = det::atan2(vy, std::max(std::abs(vx), 1e-3));
         o.sliding = tf.sliding;
         o.in_contact = true;
       }
@@ -196,7 +197,7 @@ CarState car_at_rest(const PhysicsParams& p, const Track& track, const Vec3& gro
   const ClosestPoint ground = track.project(ground_point_m);
   const Vec3 n = ground.normal;
   // Body frame: z along the surface normal, x the heading projected into the surface.
-  const Vec3 heading(std::cos(heading_rad), std::sin(heading_rad), 0);
+  const Vec3 heading(det::cos(heading_rad), det::sin(heading_rad), 0);
   const Vec3 x_axis = (heading - n * heading.dot(n)).normalized();
   Mat3 frame;
   frame.col(0) = x_axis;
@@ -258,7 +259,7 @@ void step_car(CarState& car, const PhysicsParams& p, const Track& track, const I
   const double steer = in.steer * p.drivetrain.max_steer_angle_rad;
   const std::array<double, kWheelCount> steer_rad = {steer, steer, 0, 0};
   // Front wheels share the steer angle; the rear ones are straight (cos 0 = 1, sin 0 = 0 exactly).
-  const double steer_cos = std::cos(steer), steer_sin = std::sin(steer);
+  const double steer_cos = det::cos(steer), steer_sin = det::sin(steer);
   for (int i = 0; i < kWheelCount; ++i) {
     const double c = i < 2 ? steer_cos : 1.0, s = i < 2 ? steer_sin : 0.0;
     ctx.steer_forward_body[i] = Vec3(c, s, 0);

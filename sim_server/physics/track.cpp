@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include "sim_server/core/det_math.hpp"
 
 namespace tunesim {
 namespace {
@@ -28,13 +29,13 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
     double heading = 0;
     double u = 0;
     for (const auto& seg : desc_.segments) {
-      SegmentFrame f{u, pos, heading, std::cos(heading), std::sin(heading)};
+      SegmentFrame f{u, pos, heading, det::cos(heading), det::sin(heading)};
       if (seg.kind == TrackSegment::Kind::Straight) {
-        pos += seg.length_m * Vec3(std::cos(heading), std::sin(heading), 0);
+        pos += seg.length_m * Vec3(det::cos(heading), det::sin(heading), 0);
       } else {
         const double k = seg.turn_sign / seg.radius_m;
         const double h1 = heading + k * seg.length_m;
-        pos += Vec3(std::sin(h1) - std::sin(heading), -(std::cos(h1) - std::cos(heading)), 0) / k;
+        pos += Vec3(det::sin(h1) - det::sin(heading), -(det::cos(h1) - det::cos(heading)), 0) / k;
         heading = h1;
         f.centre_m = f.position_m + Vec3(-f.sin_heading, f.cos_heading, 0) / k;
         f.r0 = (f.position_m - f.centre_m) / seg.radius_m;
@@ -42,8 +43,8 @@ Track::Track(TrackDescription description) : desc_(std::move(description)) {
         f.wide = seg.length_m / seg.radius_m > kPi;
       }
       f.end_m = pos;
-      f.end_cos_heading = std::cos(heading);
-      f.end_sin_heading = std::sin(heading);
+      f.end_cos_heading = det::cos(heading);
+      f.end_sin_heading = det::sin(heading);
       frames_.push_back(f);
       u += seg.length_m;
     }
@@ -135,9 +136,9 @@ double Track::bump_at(double u, double* dbump_du, double* ddbump_du2) const {
     if (!desc_.flat_plane && x < 0) x += length_m_;
     if (x <= 0 || x >= b.length_m) continue;
     const double w = 2 * kPi / b.length_m;
-    h += 0.5 * b.height_m * (1 - std::cos(w * x));
-    dh += 0.5 * b.height_m * w * std::sin(w * x);
-    ddh += 0.5 * b.height_m * w * w * std::cos(w * x);
+    h += 0.5 * b.height_m * (1 - det::cos(w * x));
+    dh += 0.5 * b.height_m * w * det::sin(w * x);
+    ddh += 0.5 * b.height_m * w * w * det::cos(w * x);
   }
   *dbump_du = dh;
   if (ddbump_du2) *ddbump_du2 = ddh;
@@ -178,8 +179,8 @@ CentrelineSample Track::centreline_frame(double u_m, double& cos_h, double& sin_
     const double k = seg.turn_sign / seg.radius_m;
     c.heading_rad = f.heading_rad + k * s;
     c.curvature_per_m = k;
-    cos_h = std::cos(c.heading_rad);
-    sin_h = std::sin(c.heading_rad);
+    cos_h = det::cos(c.heading_rad);
+    sin_h = det::sin(c.heading_rad);
     c.position_m = f.position_m + Vec3(sin_h - f.sin_heading, -(cos_h - f.cos_heading), 0) / k;
   }
   if (with_bank) {
@@ -202,7 +203,7 @@ Track::Section Track::section(double u_m) const {
   x.C = c.position_m;
   x.T = Vec3(cos_h, sin_h, 0);
   x.N = Vec3(-sin_h, cos_h, 0);
-  const double cp = phi == 0 ? 1.0 : std::cos(phi), sp = phi == 0 ? 0.0 : std::sin(phi);
+  const double cp = phi == 0 ? 1.0 : det::cos(phi), sp = phi == 0 ? 0.0 : det::sin(phi);
   x.L = cp * x.N - sp * kUp;
   x.U = sp * x.N + cp * kUp;
   x.dL = -dphi * x.U - x.k * cp * x.T;
@@ -361,7 +362,7 @@ HorizontalFoot Track::horizontal_foot(const Vec3& p) const {
   } else {
     // N points to the centre on a left turn and away from it on a right turn.
     const double dx = p.x() - f.centre_m.x(), dy = p.y() - f.centre_m.y();
-    double angle = std::atan2(seg.turn_sign * (f.r0.x() * dy - f.r0.y() * dx), f.r0.x() * dx + f.r0.y() * dy);
+    double angle = det::atan2(seg.turn_sign * (f.r0.x() * dy - f.r0.y() * dx), f.r0.x() * dx + f.r0.y() * dy);
     if (angle < 0) angle += 2 * kPi;
     s_in = std::clamp(angle * seg.radius_m, 0.0, seg.length_m);
     const double rho = std::sqrt(dx * dx + dy * dy);
@@ -391,7 +392,7 @@ double Track::height_at_foot_m(const HorizontalFoot& foot) const {
   double dphi, db;
   const double phi = bank_at(foot.segment, foot.s_in_segment_m, &dphi);
   const double b = bump_at(foot.u_m, &db);
-  const double cp = phi == 0 ? 1.0 : std::cos(phi), sp = phi == 0 ? 0.0 : std::sin(phi);
+  const double cp = phi == 0 ? 1.0 : det::cos(phi), sp = phi == 0 ? 0.0 : det::sin(phi);
   const double v = (foot.lateral_m - b * sp) / cp;
   const double W = road_half_width_m_;
   if (std::abs(v) <= W) return -v * sp + b * cp;
@@ -506,7 +507,7 @@ ClosestPoint Track::closest_point_at_foot(const Vec3& p, const HorizontalFoot& f
     // and bank transitions), so a wheel's search there is one step.
     double dphi;
     const double phi = bank_at(foot.segment, foot.s_in_segment_m, &dphi);
-    const double v_start = phi == 0 ? foot.lateral_m : foot.lateral_m * std::cos(phi) - p.z() * std::sin(phi);
+    const double v_start = phi == 0 ? foot.lateral_m : foot.lateral_m * det::cos(phi) - p.z() * det::sin(phi);
     ClosestPoint c = solve_piece(p, foot.u_m, v_start, -W,
                                  [&](double u, double v) { return road_piece(u, v); }, tolerance_m, max_iterations);
     c.piece = SurfacePiece::Road;

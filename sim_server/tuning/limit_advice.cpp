@@ -1,6 +1,7 @@
 #include "sim_server/tuning/limit_advice.hpp"
 
 #include <cmath>
+#include "sim_server/core/det_math.hpp"
 #include <cstdio>
 
 #include "sim_server/tuning/mode_damping.hpp"
@@ -206,7 +207,7 @@ void advise_stability(const DesignerParams& d, const SolveResult& r, std::vector
       a.summary = reg->regime + " " + m.label + " mode unstable under RK4: |R(lambda dt)| = " +
                   format_short(m.rk4_amplification) + " > 1";
       a.how_often = "every tick the mode is excited: it grows by a factor " + format_short(m.rk4_amplification) +
-                    " per tick, " + format_short(std::pow(m.rk4_amplification, 1.0 / dt)) + " per second";
+                    " per tick, " + format_short(det::pow(m.rk4_amplification, 1.0 / dt)) + " per second";
       a.cost = r.forced ? "accepted with --force: the state diverges and the world resets the car when it is no longer "
                           "finite"
                         : "refused (--force to accept)";

@@ -1,0 +1,57 @@
+#pragma once
+// Transcendental functions for the sim path whose results do not depend on the CPU.
+//
+// glibc's sin/cos/atan2/... pick an implementation per CPU at load time (FMA or not) and differ
+// between architectures in the last bit, which is enough to make a replay diverge after a few
+// thousand ticks. These wrap SLEEF's deterministic scalar functions ("cinz": the same code, no
+// fused multiply-add, on every architecture; "purec": plain C, no vector dispatch), accurate to
+// 1.0 ULP (u10). sqrt and + - * / are exact IEEE operations and need no wrapper.
+//
+// The sim path (core, physics, tuning, replay, driver, track geometry) calls det::sin etc., never
+// std::sin; tests/determinism/libm_symbol_scan.sh keeps it so. Configuring with
+// -DTUNESIM_LIBM_MATH=ON maps them back to libm, only to measure what determinism costs.
+#include <cmath>
+
+#ifndef TUNESIM_LIBM_MATH
+#include <sleef.h>
+#endif
+
+namespace tunesim::det {
+
+struct SinCos {
+  double sin;
+  double cos;
+};
+
+#ifndef TUNESIM_LIBM_MATH
+constexpr const char* kMathSource = "sleef-cinz-purec-u10";
+inline double sin(double x) { return Sleef_cinz_sind1_u10purec(x); }
+inline double cos(double x) { return Sleef_cinz_cosd1_u10purec(x); }
+inline SinCos sincos(double x) {
+  const Sleef_double_2 r = Sleef_cinz_sincosd1_u10purec(x);
+  return {r.x, r.y};
+}
+inline double tan(double x) { return Sleef_cinz_tand1_u10purec(x); }
+inline double atan(double x) { return Sleef_cinz_atand1_u10purec(x); }
+inline double atan2(double y, double x) { return Sleef_cinz_atan2d1_u10purec(y, x); }
+inline double asin(double x) { return Sleef_cinz_asind1_u10purec(x); }
+inline double acos(double x) { return Sleef_cinz_acosd1_u10purec(x); }
+inline double exp(double x) { return Sleef_cinz_expd1_u10purec(x); }
+inline double log(double x) { return Sleef_cinz_logd1_u10purec(x); }
+inline double pow(double x, double y) { return Sleef_cinz_powd1_u10purec(x, y); }
+#else
+constexpr const char* kMathSource = "libm";
+inline double sin(double x) { return std::sin(x); }
+inline double cos(double x) { return std::cos(x); }
+inline SinCos sincos(double x) { return {std::sin(x), std::cos(x)}; }
+inline double tan(double x) { return std::tan(x); }
+inline double atan(double x) { return std::atan(x); }
+inline double atan2(double y, double x) { return std::atan2(y, x); }
+inline double asin(double x) { return std::asin(x); }
+inline double acos(double x) { return std::acos(x); }
+inline double exp(double x) { return std::exp(x); }
+inline double log(double x) { return std::log(x); }
+inline double pow(double x, double y) { return std::pow(x, y); }
+#endif
+
+}  // namespace tunesim::det
