@@ -7,6 +7,32 @@ namespace tunesim {
 
 const char* build_fingerprint() { return TUNESIM_BUILD_FINGERPRINT_TEXT; }
 
+BuildOrigin build_origin(const std::string& fingerprint) {
+  BuildOrigin o;
+  // Fields are "; key value" pairs; the value runs to the next ';' or the end.
+  auto field = [&](const std::string& key, std::string& out) {
+    const std::string tag = "; " + key + " ";
+    const size_t at = fingerprint.rfind(tag);
+    if (at == std::string::npos) return;
+    const size_t begin = at + tag.size();
+    const size_t end = fingerprint.find(';', begin);
+    out = fingerprint.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+  };
+  field("arch", o.arch);
+  field("math", o.math);
+  return o;
+}
+
+bool cpu_has_fma() {
+#if defined(__x86_64__) || defined(__i386__)
+  return __builtin_cpu_supports("fma");
+#elif defined(__aarch64__)
+  return true;  // FMA is part of the base AArch64 instruction set
+#else
+  return false;
+#endif
+}
+
 std::vector<ComponentInfo> component_table(const SnapshotRegistry& registry) {
   std::vector<ComponentInfo> t;
   for (size_t i = 0; i < registry.size(); ++i) {

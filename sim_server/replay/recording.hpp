@@ -42,4 +42,16 @@ struct Recording {
 // This build's fingerprint (TUNESIM_BUILD_FINGERPRINT at configure time).
 const char* build_fingerprint();
 
+// Where a recording's numbers came from: the target architecture and the source of the sim
+// path's transcendental functions ("sleef-cinz-purec-u10", or "libm" in a cost-comparison
+// build), read from the "; arch A; math M" fields of a build fingerprint ("unknown" in files
+// written before those fields existed).
+struct BuildOrigin {
+  std::string arch = "unknown";
+  std::string math = "unknown";
+};
+BuildOrigin build_origin(const std::string& fingerprint);
+// Whether this CPU has fused multiply-add (glibc's libm picks its code by this; SLEEF's does not).
+bool cpu_has_fma();
+
 }  // namespace tunesim

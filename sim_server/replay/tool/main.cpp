@@ -34,6 +34,15 @@ json desync_json(const DesyncReport& d) {
           {"summary", d.summary()}};
 }
 
+json origin_json(const BuildOrigin& o) { return {{"arch", o.arch}, {"math", o.math}}; }
+// This build, which re-simulates: its architecture and math source, and the CPU it runs on.
+json verifier_json() {
+  json j = origin_json(build_origin(build_fingerprint()));
+  j["cpu_has_fma"] = cpu_has_fma();
+  j["build_fingerprint"] = build_fingerprint();
+  return j;
+}
+
 json header_json(const LoadedRecording& lr, const std::string& path) {
   const auto& r = lr.recording;
   const auto& h = r.history;
@@ -48,6 +57,8 @@ json header_json(const LoadedRecording& lr, const std::string& path) {
           {"track", r.header.track_name},
           {"build_fingerprint", r.header.build_fingerprint},
           {"same_build", r.header.build_fingerprint == build_fingerprint()},
+          {"recorded_by", origin_json(build_origin(r.header.build_fingerprint))},
+          {"verified_by", verifier_json()},
           {"first_tick", h.first_tick()},
           {"last_tick", h.last_tick()},
           {"ticks", h.last_tick() - h.first_tick()},
