@@ -6,7 +6,8 @@ option(TUNESIM_TSAN "Build with the thread sanitizer (scripts/sanitize.sh tsan)"
 option(TUNESIM_FUZZ "Build only the libFuzzer harnesses of tests/fuzz and what they need (clang; scripts/fuzz.sh)" OFF)
 option(TUNESIM_BENCH "Build the benchmark programs in bench/" ON)
 option(TUNESIM_TESTS "Build the tests in tests/" ON)
-option(TUNESIM_LIBM_MATH "Sim-path sin/cos/atan2/... from libm instead of SLEEF (only to measure the cost of determinism)" OFF)
+option(TUNESIM_LIBM_MATH "CPU-dependent math as before: libm's sin/cos/atan2/... and Eigen's SIMD (only to measure the cost of determinism)" OFF)
+option(TUNESIM_PROBE_ONLY "Build only the determinism probe and the sim-path libraries it needs (cross builds)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -23,6 +24,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # Determinism: no fused multiply-add contraction, no fast-math, same flags everywhere.
 set(TUNESIM_FP_FLAGS -ffp-contract=off -fno-fast-math)
 add_compile_options(${TUNESIM_FP_FLAGS} -Wall -Wextra -Wno-unused-parameter)
+# Eigen's explicit SIMD sums reductions (dot, norm, matrix products) in an order that depends on
+# the vector width (SSE2, AVX, NEON), so -march=native and aarch64 builds would round differently.
+# Scalar Eigen evaluates every expression in one order everywhere. Defined for every target: an
+# inline Eigen function compiled both ways in one program would break the one-definition rule.
+if(NOT TUNESIM_LIBM_MATH)
+  add_compile_definitions(EIGEN_DONT_VECTORIZE)
+endif()
 if(TUNESIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -54,11 +62,11 @@ find_library(SLEEF_LIBRARY sleef REQUIRED)
 add_library(tunesim_sleef INTERFACE)
 if(TUNESIM_LIBM_MATH)
   target_compile_definitions(tunesim_sleef INTERFACE TUNESIM_LIBM_MATH)
-  set(TUNESIM_MATH_SOURCE "libm")
+  set(TUNESIM_MATH_SOURCE "libm+eigen-simd")
 else()
   target_include_directories(tunesim_sleef SYSTEM INTERFACE ${SLEEF_INCLUDE_DIR})
   target_link_libraries(tunesim_sleef INTERFACE ${SLEEF_LIBRARY})
-  set(TUNESIM_MATH_SOURCE "sleef-cinz-purec-u10")
+  set(TUNESIM_MATH_SOURCE "sleef-cinz-purec-u10+eigen-scalar")
 endif()
 
 # Build fingerprint recorded in replay files: compiler, version, flags, source revision.
@@ -85,12 +93,19 @@ foreach(dir
     if(TUNESIM_FUZZ AND NOT dir MATCHES "^(msgs|sim_server/(core|physics|tuning|config|replay)|clients/cli)$")
       continue()
     endif()
+    if(TUNESIM_PROBE_ONLY AND NOT dir MATCHES "^sim_server/(core|physics|tuning|config|driver|replay)$")
+      continue()
+    endif()
     add_subdirectory(${dir})
   endif()
 endforeach()
 
 if(TUNESIM_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+if(TUNESIM_PROBE_ONLY)
+  set(TUNESIM_TESTS OFF)
+  add_subdirectory(tests/determinism)
 endif()
 
 if(TUNESIM_TESTS)

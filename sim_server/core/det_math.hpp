@@ -8,8 +8,10 @@
 // 1.0 ULP (u10). sqrt and + - * / are exact IEEE operations and need no wrapper.
 //
 // The sim path (core, physics, tuning, replay, driver, track geometry) calls det::sin etc., never
-// std::sin; tests/determinism/libm_symbol_scan.sh keeps it so. Configuring with
-// -DTUNESIM_LIBM_MATH=ON maps them back to libm, only to measure what determinism costs.
+// std::sin; tests/determinism/libm_symbol_scan.sh keeps it so. The build also defines
+// EIGEN_DONT_VECTORIZE (CMakeLists.txt): Eigen's SIMD reductions round differently per vector width.
+// Configuring with -DTUNESIM_LIBM_MATH=ON maps these back to libm and lets Eigen vectorize again,
+// only to measure what determinism costs (bench/math_ab_bench.sh).
 #include <cmath>
 
 #ifndef TUNESIM_LIBM_MATH
@@ -24,7 +26,7 @@ struct SinCos {
 };
 
 #ifndef TUNESIM_LIBM_MATH
-constexpr const char* kMathSource = "sleef-cinz-purec-u10";
+constexpr const char* kMathSource = "sleef-cinz-purec-u10+eigen-scalar";
 inline double sin(double x) { return Sleef_cinz_sind1_u10purec(x); }
 inline double cos(double x) { return Sleef_cinz_cosd1_u10purec(x); }
 inline SinCos sincos(double x) {
@@ -40,7 +42,7 @@ inline double exp(double x) { return Sleef_cinz_expd1_u10purec(x); }
 inline double log(double x) { return Sleef_cinz_logd1_u10purec(x); }
 inline double pow(double x, double y) { return Sleef_cinz_powd1_u10purec(x, y); }
 #else
-constexpr const char* kMathSource = "libm";
+constexpr const char* kMathSource = "libm+eigen-simd";
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline SinCos sincos(double x) { return {std::sin(x), std::cos(x)}; }

@@ -42,9 +42,8 @@ struct Recording {
 // This build's fingerprint (TUNESIM_BUILD_FINGERPRINT at configure time).
 const char* build_fingerprint();
 
-// Where a recording's numbers came from: the target architecture and the source of the sim
-// path's transcendental functions ("sleef-cinz-purec-u10", or "libm" in a cost-comparison
-// build), read from the "; arch A; math M" fields of a build fingerprint ("unknown" in files
+// Where a recording's numbers came from: the target architecture and the sim path's math
+// ("sleef-cinz-purec-u10+eigen-scalar", or "libm+eigen-simd" in a cost-comparison build), read from the "; arch A; math M" fields of a build fingerprint ("unknown" in files
 // written before those fields existed).
 struct BuildOrigin {
   std::string arch = "unknown";
