@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sim_server/config/sim_setup.hpp"
+#include "sim_server/core/det_math.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/core/world_step.hpp"
@@ -105,6 +106,7 @@ int main(int argc, char** argv) {
   if (json) {
     nlohmann::json j;
     j["ticks_per_s"] = tps;
+    j["math"] = det::kMathSource;  // SLEEF, or libm in a TUNESIM_LIBM_MATH build (bench/math_ab_bench.sh)
     j["cpu_ticks_per_s"] = median(cpu_rates);
     j["real_time_factor"] = tps * solved.physics.tick_dt_s;
     j["tick_cost_us"] = 1e6 / tps;
@@ -117,6 +119,7 @@ int main(int argc, char** argv) {
     j["max_ticks_per_s"] = *std::max_element(rates.begin(), rates.end());
     std::cout << j.dump(2) << "\n";
   } else {
+    std::printf("math: %s\n", det::kMathSource);
     std::printf("ticks/s (median of %d runs of %llu ticks): %.0f  (%.0fx real time, %.2f us/tick)\n", repeats,
                 static_cast<unsigned long long>(ticks), tps, tps * solved.physics.tick_dt_s, 1e6 / tps);
     std::printf("  range: %.0f .. %.0f; per CPU second of the sim thread: %.0f ticks/s\n", *std::min_element(rates.begin(), rates.end()),
