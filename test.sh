@@ -7,5 +7,8 @@ cd "$(dirname "$0")"
 # The fuzz harnesses (clang, ASan + UBSan, build-fuzz/): every kept corpus input, then each
 # harness for FUZZ_SECONDS (all of them together under 2 minutes).
 FUZZ_SECONDS=${FUZZ_SECONDS:-12} ./scripts/fuzz.sh
+# Determinism across CPUs and architectures: the probe built for -march=native and for aarch64
+# (run under qemu) in build-cross/, checked against the golden pin and native recordings.
+./tests/determinism/cross_check.sh
 build_dir=${TUNESIM_BUILD_DIR:-build}
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 600
