@@ -66,7 +66,7 @@ if(TUNESIM_LIBM_MATH)
 else()
   target_include_directories(tunesim_sleef SYSTEM INTERFACE ${SLEEF_INCLUDE_DIR})
   target_link_libraries(tunesim_sleef INTERFACE ${SLEEF_LIBRARY})
-  set(TUNESIM_MATH_SOURCE "sleef-cinz-purec-u10+eigen-scalar")
+  set(TUNESIM_MATH_SOURCE "sleef-cinz-purec-u35+eigen-scalar")
 endif()
 
 # Build fingerprint recorded in replay files: compiler, version, flags, source revision.
