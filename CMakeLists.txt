@@ -6,6 +6,8 @@ option(TUNESIM_TSAN "Build with the thread sanitizer (scripts/sanitize.sh tsan)"
 option(TUNESIM_FUZZ "Build only the libFuzzer harnesses of tests/fuzz and what they need (clang; scripts/fuzz.sh)" OFF)
 option(TUNESIM_BENCH "Build the benchmark programs in bench/" ON)
 option(TUNESIM_TESTS "Build the tests in tests/" ON)
+option(TUNESIM_LIBM_MATH "CPU-dependent math as before: libm's sin/cos/atan2/... and Eigen's SIMD (only to measure the cost of determinism)" OFF)
+option(TUNESIM_PROBE_ONLY "Build only the determinism probe and the sim-path libraries it needs (cross builds)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -22,6 +24,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # Determinism: no fused multiply-add contraction, no fast-math, same flags everywhere.
 set(TUNESIM_FP_FLAGS -ffp-contract=off -fno-fast-math)
 add_compile_options(${TUNESIM_FP_FLAGS} -Wall -Wextra -Wno-unused-parameter)
+# Eigen's explicit SIMD sums reductions (dot, norm, matrix products) in an order that depends on
+# the vector width (SSE2, AVX, NEON), so -march=native and aarch64 builds would round differently.
+# Scalar Eigen evaluates every expression in one order everywhere. Defined for every target: an
+# inline Eigen function compiled both ways in one program would break the one-definition rule.
+if(NOT TUNESIM_LIBM_MATH)
+  add_compile_definitions(EIGEN_DONT_VECTORIZE)
+endif()
 if(TUNESIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -48,6 +57,19 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 
+# Deterministic transcendental functions for the sim path (sim_server/core/det_math.hpp).
+find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
+find_library(SLEEF_LIBRARY sleef REQUIRED)
+add_library(tunesim_sleef INTERFACE)
+if(TUNESIM_LIBM_MATH)
+  target_compile_definitions(tunesim_sleef INTERFACE TUNESIM_LIBM_MATH)
+  set(TUNESIM_MATH_SOURCE "libm+eigen-simd")
+else()
+  target_include_directories(tunesim_sleef SYSTEM INTERFACE ${SLEEF_INCLUDE_DIR})
+  target_link_libraries(tunesim_sleef INTERFACE ${SLEEF_LIBRARY})
+  set(TUNESIM_MATH_SOURCE "sleef-cinz-purec-u35+eigen-scalar")
+endif()
+
 # Build fingerprint recorded in replay files: compiler, version, flags, source revision.
 execute_process(COMMAND git rev-parse --short=12 HEAD
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE TUNESIM_GIT_REVISION
@@ -57,7 +79,7 @@ if(NOT TUNESIM_GIT_REVISION)
 endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set(TUNESIM_BUILD_FINGERPRINT
-  "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}; ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} ${TUNESIM_FP_FLAGS}; rev ${TUNESIM_GIT_REVISION}")
+  "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}; ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} ${TUNESIM_FP_FLAGS}; rev ${TUNESIM_GIT_REVISION}; arch ${CMAKE_SYSTEM_PROCESSOR}; math ${TUNESIM_MATH_SOURCE}")
 
 # Every module directory owns its CMakeLists.txt; sources are globbed so a new file needs no edit here.
 foreach(dir
@@ -72,12 +94,19 @@ foreach(dir
     if(TUNESIM_FUZZ AND NOT dir MATCHES "^(msgs|sim_server/(core|physics|tuning|config|replay)|clients/cli)$")
       continue()
     endif()
+    if(TUNESIM_PROBE_ONLY AND NOT dir MATCHES "^sim_server/(core|physics|tuning|config|driver|replay)$")
+      continue()
+    endif()
     add_subdirectory(${dir})
   endif()
 endforeach()
 
 if(TUNESIM_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+if(TUNESIM_PROBE_ONLY)
+  set(TUNESIM_TESTS OFF)
+  add_subdirectory(tests/determinism)
 endif()
 
 if(TUNESIM_TESTS)

@@ -10,7 +10,7 @@ packages=(
   libosmesa6-dev libpng-dev libssl-dev
   default-jdk-headless default-jre libjchart2d-java xvfb python3
   clang-14 libclang-rt-14-dev ccache
-  gnuplot-nox
+  gnuplot-nox libsleef-dev
 )
 missing=()
 for p in "${packages[@]}"; do

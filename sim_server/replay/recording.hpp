@@ -42,4 +42,15 @@ struct Recording {
 // This build's fingerprint (TUNESIM_BUILD_FINGERPRINT at configure time).
 const char* build_fingerprint();
 
+// Where a recording's numbers came from: the target architecture and the sim path's math
+// ("sleef-cinz-purec-u10+eigen-scalar", or "libm+eigen-simd" in a cost-comparison build), read from the "; arch A; math M" fields of a build fingerprint ("unknown" in files
+// written before those fields existed).
+struct BuildOrigin {
+  std::string arch = "unknown";
+  std::string math = "unknown";
+};
+BuildOrigin build_origin(const std::string& fingerprint);
+// Whether this CPU has fused multiply-add (glibc's libm picks its code by this; SLEEF's does not).
+bool cpu_has_fma();
+
 }  // namespace tunesim
