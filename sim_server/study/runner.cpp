@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "sim_server/core/det_math.hpp"
 #include "sim_server/core/world_step.hpp"
 #include "sim_server/driver/path_follower.hpp"
 #include "sim_server/physics/car_physics.hpp"
@@ -44,20 +45,20 @@ std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& 
     }
   } else {
     const Vec3 fwd = w.car.chassis.orientation * Vec3::UnitX();
-    heading = std::atan2(fwd.y(), fwd.x());
+    heading = det::atan2(fwd.y(), fwd.x());
     curvature = track.centreline(0).curvature_per_m;
     if (s.design_speed_multiple > 0) return "start.design_speed_multiple needs start.at = \"centreline\" on a banked arc";
   }
   speed = s.speed_m_per_s;
   if (s.design_speed_multiple > 0) {
     const CentrelineSample c = track.centreline(s.u_m);
-    speed = s.design_speed_multiple * std::sqrt(9.81 * std::tan(std::abs(c.bank_rad)) / std::abs(c.curvature_per_m));
+    speed = s.design_speed_multiple * std::sqrt(9.81 * det::tan(std::abs(c.bank_rad)) / std::abs(c.curvature_per_m));
   }
   w.car.chassis.position_m.z() += s.raise_m;
   // Along the strut axis (body -z), so each wheel centre stays where the rest pose put it.
   w.car.chassis.position_m += s.extend_m * (w.car.chassis.orientation * Vec3::UnitZ());
   for (auto& wheel : w.car.wheels) wheel.suspension_length_m += s.extend_m;
-  const Vec3 fwd(std::cos(heading), std::sin(heading), 0);
+  const Vec3 fwd(det::cos(heading), det::sin(heading), 0);
   w.car.chassis.velocity_m_per_s = speed * fwd;
   if (s.match_curvature) w.car.chassis.angular_velocity_rad_per_s = Vec3(0, 0, speed * curvature);
   for (auto& wheel : w.car.wheels) wheel.spin_rad_per_s = speed / w.params.tyre.radius_m;
@@ -122,12 +123,13 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
     const Vec3 fwd = c.orientation * Vec3::UnitX();
     const Vec3 left = c.orientation * Vec3::UnitY();
     s.speed_m_per_s = c.velocity_m_per_s.dot(fwd);
-    distance += std::hypot(c.position_m.x() - p0.x(), c.position_m.y() - p0.y());
+    const double dx = c.position_m.x() - p0.x(), dy = c.position_m.y() - p0.y();
+    distance += std::sqrt(dx * dx + dy * dy);  // hypot is not correctly rounded everywhere
     s.distance_m = distance;
     s.height_m = c.position_m.z();
     s.vertical_accel_m_per_s2 = (c.velocity_m_per_s.z() - vz0) / params.tick_dt_s;
-    s.pitch_rad = std::asin(std::clamp(fwd.z(), -1.0, 1.0));
-    s.roll_rad = std::asin(std::clamp(left.z(), -1.0, 1.0));
+    s.pitch_rad = det::asin(std::clamp(fwd.z(), -1.0, 1.0));
+    s.roll_rad = det::asin(std::clamp(left.z(), -1.0, 1.0));
     s.yaw_rate_rad_per_s = c.angular_velocity_rad_per_s.z();
     for (int i = 0; i < kWheelCount; ++i) {
       const WheelState& wh = w.car.wheels[i];

@@ -10,6 +10,9 @@ if(TUNESIM_TESTS AND NOT TUNESIM_PROBE_ONLY)
   # The scan is only meaningful when the sim path uses SLEEF (TUNESIM_LIBM_MATH=OFF).
   if(NOT TUNESIM_LIBM_MATH)
     set(_sim_libs tunesim_core tunesim_physics tunesim_tuning tunesim_config tunesim_driver tunesim_replay)
+    if(TARGET tunesim_study)
+      list(APPEND _sim_libs tunesim_study)  # manoeuvre runs and their metrics
+    endif()
     set(_files)
     foreach(_lib ${_sim_libs})
       list(APPEND _files $<TARGET_FILE:${_lib}>)
