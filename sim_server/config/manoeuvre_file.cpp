@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "sim_server/study/metric_names.hpp"
+#include "sim_server/config/toml_document.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
 
 namespace tunesim {
@@ -96,14 +97,10 @@ bool is_manoeuvre_name(const std::string& name) { return valid_track_name(name);
 
 std::variant<Manoeuvre, ManoeuvreFileError> parse_manoeuvre_toml(const std::string& text, const std::string& origin,
                                                                  const std::string& base_dir) {
-  toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream o;
-    o << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    return ManoeuvreFileError{o.str()};
-  }
+  std::string syntax_error;
+  std::optional<toml::table> document = parse_toml_document(text, origin, syntax_error);
+  if (!document) return ManoeuvreFileError{syntax_error};
+  const toml::table& root = *document;
   Reader r{origin, {}};
   Manoeuvre m;
   r.only_keys(root, "", {"name", "description", "track", "metrics", "start", "driver", "input", "stop", "measure"});
@@ -215,6 +212,10 @@ std::variant<Manoeuvre, ManoeuvreFileError> parse_manoeuvre_toml(const std::stri
 std::variant<Manoeuvre, ManoeuvreFileError> load_manoeuvre_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return ManoeuvreFileError{path + ": cannot open manoeuvre file"};
+  // Refuse an oversized file before reading it.
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > (1u << 20)) return ManoeuvreFileError{path + ": " + std::to_string(size) + " bytes: allowed at most 1048576"};
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "sim_server/config/toml_document.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
 
 namespace tunesim {
@@ -44,14 +45,10 @@ struct Reader {
 }  // namespace
 
 std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, const std::string& origin) {
-  toml::table root;
-  try {
-    root = toml::parse(text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream o;
-    o << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    return TrackFileError{o.str()};
-  }
+  std::string syntax_error;
+  std::optional<toml::table> document = parse_toml_document(text, origin, syntax_error);
+  if (!document) return TrackFileError{syntax_error};
+  const toml::table& root = *document;
   Reader r{origin, {}};
   TrackDescription d;
   r.only_keys(root, "track", {"name", "type", "half_width_m", "shoulder_width_m", "ground_z_m",

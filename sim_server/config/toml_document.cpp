@@ -1,0 +1,18 @@
+#include "sim_server/config/toml_document.hpp"
+
+#include <sstream>
+
+namespace tunesim {
+
+std::optional<toml::table> parse_toml_document(const std::string& text, const std::string& origin, std::string& error) {
+  try {
+    return toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream o;
+    o << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    error = o.str();
+    return std::nullopt;
+  }
+}
+
+}  // namespace tunesim
