@@ -27,21 +27,8 @@ bool near(const uint8_t* p, Rgb c, int tol = 3) {
   return std::abs(p[0] - c.r) <= tol && std::abs(p[1] - c.g) <= tol && std::abs(p[2] - c.b) <= tol;
 }
 
-class DebugFramesTest : public ::testing::Test {
+class DebugFramesTest : public test::GymRendererSuite {
  protected:
-  static void SetUpTestSuite() {
-    track_ = new Track(test::load_gym());
-    renderer_ = new Renderer();
-    init_error_ = new std::string(renderer_->init());
-    if (init_error_->empty()) renderer_->set_scene(build_scene_geometry(*track_));
-  }
-  static void TearDownTestSuite() {
-    delete renderer_;
-    delete track_;
-    delete init_error_;
-  }
-  void SetUp() override { ASSERT_EQ(*init_error_, "") << "OSMesa renderer failed to start"; }
-
   // RGBA rows of the frame; with save_as, the PNG of the same frame goes to build/tests/.
   static FrameResult render_rgba(const World& w, FrameParams p, const char* save_as = nullptr) {
     p.format = FrameFormat::RawRgba;
@@ -64,14 +51,7 @@ class DebugFramesTest : public ::testing::Test {
       for (int x = std::max(0, x0); x < std::min(r.width, x1); ++x) n += near(at(r, x, y), c);
     return n;
   }
-
-  static Track* track_;
-  static Renderer* renderer_;
-  static std::string* init_error_;
 };
-Track* DebugFramesTest::track_ = nullptr;
-Renderer* DebugFramesTest::renderer_ = nullptr;
-std::string* DebugFramesTest::init_error_ = nullptr;
 
 // The car settled on the start straight, not sliding, no trails.
 World settled_world(const Track& track) {

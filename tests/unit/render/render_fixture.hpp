@@ -10,6 +10,8 @@
 #include "sim_server/core/world_step.hpp"
 #include "sim_server/physics/track.hpp"
 #include "sim_server/render/png_codec.hpp"
+#include "sim_server/render/renderer.hpp"
+#include "sim_server/render/scene_geometry.hpp"
 #include "sim_server/tuning/solver.hpp"
 
 namespace tunesim::test {
@@ -41,5 +43,29 @@ inline World driven_world(const Track& track, int ticks, double throttle = 0.4) 
 inline const uint8_t* pixel(const DecodedImage& img, int x, int y) {
   return &img.rgba[(static_cast<size_t>(y) * img.width + x) * 4];
 }
+
+// One renderer (one GL context) with the gym scene for a whole suite, like the render thread has.
+class GymRendererSuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    track_ = new Track(load_gym());
+    renderer_ = new Renderer();
+    init_error_ = new std::string(renderer_->init());
+    if (init_error_->empty()) renderer_->set_scene(build_scene_geometry(*track_));
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    delete track_;
+    delete init_error_;
+    renderer_ = nullptr;
+    track_ = nullptr;
+    init_error_ = nullptr;
+  }
+  void SetUp() override { ASSERT_EQ(*init_error_, "") << "OSMesa renderer failed to start"; }
+
+  static inline Track* track_ = nullptr;
+  static inline Renderer* renderer_ = nullptr;
+  static inline std::string* init_error_ = nullptr;
+};
 
 }  // namespace tunesim::test

@@ -14,22 +14,8 @@ namespace {
 
 using test::pixel;
 
-// One renderer (one GL context) for the whole suite, like the render thread has.
-class RendererTest : public ::testing::Test {
+class RendererTest : public test::GymRendererSuite {
  protected:
-  static void SetUpTestSuite() {
-    track_ = new Track(test::load_gym());
-    renderer_ = new Renderer();
-    init_error_ = new std::string(renderer_->init());
-    if (init_error_->empty()) renderer_->set_scene(build_scene_geometry(*track_));
-  }
-  static void TearDownTestSuite() {
-    delete renderer_;
-    delete track_;
-    delete init_error_;
-  }
-  void SetUp() override { ASSERT_EQ(*init_error_, "") << "OSMesa renderer failed to start"; }
-
   static DecodedImage render_png(const World& w, const FrameParams& p, const char* dump_name = nullptr) {
     FrameResult r = renderer_->render(w, FrameOverlay{}, p);
     EXPECT_TRUE(r.ok) << r.error;
@@ -41,14 +27,7 @@ class RendererTest : public ::testing::Test {
     EXPECT_TRUE(img.ok) << img.error;
     return img;
   }
-
-  static Track* track_;
-  static Renderer* renderer_;
-  static std::string* init_error_;
 };
-Track* RendererTest::track_ = nullptr;
-Renderer* RendererTest::renderer_ = nullptr;
-std::string* RendererTest::init_error_ = nullptr;
 
 FrameParams free_camera(const Vec3& eye, const Vec3& dir) {
   FrameParams p;
