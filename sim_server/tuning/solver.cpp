@@ -100,23 +100,31 @@ ParameterSetStability analyse_set(const DesignerParams& d, const DerivedQuantiti
   return s;
 }
 
+// The error for one mode outside the RK4 region: message "NAME mode unstable under RK4: lambda*dt
+// = z, |R(z)| = a > 1" (the binding-limit line; callers append what to change).
+ValidationError unstable_mode(const std::string& parameter, const std::string& name, const ModeReport& m, double dt_s) {
+  const std::string z = format_short(m.z_re) + (m.z_im >= 0 ? "+" : "") + format_short(m.z_im) + "i";
+  ValidationError e;
+  e.parameter = parameter;
+  e.value = "lambda*dt = " + z;
+  e.allowed = "|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at tick_dt_s " + format_short(dt_s);
+  e.message = name + " mode unstable under RK4: lambda*dt = " + z + ", |R(z)| = " + format_short(m.rk4_amplification) +
+              " > 1";
+  return e;
+}
+
 void note_instability(const std::string& set, const RegimeReport& r, double dt_s, std::vector<std::string>& limits,
                       std::vector<ValidationError>* errors) {
   for (const auto& m : r.modes) {
     if (m.stable) continue;
-    const std::string z = format_short(m.z_re) + (m.z_im >= 0 ? "+" : "") + format_short(m.z_im) + "i";
-    const std::string what = set + " " + r.regime + " " + m.label + " mode unstable under RK4: lambda*dt = " + z +
-                             ", |R(z)| = " + format_short(m.rk4_amplification) + " > 1";
-    limits.push_back(what);
+    ValidationError e =
+        unstable_mode("stability." + set + "." + r.regime + "." + m.label, set + " " + r.regime + " " + m.label, m, dt_s);
+    limits.push_back(e.message);
     if (errors) {
-      ValidationError e;
-      e.parameter = "stability." + set + "." + r.regime + "." + m.label;
-      e.value = "lambda*dt = " + z;
-      e.allowed = "|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at tick_dt_s " + format_short(dt_s);
-      e.message = what + "; soften the " + (r.regime == "compressed" ? "compressed spring (raise "
-                                                                        "suspension.max_penetration_m)"
-                                                                      : "spring or dampers") +
-                  " or lower tick_dt_s";
+      e.message += std::string("; soften the ") +
+                   (r.regime == "compressed" ? "compressed spring (raise suspension.max_penetration_m)"
+                                             : "spring or dampers") +
+                   " or lower tick_dt_s";
       errors->push_back(e);
     }
   }
@@ -137,19 +145,13 @@ bool note_tread_instability(const std::vector<TreadModeReport>& modes, double dt
     for (const auto& m : t.modes) {
       if (m.stable) continue;
       stable = false;
-      const std::string z = format_short(m.z_re) + (m.z_im >= 0 ? "+" : "") + format_short(m.z_im) + "i";
-      const std::string what = t.name + " mode unstable under RK4: lambda*dt = " + z + ", |R(z)| = " +
-                               format_short(m.rk4_amplification) + " > 1";
-      limits.push_back(what);
+      ValidationError e = unstable_mode("stability." + t.name, t.name, m, dt_s);
+      limits.push_back(e.message);
       const bool lateral = t.name.rfind("tread_lateral", 0) == 0;
-      ValidationError e;
-      e.parameter = "stability." + t.name;
-      e.value = "lambda*dt = " + z;
-      e.allowed = "|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at tick_dt_s " + format_short(dt_s);
-      e.message = what + (lateral ? "; lower tyre.cornering_stiffness_n_per_rad or raise body.car_mass_kg"
-                                  : "; lower tyre.longitudinal_stiffness_n, or raise the spin inertia 0.5 m_w r^2 "
-                                    "(body.wheel_mass_kg, tyre.radius_m)") +
-                  ", or lower tick_dt_s";
+      e.message += std::string(lateral ? "; lower tyre.cornering_stiffness_n_per_rad or raise body.car_mass_kg"
+                                       : "; lower tyre.longitudinal_stiffness_n, or raise the spin inertia 0.5 m_w "
+                                         "r^2 (body.wheel_mass_kg, tyre.radius_m)") +
+                   ", or lower tick_dt_s";
       errors.push_back(e);
     }
   }
