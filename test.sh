@@ -4,6 +4,8 @@ set -euo pipefail
 cd "$(dirname "$0")"
 ./scripts/deps.sh
 ./scripts/build.sh
+# The Python environment (pinned packages, build/venv) for the package, its tests and tools.
+venv=$(./scripts/python_env.sh)
 # The fuzz harnesses (clang, ASan + UBSan, build-fuzz/): every kept corpus input, then each
 # harness for FUZZ_SECONDS (all of them together under 2 minutes).
 FUZZ_SECONDS=${FUZZ_SECONDS:-12} ./scripts/fuzz.sh

@@ -8,7 +8,7 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
   cyclonedds-dev cyclonedds-tools
   libosmesa6-dev libpng-dev libssl-dev
-  default-jdk-headless default-jre libjchart2d-java xvfb python3
+  default-jdk-headless default-jre libjchart2d-java xvfb python3 python3-venv
   clang-14 libclang-rt-14-dev ccache
   gnuplot-nox libsleef-dev
 )
