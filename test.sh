@@ -6,6 +6,12 @@ cd "$(dirname "$0")"
 ./scripts/build.sh
 # The Python environment (pinned packages, build/venv) for the package, its tests and tools.
 venv=$(./scripts/python_env.sh)
+# The Python package: built from this checkout into the venv (incremental: a persistent build
+# directory), then its tests. --no-build-isolation uses the venv's pinned scikit-build-core and
+# nanobind instead of downloading them.
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation \
+  -C build-dir="$PWD/${TUNESIM_BUILD_DIR:-build}/pyext" ./clients/python
+TUNESIM_BUILD_DIR="${TUNESIM_BUILD_DIR:-build}" "$venv/bin/python" -m pytest -q -p no:cacheprovider clients/python/tests
 # The fuzz harnesses (clang, ASan + UBSan, build-fuzz/): every kept corpus input, then each
 # harness for FUZZ_SECONDS (all of them together under 2 minutes).
 FUZZ_SECONDS=${FUZZ_SECONDS:-12} ./scripts/fuzz.sh

@@ -1,0 +1,104 @@
+#include "evaluate.hpp"
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <variant>
+
+#include "sim_server/config/manoeuvre_setup.hpp"
+#include "sim_server/study/report.hpp"
+#include "sim_server/study/runner.hpp"
+
+namespace tunesim::py {
+
+namespace {
+
+Telemetry resample(const Trace& trace, const PhysicsParams& params, double rate_hz) {
+  Telemetry t;
+  const SuspensionParams& sp = params.suspension;
+  for (size_t i : resample_indices(trace, rate_hz)) {
+    const TraceSample& s = trace.samples[i];
+    t.t_s.push_back(s.t_s);
+    t.speed_m_per_s.push_back(s.speed_m_per_s);
+    t.height_m.push_back(s.height_m);
+    t.pitch_rad.push_back(s.pitch_rad);
+    t.roll_rad.push_back(s.roll_rad);
+    t.yaw_rate_rad_per_s.push_back(s.yaw_rate_rad_per_s);
+    for (int w = 0; w < kWheelCount; ++w) {
+      // Same expression as the telemetry CSV (report.cpp), so the columns agree bit for bit.
+      t.compression_fraction.push_back((sp.max_length_m - s.suspension_length_m[w]) / (sp.max_length_m - sp.min_length_m));
+      t.suspension_length_m.push_back(s.suspension_length_m[w]);
+      t.normal_force_n.push_back(s.normal_force_n[w]);
+      t.in_contact.push_back(s.in_contact[w]);
+      t.sliding.push_back(s.sliding[w]);
+    }
+  }
+  return t;
+}
+
+// Manoeuvre files are read once per batch; the setups are shared read-only by the threads.
+class SetupCache {
+ public:
+  explicit SetupCache(std::string dir) : dir_(std::move(dir)) {}
+  const std::variant<ManoeuvreSetup, std::string>& get(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = cache_.find(name);
+    if (it == cache_.end()) it = cache_.emplace(name, load_manoeuvre_setup(name, dir_)).first;
+    return it->second;
+  }
+
+ private:
+  std::string dir_;
+  std::mutex mutex_;
+  std::map<std::string, std::variant<ManoeuvreSetup, std::string>> cache_;
+};
+
+EvalResult evaluate_one(const EvalJob& job, SetupCache& setups, double rate_hz) {
+  EvalResult out;
+  const auto& setup_or = setups.get(job.manoeuvre);
+  if (auto* e = std::get_if<std::string>(&setup_or)) {
+    out.error = *e;
+    return out;
+  }
+  const ManoeuvreSetup& setup = std::get<ManoeuvreSetup>(setup_or);
+  out.manoeuvre = setup.manoeuvre.name;
+  const ResolvedTuning tuning = resolve_tuning(job.tuning);
+  if (!tuning.error.empty()) {
+    out.error = (job.tuning.file.empty() ? std::string("tuning") : job.tuning.file) + ": " + tuning.error;
+    return out;
+  }
+  const PhysicsParams& physics = tuning.solved.physics;
+  RunResult r = run_manoeuvre(setup.manoeuvre, setup.track, physics);
+  if (!r.error.empty()) {
+    out.error = job.manoeuvre + ": " + r.error;
+    return out;
+  }
+  out.metrics = compute_metrics(setup.manoeuvre, r.trace, physics);
+  out.simulated_s = r.trace.samples.empty() ? 0.0 : r.trace.samples.back().t_s;
+  if (rate_hz > 0) {
+    out.has_telemetry = true;
+    out.telemetry = resample(r.trace, physics, rate_hz);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<EvalResult> evaluate_batch(const std::vector<EvalJob>& jobs, const std::string& manoeuvre_dir,
+                                       double rate_hz, int threads) {
+  std::vector<EvalResult> results(jobs.size());
+  SetupCache setups(manoeuvre_dir);
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < jobs.size();) results[i] = evaluate_one(jobs[i], setups, rate_hz);
+  };
+  const size_t n = std::min<size_t>(threads < 1 ? 1 : threads, jobs.size());
+  std::vector<std::thread> pool;
+  for (size_t k = 1; k < n; ++k) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  return results;
+}
+
+}  // namespace tunesim::py

@@ -1,0 +1,43 @@
+#include "tuning_spec.hpp"
+
+#include <variant>
+
+#include "sim_server/config/tuning_file.hpp"
+#include "sim_server/tuning/set_parameter.hpp"
+
+namespace tunesim::py {
+
+namespace {
+void append(std::string& joined, const std::string& line) {
+  if (!joined.empty()) joined += "; ";
+  joined += line;
+}
+}  // namespace
+
+ResolvedTuning resolve_tuning(const TuningSpec& spec) {
+  ResolvedTuning out;
+  out.designer = default_designer_params();
+  if (!spec.file.empty()) {
+    auto r = load_tuning_file(spec.file);
+    if (auto* e = std::get_if<TuningFileError>(&r)) {
+      out.error = e->message;
+      return out;
+    }
+    out.designer = std::get<DesignerParams>(r);
+  }
+  for (const auto& [key, value] : spec.assignments)
+    if (const std::string e = set_parameter(out.designer, key, value); !e.empty()) append(out.error, e);
+  if (!out.error.empty()) return out;
+  if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
+    for (const auto& e : dt_errors) append(out.error, e.message);
+    return out;
+  }
+  out.solved = solve(out.designer, spec.dt_s, spec.force);
+  if (!out.solved.ok) {
+    for (const auto& e : out.solved.errors) append(out.error, e.message);
+    if (out.error.empty()) out.error = "tuning rejected by the solver";
+  }
+  return out;
+}
+
+}  // namespace tunesim::py

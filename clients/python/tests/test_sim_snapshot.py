@@ -1,0 +1,60 @@
+"""Snapshots: the replay module's images and CRCs. A restore gives back the same CRC and, with
+the same inputs, the same future bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import tunesim
+
+
+def drive(sim: tunesim.Sim, ticks: int, seed: int) -> list[int]:
+    """Varying inputs (seeded), a CRC every 250 ticks."""
+    rng = np.random.default_rng(seed)
+    crcs = []
+    for k in range(ticks // 250):
+        sim.set_input(throttle=float(rng.uniform(0.2, 0.8)), steer=float(rng.uniform(-0.3, 0.3)))
+        if k == 3:
+            sim.send_event("shift_down")
+        sim.step(250)
+        crcs.append(sim.crc())
+    return crcs
+
+
+def test_restore_gives_the_same_crc_and_the_same_future():
+    sim = tunesim.Sim("gym")
+    drive(sim, 2000, seed=1)
+    snap = sim.snapshot()
+    assert snap.tick == 2000 == sim.tick
+    assert snap.crc == sim.crc()
+    future = drive(sim, 3000, seed=2)
+    end_state = sim.state_vector().copy()
+    assert sim.crc() != snap.crc
+
+    sim.restore(snap)
+    assert sim.tick == 2000 and sim.crc() == snap.crc
+    assert drive(sim, 3000, seed=2) == future
+    assert np.array_equal(sim.state_vector(), end_state)
+
+
+def test_a_restored_snapshot_carries_over_to_another_sim():
+    a = tunesim.Sim("gym")
+    drive(a, 1000, seed=3)
+    snap = a.snapshot()
+    b = tunesim.Sim("gym", suspension__damping_factor=0.3)  # the snapshot holds the tuning in force too
+    assert b.crc() != snap.crc
+    b.restore(snap)
+    assert b.crc() == snap.crc
+    assert drive(a, 1000, seed=4) == drive(b, 1000, seed=4)
+
+
+def test_crc_sees_a_different_input():
+    a, b = tunesim.Sim("gym"), tunesim.Sim("gym")
+    a.set_input(throttle=0.5)
+    b.set_input(throttle=0.5000001)
+    a.step(10)
+    b.step(10)
+    assert a.crc() != b.crc()
+    comps_a, comps_b = a.component_crcs(), b.component_crcs()
+    assert set(comps_a) >= {"chassis", "wheels", "input"}
+    assert comps_a["input"] != comps_b["input"]
