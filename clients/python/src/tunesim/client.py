@@ -206,9 +206,13 @@ class StateStream:
         self.close()
 
 
+def _number_text(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 2**63 else repr(float(x))
+
+
 def _check_range(field_name: str, value: float, lo: float, hi: float, unit: str = "") -> None:
     if not (isinstance(value, (int, float)) and math.isfinite(value) and lo <= value <= hi):
-        raise ValueError(f"{field_name} = {value!r} out of range [{lo:g}, {hi:g}]{unit}")
+        raise ValueError(f"{field_name} = {value!r} out of range [{_number_text(lo)}, {_number_text(hi)}]{unit}")
 
 
 def _format_value(v: Any) -> str:
@@ -524,12 +528,14 @@ class Client:
 
     def request(self, kind: int, *, count: int = 0, mode: int = 0, factor: float = 1.0, tick: int = 0,
                 from_tick: int = -1, to_tick: int = -1, text: str = "", overwrite: bool = False,
-                timeout_s: Optional[float] = None) -> Reply:
+                timeout_s: Optional[float] = None, request_id: Optional[int] = None) -> Reply:
         """Sends one REQUEST (``kind``: a ``request_t`` constant) and waits for its REPLY.
 
         Resent with the same request id until answered; the reply is returned even when
         ``ok`` is false. Raises :class:`RequestTimeout` (naming the request, the wait and the
         endpoint) or :class:`AuthenticationError` when only refused answers arrived.
+        ``request_id``: reuse an earlier request's id only to retry that same request (the
+        server answers it from its cache without applying it again); default a fresh one.
         """
         self._check_open()
         timeout_s = self.timeout_s if timeout_s is None else timeout_s
@@ -546,8 +552,10 @@ class Client:
         r.text = text
         r.overwrite = overwrite
         with self._cond:
-            r.request_id = self._next_request_id
-            self._next_request_id += 1
+            if request_id is None:
+                request_id = self._next_request_id
+                self._next_request_id += 1
+            r.request_id = request_id
             encoded = r.encode()
             t0 = time.monotonic()
             refused_before = self._refused_answers
