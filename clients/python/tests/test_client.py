@@ -37,7 +37,9 @@ def client(daemon):
 
 
 def current_tick(c: Client) -> int:
-    return c.status()["tick"]
+    # PAUSE answers with the world tick when it was applied; GET_STATUS's tick can lag the
+    # reply of a STEP just answered by one tick.
+    return c.pause().tick
 
 
 def test_status_is_this_daemons_and_authenticated(client, daemon):
@@ -215,3 +217,55 @@ def test_drive_daemon_example_runs(daemon):
                          capture_output=True, text=True, timeout=120, env=env)
     assert out.returncode == 0, out.stderr
     assert "ticks 500" in out.stdout
+
+
+def test_run_manoeuvre_reports_metrics_without_moving_the_live_world(client):
+    t0 = current_tick(client)
+    out = client.run_manoeuvre("settle")
+    assert out["manoeuvre"] == "settle"
+    assert set(out["metrics"]) >= {"sit_height_error_m", "settle_time_s", "overshoot_m"}
+    # The quarter car settles well within the 5 s it is simulated for.
+    assert 0 < out["metrics"]["settle_time_s"] < 5.0
+    assert current_tick(client) == t0
+    with pytest.raises(RequestError, match="no_such_manoeuvre"):
+        client.run_manoeuvre("no_such_manoeuvre")
+
+
+def test_save_load_and_revert_by_name(client):
+    t0 = current_tick(client)
+    client.step(200)
+    name = f"pyclient-{os.getpid()}.tsr"
+    info = client.save(name)
+    assert isinstance(info, dict)
+    with pytest.raises(RequestError, match="overwrite|exists"):
+        client.save(name)  # never overwritten unless asked
+    client.save(name, overwrite=True)
+    with pytest.raises(RequestError):
+        client.load("../outside.tsr")  # only plain names inside the data directory
+    loaded = client.load(name)
+    assert loaded["history"]["last_tick"] == t0 + 200  # the file ends where it was saved
+    reverted = client.revert(t0 + 100)
+    # At the snapshot at or before that tick (one every 100 ticks), so after t0.
+    assert t0 < reverted.payload["tick"] <= t0 + 100
+    assert reverted.tick == reverted.payload["tick"]
+
+
+def test_one_client_serves_many_threads(client):
+    # The dashboard's use: requests, inputs and STATE reads from several threads at once.
+    errors: list[BaseException] = []
+
+    def work(i: int) -> None:
+        try:
+            for _ in range(5):
+                assert client.status()["instance"]
+                client.send_input(steer=0.0)
+                client.latest_state()
+        except BaseException as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors

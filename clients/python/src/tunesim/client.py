@@ -471,10 +471,14 @@ class Client:
     # ------------------------------------------------------------------ sending
 
     def _publish(self, channel: str, encoded: bytes) -> None:
-        # Each send, resends included, gets a fresh counter: the daemon refuses a repeated one.
         with self._publish_lock:
-            data = encoded if self._auth is None else self._auth.sign(encoded, _COUNTER.next())
-            self._lc.publish(channel, data)
+            self._publish_locked(channel, encoded)
+
+    def _publish_locked(self, channel: str, encoded: bytes) -> None:
+        # Each send, resends included, gets a fresh counter (the daemon refuses a repeated one),
+        # and counters leave in order: signing and sending happen under _publish_lock.
+        data = encoded if self._auth is None else self._auth.sign(encoded, _COUNTER.next())
+        self._lc.publish(channel, data)
 
     def _check_open(self) -> None:
         if self._closed:
@@ -489,18 +493,21 @@ class Client:
 
     def _send_until(self, channel: str, encoded: bytes, timeout_s: float, interval_s: float,
                     max_interval_s: float, answered: Callable[[], bool],
-                    resend_now: Optional[Callable[[], bool]] = None) -> tuple[bool, int]:
-        """Publishes, then waits until answered(), resending after interval_s (doubling up to
-        max_interval_s), or at once when resend_now(), until timeout_s; returns (answered,
-        attempts). Called with the condition held; releases it while publishing."""
+                    resend_now: Optional[Callable[[], bool]] = None, sent: bool = False) -> tuple[bool, int]:
+        """Publishes (unless ``sent``: the first copy is already out), then waits until answered(),
+        resending after interval_s (doubling up to max_interval_s), or at once when resend_now(),
+        until timeout_s; returns (answered, attempts). Called with the condition held; releases
+        it while publishing."""
         deadline = time.monotonic() + timeout_s
         attempts = 0
         while True:
-            self._cond.release()
-            try:
-                self._publish(channel, encoded)
-            finally:
-                self._cond.acquire()
+            if not sent:
+                self._cond.release()
+                try:
+                    self._publish(channel, encoded)
+                finally:
+                    self._cond.acquire()
+            sent = False
             attempts += 1
             resend_at = min(deadline, time.monotonic() + interval_s)
             at_once = False
@@ -734,20 +741,29 @@ class Client:
         msg.event_count = len(codes)
         msg.events = codes
         ch = self.channel("INPUT")
-        with self._cond:
-            msg.seq = self._next_seq
-            self._next_seq += 1
-        encoded = msg.encode()
-        if not wait_ack:
-            self._publish(ch, encoded)
-            return Ack(seq=msg.seq, applied_tick=None, attempts=1, latency_ms=0.0)
         t0 = time.monotonic()
+        # The daemon refuses a seq not greater than the last it accepted: seqs are taken and sent
+        # under one lock, so inputs from several threads leave in seq order.
+        with self._publish_lock:
+            with self._cond:
+                msg.seq = self._next_seq
+                self._next_seq += 1
+                refused_before = self._refused_answers
+                if wait_ack:
+                    self._pending_inputs.add(msg.seq)
+            encoded = msg.encode()
+            try:
+                self._publish_locked(ch, encoded)
+            except BaseException:
+                with self._cond:
+                    self._pending_inputs.discard(msg.seq)
+                raise
+        if not wait_ack:
+            return Ack(seq=msg.seq, applied_tick=None, attempts=1, latency_ms=0.0)
         with self._cond:
-            refused_before = self._refused_answers
-            self._pending_inputs.add(msg.seq)
             try:
                 ok, attempts = self._send_until(ch, encoded, timeout_s, self.retry_interval_s, 1.0,
-                                                lambda: msg.seq in self._acks)
+                                                lambda: msg.seq in self._acks, sent=True)
                 if not ok:
                     what = (f"timeout: no acknowledgement of input seq {msg.seq} within {timeout_s:g} s after "
                             f"{attempts} attempts on {self._endpoint_text()}; is tunesim-server running?")
