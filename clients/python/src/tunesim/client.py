@@ -30,208 +30,40 @@ Example::
 from __future__ import annotations
 
 import collections
-import io
 import itertools
 import json
 import logging
-import math
 import os
 import threading
 import time
 import zlib
-from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Iterator, Mapping, Optional, Sequence
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
 
 import lcm
-import numpy as np
 
 from . import _auth
 from . import _messages as m
+from ._args import (FACTOR_RANGE, RUN_MODES, STEP_COUNT_RANGE, build_frame_request, build_input, check_int,
+                    check_range, decode_frame_image, tuning_values_text)
 from ._auth import AuthCheck, KeyFileError, default_key_path, load_key_file
+from ._results import Ack, AuthenticationError, Frame, Reply, RequestError, RequestTimeout, TunesimError
 from ._state import State, Wheels, message_to_dict
+from ._stream import StateStream, StateSubscription
 
 __all__ = [
     "Ack", "AuthenticationError", "Client", "Frame", "KeyFileError", "Reply", "RequestError",
-    "RequestTimeout", "State", "StateStream", "TunesimError", "Wheels", "default_key_path",
+    "RequestTimeout", "State", "StateStream", "StateSubscription", "TunesimError", "Wheels",
+    "default_key_path",
 ]
 
 _log = logging.getLogger("tunesim.client")
 
-STEP_COUNT_RANGE = (1, 1_000_000)
-FACTOR_RANGE = (0.01, 100.0)
-FRAME_WIDTH_RANGE = (16, 1920)
-FRAME_HEIGHT_RANGE = (16, 1080)
-CAMERAS = {"chase": 0, "orbit": 1, "top": 2, "top-down": 2, "free": 3}
-FORMATS = {"png": 0, "rgba": 1}
-RUN_MODES = {"realtime": 0, "factor": 1, "max": 2}
-EVENTS = {"reset_car": 1, "shift_up": 2, "shift_down": 3, "toggle_auto_gearbox": 4}
-_MAX_EVENTS_PER_INPUT = 16
 _SUBSCRIPTION_QUEUE = 10000  # messages LCM keeps per channel for the receive thread
 
 # Every Client of this process stamps counters from one clock: strictly increasing even when
 # two clients share a client_id.
 _COUNTER = _auth.AuthCounter()
 _client_numbers = itertools.count()
-
-
-class TunesimError(Exception):
-    """Base of the errors this client raises."""
-
-
-class RequestTimeout(TunesimError, TimeoutError):
-    """No answer within the timeout; the message names the request, the wait and the endpoint."""
-
-
-class AuthenticationError(TunesimError):
-    """Answers arrived but none had a valid authentication tag (a forged server, or another key)."""
-
-
-class RequestError(TunesimError):
-    """The server answered ok = false; ``error`` is its message (it names field, value, range)."""
-
-    def __init__(self, what: str, error: str, reply: Any = None):
-        super().__init__(f"{what}: server refused: {error}")
-        self.what = what
-        self.error = error
-        self.reply = reply
-
-
-@dataclass
-class Reply:
-    """A REPLY: ``payload`` is payload_json parsed (None when it is not JSON)."""
-
-    ok: bool
-    kind: int
-    error: str
-    tick: int
-    payload: Any
-    payload_text: str
-    request_id: int
-    attempts: int
-    latency_ms: float
-
-
-@dataclass
-class Ack:
-    """An INPUT_ACK. ``applied_tick`` is the tick whose update applied the input (-1: applied,
-    tick unknown, when only the answer to a resend arrived); None when not waited for."""
-
-    seq: int
-    applied_tick: Optional[int]
-    attempts: int
-    latency_ms: float
-
-
-@dataclass
-class Frame:
-    """A rendered frame: ``image`` is (height, width, 3) uint8 RGB, rows top to bottom."""
-
-    image: np.ndarray
-    tick: int
-    width: int
-    height: int
-    render_ms: float
-    png: Optional[bytes]
-    attempts: int
-    crc_failures: int
-    latency_ms: float
-
-
-class StateSubscription:
-    """A callback registered with :meth:`Client.on_state`; :meth:`cancel` removes it."""
-
-    def __init__(self, client: "Client", callback: Callable[[State], None]):
-        self._client = client
-        self.callback = callback
-
-    def cancel(self) -> None:
-        self._client._remove_state_callback(self)
-
-    def __enter__(self) -> "StateSubscription":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.cancel()
-
-
-class StateStream:
-    """Every STATE received after it was opened, oldest first (:meth:`Client.states`).
-
-    Iterating blocks up to ``timeout_s`` per STATE and raises :class:`RequestTimeout` when none
-    comes. At most ``max_queue`` wait; older ones are dropped and counted in ``dropped``.
-    """
-
-    def __init__(self, client: "Client", max_queue: int, timeout_s: float):
-        self._client = client
-        self._queue: collections.deque = collections.deque()
-        self._max_queue = max_queue
-        self._timeout_s = timeout_s
-        self.dropped = 0
-        self._closed = False
-
-    def _push(self, msg) -> None:  # client lock held
-        if len(self._queue) >= self._max_queue:
-            self._queue.popleft()
-            self.dropped += 1
-        self._queue.append(msg)
-
-    def get(self, timeout_s: Optional[float] = None) -> State:
-        timeout_s = self._timeout_s if timeout_s is None else timeout_s
-        c = self._client
-        with c._cond:
-            if not c._cond.wait_for(lambda: self._queue or self._closed or c._closed, timeout_s):
-                raise RequestTimeout(c._timeout_text(
-                    f"timeout: no STATE on {c.channel('STATE')} within {timeout_s:g} s"))
-            if not self._queue:
-                raise TunesimError("state stream is closed")
-            msg = self._queue.popleft()
-        return State(msg)
-
-    def __iter__(self) -> Iterator[State]:
-        return self
-
-    def __next__(self) -> State:
-        if self._closed:
-            raise StopIteration
-        return self.get()
-
-    def close(self) -> None:
-        self._client._remove_stream(self)
-        self._closed = True
-
-    def __enter__(self) -> "StateStream":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-
-def _number_text(x: float) -> str:
-    return str(int(x)) if float(x).is_integer() and abs(x) < 2**63 else repr(float(x))
-
-
-def _check_range(field_name: str, value: float, lo: float, hi: float, unit: str = "") -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and lo <= value <= hi):
-        raise ValueError(f"{field_name} = {value!r} out of range [{_number_text(lo)}, {_number_text(hi)}]{unit}")
-
-
-def _format_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
-def _flatten(values: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
-    out = []
-    for k, v in values.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, Mapping):
-            out.extend(_flatten(v, key + "."))
-        else:
-            out.append((key, v))
-    return out
 
 
 class Client:
@@ -255,8 +87,8 @@ class Client:
     def __init__(self, lcm_url: Optional[str] = None, instance: str = m.DEFAULT_INSTANCE, *,
                  key_file: Optional[str] = None, insecure: bool = False, client_id: Optional[str] = None,
                  timeout_s: float = 5.0, retry_interval_s: float = 0.1):
-        _check_range("timeout_s", timeout_s, 1e-9, 3600, " s")
-        _check_range("retry_interval_s", retry_interval_s, 0.001, 60, " s")
+        check_range("timeout_s", timeout_s, 1e-9, 3600, " s")
+        check_range("retry_interval_s", retry_interval_s, 0.001, 60, " s")
         if not instance or "/" in instance:
             raise ValueError(f"instance = {instance!r} must be non-empty and contain no '/'")
         if client_id is None:
@@ -546,7 +378,7 @@ class Client:
         """
         self._check_open()
         timeout_s = self.timeout_s if timeout_s is None else timeout_s
-        _check_range("timeout_s", timeout_s, 1e-9, 3600, " s")
+        check_range("timeout_s", timeout_s, 1e-9, 3600, " s")
         r = m.request_t()
         r.client_id = self.client_id
         r.kind = kind
@@ -608,9 +440,7 @@ class Client:
     def step(self, count: int = 1, timeout_s: Optional[float] = None) -> Reply:
         """STEP exactly ``count`` ticks, [1, 1000000] (pauses first if playing). The reply comes
         once they are done: ``payload`` {"from_tick", "to_tick", "count"}, ``tick`` after them."""
-        if not isinstance(count, int) or isinstance(count, bool):
-            raise ValueError(f"count = {count!r} is not an integer (allowed range [1, 1000000])")
-        _check_range("count", count, *STEP_COUNT_RANGE)
+        count = check_int("count", count, *STEP_COUNT_RANGE)
         return self._call(m.request_t.STEP, timeout_s, count=count)
 
     def set_run_mode(self, mode: str, factor: float = 1.0, timeout_s: Optional[float] = None) -> Reply:
@@ -618,7 +448,7 @@ class Client:
         if mode not in RUN_MODES:
             raise ValueError(f"mode = {mode!r} is not one of realtime, factor, max")
         if mode == "factor":
-            _check_range("factor", factor, *FACTOR_RANGE)
+            check_range("factor", factor, *FACTOR_RANGE)
         return self._call(m.request_t.SET_RUN_MODE, timeout_s, mode=RUN_MODES[mode], factor=float(factor))
 
     def reset_car(self, timeout_s: Optional[float] = None) -> Reply:
@@ -634,18 +464,8 @@ class Client:
         or nested ``tune_set({"suspension": {"damping_factor": 0.7}})``; keyword arguments are
         section-less keys. Returns {"revision", "applied_tick", "warnings"}; an unknown key or a
         value out of range raises :class:`RequestError` naming the key and its range."""
-        pairs = _flatten(dict(values or {}, **kw))
-        if not pairs:
-            raise ValueError("values: expected at least one key=value pair")
-        lines = []
-        for key, v in pairs:
-            if not key or any(ch.isspace() for ch in key) or "=" in key or ";" in key:
-                raise ValueError(f"values: key {key!r} is not a designer key (section.name)")
-            text = _format_value(v)
-            if not text or any(ch.isspace() for ch in text) or ";" in text:
-                raise ValueError(f"values: {key} = {v!r} is not a single value")
-            lines.append(f"{key}={text}")
-        return self._call(m.request_t.SET_TUNING_VALUES, timeout_s, text="\n".join(lines)).payload
+        return self._call(m.request_t.SET_TUNING_VALUES, timeout_s,
+                          text=tuning_values_text(dict(values or {}, **kw))).payload
 
     def tune_set_toml(self, toml_text: str, timeout_s: Optional[float] = None) -> dict:
         """SET_TUNING: a whole designer tuning document (data/tunings format)."""
@@ -664,13 +484,13 @@ class Client:
 
     def revert(self, tick: int, timeout_s: Optional[float] = None) -> Reply:
         """REVERT to the snapshot at or before ``tick`` (>= 0)."""
-        _check_range("tick", tick, 0, 2**63 - 1)
+        check_range("tick", tick, 0, 2**63 - 1)
         return self._call(m.request_t.REVERT, timeout_s, tick=int(tick))
 
     def replay(self, from_tick: int = -1, to_tick: int = -1, timeout_s: Optional[float] = None) -> Reply:
         """REPLAY history from ``from_tick`` (-1: current) to ``to_tick`` (-1: end), to > from."""
-        _check_range("from_tick", from_tick, -1, 2**63 - 1)
-        _check_range("to_tick", to_tick, -1, 2**63 - 1)
+        check_range("from_tick", from_tick, -1, 2**63 - 1)
+        check_range("to_tick", to_tick, -1, 2**63 - 1)
         if to_tick != -1 and from_tick >= 0 and to_tick <= from_tick:
             raise ValueError(f"to_tick = {to_tick} out of range (from_tick = {from_tick}, end of history] (or -1)")
         return self._call(m.request_t.REPLAY, timeout_s, from_tick=int(from_tick), to_tick=int(to_tick))
@@ -709,37 +529,7 @@ class Client:
         """
         self._check_open()
         timeout_s = self.timeout_s if timeout_s is None else timeout_s
-        msg = m.input_t()
-        msg.client_id = self.client_id
-        mask = 0
-        for name, value, bit, lo in (("throttle", throttle, m.input_t.THROTTLE, 0.0),
-                                     ("brake", brake, m.input_t.BRAKE, 0.0),
-                                     ("steer", steer, m.input_t.STEER, -1.0),
-                                     ("handbrake", handbrake, m.input_t.HANDBRAKE, 0.0)):
-            if value is None:
-                continue
-            if validate:
-                _check_range(name, value, lo, 1.0)
-            setattr(msg, name, float(value))
-            mask |= bit
-        codes = []
-        for e in events:
-            if isinstance(e, str):
-                code = EVENTS.get(e.lower().replace("-", "_"))
-                if code is None:
-                    raise ValueError(f"event = {e!r} is not one of {', '.join(EVENTS)}")
-            else:
-                code = int(e)
-                if validate:
-                    _check_range("event", code, 1, 4)
-            codes.append(code)
-        if len(codes) > _MAX_EVENTS_PER_INPUT:
-            raise ValueError(f"events: {len(codes)} given, allowed [0, {_MAX_EVENTS_PER_INPUT}]")
-        if mask == 0 and not codes:
-            raise ValueError("nothing to send: give throttle, brake, steer, handbrake or events")
-        msg.value_mask = mask
-        msg.event_count = len(codes)
-        msg.events = codes
+        msg = build_input(self.client_id, throttle, brake, steer, handbrake, events, validate)
         ch = self.channel("INPUT")
         t0 = time.monotonic()
         # The daemon refuses a seq not greater than the last it accepted: seqs are taken and sent
@@ -803,34 +593,8 @@ class Client:
         """
         self._check_open()
         timeout_s = self.timeout_s if timeout_s is None else timeout_s
-        if camera not in CAMERAS:
-            raise ValueError(f"camera = {camera!r} is not one of chase, orbit, top, free")
-        if format not in FORMATS:
-            raise ValueError(f"format = {format!r} is not one of png, rgba")
-        _check_range("width", width, *FRAME_WIDTH_RANGE, " px")
-        _check_range("height", height, *FRAME_HEIGHT_RANGE, " px")
-        if not math.isfinite(orbit_angle_rad):
-            raise ValueError(f"orbit_angle_rad = {orbit_angle_rad!r} is not finite")
-        eye = [float(v) for v in eye_m]
-        target = [float(v) for v in target_m]
-        for name, vec in (("eye_m", eye), ("target_m", target)):
-            if len(vec) != 3 or not all(math.isfinite(v) for v in vec):
-                raise ValueError(f"{name} = {list(vec)!r} is not three finite numbers (x, y, z in m)")
-        if camera == "free" and eye == target:
-            raise ValueError(f"target_m = {target!r} must differ from eye_m")
-        if distance_m != 0:
-            _check_range("distance_m", distance_m, 1, 500, " m")
-        if height_m != 0:
-            _check_range("height_m", height_m, 0.1, 200, " m")
-        req = m.frame_request_t()
-        req.client_id = self.client_id
-        req.width, req.height = int(width), int(height)
-        req.camera = CAMERAS[camera]
-        req.format = FORMATS[format]
-        req.orbit_angle_rad = float(orbit_angle_rad)
-        req.eye_m, req.target_m = eye, target
-        req.hud, req.legend = bool(hud), bool(legend)
-        req.camera_distance_m, req.camera_height_m = float(distance_m), float(height_m)
+        req = build_frame_request(self.client_id, width, height, camera, orbit_angle_rad, eye_m, target_m,
+                                  hud, legend, distance_m, height_m, format)
         with self._cond:
             req.request_id = self._next_request_id
             self._next_request_id += 1
@@ -866,15 +630,7 @@ class Client:
                 self._bad_frames.pop(rid, None)
         if not f.ok:
             raise RequestError("frame", f.error, f)
-        data = bytes(f.data)
-        if f.format == m.frame_request_t.FORMAT_PNG:
-            image = _decode_png(data, f.width, f.height)
-            png = data
-        else:
-            if len(data) != f.width * f.height * 4:
-                raise TunesimError(f"frame: raw RGBA of {len(data)} bytes is not {f.width}x{f.height}x4")
-            image = np.frombuffer(data, dtype=np.uint8).reshape(f.height, f.width, 4)[:, :, :3].copy()
-            png = None
+        image, png = decode_frame_image(f)
         return Frame(image=image, tick=f.tick, width=f.width, height=f.height, render_ms=f.render_ms, png=png,
                      attempts=attempts, crc_failures=crc_failures, latency_ms=(time.monotonic() - t0) * 1000.0)
 
@@ -987,13 +743,3 @@ class Client:
         """Why the last refused message was refused ("" when none was)."""
         with self._cond:
             return self._auth_error
-
-
-def _decode_png(data: bytes, width: int, height: int) -> np.ndarray:
-    from PIL import Image  # Pillow only when a PNG frame is fetched
-
-    with Image.open(io.BytesIO(data)) as img:
-        img.load()
-        if img.size != (width, height):
-            raise TunesimError(f"frame: PNG is {img.size[0]}x{img.size[1]}, the frame says {width}x{height}")
-        return np.asarray(img.convert("RGB"), dtype=np.uint8).copy()
