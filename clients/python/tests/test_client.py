@@ -31,7 +31,8 @@ def daemon(tmp_path_factory):
 
 @pytest.fixture
 def client(daemon):
-    with daemon.client() as c:
+    # Generous waits: ./test.sh runs this beside the C++ tests on two cores.
+    with daemon.client(timeout_s=30) as c:
         c.pause()
         yield c
 
@@ -169,14 +170,15 @@ def test_frame_is_an_rgb_array_showing_the_sky_colours(client):
     eye = (0.0, 0.0, 30.0)
     target = (eye[0] + 100 * math.cos(up) * math.cos(az), eye[1] + 100 * math.cos(up) * math.sin(az),
               eye[2] + 100 * math.sin(up))
-    f = client.frame(320, 180, "free", eye_m=eye, target_m=target, hud=False)
+    # Software rendering on a loaded machine: a generous wait (the first frame also builds the sky).
+    f = client.frame(320, 180, "free", eye_m=eye, target_m=target, hud=False, timeout_s=60)
     assert f.image.shape == (180, 320, 3) and f.image.dtype == np.uint8
     assert (f.width, f.height) == (320, 180) and f.png[:8] == b"\x89PNG\r\n\x1a\n"
     top = f.image[0:4, 128:192].reshape(-1, 3).astype(int)
     median = np.median(top, axis=0)
     assert np.all(np.abs(median - np.array([14, 6, 41])) <= 6), f"top rows median RGB {median}"
     # Raw RGBA of the same view is the same picture without PNG.
-    raw = client.frame(320, 180, "free", eye_m=eye, target_m=target, hud=False, format="rgba")
+    raw = client.frame(320, 180, "free", eye_m=eye, target_m=target, hud=False, format="rgba", timeout_s=60)
     assert raw.png is None and raw.tick == f.tick
     assert np.array_equal(raw.image, f.image)
     with pytest.raises(ValueError, match=r"width = 8 out of range \[16, 1920\]"):
@@ -213,7 +215,7 @@ def test_drive_daemon_example_runs(daemon):
     example = support.REPO / "clients" / "python" / "examples" / "drive_daemon.py"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     out = subprocess.run([sys.executable, str(example), "--lcm-url", daemon.url, "--instance", daemon.instance,
-                          "--key-file", str(daemon.key_file), "--ticks", "500"],
+                          "--key-file", str(daemon.key_file), "--ticks", "500", "--timeout", "30"],
                          capture_output=True, text=True, timeout=120, env=env)
     assert out.returncode == 0, out.stderr
     assert "ticks 500" in out.stdout

@@ -10,10 +10,10 @@ a strictly increasing counter; every reply, acknowledgement, frame, STATE, STATU
 EVENTS message is verified and refused without a valid tag.
 
 Transport: LCM only (UDP multicast, the lcm PyPI package). Cyclone DDS (the daemon's
-``--transport dds``) is not supported by this client; use the CLI for a DDS daemon. The
-receive socket is not filtered by source address as the daemon's and the CLI's are, so with
-the default host-local URL a datagram from another host can reach this process; it is still
-refused unless it carries a valid tag.
+``--transport dds``) is not supported by this client; use the CLI for a DDS daemon. As the
+daemon and the CLI do, the client receives only datagrams from this host (a socket filter on
+LCM's receive socket, _source_filter.py) unless ``allow_remote=True``, which a URL with
+``ttl`` > 0 (one that reaches the network) needs.
 
 Threads: one background thread receives; every method may be called from any thread.
 Callbacks registered with :meth:`Client.on_state` run on that thread and should return quickly.
@@ -41,7 +41,7 @@ from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
 
 import lcm
 
-from . import _auth
+from . import _auth, _source_filter
 from . import _messages as m
 from ._args import (FACTOR_RANGE, RUN_MODES, STEP_COUNT_RANGE, build_frame_request, build_input, check_int,
                     check_range, decode_frame_image, tuning_values_text)
@@ -79,6 +79,7 @@ class Client:
         client_id: 1..64 characters, unique per client; default ``tunesim-py-<pid>-<n>``.
         timeout_s: default wait for a reply, acknowledgement, frame or STATE, (0, 3600].
         retry_interval_s: first resend of an unanswered message; doubles up to 1 s (frames: 2 s).
+        allow_remote: also accept datagrams from other hosts (needed with a ``ttl`` > 0 URL).
 
     Raises :class:`KeyFileError` when the key file is missing or unsafe, ``ValueError`` for an
     argument out of range, ``OSError`` when LCM cannot open the URL.
@@ -86,7 +87,7 @@ class Client:
 
     def __init__(self, lcm_url: Optional[str] = None, instance: str = m.DEFAULT_INSTANCE, *,
                  key_file: Optional[str] = None, insecure: bool = False, client_id: Optional[str] = None,
-                 timeout_s: float = 5.0, retry_interval_s: float = 0.1):
+                 timeout_s: float = 5.0, retry_interval_s: float = 0.1, allow_remote: bool = False):
         check_range("timeout_s", timeout_s, 1e-9, 3600, " s")
         check_range("retry_interval_s", retry_interval_s, 0.001, 60, " s")
         if not instance or "/" in instance:
@@ -103,6 +104,10 @@ class Client:
         self.key_file = None if insecure else (key_file or default_key_path())
         self._auth = None if insecure else _auth.MessageAuth(load_key_file(self.key_file))
         self.lcm_url = lcm_url or m.default_lcm_url()
+        if not allow_remote and _source_filter.udpm_url_leaves_host(self.lcm_url):
+            raise ValueError(f"lcm_url = '{self.lcm_url}' has ttl > 0 (it sends to the network) but only "
+                             "datagrams from this host are accepted: pass allow_remote=True to use it across "
+                             "hosts, or use ttl=0")
 
         self._cond = threading.Condition()
         self._publish_lock = threading.Lock()
@@ -136,6 +141,13 @@ class Client:
             self._lc = lcm.LCM(self.lcm_url)
         except Exception as e:  # the binding raises RuntimeError / IOError on a bad URL or socket
             raise OSError(f"lcm-url = '{self.lcm_url}': LCM cannot open it: {e}") from None
+        port = _source_filter.udpm_url_port(self.lcm_url)
+        if not allow_remote and port >= 0:
+            self._lc.fileno()  # the udpm provider opens its receive socket on first use: now
+            err = _source_filter.restrict_to_local_sources(port)
+            if err:
+                raise OSError(f"lcm: cannot restrict '{self.lcm_url}' to datagrams from this host ({err}); "
+                              "pass allow_remote=True to accept other hosts")
         handlers = {"REPLY": self._on_reply, "INPUT_ACK": self._on_ack, "STATE": self._on_state,
                     "STATUS": self._on_status, "TUNING": self._on_tuning, "EVENTS": self._on_events,
                     "FRAME": self._on_frame}
