@@ -3,7 +3,8 @@
 Built from the generated type's fields, so a field added to msgs/state_t.lcm appears here
 without a code change: fixed-size numeric arrays become 1-D arrays, the four wheels become one
 array per wheel field (shape (4,) or (4, 3), order front-left, front-right, rear-left,
-rear-right), scalars stay Python numbers. The authentication trailer is left out.
+rear-right), scalars stay Python numbers. Arrays are read-only (copy to change them). The
+authentication trailer is left out.
 """
 
 from __future__ import annotations
@@ -15,12 +16,18 @@ import numpy as np
 _AUTH_FIELDS = ("auth_counter", "auth_tag")
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    # One State is shared by latest_state() and every callback: nobody may change it for the others.
+    a.flags.writeable = False
+    return a
+
+
 def _array(values) -> np.ndarray:
     if values and isinstance(values[0], bool):
-        return np.array(values, dtype=np.bool_)
+        return _frozen(np.array(values, dtype=np.bool_))
     if values and all(isinstance(v, int) for v in values):
-        return np.array(values, dtype=np.int64)
-    return np.array(values, dtype=np.float64)
+        return _frozen(np.array(values, dtype=np.int64))
+    return _frozen(np.array(values, dtype=np.float64))
 
 
 def _value(v) -> Any:
@@ -63,7 +70,7 @@ class Wheels:
         for name in names:
             column = [getattr(w, name) for w in wheels]
             if isinstance(column[0], (list, tuple)):
-                self.__dict__[name] = np.array(column, dtype=np.float64)
+                self.__dict__[name] = _frozen(np.array(column, dtype=np.float64))
             else:
                 self.__dict__[name] = _array(column)
         self._names = tuple(names)

@@ -120,6 +120,7 @@ class Client:
         self._acks: dict[int, Any] = {}
         self._frames: dict[int, Any] = {}
         self._bad_frames: dict[int, int] = collections.defaultdict(int)
+        self._frame_refusals: dict[int, Any] = {}  # frames with ok = false, by request id
         self._refused_answers = 0  # replies / acks / frames for this client_id with a bad tag
         self._auth_error = ""
         self.refused_messages: dict[str, int] = collections.Counter()  # by "CHANNEL auth.reason"
@@ -306,7 +307,9 @@ class Client:
             if f.request_id not in self._pending_frames:
                 return
             # End to end: a frame whose bytes do not match its size and crc32 is re-requested.
-            if f.ok and (f.size != len(f.data) or (zlib.crc32(f.data) & 0xFFFFFFFF) != f.crc32):
+            if not f.ok:
+                self._frame_refusals[f.request_id] = f
+            elif f.size != len(f.data) or (zlib.crc32(f.data) & 0xFFFFFFFF) != f.crc32:
                 self._bad_frames[f.request_id] += 1
             else:
                 self._frames[f.request_id] = f
@@ -336,9 +339,9 @@ class Client:
         return f"{self._auth_error}; {what} (every answer was refused)"
 
     def _send_until(self, channel: str, encoded: bytes, timeout_s: float, interval_s: float,
-                    max_interval_s: float, answered: Callable[[], bool],
+                    max_interval_s: float, answered: Callable[[int], bool],
                     resend_now: Optional[Callable[[], bool]] = None, sent: bool = False) -> tuple[bool, int]:
-        """Publishes (unless ``sent``: the first copy is already out), then waits until answered(),
+        """Publishes (unless ``sent``: the first copy is already out), then waits until answered(sends),
         resending after interval_s (doubling up to max_interval_s), or at once when resend_now(),
         until timeout_s; returns (answered, attempts). Called with the condition held; releases
         it while publishing."""
@@ -356,7 +359,7 @@ class Client:
             resend_at = min(deadline, time.monotonic() + interval_s)
             at_once = False
             while True:
-                if answered():
+                if answered(attempts):
                     return True, attempts
                 if self._closed:
                     raise TunesimError("client is closed")
@@ -413,7 +416,7 @@ class Client:
             self._pending_requests.add(r.request_id)
             try:
                 ok, attempts = self._send_until(self.channel("REQUEST"), encoded, timeout_s, self.retry_interval_s,
-                                                1.0, lambda: r.request_id in self._replies)
+                                                1.0, lambda _: r.request_id in self._replies)
                 if not ok:
                     what = (f"timeout: no reply to {m.kind_name(kind)} (request {r.request_id}) within "
                             f"{timeout_s:g} s after {attempts} attempts on {self._endpoint_text()}; "
@@ -565,7 +568,7 @@ class Client:
         with self._cond:
             try:
                 ok, attempts = self._send_until(ch, encoded, timeout_s, self.retry_interval_s, 1.0,
-                                                lambda: msg.seq in self._acks, sent=True)
+                                                lambda _: msg.seq in self._acks, sent=True)
                 if not ok:
                     what = (f"timeout: no acknowledgement of input seq {msg.seq} within {timeout_s:g} s after "
                             f"{attempts} attempts on {self._endpoint_text()}; is tunesim-server running?")
@@ -622,23 +625,34 @@ class Client:
                 seen_bad[0] = self._bad_frames[rid]
                 return True
 
+            def answered(sends: int) -> bool:
+                if rid in self._frames:
+                    return True
+                refusal = self._frame_refusals.get(rid)
+                # Every copy sent waits in the renderer's queue: when a resend finds it full, an
+                # earlier copy is still to be answered.
+                return refusal is not None and not (sends > 1 and "queue full" in refusal.error)
+
             self._pending_frames.add(rid)
             try:
-                # Rendering takes a while: resend after a generous silence.
+                # Rendering takes a while (seconds on a loaded machine): resend after a generous silence.
                 ok, attempts = self._send_until(self.channel("FRAME_REQUEST"), encoded, timeout_s,
-                                                max(0.5, self.retry_interval_s), 2.0, lambda: rid in self._frames,
-                                                resend_now)
+                                                max(1.0, self.retry_interval_s), 4.0, answered, resend_now)
                 crc_failures = self._bad_frames[rid]
-                if not ok:
+                if not ok and rid in self._frame_refusals:
+                    f = self._frame_refusals[rid]
+                elif not ok:
                     what = (f"timeout: no valid frame for request {rid} within {timeout_s:g} s after {attempts} "
                             f"attempts ({crc_failures} failed the crc32 check) on {self._endpoint_text()}")
                     if self._refused_answers > refused_before:
                         raise AuthenticationError(f"{self._auth_error}; {what} (every frame was refused)")
                     raise RequestTimeout(self._timeout_text(what))
-                f = self._frames.pop(rid)
+                else:
+                    f = self._frames[rid] if rid in self._frames else self._frame_refusals[rid]
             finally:
                 self._pending_frames.discard(rid)
                 self._frames.pop(rid, None)
+                self._frame_refusals.pop(rid, None)
                 self._bad_frames.pop(rid, None)
         if not f.ok:
             raise RequestError("frame", f.error, f)
