@@ -250,6 +250,10 @@ def test_save_load_and_revert_by_name(client):
     # At the snapshot at or before that tick (one every 100 ticks), so after t0.
     assert t0 < reverted.payload["tick"] <= t0 + 100
     assert reverted.tick == reverted.payload["tick"]
+    # LOAD left the daemon replaying the file; TAKEOVER makes it live again for the other tests.
+    assert client.history()["mode"] == "replaying"
+    client.takeover()
+    assert client.history()["mode"] != "replaying"
 
 
 def test_one_client_serves_many_threads(client):
@@ -271,3 +275,31 @@ def test_one_client_serves_many_threads(client):
     for t in threads:
         t.join()
     assert not errors, errors
+
+
+def test_status_tuning_and_events_reach_their_callbacks(client):
+    got: dict[str, list] = {"status": [], "tuning": [], "events": []}
+    arrived = threading.Condition()
+
+    def collect(name):
+        def run(msg: dict) -> None:
+            with arrived:
+                got[name].append(msg)
+                arrived.notify_all()
+        return run
+
+    def wait_for(pred) -> bool:
+        with arrived:
+            return arrived.wait_for(pred, timeout=10)
+
+    with client.on_status(collect("status")), client.on_tuning(collect("tuning")), \
+            client.on_events(collect("events")):
+        rev = client.tune_set({"suspension.damping_factor": 0.5})["revision"]
+        client.reset_car()
+        client.step(2)
+        assert wait_for(lambda: any(t["revision"] == rev for t in got["tuning"]))
+        assert wait_for(lambda: any(e["name"] == "CAR_RESET" for m in got["events"] for e in m["events"])), \
+            [(m["tick"], [e["name"] for e in m["events"]]) for m in got["events"]]
+        assert wait_for(lambda: got["status"])  # 1 Hz
+    assert got["status"][0]["instance"] == client.instance
+    assert client.latest_tuning()["revision"] >= rev

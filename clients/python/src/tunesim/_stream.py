@@ -1,4 +1,5 @@
-"""STATE delivered to callbacks and to iterators (``Client.on_state``, ``Client.states``)."""
+"""What the daemon publishes, delivered to callbacks (``Client.on_state`` ...) and iterators
+(``Client.states``)."""
 
 from __future__ import annotations
 
@@ -12,17 +13,19 @@ if TYPE_CHECKING:
     from .client import Client
 
 
-class StateSubscription:
-    """A callback registered with :meth:`Client.on_state`; :meth:`cancel` removes it."""
+class Subscription:
+    """A callback registered with :meth:`Client.on_state` (or on_status, on_tuning, on_events)
+    for one channel; :meth:`cancel` removes it."""
 
-    def __init__(self, client: "Client", callback: Callable[[State], None]):
+    def __init__(self, client: "Client", channel: str, callback: Callable):
         self._client = client
+        self.channel = channel
         self.callback = callback
 
     def cancel(self) -> None:
-        self._client._remove_state_callback(self)
+        self._client._remove_callback(self)
 
-    def __enter__(self) -> "StateSubscription":
+    def __enter__(self) -> "Subscription":
         return self
 
     def __exit__(self, *exc) -> None:

@@ -48,11 +48,11 @@ from ._args import (FACTOR_RANGE, RUN_MODES, STEP_COUNT_RANGE, build_frame_reque
 from ._auth import AuthCheck, KeyFileError, default_key_path, load_key_file
 from ._results import Ack, AuthenticationError, Frame, Reply, RequestError, RequestTimeout, TunesimError
 from ._state import State, Wheels, message_to_dict
-from ._stream import StateStream, StateSubscription
+from ._stream import StateStream, Subscription
 
 __all__ = [
     "Ack", "AuthenticationError", "Client", "Frame", "KeyFileError", "Reply", "RequestError",
-    "RequestTimeout", "State", "StateStream", "StateSubscription", "TunesimError", "Wheels",
+    "RequestTimeout", "State", "StateStream", "Subscription", "TunesimError", "Wheels",
     "default_key_path",
 ]
 
@@ -127,7 +127,7 @@ class Client:
         self._state_msg = None
         self._state_obj: Optional[State] = None
         self._states_received = 0
-        self._state_callbacks: list[StateSubscription] = []
+        self._callbacks: dict[str, list[Subscription]] = {"STATE": [], "STATUS": [], "TUNING": [], "EVENTS": []}
         self._streams: list[StateStream] = []
         self._status = None
         self._status_count = 0
@@ -261,18 +261,27 @@ class Client:
             self._states_received += 1
             for stream in self._streams:
                 stream._push(s)
-            callbacks = list(self._state_callbacks)
+            callbacks = list(self._callbacks["STATE"])
             self._cond.notify_all()
         if callbacks:
             state = State(s)
             with self._cond:
                 if self._state_msg is s:
                     self._state_obj = state
-            for sub in callbacks:
-                try:
-                    sub.callback(state)
-                except Exception:
-                    _log.exception("tunesim client: STATE callback %r failed", sub.callback)
+            self._run_callbacks(callbacks, state)
+
+    def _run_callbacks(self, callbacks: list[Subscription], value: Any) -> None:
+        for sub in callbacks:
+            try:
+                sub.callback(value)
+            except Exception:  # a subscriber's bug must not stop the receive thread
+                _log.exception("tunesim client: %s callback %r failed", sub.channel, sub.callback)
+
+    def _deliver(self, channel: str, msg) -> None:
+        with self._cond:
+            callbacks = list(self._callbacks[channel])
+        if callbacks:
+            self._run_callbacks(callbacks, message_to_dict(msg))
 
     def _on_status(self, channel: str, data: bytes) -> None:
         s = self._decode(m.status_t, data)
@@ -282,6 +291,7 @@ class Client:
             self._status = s
             self._status_count += 1
             self._cond.notify_all()
+        self._deliver("STATUS", s)
 
     def _on_tuning(self, channel: str, data: bytes) -> None:
         t = self._decode(m.tuning_t, data)
@@ -290,6 +300,7 @@ class Client:
         with self._cond:
             self._tuning = t
             self._cond.notify_all()
+        self._deliver("TUNING", t)
 
     def _on_events(self, channel: str, data: bytes) -> None:
         e = self._decode(m.events_t, data)
@@ -298,6 +309,7 @@ class Client:
         with self._cond:
             self._events.append(e)
             self._cond.notify_all()
+        self._deliver("EVENTS", e)
 
     def _on_frame(self, channel: str, data: bytes) -> None:
         f = self._decode(m.frame_t, data)
@@ -715,18 +727,35 @@ class Client:
                 self._streams.remove(stream)
             self._cond.notify_all()
 
-    def on_state(self, callback: Callable[[State], None]) -> StateSubscription:
+    def on_state(self, callback: Callable[[State], None]) -> Subscription:
         """Calls ``callback(state)`` for every STATE, on the receive thread (keep it short;
-        exceptions are logged). Returns a handle whose ``cancel()`` removes it."""
-        sub = StateSubscription(self, callback)
+        exceptions are logged). Returns a handle whose ``cancel()`` removes it (also a context
+        manager)."""
+        return self._add_callback("STATE", callback)
+
+    def on_status(self, callback: Callable[[dict], None]) -> Subscription:
+        """Calls ``callback(status)`` for every STATUS (1 Hz), a dict as latest_status()'s."""
+        return self._add_callback("STATUS", callback)
+
+    def on_tuning(self, callback: Callable[[dict], None]) -> Subscription:
+        """Calls ``callback(tuning)`` for every TUNING, a dict as latest_tuning()'s."""
+        return self._add_callback("TUNING", callback)
+
+    def on_events(self, callback: Callable[[dict], None]) -> Subscription:
+        """Calls ``callback(events)`` for every EVENTS message (a dict: tick, events [...])."""
+        return self._add_callback("EVENTS", callback)
+
+    def _add_callback(self, channel: str, callback: Callable) -> Subscription:
+        self._check_open()
+        sub = Subscription(self, channel, callback)
         with self._cond:
-            self._state_callbacks.append(sub)
+            self._callbacks[channel].append(sub)
         return sub
 
-    def _remove_state_callback(self, sub: StateSubscription) -> None:
+    def _remove_callback(self, sub: Subscription) -> None:
         with self._cond:
-            if sub in self._state_callbacks:
-                self._state_callbacks.remove(sub)
+            if sub in self._callbacks[sub.channel]:
+                self._callbacks[sub.channel].remove(sub)
 
     @property
     def states_received(self) -> int:
