@@ -78,7 +78,8 @@ class Client:
         insecure: send untagged and accept untagged answers (a daemon run with ``--insecure``).
         client_id: 1..64 characters, unique per client; default ``tunesim-py-<pid>-<n>``.
         timeout_s: default wait for a reply, acknowledgement, frame or STATE, (0, 3600].
-        retry_interval_s: first resend of an unanswered message; doubles up to 1 s (frames: 2 s).
+        retry_interval_s: first resend of an unanswered message; doubles up to 1 s (frames: at
+            least 1 s, doubling up to 4 s, as rendering takes a while).
         allow_remote: also accept datagrams from other hosts (needed with a ``ttl`` > 0 URL).
 
     Raises :class:`KeyFileError` when the key file is missing or unsafe, ``ValueError`` for an
