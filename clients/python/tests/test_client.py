@@ -12,9 +12,10 @@ import time
 import numpy as np
 import pytest
 
-import _client_daemon as support
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helper beside, whatever pytest's import mode
+import _client_daemon as support  # noqa: E402
 from _client_daemon import Daemon, write_key
-from tunesim.client import AuthenticationError, Client, RequestError, RequestTimeout, State
+from tunesim.client import Client, RequestError, RequestTimeout, State
 from tunesim._messages import request_t
 
 

@@ -6,13 +6,15 @@ from __future__ import annotations
 import hashlib
 import hmac
 import os
+import sys
 import threading
 import time
 
 import lcm
 import pytest
 
-import _client_daemon as support
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helper beside, whatever pytest's import mode
+import _client_daemon as support  # noqa: E402
 from _client_daemon import write_key
 from tunesim import _auth
 from tunesim._auth import AuthCheck, AuthCounter, KeyFileError, MessageAuth, default_key_path, load_key_file

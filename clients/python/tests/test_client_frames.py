@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import io
 import os
+import sys
 import threading
 import time
 import zlib
@@ -16,7 +17,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import _client_daemon as support
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helper beside, whatever pytest's import mode
+import _client_daemon as support  # noqa: E402
 from _client_daemon import write_key
 from tunesim._auth import AuthCounter, MessageAuth, load_key_file
 from tunesim._messages import frame_request_t, frame_t, lcm_url_for_port

@@ -16,7 +16,8 @@ import sys
 
 import pytest
 
-import _client_daemon as support
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helper beside, whatever pytest's import mode
+import _client_daemon as support  # noqa: E402
 from _client_daemon import write_key
 from tunesim import _source_filter
 from tunesim._messages import lcm_url_for_port
