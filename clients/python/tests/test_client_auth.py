@@ -230,3 +230,23 @@ def test_insecure_client_sends_untagged_and_accepts_untagged(forge):
     finally:
         forger.close()
     assert seen and seen[0][-32:] == bytes(32)
+
+
+def test_arguments_out_of_range_are_refused_before_anything_is_sent(forge):
+    url, instance, key_file, _, _ = forge
+    with pytest.raises(ValueError, match=r"client_id = 'x+' is 65 chars, allowed \[1, 64\]"):
+        Client(url, instance, key_file=key_file, client_id="x" * 65)
+    seen: list[bytes] = []
+    spy = lcm.LCM(url)
+    spy.subscribe(f"TUNESIM/{instance}/REQUEST", lambda ch, data: seen.append(data))
+    with Client(url, instance, key_file=key_file) as c:
+        with pytest.raises(ValueError, match=r"text is 1048577 bytes, allowed \[0, 1048576\]"):
+            c.tune_set_toml("#" * (1048576 + 1))
+        with pytest.raises(ValueError, match=r"factor = 200 out of range \[0.01, 100\]"):
+            c.set_run_mode("factor", 200)
+        with pytest.raises(ValueError, match=r"steer = -1.5 out of range \[-1, 1\]"):
+            c.send_input(steer=-1.5)
+        with pytest.raises(ValueError, match=r"camera = 'side' is not one of chase, orbit, top, free"):
+            c.frame(camera="side")
+    spy.handle_timeout(200)
+    assert seen == []

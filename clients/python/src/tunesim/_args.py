@@ -13,10 +13,19 @@ import numpy as np
 from . import _messages as m
 from ._results import TunesimError
 
-STEP_COUNT_RANGE = (1, 1_000_000)
-FACTOR_RANGE = (0.01, 100.0)
-FRAME_WIDTH_RANGE = (16, 1920)
-FRAME_HEIGHT_RANGE = (16, 1080)
+
+def _const(cls, name: str, fallback):
+    # The wire limits are constants of the schemas (msgs/*.lcm) in newer types; the same values
+    # as the daemon's validation before them.
+    return getattr(cls, name, fallback)
+
+
+STEP_COUNT_RANGE = (1, _const(m.request_t, "MAX_STEP_COUNT", 1_000_000))
+FACTOR_RANGE = (_const(m.request_t, "MIN_SPEED_FACTOR", 0.01), _const(m.request_t, "MAX_SPEED_FACTOR", 100.0))
+MAX_TEXT_BYTES = _const(m.request_t, "MAX_TEXT_BYTES", 1 << 20)
+MAX_CLIENT_ID_CHARS = _const(m.request_t, "MAX_CLIENT_ID_CHARS", 64)
+FRAME_WIDTH_RANGE = (_const(m.frame_request_t, "MIN_WIDTH", 16), _const(m.frame_request_t, "MAX_WIDTH", 1920))
+FRAME_HEIGHT_RANGE = (_const(m.frame_request_t, "MIN_HEIGHT", 16), _const(m.frame_request_t, "MAX_HEIGHT", 1080))
 CAMERAS = {"chase": m.frame_request_t.CAMERA_CHASE, "orbit": m.frame_request_t.CAMERA_ORBIT,
            "top": m.frame_request_t.CAMERA_TOP_DOWN, "top-down": m.frame_request_t.CAMERA_TOP_DOWN,
            "free": m.frame_request_t.CAMERA_FREE}
@@ -24,7 +33,7 @@ FORMATS = {"png": m.frame_request_t.FORMAT_PNG, "rgba": m.frame_request_t.FORMAT
 RUN_MODES = {"realtime": m.request_t.MODE_REALTIME, "factor": m.request_t.MODE_FACTOR, "max": m.request_t.MODE_MAX}
 EVENTS = {"reset_car": m.input_t.EVENT_RESET_CAR, "shift_up": m.input_t.EVENT_SHIFT_UP,
           "shift_down": m.input_t.EVENT_SHIFT_DOWN, "toggle_auto_gearbox": m.input_t.EVENT_TOGGLE_AUTO_GEARBOX}
-MAX_EVENTS_PER_INPUT = 16
+MAX_EVENTS_PER_INPUT = _const(m.input_t, "MAX_EVENTS", 16)
 
 
 def _number_text(x: float) -> str:
@@ -35,6 +44,12 @@ def check_range(field_name: str, value: Any, lo: float, hi: float, unit: str = "
     if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             and lo <= value <= hi):
         raise ValueError(f"{field_name} = {value!r} out of range [{_number_text(lo)}, {_number_text(hi)}]{unit}")
+
+
+def check_text(field_name: str, text: str) -> None:
+    n = len(text.encode("utf-8"))
+    if n > MAX_TEXT_BYTES:
+        raise ValueError(f"{field_name} is {n} bytes, allowed [0, {MAX_TEXT_BYTES}]")
 
 
 def check_int(field_name: str, value: Any, lo: int, hi: int) -> int:

@@ -43,8 +43,8 @@ import lcm
 
 from . import _auth, _source_filter
 from . import _messages as m
-from ._args import (FACTOR_RANGE, RUN_MODES, STEP_COUNT_RANGE, build_frame_request, build_input, check_int,
-                    check_range, decode_frame_image, tuning_values_text)
+from ._args import (FACTOR_RANGE, MAX_CLIENT_ID_CHARS, RUN_MODES, STEP_COUNT_RANGE, build_frame_request,
+                    build_input, check_int, check_range, check_text, decode_frame_image, tuning_values_text)
 from ._auth import AuthCheck, KeyFileError, default_key_path, load_key_file
 from ._results import Ack, AuthenticationError, Frame, Reply, RequestError, RequestTimeout, TunesimError
 from ._state import State, Wheels, message_to_dict
@@ -95,8 +95,8 @@ class Client:
             raise ValueError(f"instance = {instance!r} must be non-empty and contain no '/'")
         if client_id is None:
             client_id = f"tunesim-py-{os.getpid()}-{next(_client_numbers)}"
-        if not 1 <= len(client_id) <= 64:
-            raise ValueError(f"client_id = {client_id!r} is {len(client_id)} chars, allowed [1, 64]")
+        if not 1 <= len(client_id) <= MAX_CLIENT_ID_CHARS:
+            raise ValueError(f"client_id = {client_id!r} is {len(client_id)} chars, allowed [1, {MAX_CLIENT_ID_CHARS}]")
         self.instance = instance
         self.client_id = client_id
         self.timeout_s = float(timeout_s)
@@ -407,6 +407,7 @@ class Client:
         self._check_open()
         timeout_s = self.timeout_s if timeout_s is None else timeout_s
         check_range("timeout_s", timeout_s, 1e-9, 3600, " s")
+        check_text("text", text)
         r = m.request_t()
         r.client_id = self.client_id
         r.kind = kind
