@@ -29,3 +29,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tunesim/_core.pyi DESTINATION tunesim 
 # without a source checkout.
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/data/tracks ${CMAKE_SOURCE_DIR}/data/manoeuvres ${CMAKE_SOURCE_DIR}/data/tunings
         DESTINATION tunesim/data COMPONENT python FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/lcm_types.cmake)

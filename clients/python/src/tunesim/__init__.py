@@ -8,11 +8,10 @@ from typing import Any
 from . import _core
 from ._tuning import DATA_DIR
 from .evaluate import evaluate, evaluate_many, metric_names
+from .client import Client  # the daemon over LCM (pure Python)
 from .sim import STATE_DTYPE, Sim, Snapshot
 
-# The daemon client over LCM (tunesim.Client) is exported here from .client.
-
-__all__ = ["DATA_DIR", "STATE_DTYPE", "Sim", "Snapshot", "evaluate", "evaluate_many", "metric_names", "parameters",
+__all__ = ["Client", "DATA_DIR", "STATE_DTYPE", "Sim", "Snapshot", "evaluate", "evaluate_many", "metric_names", "parameters",
            "parameter", "tuning_report", "tuning_toml"]
 
 
