@@ -5,14 +5,19 @@
 # generated modules import each other by that name), so the types sit inside the wheel
 # without shadowing it. clients/python/src/tunesim/_messages.py imports them from there.
 #
-# Use from the package's CMakeLists.txt with one line:
+# Use from the package's CMakeLists.txt with one line, after the extension target _core:
 #   include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/lcm_types.cmake)
-# It adds the target tunesim_lcm_python_types (built by default) and installs tunesim/_lcm/
-# into ${TUNESIM_LCM_TYPES_INSTALL_DIR} (default "tunesim", the package directory in the wheel).
+# It adds the target tunesim_lcm_python_types (built by default, and before _core, so a wheel
+# build limited to build.targets = ["_core", ...] makes it too) and installs tunesim/_lcm/ into
+# ${TUNESIM_LCM_TYPES_INSTALL_DIR} (default "tunesim", the package directory in the wheel) as
+# install component ${TUNESIM_LCM_TYPES_COMPONENT} (default "python", the wheel's).
 find_program(TUNESIM_LCM_GEN lcm-gen REQUIRED)
 get_filename_component(_tunesim_msgs_dir ${CMAKE_CURRENT_LIST_DIR}/../../../msgs ABSOLUTE)
 if(NOT DEFINED TUNESIM_LCM_TYPES_INSTALL_DIR)
   set(TUNESIM_LCM_TYPES_INSTALL_DIR tunesim)
+endif()
+if(NOT DEFINED TUNESIM_LCM_TYPES_COMPONENT)
+  set(TUNESIM_LCM_TYPES_COMPONENT python)
 endif()
 
 file(GLOB _tunesim_lcm_schemas CONFIGURE_DEPENDS ${_tunesim_msgs_dir}/*.lcm)
@@ -34,7 +39,10 @@ add_custom_command(OUTPUT ${_tunesim_lcm_outputs}
   DEPENDS ${_tunesim_lcm_schemas}
   COMMENT "lcm-gen: Python message types as tunesim._lcm")
 add_custom_target(tunesim_lcm_python_types ALL DEPENDS ${_tunesim_lcm_outputs})
+if(TARGET _core)
+  add_dependencies(_core tunesim_lcm_python_types)
+endif()
 
 # Only _lcm/: lcm-gen also writes an empty tunesim/__init__.py, which must not replace the package's.
 install(DIRECTORY ${_tunesim_lcm_pkg} DESTINATION ${TUNESIM_LCM_TYPES_INSTALL_DIR}
-        FILES_MATCHING PATTERN "*.py")
+        COMPONENT ${TUNESIM_LCM_TYPES_COMPONENT} FILES_MATCHING PATTERN "*.py")
