@@ -58,7 +58,10 @@ __all__ = [
 
 _log = logging.getLogger("tunesim.client")
 
-_SUBSCRIPTION_QUEUE = 10000  # messages LCM keeps per channel for the receive thread
+# Messages LCM keeps per channel for the receive thread: 10 s of STATE at 1 kHz; few frames
+# (up to 8 MB each), which come one per request.
+_SUBSCRIPTION_QUEUE = 10000
+_FRAME_QUEUE = 32
 
 # Every Client of this process stamps counters from one clock: strictly increasing even when
 # two clients share a client_id.
@@ -156,7 +159,7 @@ class Client:
         self._subs = []
         for name, handler in handlers.items():
             sub = self._lc.subscribe(m.lcm_channel_regex(self.channel(name)), self._guarded(handler))
-            sub.set_queue_capacity(_SUBSCRIPTION_QUEUE)
+            sub.set_queue_capacity(_FRAME_QUEUE if name == "FRAME" else _SUBSCRIPTION_QUEUE)
             self._subs.append(sub)
         self._thread = threading.Thread(target=self._receive_loop, name=f"tunesim-client-{client_id}",
                                         daemon=True)
