@@ -2,7 +2,13 @@
 # tunesim_msgs, include as <tunesim/state_t.hpp>), a Java jar for lcm-spy
 # (msgs/tunesim-types.jar in the build tree, when a JDK is present) and Python bindings
 # (msgs/python in the build tree). Generated at build time, never committed.
-find_program(LCM_GEN lcm-gen REQUIRED)
+# Debian's lcm-gen, the one that matches the LCM headers and library we build against: the PyPI
+# `lcm` package in build/venv ships a newer lcm-gen (1.5) whose C++ does not compile against
+# LCM 1.3's lcm_coretypes.h, and pip builds run with the venv's bin first on PATH.
+find_program(LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT LCM_GEN)
+  find_program(LCM_GEN lcm-gen REQUIRED)
+endif()
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 
 file(GLOB _lcm_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
