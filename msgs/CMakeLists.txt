@@ -5,9 +5,10 @@
 # Debian's lcm-gen, the one that matches the LCM headers and library we build against: the PyPI
 # `lcm` package in build/venv ships a newer lcm-gen (1.5) whose C++ does not compile against
 # LCM 1.3's lcm_coretypes.h, and pip builds run with the venv's bin first on PATH.
-find_program(LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT LCM_GEN)
-  find_program(LCM_GEN lcm-gen REQUIRED)
+# (A new cache name, so a build tree configured before this rule finds Debian's one too.)
+find_program(TUNESIM_LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT TUNESIM_LCM_GEN)
+  find_program(TUNESIM_LCM_GEN lcm-gen REQUIRED)
 endif()
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 
@@ -27,7 +28,7 @@ foreach(f ${_lcm_files})
 endforeach()
 
 add_custom_command(OUTPUT ${_cpp_headers}
-  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${_cpp_dir} ${_lcm_files}
+  COMMAND ${TUNESIM_LCM_GEN} --cpp --cpp-hpath ${_cpp_dir} ${_lcm_files}
   DEPENDS ${_lcm_files}
   COMMENT "lcm-gen: C++ message headers")
 add_custom_target(tunesim_msgs_cpp ALL DEPENDS ${_cpp_headers})
@@ -39,7 +40,7 @@ target_link_libraries(tunesim_msgs INTERFACE PkgConfig::LCM)
 add_dependencies(tunesim_msgs tunesim_msgs_cpp)
 
 add_custom_command(OUTPUT ${_py_files} ${_py_dir}/tunesim/__init__.py
-  COMMAND ${LCM_GEN} --python --ppath ${_py_dir} ${_lcm_files}
+  COMMAND ${TUNESIM_LCM_GEN} --python --ppath ${_py_dir} ${_lcm_files}
   DEPENDS ${_lcm_files}
   COMMENT "lcm-gen: Python message bindings")
 add_custom_target(tunesim_msgs_python ALL DEPENDS ${_py_files})
@@ -51,7 +52,7 @@ if(Java_FOUND AND EXISTS ${LCM_JAR})
   add_custom_command(OUTPUT ${TUNESIM_TYPES_JAR}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${_java_dir} ${CMAKE_CURRENT_BINARY_DIR}/classes
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_java_dir} ${CMAKE_CURRENT_BINARY_DIR}/classes
-    COMMAND ${LCM_GEN} --java --jpath ${_java_dir} ${_lcm_files}
+    COMMAND ${TUNESIM_LCM_GEN} --java --jpath ${_java_dir} ${_lcm_files}
     COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${LCM_JAR} -d ${CMAKE_CURRENT_BINARY_DIR}/classes ${_java_files}
     COMMAND ${Java_JAR_EXECUTABLE} cf ${TUNESIM_TYPES_JAR} -C ${CMAKE_CURRENT_BINARY_DIR}/classes .
     DEPENDS ${_lcm_files}

@@ -11,10 +11,9 @@
 # build limited to build.targets = ["_core", ...] makes it too) and installs tunesim/_lcm/ into
 # ${TUNESIM_LCM_TYPES_INSTALL_DIR} (default "tunesim", the package directory in the wheel) as
 # install component ${TUNESIM_LCM_TYPES_COMPONENT} (default "python", the wheel's).
-# The same lcm-gen as msgs/CMakeLists.txt (Debian's, not the PyPI package's in the venv).
-find_program(TUNESIM_LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
+# TUNESIM_LCM_GEN: msgs/CMakeLists.txt's lcm-gen (Debian's, not the PyPI package's in the venv).
 if(NOT TUNESIM_LCM_GEN)
-  find_program(TUNESIM_LCM_GEN lcm-gen REQUIRED)
+  message(FATAL_ERROR "lcm_types.cmake: include it after add_subdirectory(msgs)")
 endif()
 get_filename_component(_tunesim_msgs_dir ${CMAKE_CURRENT_LIST_DIR}/../../../msgs ABSOLUTE)
 if(NOT DEFINED TUNESIM_LCM_TYPES_INSTALL_DIR)
