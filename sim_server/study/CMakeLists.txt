@@ -5,5 +5,5 @@ target_include_directories(tunesim_study PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(tunesim_study PUBLIC tunesim_core tunesim_driver tunesim_physics nlohmann_json::nlohmann_json)
 
 add_executable(tunesim-eval tool/tunesim_eval.cpp tool/telemetry_plot.cpp)
-target_link_libraries(tunesim-eval PRIVATE tunesim_study tunesim_config tunesim_tuning CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(tunesim-eval PRIVATE tunesim_study tunesim_config tunesim_tuning tunesim_plot CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(tunesim-eval PRIVATE TUNESIM_DEFAULT_MANOEUVRE_DIR="${CMAKE_SOURCE_DIR}/data/manoeuvres")
