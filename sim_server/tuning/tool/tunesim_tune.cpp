@@ -23,6 +23,7 @@
 #include "sim_server/tuning/parameter_table.hpp"
 #include "sim_server/tuning/set_parameter.hpp"
 #include "sim_server/tuning/solver.hpp"
+#include "sim_server/tuning/tool/tuning_plot.hpp"
 
 namespace {
 
@@ -283,6 +284,13 @@ int main(int argc, char** argv) {
   app.add_flag("--no-lap", lap_off, "never drive the lap")->excludes(lap_flag);
   app.add_option("--set", assignments, "override a parameter before solving, e.g. suspension.damping_factor=0.7 (repeatable)")
       ->allow_extra_args(false);
+  std::string plot_path;
+  std::string plot_size = "1200x900";
+  app.add_option("--plot", plot_path,
+                 "draw a PNG (gnuplot): the RK4 stability region with every quarter-car and tread mode's lambda dt, "
+                 "and the quarter car's step response with overshoot and settle time");
+  app.add_option("--plot-size", plot_size, "size of the --plot PNG, WIDTHxHEIGHT in pixels, each in [16, 10000]")
+      ->capture_default_str();
   app.add_flag("--print-toml", print_toml, "print the tuning as TOML (defaults filled in, overrides applied)");
   app.footer(parameter_help());
   CLI11_PARSE(app, argc, argv);
@@ -315,6 +323,20 @@ int main(int argc, char** argv) {
     if (json_output) std::cout << solve_result_to_json(designer, result).dump(2) << "\n";
     for (const auto& e : result.errors) std::cerr << file << ": " << e.message << "\n";
     return kExitInvalid;
+  }
+  if (!plot_path.empty()) {
+    int width = 0, height = 0;
+    char tail = 0;
+    std::string error;
+    if (std::sscanf(plot_size.c_str(), "%dx%d%c", &width, &height, &tail) != 2)
+      error = "--plot-size = '" + plot_size + "' is not WIDTHxHEIGHT (e.g. 1200x900)";
+    else
+      error = plot_tuning(plot_path, "tunesim-tune " + file + " (tick dt " + format_number(dt_s) + " s)", result,
+                          kGravityMPerS2, width, height);
+    if (!error.empty()) {
+      std::cerr << "--plot: " << error << "\n";
+      return kExitInvalid;
+    }
   }
   const BodyClearance clearance = body_clearance(designer, kGravityMPerS2);
   bool any_binds = !result.binding_limits.empty() || clearance.scrapes_at_full_compression;
