@@ -159,7 +159,7 @@ plot::GnuplotJob tuning_plot_job(const std::string& title, const SolveResult& r,
     settle_text = "body settles (+-2 %) at " + num(step.body_settle_time_s, "%.3f") + " s";
     g << "set arrow 1 from " << num(step.body_settle_time_s) << ", graph 0 to " << num(step.body_settle_time_s)
       << ", graph 1 nohead lc rgb '#555555' dt 2 lw 1.5\n"
-      << "set label 1 " << quoted(settle_text) << " at " << num(step.body_settle_time_s) << ", graph 0.92 offset char 0.5, 0 "
+      << "set label 1 " << quoted(settle_text) << " at " << num(step.body_settle_time_s) << ", graph 0.6 offset char 0.5, 0 "
       << "font 'sans,9'\n";
   }
   const std::string overshoot_text = "overshoot " + num(100 * step.body_overshoot, "%.1f") + " % at " +
