@@ -3,6 +3,7 @@
 #include "sim_server/transport/lcm_source_filter.hpp"
 
 #include <lcm/lcm.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -74,17 +75,44 @@ void on_lcm_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user)
 }
 }  // namespace
 
-LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote)
-    : url_(url.empty() ? default_lcm_url() : url) {
+namespace {
+// Receive threads run as SCHED_BATCH, which the scheduler never lets preempt the running thread
+// when it wakes: over multicast loopback every datagram reaches every socket on the group, so the
+// daemon's sim thread wakes its own receive thread with each STATE it sends, and a normal thread
+// woken that way takes the CPU from the sim thread mid-tick. They still get their fair share of
+// the CPU. Best effort: switching between SCHED_OTHER and SCHED_BATCH needs no privilege.
+void make_this_thread_batch() {
+  sched_param sp{};
+  sched_setscheduler(0, SCHED_BATCH, &sp);
+}
+
+// Opens LCM's receive socket and starts its receive thread, which inherits the caller's policy:
+// SCHED_BATCH for its creation, then the caller's own policy back.
+int open_receive_socket_as_batch(lcm_t* lcm) {
+  const int policy = sched_getscheduler(0);
+  sched_param saved{};
+  sched_getparam(0, &saved);
+  if (policy == SCHED_OTHER) make_this_thread_batch();
+  const int fd = lcm_get_fileno(lcm);
+  if (policy == SCHED_OTHER) sched_setscheduler(0, policy, &saved);
+  return fd;
+}
+}  // namespace
+
+LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote, bool receive)
+    : url_(url.empty() ? default_lcm_url() : url), receive_(receive) {
   lcm_ = lcm_create(url_.c_str());
   if (lcm_ == nullptr) {
     if (error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
     return;
   }
+  if (!receive_) return;
+  // The udpm provider opens its receive socket on first use: make it exist now (its thread a
+  // batch thread), then filter it.
+  const bool opened = open_receive_socket_as_batch(lcm_) >= 0;
   const int port = udpm_url_port(url_);
   if (allow_remote || port < 0) return;
-  // The udpm provider opens its receive socket on first use: make it exist now, then filter it.
-  std::string err = lcm_get_fileno(lcm_) < 0 ? "lcm: cannot open the receive socket" : "";
+  std::string err = !opened ? "lcm: cannot open the receive socket" : "";
   if (err.empty()) err = restrict_lcm_to_local_sources(port);
   if (!err.empty()) {
     lcm_destroy(lcm_);
@@ -119,7 +147,7 @@ SubscriptionId LcmBus::subscribe(const std::string& channel, Handler handler) {
 }
 
 SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler handler) {
-  if (!lcm_) return -1;
+  if (!lcm_ || !receive_) return -1;
   try {
     std::regex check(pattern);
   } catch (const std::regex_error&) {
@@ -164,7 +192,7 @@ void LcmBus::set_queue_capacity(SubscriptionId id, int messages) {
 
 std::string LcmBus::start() {
   if (!lcm_) return "lcm: not connected";
-  if (thread_.joinable()) return "";
+  if (thread_.joinable() || !receive_) return "";
   stop_ = false;
   thread_ = std::thread([this] { run(); });
   return "";
@@ -176,6 +204,7 @@ void LcmBus::stop() {
 }
 
 void LcmBus::run() {
+  make_this_thread_batch();  // woken by LCM's receive thread; the handlers only decode and enqueue
   while (!stop_.load()) lcm_handle_timeout(lcm_, 50);
 }
 
