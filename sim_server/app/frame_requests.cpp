@@ -1,6 +1,6 @@
 // FRAME_REQUEST -> FRAME through sim_server/render's FrameService: the request is validated on
 // the bus thread, the world is copied on the sim thread (FrameService::request), and the frame
-// is published with its CRC-32 from the render thread.
+// is published with its CRC-32 from the render thread, through its own publish-only bus.
 #include <zlib.h>
 
 #include <tunesim/frame_t.hpp>
@@ -10,12 +10,16 @@
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/app/server.hpp"
 #include "sim_server/render/frame_service.hpp"
+#include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
 
 namespace tunesim::app {
 
 struct FrameBridge {
   std::unique_ptr<FrameService> service;
+  // Rendered frames leave through their own LCM instance (bus_factory.hpp: make_publisher_bus),
+  // so the render threads never hold the transmit lock that the sim thread's STATE needs.
+  std::unique_ptr<transport::Bus> publisher;
   std::string start_error;  // non-empty: frames are unavailable, requests get this error
 };
 
@@ -41,6 +45,9 @@ std::string Server::init_frames() {
     frames_->start_error = "frames: the renderer is off (--render false)";
     return "";
   }
+  std::string publisher_error;
+  frames_->publisher = transport::make_publisher_bus(options_.transport, &publisher_error);
+  if (!publisher_error.empty()) log_warn("frames go out on the main bus: " + publisher_error);
   frames_->service = std::make_unique<FrameService>(*track_);
   frames_->start_error = frames_->service->start();
   if (!frames_->start_error.empty()) {
@@ -75,13 +82,17 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
     publish(frame_error(r, "frame_request_t: " + e));
     return;
   }
-  loop_->post([this, r, params, publish](SimLoop& loop) {
+  auto publish_frame = [this, publish](const tunesim::frame_t& f) {
+    if (!frames_->publisher) return publish(f);
+    if (auto e = transport::publish_message(*frames_->publisher, channel("FRAME"), f); !e.empty()) log_warn(e);
+  };
+  loop_->post([this, r, params, publish_frame](SimLoop& loop) {
     FrameOverlay overlay;
     overlay.paused = loop.paused();
     overlay.replaying = replay_mode_on_sim_thread() == 2;
-    frames_->service->request(loop.world(), overlay, params, [r, publish](FrameResult result) {
+    frames_->service->request(loop.world(), overlay, params, [r, publish_frame](FrameResult result) {
       if (!result.ok) {
-        publish(frame_error(r, result.error.empty() ? "frames: render failed" : result.error));
+        publish_frame(frame_error(r, result.error.empty() ? "frames: render failed" : result.error));
         return;
       }
       tunesim::frame_t f;
@@ -96,7 +107,7 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
       f.data = std::move(result.bytes);
       f.size = static_cast<int32_t>(f.data.size());
       f.crc32 = static_cast<int64_t>(::crc32(0L, f.data.data(), static_cast<uInt>(f.data.size())));
-      publish(f);
+      publish_frame(f);
     });
   });
 }

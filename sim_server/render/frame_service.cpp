@@ -1,5 +1,6 @@
 #include "sim_server/render/frame_service.hpp"
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -82,6 +83,7 @@ void FrameService::Impl::hand_to_encoder(Encoding e) {
 }
 
 void FrameService::Impl::run_encoder() {
+  pthread_setname_np(pthread_self(), "tunesim-png");  // for top -H and benchmarks
   lower_this_thread(options);
   for (;;) {
     Encoding e;
@@ -99,6 +101,7 @@ void FrameService::Impl::run_encoder() {
 }
 
 void FrameService::Impl::run(std::promise<std::string> ready) {
+  pthread_setname_np(pthread_self(), "tunesim-render");
   // Per-thread on Linux; threads created from here on (llvmpipe's) inherit it. Best effort.
   lower_this_thread(options);
   Renderer renderer(options.renderer);
