@@ -31,6 +31,7 @@
 #include "msgs/channels.hpp"
 #include "sim_server/render/png_codec.hpp"
 #include "bench/bench_key.hpp"
+#include "bench/proc_threads.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
 
@@ -88,6 +89,9 @@ int main(int argc, char** argv) {
                  "authentication key (default: a fresh one for the spawned server; with --no-spawn the user's key)");
   app.add_option("--server-arg", server_args, "extra argument for the server (repeatable)");
   app.add_flag("--json", json, "print the figures as JSON");
+  bool own_session = true;
+  app.add_flag("!--same-session", own_session,
+               "start the server in this bench's session (shares the scheduler's per-session group with it)");
   CLI11_PARSE(app, argc, argv);
 
   pid_t child = -1;
@@ -99,6 +103,9 @@ int main(int argc, char** argv) {
     for (auto& a : server_args) args.push_back(a);
     child = fork();
     if (child == 0) {
+      // Its own session, as a daemon runs (tunesim-server --daemon does the same): the scheduler
+      // groups CPU time per session (autogroup), and this bench's PNG decoding is not the daemon's.
+      if (own_session) setsid();
       if (FILE* log = std::fopen("/tmp/tunesim-render-e2e-bench-server.log", "w")) dup2(fileno(log), STDERR_FILENO);
       std::vector<char*> v;
       for (auto& a : args) v.push_back(a.data());
@@ -193,6 +200,14 @@ int main(int argc, char** argv) {
       rtf += in.statuses[i].real_time_factor;
     }
     j["status_samples"] = n;
+    // Run-wide share of ticks later than 0.5 ms, as for the stream below: what the machine's
+    // own load costs with no frames.
+    const size_t last = in.statuses.size() - 1;
+    const int64_t samples = n > 1 ? in.statuses[last].tick_lateness_samples - in.statuses[from].tick_lateness_samples : 0;
+    j["tick_lateness_run_fraction_over_0_5ms"] =
+        samples > 0 ? static_cast<double>(in.statuses[last].tick_lateness_over_0_5ms -
+                                          in.statuses[from].tick_lateness_over_0_5ms) / samples
+                    : 0.0;
     j["tick_lateness_p50_ms_worst"] = p50;
     j["tick_lateness_p99_ms_worst"] = p99;
     j["tick_lateness_max_ms"] = mx;
@@ -240,6 +255,7 @@ int main(int argc, char** argv) {
       status_from = in.statuses.size();
     }
     const auto t0 = Clock::now();
+    const auto threads_before = child > 0 ? tunesim::bench::sample_threads(child) : std::map<int, tunesim::bench::ThreadSample>{};
     int sent_count = 0;
     auto send = [&] {
       if (fps > 0) std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
@@ -293,6 +309,16 @@ int main(int argc, char** argv) {
       send();
     }
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    nlohmann::json threads = nlohmann::json::array();
+    if (child > 0)
+      for (const auto& t : tunesim::bench::thread_rates(threads_before, tunesim::bench::sample_threads(child), wall_s))
+        threads.push_back({{"tid", t.tid},
+                           {"name", t.name},
+                           {"policy", tunesim::bench::policy_name(t.policy)},
+                           {"cpu_ms_per_s", t.cpu_ms_per_s},
+                           {"runqueue_wait_ms_per_s", t.wait_ms_per_s},
+                           {"voluntary_switches_per_s", t.voluntary_per_s},
+                           {"involuntary_switches_per_s", t.involuntary_per_s}});
     // Let the in-flight requests drain so they do not leak into the next size.
     std::this_thread::sleep_for(300ms);
     std::vector<tunesim::status_t> during;
@@ -329,6 +355,7 @@ int main(int argc, char** argv) {
                                                           during.front().tick_lateness_over_0_5ms) / samples : 0;
     r["tick_lateness_run_fraction_over_0_5ms"] = late;
     r["tick_lateness_run_p99_below_0_5ms"] = samples > 0 && late < 0.01;
+    r["server_threads"] = threads;  // per thread of the spawned server while streaming (/proc)
     out["results"].push_back(r);
   }
   bus->stop();
@@ -340,10 +367,12 @@ int main(int argc, char** argv) {
     if (fps > 0) std::printf(", at most %g fps asked", fps);
     std::printf("\n");
     if (out.contains("idle"))
-      std::printf("no frames (baseline): tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms\n",
+      std::printf("no frames (baseline): tick lateness (worst 1 s window) p50 %.3f p99 %.3f max %.3f ms; ticks later "
+                  "than 0.5 ms %.3f%%\n",
                   out["idle"]["tick_lateness_p50_ms_worst"].get<double>(),
                   out["idle"]["tick_lateness_p99_ms_worst"].get<double>(),
-                  out["idle"]["tick_lateness_max_ms"].get<double>());
+                  out["idle"]["tick_lateness_max_ms"].get<double>(),
+                  100 * out["idle"]["tick_lateness_run_fraction_over_0_5ms"].get<double>());
     for (const auto& r : out["results"])
       std::printf(
           "%-10s %6.1f fps  latency p50 %6.2f ms p99 %6.2f ms  server render p50 %6.2f ms  lost %d err %d corrupt %d | "
@@ -355,6 +384,14 @@ int main(int argc, char** argv) {
           r["tick_lateness_p99_ms_worst"].get<double>(), r["tick_lateness_max_ms"].get<double>(),
           r["real_time_factor_mean"].get<double>(), 100 * r["tick_lateness_run_fraction_over_0_5ms"].get<double>(),
           r["tick_lateness_run_p99_below_0_5ms"].get<bool>() ? "<" : ">=");
+    for (const auto& r : out["results"])
+      for (const auto& t : r["server_threads"])
+        if (t["cpu_ms_per_s"].get<double>() >= 0.5 || t["runqueue_wait_ms_per_s"].get<double>() >= 0.5)
+          std::printf("  server thread %-16s %-5s cpu %7.1f ms/s  run-queue wait %6.1f ms/s  switches %7.0f/s voluntary "
+                      "%6.0f/s involuntary\n",
+                      t["name"].get<std::string>().c_str(), t["policy"].get<std::string>().c_str(),
+                      t["cpu_ms_per_s"].get<double>(), t["runqueue_wait_ms_per_s"].get<double>(),
+                      t["voluntary_switches_per_s"].get<double>(), t["involuntary_switches_per_s"].get<double>());
   }
   return 0;
 }
