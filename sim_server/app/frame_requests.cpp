@@ -10,14 +10,14 @@
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/app/server.hpp"
 #include "sim_server/render/frame_service.hpp"
-#include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "sim_server/transport/lcm_publisher.hpp"
 
 namespace tunesim::app {
 
 struct FrameBridge {
   std::unique_ptr<FrameService> service;
-  // Rendered frames leave through their own LCM instance (bus_factory.hpp: make_publisher_bus),
+  // Rendered frames leave through their own LCM instance (transport/lcm_publisher.hpp),
   // so the render threads never hold the transmit lock that the sim thread's STATE needs.
   std::unique_ptr<transport::Bus> publisher;
   std::string start_error;  // non-empty: frames are unavailable, requests get this error

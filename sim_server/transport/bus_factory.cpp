@@ -39,16 +39,4 @@ std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
   return nullptr;
 }
 
-std::unique_ptr<Bus> make_publisher_bus(const TransportOptions& o, std::string* error) {
-  std::string err = validate_transport_options(o);
-  if (err.empty() && o.transport != "lcm") return nullptr;
-  if (err.empty()) {
-    std::unique_ptr<Bus> bus = std::make_unique<LcmBus>(o.lcm_url, &err, o.allow_remote, /*receive=*/false);
-    if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
-    if (err.empty()) return bus;
-  }
-  if (error) *error = err;
-  return nullptr;
-}
-
 }  // namespace tunesim::transport

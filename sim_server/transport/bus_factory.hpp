@@ -25,11 +25,4 @@ std::string validate_transport_options(const TransportOptions& o);
 // nullptr with *error set when the options are invalid or the bus cannot be created.
 std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error);
 
-// A second bus on the same LCM URL that only publishes (signed like make_bus's), for large
-// messages sent from low-priority threads: LCM holds one transmit lock per instance while it
-// sends every fragment of a message, so a frame published on the main bus by a thread that gets
-// no CPU would hold back the sim thread's next STATE. It never receives, so it adds no socket
-// that gets a copy of the group's traffic. For DDS (per-writer locks): nullptr, no error.
-std::unique_ptr<Bus> make_publisher_bus(const TransportOptions& o, std::string* error);
-
 }  // namespace tunesim::transport

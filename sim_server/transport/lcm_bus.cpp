@@ -99,14 +99,13 @@ int open_receive_socket_as_batch(lcm_t* lcm) {
 }
 }  // namespace
 
-LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote, bool receive)
-    : url_(url.empty() ? default_lcm_url() : url), receive_(receive) {
+LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote)
+    : url_(url.empty() ? default_lcm_url() : url) {
   lcm_ = lcm_create(url_.c_str());
   if (lcm_ == nullptr) {
     if (error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
     return;
   }
-  if (!receive_) return;
   // The udpm provider opens its receive socket on first use: make it exist now (its thread a
   // batch thread), then filter it.
   const bool opened = open_receive_socket_as_batch(lcm_) >= 0;
@@ -147,7 +146,7 @@ SubscriptionId LcmBus::subscribe(const std::string& channel, Handler handler) {
 }
 
 SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler handler) {
-  if (!lcm_ || !receive_) return -1;
+  if (!lcm_) return -1;
   try {
     std::regex check(pattern);
   } catch (const std::regex_error&) {
@@ -192,7 +191,7 @@ void LcmBus::set_queue_capacity(SubscriptionId id, int messages) {
 
 std::string LcmBus::start() {
   if (!lcm_) return "lcm: not connected";
-  if (thread_.joinable() || !receive_) return "";
+  if (thread_.joinable()) return "";
   stop_ = false;
   thread_ = std::thread([this] { run(); });
   return "";

@@ -26,9 +26,7 @@ class LcmBus final : public Bus {
  public:
   // Empty *error on success; the bus is unusable otherwise. Unless allow_remote, a udpm URL
   // receives only datagrams whose source is an address of this host (lcm_source_filter.hpp).
-  // A publish-only bus (receive = false) never opens a receive socket, so it gets no copy of
-  // the group's traffic; subscribe() refuses (-1) and start() runs no thread.
-  LcmBus(const std::string& url, std::string* error, bool allow_remote = false, bool receive = true);
+  LcmBus(const std::string& url, std::string* error, bool allow_remote = false);
   ~LcmBus() override;
   std::string publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
@@ -47,7 +45,6 @@ class LcmBus final : public Bus {
 
   std::string url_;
   lcm_t* lcm_ = nullptr;
-  bool receive_ = true;
   std::mutex mutex_;
   std::map<SubscriptionId, std::unique_ptr<Subscription>> subs_;  // kept until destruction
   SubscriptionId next_id_ = 1;

@@ -21,6 +21,7 @@
 
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
+#include "sim_server/transport/lcm_publisher.hpp"
 
 namespace tunesim::transport {
 namespace {

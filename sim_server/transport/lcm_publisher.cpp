@@ -1,0 +1,43 @@
+#include "sim_server/transport/lcm_publisher.hpp"
+
+#include <lcm/lcm.h>
+
+#include <climits>
+
+#include "sim_server/transport/lcm_bus.hpp"
+#include "sim_server/transport/signing_bus.hpp"
+
+namespace tunesim::transport {
+
+LcmPublisher::LcmPublisher(const std::string& url, std::string* error) : url_(url.empty() ? default_lcm_url() : url) {
+  // lcm_create opens only the send socket; the udpm receive socket waits for a subscription.
+  lcm_ = lcm_create(url_.c_str());
+  if (!lcm_ && error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
+}
+
+LcmPublisher::~LcmPublisher() {
+  if (lcm_) lcm_destroy(lcm_);
+}
+
+std::string LcmPublisher::publish(std::string_view channel, const void* data, size_t size) {
+  if (!lcm_) return "lcm: not connected";
+  const std::string ch(channel);
+  if (size > static_cast<size_t>(INT32_MAX)) return "lcm: message too large";
+  if (lcm_publish(lcm_, ch.c_str(), data, static_cast<unsigned int>(size)) != 0)
+    return "lcm: publish on '" + ch + "' failed";
+  return "";
+}
+
+std::unique_ptr<Bus> make_publisher_bus(const TransportOptions& o, std::string* error) {
+  std::string err = validate_transport_options(o);
+  if (err.empty() && o.transport != "lcm") return nullptr;
+  if (err.empty()) {
+    std::unique_ptr<Bus> bus = std::make_unique<LcmPublisher>(o.lcm_url, &err);
+    if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
+    if (err.empty()) return bus;
+  }
+  if (error) *error = err;
+  return nullptr;
+}
+
+}  // namespace tunesim::transport
