@@ -58,3 +58,24 @@ def test_crc_sees_a_different_input():
     comps_a, comps_b = a.component_crcs(), b.component_crcs()
     assert set(comps_a) >= {"chassis", "wheels", "input"}
     assert comps_a["input"] != comps_b["input"]
+
+
+def test_a_snapshot_pickles_and_rebuilds_with_the_same_crcs():
+    import pickle
+
+    sim = tunesim.Sim("gym")
+    drive(sim, 500, seed=5)
+    snap = sim.snapshot()
+    back = pickle.loads(pickle.dumps(snap))
+    assert (back.tick, back.crc, back.component_crcs, back.data) == (snap.tick, snap.crc, snap.component_crcs, snap.data)
+    other = tunesim.Sim("gym")
+    other.restore(back)
+    assert other.crc() == snap.crc
+    # The CRCs are recomputed from the images: a flipped byte shows.
+    data = bytearray(snap.data)
+    data[len(data) // 2] ^= 1
+    assert tunesim.Snapshot(snap.tick, bytes(data), snap.offsets).crc != snap.crc
+    import pytest
+
+    with pytest.raises(ValueError, match="snapshot offsets"):
+        tunesim.Snapshot(snap.tick, snap.data, snap.offsets[:-1])

@@ -16,6 +16,7 @@
 #include "sim_core.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/config/tuning_json.hpp"
+#include "sim_server/replay/world_processors.hpp"
 #include "sim_server/study/metric_names.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
 
@@ -106,6 +107,39 @@ std::string tuning_report_json(const ResolvedTuning& t) {
 
 nb::bytes to_bytes(const std::vector<uint8_t>& v) { return nb::bytes(reinterpret_cast<const char*>(v.data()), v.size()); }
 
+const SnapshotRegistry& world_registry() {
+  static const SnapshotRegistry registry = [] {
+    SnapshotRegistry r;
+    register_world_processors(r);
+    return r;
+  }();
+  return registry;
+}
+
+// A snapshot from its parts (pickle, files): the images must fit the registry; CRCs are recomputed.
+Snapshot snapshot_from(uint64_t tick, nb::bytes data, const std::vector<uint32_t>& offsets) {
+  const SnapshotRegistry& reg = world_registry();
+  if (offsets.size() != reg.size() + 1) {
+    throw std::invalid_argument("snapshot offsets: " + std::to_string(offsets.size()) + " given, must be " +
+                                std::to_string(reg.size() + 1) + " (one per component + 1)");
+  }
+  if (offsets.front() != 0 || offsets.back() != data.size())
+    throw std::invalid_argument("snapshot offsets must start at 0 and end at the data size " + std::to_string(data.size()));
+  for (size_t i = 0; i < reg.size(); ++i) {
+    if (offsets[i + 1] - offsets[i] != reg.at(i).byte_size() || offsets[i + 1] < offsets[i])
+      throw std::invalid_argument("snapshot component " + reg.at(i).name() + ": image of " +
+                                  std::to_string(offsets[i + 1] - offsets[i]) + " bytes, must be " +
+                                  std::to_string(reg.at(i).byte_size()));
+  }
+  Snapshot s;
+  s.tick = tick;
+  const auto* p = static_cast<const uint8_t*>(static_cast<const void*>(data.c_str()));
+  s.bytes.assign(p, p + data.size());
+  s.offsets = offsets;
+  compute_crcs(reg, s);
+  return s;
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -151,6 +185,13 @@ NB_MODULE(_core, m) {
         "Runs (manoeuvre, tuning file, assignments, dt_s, force) jobs; one dict per job, with 'error' when it failed.");
 
   nb::class_<Snapshot>(m, "Snapshot", "Every world component's image at one tick, with CRC-32s (the replay module's).")
+      .def("__init__", [](Snapshot* self, uint64_t tick, nb::bytes data, const std::vector<uint32_t>& offsets) {
+        new (self) Snapshot(snapshot_from(tick, data, offsets));
+      }, "tick"_a, "data"_a, "offsets"_a, "A snapshot from tick, data and offsets (as a Snapshot gives them); the CRCs are recomputed.")
+      .def("__getstate__", [](const Snapshot& s) { return std::make_tuple(s.tick, to_bytes(s.bytes), s.offsets); })
+      .def("__setstate__", [](Snapshot& self, const std::tuple<uint64_t, nb::bytes, std::vector<uint32_t>>& state) {
+        new (&self) Snapshot(snapshot_from(std::get<0>(state), std::get<1>(state), std::get<2>(state)));
+      })
       .def_ro("tick", &Snapshot::tick)
       .def_prop_ro("crc", [](const Snapshot& s) { return s.crc.whole; }, "CRC-32 of the component CRCs (the daemon's snapshot CRC)")
       .def_prop_ro("component_crcs", [](const Snapshot& s) { return s.crc.components; })

@@ -49,9 +49,13 @@ class Sim:
                   steer: Optional[float] = None, handbrake: Optional[float] = None) -> None:
         """Held from the next tick on; a value left out keeps its current one. Ranges as INPUT:
         throttle, brake, handbrake [0, 1], steer [-1, 1] (positive steers left)."""
-        held = self._core.held_inputs()
-        given = (throttle, brake, steer, handbrake)
-        self._core.set_input(*(float(g) if g is not None else h for g, h in zip(given, held)))
+        if throttle is None or brake is None or steer is None or handbrake is None:
+            held = self._core.held_inputs()
+            throttle = held[0] if throttle is None else throttle
+            brake = held[1] if brake is None else brake
+            steer = held[2] if steer is None else steer
+            handbrake = held[3] if handbrake is None else handbrake
+        self._core.set_input(float(throttle), float(brake), float(steer), float(handbrake))
 
     @property
     def inputs(self) -> dict[str, float]:
