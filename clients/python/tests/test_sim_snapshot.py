@@ -79,3 +79,17 @@ def test_a_snapshot_pickles_and_rebuilds_with_the_same_crcs():
 
     with pytest.raises(ValueError, match="snapshot offsets"):
         tunesim.Snapshot(snap.tick, snap.data, snap.offsets[:-1])
+
+
+def test_crcs_are_zlib_crc32_of_the_images():
+    # sim_server/replay/snapshot.hpp: one CRC-32 (zlib's) per component image, and the whole
+    # snapshot's CRC is the CRC-32 of the component CRCs as little-endian uint32s.
+    import struct
+    import zlib
+
+    sim = tunesim.Sim("gym")
+    drive(sim, 500, seed=6)
+    snap = sim.snapshot()
+    images = [snap.data[a:b] for a, b in zip(snap.offsets, snap.offsets[1:])]
+    assert [zlib.crc32(i) for i in images] == snap.component_crcs
+    assert zlib.crc32(struct.pack(f"<{len(images)}I", *snap.component_crcs)) == snap.crc
