@@ -126,3 +126,11 @@ def test_bad_manoeuvre_and_rate():
         tunesim.evaluate("nosuch")
     with pytest.raises(ValueError, match=r"telemetry_rate_hz = 0 is not allowed"):
         tunesim.evaluate("bump", telemetry_rate_hz=0)
+
+
+def test_file_errors_name_the_file_once():
+    with pytest.raises(ValueError) as e:
+        tunesim.Sim("gym", "nosuch.toml")
+    assert str(e.value).count("nosuch.toml") == 1 and "cannot open" in str(e.value)
+    with pytest.raises(ValueError, match=r"^.*soft\.toml: suspension\.damping_factor = 2 is not allowed"):
+        tunesim.evaluate("bump", SOFT, suspension__damping_factor=2)

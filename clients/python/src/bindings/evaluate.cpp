@@ -65,7 +65,7 @@ EvalResult evaluate_one(const EvalJob& job, SetupCache& setups, double rate_hz) 
   out.manoeuvre = setup.manoeuvre.name;
   const ResolvedTuning tuning = resolve_tuning(job.tuning);
   if (!tuning.error.empty()) {
-    out.error = (job.tuning.file.empty() ? std::string("tuning") : job.tuning.file) + ": " + tuning.error;
+    out.error = tuning.error;
     return out;
   }
   const PhysicsParams& physics = tuning.solved.physics;

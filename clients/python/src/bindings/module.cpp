@@ -156,7 +156,7 @@ NB_MODULE(_core, m) {
 
   m.def("tuning_report", [](const std::string& file, const Assignments& assignments, double dt_s, bool force) {
     const ResolvedTuning t = resolve_tuning(make_spec(file, assignments, dt_s, force));
-    if (!t.error.empty()) throw std::invalid_argument((file.empty() ? std::string("tuning") : file) + ": " + t.error);
+    if (!t.error.empty()) throw std::invalid_argument(t.error);
     return tuning_report_json(t);
   }, "file"_a, "assignments"_a, "dt_s"_a, "force"_a, "The solver's report (JSON text) of a tuning; ValueError names key, value and range.");
   m.def("tuning_toml", [](const std::string& file, const Assignments& assignments) {

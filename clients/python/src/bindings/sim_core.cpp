@@ -93,18 +93,16 @@ Track load_track(const std::string& path) {
   return std::move(std::get<Track>(t));
 }
 
-const PhysicsParams& solved_or_throw(const ResolvedTuning& t, const std::string& origin) {
-  if (!t.error.empty()) throw std::invalid_argument(origin + ": " + t.error);
+const PhysicsParams& solved_or_throw(const ResolvedTuning& t) {
+  if (!t.error.empty()) throw std::invalid_argument(t.error);
   return t.solved.physics;
 }
-
-std::string origin(const TuningSpec& spec) { return spec.file.empty() ? "tuning" : spec.file; }
 
 }  // namespace
 
 SimCore::SimCore(const std::string& track_path, const TuningSpec& tuning)
     : track_(load_track(track_path)), tuning_(resolve_tuning(tuning)) {
-  world_ = make_world(track_, solved_or_throw(tuning_, origin(tuning)));
+  world_ = make_world(track_, solved_or_throw(tuning_));
   pending_.values = world_.input;
   register_world_processors(registry_);
 }
@@ -129,7 +127,7 @@ void SimCore::queue_event(InputEvent event) {
 
 void SimCore::retune(const TuningSpec& spec) {
   ResolvedTuning next = resolve_tuning(spec);
-  pending_.tuning = solved_or_throw(next, origin(spec));
+  pending_.tuning = solved_or_throw(next);
   tuning_ = std::move(next);
 }
 

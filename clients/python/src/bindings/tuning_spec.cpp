@@ -25,18 +25,22 @@ ResolvedTuning resolve_tuning(const TuningSpec& spec) {
     }
     out.designer = std::get<DesignerParams>(r);
   }
+  // The file loader's messages name the file already; the rest are prefixed with their origin.
+  const std::string origin = (spec.file.empty() ? std::string("tuning") : spec.file) + ": ";
   for (const auto& [key, value] : spec.assignments)
     if (const std::string e = set_parameter(out.designer, key, value); !e.empty()) append(out.error, e);
-  if (!out.error.empty()) return out;
-  if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
-    for (const auto& e : dt_errors) append(out.error, e.message);
-    return out;
+  if (out.error.empty()) {
+    if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
+      for (const auto& e : dt_errors) append(out.error, e.message);
+    } else {
+      out.solved = solve(out.designer, spec.dt_s, spec.force);
+      if (!out.solved.ok) {
+        for (const auto& e : out.solved.errors) append(out.error, e.message);
+        if (out.error.empty()) out.error = "tuning rejected by the solver";
+      }
+    }
   }
-  out.solved = solve(out.designer, spec.dt_s, spec.force);
-  if (!out.solved.ok) {
-    for (const auto& e : out.solved.errors) append(out.error, e.message);
-    if (out.error.empty()) out.error = "tuning rejected by the solver";
-  }
+  if (!out.error.empty()) out.error = origin + out.error;
   return out;
 }
 

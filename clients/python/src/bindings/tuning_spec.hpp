@@ -20,7 +20,7 @@ struct TuningSpec {
 };
 
 struct ResolvedTuning {
-  std::string error;      // empty on success
+  std::string error;      // empty on success; names the file (or "tuning"), key, value and range
   DesignerParams designer;
   SolveResult solved;     // ok when error is empty
 };
