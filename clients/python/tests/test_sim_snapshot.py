@@ -7,6 +7,8 @@ import numpy as np
 
 import tunesim
 
+from conftest import REPO
+
 
 def drive(sim: tunesim.Sim, ticks: int, seed: int) -> list[int]:
     """Varying inputs (seeded), a CRC every 250 ticks."""
@@ -93,3 +95,26 @@ def test_crcs_are_zlib_crc32_of_the_images():
     images = [snap.data[a:b] for a, b in zip(snap.offsets, snap.offsets[1:])]
     assert [zlib.crc32(i) for i in images] == snap.component_crcs
     assert zlib.crc32(struct.pack(f"<{len(images)}I", *snap.component_crcs)) == snap.crc
+
+
+def golden_crcs(tick: int) -> list[int]:
+    """A 'crc TICK WHOLE COMPONENTS...' line of the golden determinism pin, which the C++ probe's
+    SimLoop + ReplaySystem recorded (tests/determinism/determinism_probe.cpp)."""
+    for line in (REPO / "tests" / "golden" / "gym_drive.golden").read_text().splitlines():
+        fields = line.split()
+        if fields[:2] == ["crc", str(tick)]:
+            return [int(f, 16) for f in fields[2:]]
+    raise AssertionError(f"no crc line for tick {tick} in the golden pin")
+
+
+def test_crcs_equal_the_daemons_replay_recording():
+    # Tick 0 of the golden drive: the gym track, default tuning, nothing applied yet.
+    sim = tunesim.Sim("gym")
+    assert [sim.crc(), *sim.snapshot().component_crcs] == golden_crcs(0)
+    # At 30 s the drive retunes (damping factor 0.7, friction 0.95): from then on the recorded
+    # 'tuning' component is that tuning's physics, whatever the car does.
+    retuned = tunesim.Sim("gym", suspension__damping_factor=0.7, tyre__friction_coefficient=0.95)
+    names = list(retuned.component_crcs())
+    at_31000 = golden_crcs(31000)[1:]
+    assert retuned.component_crcs()["tuning"] == at_31000[names.index("tuning")]
+    assert sim.component_crcs()["tuning"] != at_31000[names.index("tuning")]
