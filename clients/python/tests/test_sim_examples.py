@@ -5,6 +5,10 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
+import tunesim
+
 from conftest import REPO
 
 
@@ -16,9 +20,16 @@ def run_example(*args: str) -> str:
 
 def test_sit_height():
     out = run_example("examples/sit_height.py", "--wheel-mass-kg", "18")
-    lines = [l for l in out.splitlines() if l.strip().endswith("mm") and " kg " in l]
-    assert len(lines) == 2, out
-    assert lines[0].split()[0] == "10.0" and lines[1].split()[0] == "18.0"
+    rows = [l.split() for l in out.splitlines() if " kg " in l]
+    assert [r[0] for r in rows] == ["10.0", "18.0"], out
+    heights_mm = [float(r[2]) for r in rows]
+    # The springs carry the body (their rest point does not depend on the wheels); each tyre
+    # carries its wheel too, so 8 kg more per wheel sinks the car by 8 g / k_tyre
+    # = 8 * 9.81 / 200000 N/m = 0.392 mm.
+    k_tyre = tunesim.parameter("tyre.contact_stiffness_n_per_m")["default"]
+    expected_mm = 8 * 9.81 / k_tyre * 1000
+    assert heights_mm[0] - heights_mm[1] == pytest.approx(expected_mm, rel=0.1)
+    assert [float(r[4]) for r in rows] == [300.0, 300.0]  # strut length = grounded_length_m
 
 
 def test_compare_bump(tmp_path):
