@@ -1,7 +1,7 @@
 """Two tunings over the 10 cm bump at 20 m/s, side by side: metrics with the difference, and the
 suspension compression of the front-left wheel over time (PNG with --plot, needs matplotlib).
 
-    python examples/compare_bump.py data/tunings/default.toml data/tunings/soft.toml --plot bump.png
+    python clients/python/examples/compare_bump.py data/tunings/default.toml data/tunings/soft.toml --plot bump.png
 """
 
 import argparse
