@@ -3,7 +3,7 @@
 # the aarch64 cross compiler, qemu-user, and the arm64 libraries the determinism probe links.
 # A no-op when all are present; apt-get update runs only when something is missing.
 set -euo pipefail
-packages=(g++-aarch64-linux-gnu qemu-user libsleef-dev:arm64 libtomlplusplus-dev:arm64)
+packages=(g++-aarch64-linux-gnu qemu-user libsleef-dev:arm64 libtomlplusplus-dev:arm64 zlib1g-dev:arm64)
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO=sudo
 if ! dpkg --print-foreign-architectures | grep -qx arm64; then

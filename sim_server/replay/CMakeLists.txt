@@ -5,7 +5,7 @@ file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(tunesim_replay STATIC ${_srcs})
 target_include_directories(tunesim_replay PUBLIC ${CMAKE_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tunesim_replay PUBLIC tunesim_core)
+target_link_libraries(tunesim_replay PUBLIC tunesim_core ZLIB::ZLIB)
 
 # tunesim-replay: offline verify / info of replay files (links the track loader).
 add_executable(tunesim-replay ${CMAKE_CURRENT_SOURCE_DIR}/tool/main.cpp)

@@ -1,7 +1,8 @@
 #include "sim_server/replay/recording.hpp"
 
+#include <zlib.h>
+
 #include "sim_server/replay/build_fingerprint.hpp"
-#include "sim_server/replay/crc32.hpp"
 
 namespace tunesim {
 
@@ -40,7 +41,7 @@ std::vector<ComponentInfo> component_table(const SnapshotRegistry& registry) {
     std::string joined;
     for (const auto& n : p.field_names()) joined += n + "\n";
     t.push_back(ComponentInfo{p.name(), static_cast<uint32_t>(p.byte_size()),
-                              crc32({reinterpret_cast<const uint8_t*>(joined.data()), joined.size()})});
+                              static_cast<uint32_t>(::crc32_z(0, reinterpret_cast<const Bytef*>(joined.data()), joined.size()))});
   }
   return t;
 }

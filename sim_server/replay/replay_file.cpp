@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -10,7 +11,6 @@
 #include <fstream>
 
 #include "sim_server/replay/byte_io.hpp"
-#include "sim_server/replay/crc32.hpp"
 #include "sim_server/replay/tick_codec.hpp"
 
 namespace tunesim {
@@ -70,7 +70,7 @@ void append_chunk(uint32_t type, const std::vector<uint8_t>& payload, std::vecto
   w.put<uint32_t>(type);
   w.put<uint32_t>(uint32_t(payload.size()));
   w.bytes(payload.data(), payload.size());
-  w.put<uint32_t>(crc32({out.data() + start, out.size() - start}));
+  w.put<uint32_t>(static_cast<uint32_t>(::crc32_z(0, out.data() + start, out.size() - start)));
 }
 
 void append_file_start(std::vector<uint8_t>& out) {
@@ -303,7 +303,7 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
     }
     uint32_t stored_crc;
     std::memcpy(&stored_crc, bytes.data() + off + 8 + len, 4);
-    const uint32_t crc = crc32({bytes.data() + off, size_t(len) + 8});
+    const uint32_t crc = static_cast<uint32_t>(::crc32_z(0, bytes.data() + off, size_t(len) + 8));
     if (crc != stored_crc) {
       char buf[128];
       std::snprintf(buf, sizeof buf, "offset %zu: chunk %s (%u bytes) CRC mismatch: stored %08x, computed %08x", off,

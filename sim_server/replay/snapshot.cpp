@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "sim_server/replay/crc32.hpp"
+#include <zlib.h>
 
 namespace tunesim {
 
@@ -10,7 +10,7 @@ uint32_t whole_crc(std::span<const uint32_t> crcs) {
   uint32_t c = 0;
   for (uint32_t v : crcs) {
     const uint8_t le[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
-    c = crc32_update(c, le, 4);
+    c = static_cast<uint32_t>(::crc32_z(c, le, 4));
   }
   return c;
 }
@@ -18,7 +18,7 @@ uint32_t whole_crc(std::span<const uint32_t> crcs) {
 void compute_crcs(const SnapshotRegistry& registry, Snapshot& s) {
   s.crc.tick = s.tick;
   s.crc.components.resize(registry.size());
-  for (size_t i = 0; i < registry.size(); ++i) s.crc.components[i] = crc32(s.image(i));
+  for (size_t i = 0; i < registry.size(); ++i) s.crc.components[i] = static_cast<uint32_t>(::crc32_z(0, s.image(i).data(), s.image(i).size()));
   s.crc.whole = whole_crc(s.crc.components);
 }
 
@@ -47,7 +47,7 @@ void take_snapshot(const SnapshotRegistry& registry, const World& world, Snapsho
     uint8_t* at = out.bytes.data() + out.offsets[i];
     if (std::memcmp(at, image.data(), image.size()) == 0) continue;
     std::memcpy(at, image.data(), image.size());
-    out.crc.components[i] = crc32(image);
+    out.crc.components[i] = static_cast<uint32_t>(::crc32_z(0, image.data(), image.size()));
   }
   out.tick = out.crc.tick = world.tick;
   out.crc.whole = whole_crc(out.crc.components);

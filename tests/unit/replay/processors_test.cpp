@@ -3,7 +3,6 @@
 #include <cstring>
 
 #include "replay_test_support.hpp"
-#include "sim_server/replay/crc32.hpp"
 #include "sim_server/replay/desync.hpp"
 
 namespace tunesim::test {
@@ -23,17 +22,6 @@ World driven_world(uint64_t ticks) {
     step_world(w, env.track, in, report);
   }
   return w;
-}
-
-TEST(Crc32, KnownValues) {
-  const char* s = "123456789";
-  EXPECT_EQ(crc32({reinterpret_cast<const uint8_t*>(s), 9}), 0xCBF43926u);
-  EXPECT_EQ(crc32({}), 0u);
-  // Incremental == one shot, across the 8-byte fast path boundary.
-  std::vector<uint8_t> data(1000);
-  for (size_t i = 0; i < data.size(); ++i) data[i] = uint8_t(i * 7 + 3);
-  const uint32_t whole = crc32(data);
-  EXPECT_EQ(crc32_update(crc32_update(0, data.data(), 333), data.data() + 333, 667), whole);
 }
 
 TEST(Processors, RegistryHasEveryWorldComponent) {

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <chrono>
 #include <cstring>
@@ -11,7 +12,6 @@
 #include <thread>
 
 #include "replay_test_support.hpp"
-#include "sim_server/replay/crc32.hpp"
 #include "sim_server/replay/replay_engine.hpp"
 #include "sim_server/replay/replay_file.hpp"
 
@@ -223,7 +223,7 @@ void fix_chunk_crcs(std::vector<uint8_t>& b) {
     uint32_t len;
     std::memcpy(&len, b.data() + off + 4, 4);
     if (off + 12 + uint64_t(len) > b.size()) break;
-    const uint32_t crc = crc32({b.data() + off, size_t(len) + 8});
+    const uint32_t crc = static_cast<uint32_t>(::crc32_z(0, b.data() + off, size_t(len) + 8));
     std::memcpy(b.data() + off + 8 + len, &crc, 4);
     off += 12 + len;
   }
