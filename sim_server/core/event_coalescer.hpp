@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/physics/car_state.hpp"
 
 namespace tunesim {

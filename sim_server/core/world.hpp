@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "sim_server/core/event_coalescer.hpp"
-#include "sim_server/core/input.hpp"
+#include "sim_server/physics/input.hpp"
 #include "sim_server/physics/car_state.hpp"
 
 namespace tunesim {

@@ -1,7 +1,7 @@
 #pragma once
 // The gameplay/physics system of the pipeline: one tick of the world from its inputs.
 // Deterministic: depends only on the world, the track and the tick inputs.
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/core/world.hpp"
 #include "sim_server/physics/track.hpp"
 

@@ -2,7 +2,7 @@
 // A path-following driver: pure pursuit on the track's centre line with a curvature-based
 // target speed profile. Turns the car's observed state into inputs, so a lap completes under
 // any valid tuning. Deterministic (no hidden state but the lap progress it tracks).
-#include "sim_server/core/input.hpp"
+#include "sim_server/physics/input.hpp"
 #include "sim_server/core/math.hpp"
 #include "sim_server/physics/car_state.hpp"
 #include "sim_server/physics/track.hpp"

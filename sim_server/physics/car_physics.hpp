@@ -26,8 +26,8 @@
 // about axes other than the axle and the gyroscopic terms of spin are not modelled.
 #include <cstdint>
 
-#include "sim_server/core/input.hpp"
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/input.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/physics/car_params.hpp"
 #include "sim_server/physics/car_state.hpp"
 #include "sim_server/physics/drivetrain.hpp"

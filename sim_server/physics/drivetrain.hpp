@@ -14,8 +14,8 @@
 //   tread damper (z <= 1) the spin's damping stays inside the RK4 margin (clamp_limits.hpp).
 #include <array>
 
-#include "sim_server/core/input.hpp"
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/input.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/physics/car_params.hpp"
 #include "sim_server/physics/car_state.hpp"
 

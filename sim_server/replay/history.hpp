@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/replay/segmented_bytes.hpp"
 #include "sim_server/replay/snapshot.hpp"
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/replay/field_layout.hpp"
 
 namespace tunesim {

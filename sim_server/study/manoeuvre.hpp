@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "sim_server/core/input.hpp"
+#include "sim_server/physics/input.hpp"
 
 namespace tunesim {
 

@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "sim_server/core/input.hpp"
+#include "sim_server/physics/input.hpp"
 #include "sim_server/physics/car_params.hpp"
 
 namespace tunesim {

@@ -1,4 +1,4 @@
-#include "sim_server/core/input.hpp"
+#include "sim_server/physics/input.hpp"
 
 #include <cmath>
 #include <sstream>
