@@ -56,6 +56,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 of replay chunks, snapshots and frames; compression
 
 # Deterministic transcendental functions for the sim path (sim_server/core/det_math.hpp).
 find_path(SLEEF_INCLUDE_DIR sleef.h REQUIRED)
@@ -81,24 +82,25 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set(TUNESIM_BUILD_FINGERPRINT
   "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}; ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} ${TUNESIM_FP_FLAGS}; rev ${TUNESIM_GIT_REVISION}; arch ${CMAKE_SYSTEM_PROCESSOR}; math ${TUNESIM_MATH_SOURCE}")
 
+# The schemas' constants as one dependency-free header (tunesim/wire_constants.hpp), for every build.
+include(msgs/wire_constants.cmake)
+
 # Every module directory owns its CMakeLists.txt; sources are globbed so a new file needs no edit here.
 foreach(dir
     msgs
     sim_server/core sim_server/physics sim_server/tuning sim_server/config sim_server/driver
     sim_server/replay sim_server/render sim_server/transport sim_server/app sim_server/demo sim_server/study
     clients/cli bench)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    if(dir STREQUAL "bench" AND NOT TUNESIM_BENCH)
-      continue()
-    endif()
-    if(TUNESIM_FUZZ AND NOT dir MATCHES "^(msgs|sim_server/(core|physics|tuning|config|replay)|clients/cli)$")
-      continue()
-    endif()
-    if(TUNESIM_PROBE_ONLY AND NOT dir MATCHES "^sim_server/(core|physics|tuning|config|driver|replay)$")
-      continue()
-    endif()
-    add_subdirectory(${dir})
+  if(dir STREQUAL "bench" AND NOT TUNESIM_BENCH)
+    continue()
   endif()
+  if(TUNESIM_FUZZ AND NOT dir MATCHES "^(msgs|sim_server/(core|physics|tuning|config|replay)|clients/cli)$")
+    continue()
+  endif()
+  if(TUNESIM_PROBE_ONLY AND NOT dir MATCHES "^sim_server/(core|physics|tuning|config|driver|replay)$")
+    continue()
+  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 if(TUNESIM_FUZZ)

@@ -21,7 +21,7 @@ foreach(f ${_lcm_files})
 endforeach()
 
 add_custom_command(OUTPUT ${_cpp_headers}
-  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${_cpp_dir} ${_lcm_files}
+  COMMAND ${LCM_GEN} --cpp --cpp-std=c++11 --cpp-hpath ${_cpp_dir} ${_lcm_files}
   DEPENDS ${_lcm_files}
   COMMENT "lcm-gen: C++ message headers")
 add_custom_target(tunesim_msgs_cpp ALL DEPENDS ${_cpp_headers})
@@ -29,7 +29,7 @@ add_custom_target(tunesim_msgs_cpp ALL DEPENDS ${_cpp_headers})
 add_library(tunesim_msgs INTERFACE)
 get_filename_component(_repo_root ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
 target_include_directories(tunesim_msgs INTERFACE ${_cpp_dir} ${_repo_root})
-target_link_libraries(tunesim_msgs INTERFACE PkgConfig::LCM)
+target_link_libraries(tunesim_msgs INTERFACE PkgConfig::LCM tunesim_wire_constants)
 add_dependencies(tunesim_msgs tunesim_msgs_cpp)
 
 add_custom_command(OUTPUT ${_py_files} ${_py_dir}/tunesim/__init__.py

@@ -83,9 +83,10 @@ std::optional<tunesim::frame_request_t> build_request(const FrameArgs& f, std::s
     *error = "size = '" + f.size + "' is not WIDTHxHEIGHT";
     return std::nullopt;
   }
-  auto w = parse_int_field("width", f.size.substr(0, x), 16, 1920, error);
+  using F = tunesim::frame_request_t;
+  auto w = parse_int_field("width", f.size.substr(0, x), F::MIN_WIDTH, F::MAX_WIDTH, error);
   if (!w) return std::nullopt;
-  auto h = parse_int_field("height", f.size.substr(x + 1), 16, 1080, error);
+  auto h = parse_int_field("height", f.size.substr(x + 1), F::MIN_HEIGHT, F::MAX_HEIGHT, error);
   if (!h) return std::nullopt;
   r.width = static_cast<int32_t>(*w);
   r.height = static_cast<int32_t>(*h);
@@ -207,9 +208,9 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       if (s->seconds < 0 || s->seconds > 3600)
         return report_error(cmd, "seconds = " + std::to_string(s->seconds) + " out of range (0, 3600]", kExitUsage,
                             o.json);
-      if (every->count() > 0 && (s->every_ticks < kStepCountMin || s->every_ticks > kStepCountMax))
+      if (every->count() > 0 && (s->every_ticks < 1 || s->every_ticks > tunesim::request_t::MAX_STEP_COUNT))
         return report_error(cmd, "every-ticks = " + std::to_string(s->every_ticks) + " out of range [" +
-                                     std::to_string(kStepCountMin) + ", " + std::to_string(kStepCountMax) + "]",
+                                     "1, " + std::to_string(tunesim::request_t::MAX_STEP_COUNT) + "]",
                             kExitUsage, o.json);
       int64_t total = s->count > 0 ? s->count : static_cast<int64_t>(std::ceil(s->seconds * s->fps));
       auto req = build_request(*f, &err);

@@ -6,8 +6,11 @@
 #include <sstream>
 
 #include "clients/cli/request_spec.hpp"
+#include "tunesim/input_t.hpp"
 
 namespace tunesim::cli {
+
+using I = tunesim::input_t;
 namespace {
 
 struct EventName {
@@ -15,7 +18,10 @@ struct EventName {
   int8_t code;
 };
 constexpr EventName kEvents[] = {
-    {"reset_car", 1}, {"shift_up", 2}, {"shift_down", 3}, {"toggle_auto_gearbox", 4}};
+    {"reset_car", I::EVENT_RESET_CAR},
+    {"shift_up", I::EVENT_SHIFT_UP},
+    {"shift_down", I::EVENT_SHIFT_DOWN},
+    {"toggle_auto_gearbox", I::EVENT_TOGGLE_AUTO_GEARBOX}};
 
 std::string range_error(const char* field, double v, double lo, double hi) {
   std::ostringstream s;
@@ -27,10 +33,10 @@ std::string range_error(const char* field, double v, double lo, double hi) {
 
 int8_t InputSpec::mask() const {
   int8_t m = 0;
-  if (throttle) m |= kMaskThrottle;
-  if (brake) m |= kMaskBrake;
-  if (steer) m |= kMaskSteer;
-  if (handbrake) m |= kMaskHandbrake;
+  if (throttle) m |= I::THROTTLE;
+  if (brake) m |= I::BRAKE;
+  if (steer) m |= I::STEER;
+  if (handbrake) m |= I::HANDBRAKE;
   return m;
 }
 
@@ -61,10 +67,11 @@ std::string validate_input_spec(const InputSpec& in) {
   for (std::string e : {check("throttle", in.throttle, 0, 1), check("brake", in.brake, 0, 1),
                         check("steer", in.steer, -1, 1), check("handbrake", in.handbrake, 0, 1)})
     if (!e.empty()) return e;
-  if (in.events.size() > static_cast<size_t>(kMaxEventsPerInput))
-    return "event_count = " + std::to_string(in.events.size()) + " out of range [0, 16]";
+  if (in.events.size() > static_cast<size_t>(I::MAX_EVENTS))
+    return "event_count = " + std::to_string(in.events.size()) + " out of range [0, " + std::to_string(I::MAX_EVENTS) + "]";
   for (int8_t e : in.events)
-    if (e < 1 || e > 4) return "event = " + std::to_string(e) + " out of range [1, 4]";
+    if (e < I::EVENT_RESET_CAR || e > I::EVENT_TOGGLE_AUTO_GEARBOX)
+      return "event = " + std::to_string(e) + " out of range [1, 4]";
   return {};
 }
 

@@ -8,10 +8,6 @@
 
 namespace tunesim::cli {
 
-// Bits of input_t.value_mask.
-constexpr int8_t kMaskThrottle = 1, kMaskBrake = 2, kMaskSteer = 4, kMaskHandbrake = 8;
-constexpr int kMaxEventsPerInput = 16;
-
 struct InputSpec {
   std::optional<double> throttle;   // [0, 1]
   std::optional<double> brake;      // [0, 1]

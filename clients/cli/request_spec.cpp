@@ -7,7 +7,13 @@
 #include <fstream>
 #include <sstream>
 
+#include <tunesim/request_t.hpp>
+
+#include "msgs/run_modes.hpp"
+
 namespace tunesim::cli {
+
+using R = tunesim::request_t;
 
 const char* to_string(RequestKind k) {
   switch (k) {
@@ -65,15 +71,15 @@ std::optional<double> parse_double_field(const std::string& field, const std::st
 }
 
 std::string check_step_count(int64_t n) {
-  if (n < kStepCountMin || n > kStepCountMax)
-    return "count = " + std::to_string(n) + " out of range [1, 1000000]";
+  if (n < 1 || n > R::MAX_STEP_COUNT)
+    return "count = " + std::to_string(n) + " out of range [1, " + std::to_string(R::MAX_STEP_COUNT) + "]";
   return {};
 }
 
 std::string check_factor(double f) {
-  if (!std::isfinite(f) || f < kFactorMin || f > kFactorMax) {
+  if (!std::isfinite(f) || f < R::MIN_SPEED_FACTOR || f > R::MAX_SPEED_FACTOR) {
     std::ostringstream s;
-    s << "factor = " << f << " out of range [0.01, 100]";
+    s << "factor = " << f << " out of range [" << R::MIN_SPEED_FACTOR << ", " << R::MAX_SPEED_FACTOR << "]";
     return s.str();
   }
   return {};
@@ -142,7 +148,7 @@ std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& w
   if (name == "clear-history") return simple(RequestKind::ClearHistory);
   if (name == "step") {
     if (!nargs(1, 1)) return std::nullopt;
-    auto n = parse_int_field("count", w[1], kStepCountMin, kStepCountMax, error);
+    auto n = parse_int_field("count", w[1], 1, R::MAX_STEP_COUNT, error);
     if (!n) return std::nullopt;
     r.kind = RequestKind::Step;
     r.count = *n;
@@ -151,14 +157,14 @@ std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& w
   if (name == "mode") {
     if (!nargs(1, 2)) return std::nullopt;
     r.kind = RequestKind::SetRunMode;
-    if (w[1] == "realtime" && w.size() == 2) { r.mode = 0; return r; }
-    if (w[1] == "max" && w.size() == 2) { r.mode = 2; return r; }
-    if (w[1] == "factor" && w.size() == 3) {
+    const auto mode = msgs::run_mode_from_name(w[1]);
+    if (mode && *mode != R::MODE_FACTOR && w.size() == 2) { r.mode = *mode; return r; }
+    if (mode == R::MODE_FACTOR && w.size() == 3) {
       auto f = parse_double_field("factor", w[2], error);
       if (!f) return std::nullopt;
       std::string e = check_factor(*f);
       if (!e.empty()) { *error = e; return std::nullopt; }
-      r.mode = 1;
+      r.mode = *mode;
       r.factor = *f;
       return r;
     }

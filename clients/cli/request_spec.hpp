@@ -7,24 +7,37 @@
 #include <string>
 #include <vector>
 
+#include <tunesim/request_t.hpp>
+
 namespace tunesim::cli {
 
+// request_t.kind (its constants are the values).
 enum class RequestKind : int32_t {
-  Pause = 1, Play = 2, Step = 3, SetRunMode = 4, ResetCar = 5, GetTuning = 6, SetTuning = 7,
-  GetStatus = 8, History = 9, Snapshot = 10, Revert = 11, Replay = 12, Takeover = 13,
-  ClearHistory = 14, Save = 15, Load = 16, SetTuningValues = 17, RunManoeuvre = 18,
+  Pause = tunesim::request_t::PAUSE,
+  Play = tunesim::request_t::PLAY,
+  Step = tunesim::request_t::STEP,
+  SetRunMode = tunesim::request_t::SET_RUN_MODE,
+  ResetCar = tunesim::request_t::RESET_CAR,
+  GetTuning = tunesim::request_t::GET_TUNING,
+  SetTuning = tunesim::request_t::SET_TUNING,
+  GetStatus = tunesim::request_t::GET_STATUS,
+  History = tunesim::request_t::HISTORY,
+  Snapshot = tunesim::request_t::SNAPSHOT,
+  Revert = tunesim::request_t::REVERT,
+  Replay = tunesim::request_t::REPLAY,
+  Takeover = tunesim::request_t::TAKEOVER,
+  ClearHistory = tunesim::request_t::CLEAR_HISTORY,
+  Save = tunesim::request_t::SAVE,
+  Load = tunesim::request_t::LOAD,
+  SetTuningValues = tunesim::request_t::SET_TUNING_VALUES,
+  RunManoeuvre = tunesim::request_t::RUN_MANOEUVRE,
 };
 const char* to_string(RequestKind k);
-
-enum class RunModeArg : int32_t { RealTime = 0, Factor = 1, Max = 2 };
-
-constexpr int64_t kStepCountMin = 1, kStepCountMax = 1000000;
-constexpr double kFactorMin = 0.01, kFactorMax = 100.0;  // factor in [0.01, 100]
 
 struct RequestSpec {
   RequestKind kind = RequestKind::GetStatus;
   int64_t count = 0;        // Step
-  int32_t mode = 0;         // SetRunMode
+  int32_t mode = tunesim::request_t::MODE_REALTIME;  // SetRunMode: request_t::MODE_*
   double factor = 1.0;      // SetRunMode with Factor
   int64_t tick = 0;         // Revert
   int64_t from_tick = -1;   // Replay, -1 = current

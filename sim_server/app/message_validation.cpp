@@ -34,7 +34,8 @@ std::string validate_client_id(const std::string& message, const std::string& id
            " printable characters";
   for (char c : id)
     if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
-      return message + ".client_id contains a byte outside printable ASCII (allowed: 1..64 printable ASCII characters)";
+      return message + ".client_id contains a byte outside printable ASCII (allowed: 1.." +
+           std::to_string(kMaxClientIdChars) + " printable ASCII characters)";
   return "";
 }
 
@@ -53,9 +54,9 @@ std::string validate_input(const tunesim::input_t& in) {
     return range_error("input_t.steer", in.steer, "[-1, 1]");
   if ((mask & tunesim::input_t::HANDBRAKE) && !in_range(in.handbrake, 0, 1))
     return range_error("input_t.handbrake", in.handbrake, "[0, 1]");
-  if (in.event_count < 0 || in.event_count > kMaxInputEvents)
+  if (in.event_count < 0 || in.event_count > tunesim::input_t::MAX_EVENTS)
     return "input_t.event_count = " + std::to_string(in.event_count) + " out of range [0, " +
-           std::to_string(kMaxInputEvents) + "]";
+           std::to_string(tunesim::input_t::MAX_EVENTS) + "]";
   for (size_t i = 0; i < in.events.size(); ++i)
     if (in.events[i] < 1 || in.events[i] > 4)
       return "input_t.events[" + std::to_string(i) + "] = " + std::to_string(in.events[i]) +
@@ -81,19 +82,19 @@ std::string validate_request(const tunesim::request_t& r) {
            " is not a known request kind (allowed 1..18: PAUSE, PLAY, STEP, SET_RUN_MODE, RESET_CAR, GET_TUNING, "
            "SET_TUNING, GET_STATUS, HISTORY, SNAPSHOT, REVERT, REPLAY, TAKEOVER, CLEAR_HISTORY, SAVE, LOAD, "
            "SET_TUNING_VALUES, RUN_MANOEUVRE)";
-  if (r.text.size() > kMaxRequestTextBytes)
+  if (r.text.size() > static_cast<size_t>(R::MAX_TEXT_BYTES))
     return "request_t.text is " + std::to_string(r.text.size()) + " bytes, more than the allowed " +
-           std::to_string(kMaxRequestTextBytes);
+           std::to_string(R::MAX_TEXT_BYTES);
   switch (r.kind) {
     case R::STEP:
-      if (r.count < 1 || r.count > kMaxStepCount)
-        return "request_t.count = " + std::to_string(r.count) + " out of range [1, " + std::to_string(kMaxStepCount) + "]";
+      if (r.count < 1 || r.count > R::MAX_STEP_COUNT)
+        return "request_t.count = " + std::to_string(r.count) + " out of range [1, " + std::to_string(R::MAX_STEP_COUNT) + "]";
       break;
     case R::SET_RUN_MODE:
       if (r.mode < R::MODE_REALTIME || r.mode > R::MODE_MAX)
         return "request_t.mode = " + std::to_string(r.mode) + " is not a run mode (allowed 0 realtime, 1 factor, 2 max)";
-      if (r.mode == R::MODE_FACTOR && !(std::isfinite(r.factor) && r.factor >= kMinSpeedFactor && r.factor <= kMaxSpeedFactor))
-        return range_error("request_t.factor", r.factor, "[0.01, 100]");
+      if (r.mode == R::MODE_FACTOR && !in_range(r.factor, R::MIN_SPEED_FACTOR, R::MAX_SPEED_FACTOR))
+        return range_error("request_t.factor", r.factor, "[" + num(R::MIN_SPEED_FACTOR) + ", " + num(R::MAX_SPEED_FACTOR) + "]");
       break;
     case R::SET_TUNING:
     case R::SET_TUNING_VALUES:
@@ -125,8 +126,11 @@ std::string validate_request(const tunesim::request_t& r) {
 std::string validate_frame_request(const tunesim::frame_request_t& r) {
   if (auto e = validate_client_id("frame_request_t", r.client_id); !e.empty()) return e;
   if (r.request_id < 0) return "frame_request_t.request_id = " + std::to_string(r.request_id) + " out of range [0, 2^63)";
-  if (r.width < 16 || r.width > 1920) return range_error("frame_request_t.width", r.width, "[16, 1920]");
-  if (r.height < 16 || r.height > 1080) return range_error("frame_request_t.height", r.height, "[16, 1080]");
+  using F = tunesim::frame_request_t;
+  if (r.width < F::MIN_WIDTH || r.width > F::MAX_WIDTH)
+    return range_error("frame_request_t.width", r.width, "[" + num(F::MIN_WIDTH) + ", " + num(F::MAX_WIDTH) + "]");
+  if (r.height < F::MIN_HEIGHT || r.height > F::MAX_HEIGHT)
+    return range_error("frame_request_t.height", r.height, "[" + num(F::MIN_HEIGHT) + ", " + num(F::MAX_HEIGHT) + "]");
   if (r.camera < 0 || r.camera > 3)
     return "frame_request_t.camera = " + std::to_string(r.camera) + " is not a camera (allowed 0 chase, 1 orbit, 2 top-down, 3 free)";
   if (r.format < 0 || r.format > 1)

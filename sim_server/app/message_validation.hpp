@@ -12,13 +12,9 @@
 
 namespace tunesim::app {
 
-constexpr size_t kMaxClientIdChars = 64;
-constexpr int32_t kMaxInputEvents = 16;
-constexpr int64_t kMaxStepCount = 1000000;
-constexpr double kMaxSpeedFactor = 100.0;
-constexpr double kMinSpeedFactor = 0.01;
-constexpr size_t kMaxEventsPerTick = 255;  // what one tick's history record holds  // slower would sleep minutes between ticks, deaf to commands
-constexpr size_t kMaxRequestTextBytes = 1 << 20;
+// The wire limits are the schemas' constants (request_t::MAX_STEP_COUNT, input_t::MAX_EVENTS, ...).
+constexpr size_t kMaxClientIdChars = tunesim::request_t::MAX_CLIENT_ID_CHARS;
+constexpr size_t kMaxEventsPerTick = 255;  // what one tick's history record holds
 
 // Decoders: false for undecodable, truncated or trailing bytes, or a length beyond the schema's
 // limit (counted as malformed); all go through transport::decode_message's checked path.

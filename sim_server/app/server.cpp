@@ -32,11 +32,7 @@ constexpr size_t kMaxTrackedClients = 100000;  // input sequence state kept per 
 constexpr int kInputTransportQueue = 1024;     // ~2 ms of bus-thread work: older arrivals are dropped
 constexpr int kRequestTransportQueue = 256;
 
-RunMode run_mode_from(const std::string& s) {
-  if (s == "factor") return RunMode::Factor;
-  if (s == "max") return RunMode::AsFastAsPossible;
-  return RunMode::RealTime;
-}
+RunMode run_mode_from(const std::string& s) { return run_mode_from_string(s).value_or(RunMode::RealTime); }
 }  // namespace
 
 Server::Server(ServerOptions options) : options_(std::move(options)) {}

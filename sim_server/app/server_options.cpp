@@ -6,13 +6,14 @@
 #include <cmath>
 #include <sstream>
 
+#include <tunesim/request_t.hpp>
+
+#include "msgs/run_modes.hpp"
 #include "sim_server/app/data_dir.hpp"
 #include "sim_server/app/log.hpp"
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/tuning/parameter_table.hpp"
 
-#ifndef TUNESIM_DEFAULT_DATA_DIR
-#define TUNESIM_DEFAULT_DATA_DIR "data"
-#endif
 
 namespace tunesim::app {
 
@@ -110,8 +111,8 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
     char cwd[4096];
     if (::getcwd(cwd, sizeof cwd)) o.key_file = std::string(cwd) + "/" + o.key_file;
   }
-  if (o.track_path.empty()) o.track_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tracks/gym.toml";
-  if (o.tuning_path.empty()) o.tuning_path = std::string(TUNESIM_DEFAULT_DATA_DIR) + "/tunings/default.toml";
+  if (o.track_path.empty()) o.track_path = default_data_path("tracks/gym.toml");
+  if (o.tuning_path.empty()) o.tuning_path = default_data_path("tunings/default.toml");
   o.data_dir_given = !o.data_dir.empty();
   if (o.data_dir.empty()) o.data_dir = default_data_dir();
   return -1;
@@ -126,10 +127,12 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
   if (!name_ok) errors.push_back("instance = '" + o.instance + "' must be 1..32 characters of [A-Za-z0-9_-]");
   const bool dt_ok = std::isfinite(o.dt_s) && o.dt_s > 0 && o.dt_s <= 0.05;
   if (!dt_ok) errors.push_back("dt = " + num(o.dt_s) + " s out of range (0, 0.05]");
-  if (o.mode != "realtime" && o.mode != "factor" && o.mode != "max")
+  if (!msgs::run_mode_from_name(o.mode))
     errors.push_back("mode = '" + o.mode + "' is not one of: realtime, factor, max");
-  if (!(std::isfinite(o.factor) && o.factor >= 0.01 && o.factor <= 100))
-    errors.push_back("factor = " + num(o.factor) + " out of range [0.01, 100]");
+  using R = tunesim::request_t;
+  if (!(std::isfinite(o.factor) && o.factor >= R::MIN_SPEED_FACTOR && o.factor <= R::MAX_SPEED_FACTOR))
+    errors.push_back("factor = " + num(o.factor) + " out of range [" + num(R::MIN_SPEED_FACTOR) + ", " +
+                     num(R::MAX_SPEED_FACTOR) + "]");
   if (dt_ok) {
     const double max_rate = 1.0 / o.dt_s;
     if (!(std::isfinite(o.state_rate_hz) && o.state_rate_hz >= 1 && o.state_rate_hz <= max_rate * (1 + 1e-9)))

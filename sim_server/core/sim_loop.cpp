@@ -12,13 +12,12 @@ namespace {
 constexpr int64_t kMaxLatenessBeforeReanchorNs = 100'000'000;  // 100 ms behind: stop catching up
 }
 
-const char* to_string(RunMode m) {
-  switch (m) {
-    case RunMode::RealTime: return "realtime";
-    case RunMode::Factor: return "factor";
-    case RunMode::AsFastAsPossible: return "max";
-  }
-  return "unknown";
+const char* to_string(RunMode m) { return msgs::run_mode_name(static_cast<int32_t>(m)).data(); }
+
+std::optional<RunMode> run_mode_from_string(std::string_view name) {
+  const auto mode = msgs::run_mode_from_name(name);
+  if (!mode) return std::nullopt;
+  return static_cast<RunMode>(*mode);
 }
 
 SimLoop::SimLoop(World world, const Track& track, Clock& clock)

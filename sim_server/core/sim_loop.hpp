@@ -11,21 +11,26 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <optional>
+#include <string_view>
 #include <vector>
 
+#include "msgs/run_modes.hpp"
 #include "sim_server/core/clock.hpp"
-#include "sim_server/core/tick_inputs.hpp"
+#include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/core/world.hpp"
 #include "sim_server/physics/track.hpp"
 
 namespace tunesim {
 
+// Values and names are the wire's (MODE_* in msgs/request_t.lcm, msgs/run_modes.hpp).
 enum class RunMode : uint8_t {
-  RealTime = 0,          // one tick per dt of wall time
-  Factor = 1,            // one tick per dt / speed_factor of wall time (0.25 = quarter speed)
-  AsFastAsPossible = 2,  // no rate limit
+  RealTime = wire::request_t::MODE_REALTIME,     // one tick per dt of wall time
+  Factor = wire::request_t::MODE_FACTOR,         // one tick per dt / speed_factor of wall time (0.25 = quarter speed)
+  AsFastAsPossible = wire::request_t::MODE_MAX,  // no rate limit
 };
-const char* to_string(RunMode m);
+const char* to_string(RunMode m);  // "realtime", "factor", "max"
+std::optional<RunMode> run_mode_from_string(std::string_view name);
 
 class SimLoop;
 

@@ -11,6 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!validate_client_id("request_t", r.client_id).empty()) return 0;
   const std::string err = validate_request(r);
   (void)request_kind_name(r.kind);
-  if (err.empty() && r.kind == tunesim::request_t::STEP && (r.count < 1 || r.count > kMaxStepCount)) __builtin_trap();
+  if (err.empty() && r.kind == tunesim::request_t::STEP && (r.count < 1 || r.count > tunesim::request_t::MAX_STEP_COUNT)) __builtin_trap();
   return 0;
 }

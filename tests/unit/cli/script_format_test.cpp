@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "clients/cli/script_format.hpp"
+#include "tunesim/input_t.hpp"
 
 namespace tunesim::cli {
 namespace {
@@ -38,7 +39,7 @@ TEST(ScriptFormat, ParsesEveryStepKind) {
   EXPECT_DOUBLE_EQ(*in.input.throttle, 0.5);
   EXPECT_DOUBLE_EQ(*in.input.steer, -0.25);
   EXPECT_FALSE(in.input.brake.has_value());
-  EXPECT_EQ(in.input.mask(), kMaskThrottle | kMaskSteer);
+  EXPECT_EQ(in.input.mask(), tunesim::input_t::THROTTLE | tunesim::input_t::STEER);
   ASSERT_EQ(in.input.events.size(), 1u);
   EXPECT_EQ(in.input.events[0], 2);
   EXPECT_EQ(*s->steps[2].at_tick, 100);  // +100 after 0

@@ -1,5 +1,1 @@
 target_link_libraries(${test_target} PRIVATE tunesim_cli_core)
-if(TARGET tunesim_msgs)
-  target_link_libraries(${test_target} PRIVATE tunesim_msgs)
-  target_compile_definitions(${test_target} PRIVATE TUNESIM_TEST_HAVE_MSGS=1)
-endif()

@@ -2,9 +2,8 @@
 // types, and decoding a generated encoding gives back every field by name.
 #include <gtest/gtest.h>
 
-#include "clients/cli/lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
-#ifdef TUNESIM_TEST_HAVE_MSGS
 #include "tunesim/events_t.hpp"
 #include "tunesim/frame_t.hpp"
 #include "tunesim/input_t.hpp"
@@ -13,9 +12,8 @@
 #include "tunesim/state_t.hpp"
 #include "tunesim/status_t.hpp"
 #include "tunesim/tuning_t.hpp"
-#endif
 
-namespace tunesim::cli {
+namespace tunesim::msgs {
 namespace {
 
 template <class T>
@@ -61,7 +59,6 @@ TEST(LcmSchema, RejectsTruncatedAndUnknownMessages) {
   EXPECT_NE(err.find("truncated"), std::string::npos);
 }
 
-#ifdef TUNESIM_TEST_HAVE_MSGS
 TEST(LcmSchema, FingerprintsMatchGeneratedTypes) {
   const LcmSchema& s = tunesim_schema();
   EXPECT_EQ(*s.fingerprint("tunesim.state_t"), static_cast<uint64_t>(tunesim::state_t::getHash()));
@@ -110,7 +107,6 @@ TEST(LcmSchema, SummarisesLargeByteArrays) {
   EXPECT_EQ((*j)["data"]["bytes"].get<int>(), 1000);
   EXPECT_EQ((*j)["client_id"].get<std::string>(), "c");
 }
-#endif
 
 }  // namespace
-}  // namespace tunesim::cli
+}  // namespace tunesim::msgs
