@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/manoeuvre_setup.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/study/metrics.hpp"
@@ -25,7 +26,7 @@ double seconds(clockid_t id) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Manoeuvre evaluations per second on one core (default: the gym lap)."};
-  std::string manoeuvre = "lap", tuning = "data/tunings/default.toml", dir = std::string(TUNESIM_SOURCE_DIR) + "/data/manoeuvres";
+  std::string manoeuvre = "lap", tuning = default_data_path("tunings/default.toml"), dir = default_data_path("manoeuvres");
   int count = 20;
   bool json = false;
   app.add_option("manoeuvre", manoeuvre, "manoeuvre name or path")->capture_default_str();

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/core/world_step.hpp"
@@ -53,8 +54,8 @@ int main(int argc, char** argv) {
   std::string camera = "chase";
   int png_level = 1;
   std::string png_filter = "sub";
-  std::string track_path = std::string(TUNESIM_SOURCE_DIR_FOR_BENCH) + "/data/tracks/gym.toml";
-  std::string tuning_path = std::string(TUNESIM_SOURCE_DIR_FOR_BENCH) + "/data/tunings/default.toml";
+  std::string track_path = default_data_path("tracks/gym.toml");
+  std::string tuning_path = default_data_path("tunings/default.toml");
   std::string save_dir;
   std::string png_strategy = "default";
   bool json = false;

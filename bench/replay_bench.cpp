@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/sim_setup.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/config/tuning_file.hpp"
@@ -90,7 +91,7 @@ double record(const Bench& b, uint64_t n, std::optional<uint32_t> interval, cons
 
 int main(int argc, char** argv) {
   CLI::App app{"Measure the replay system: snapshot cost, recording ticks/s, verify speed, scrub time, memory of an hour."};
-  std::string track_path = "data/tracks/gym.toml", tuning_path = "data/tunings/default.toml";
+  std::string track_path = default_data_path("tracks/gym.toml"), tuning_path = default_data_path("tunings/default.toml");
   std::string file = "/tmp/tunesim-replay-bench.tsr";
   uint64_t verify_ticks = 600000, hour_ticks = 3600000, rate_ticks = 60000;
   int scrubs = 200;

@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/sim_setup.hpp"
 #include "sim_server/core/det_math.hpp"
 #include "sim_server/config/track_file.hpp"
@@ -73,7 +74,7 @@ RunFigures run(const Track& track, const PhysicsParams& params, uint64_t ticks, 
 
 int main(int argc, char** argv) {
   CLI::App app{"Measure simulation speed: ticks/s as fast as possible on the gym circuit, and cost per tick."};
-  std::string track_path = "data/tracks/gym.toml", tuning_path = "data/tunings/default.toml";
+  std::string track_path = default_data_path("tracks/gym.toml"), tuning_path = default_data_path("tunings/default.toml");
   uint64_t ticks = 300000;
   int repeats = 5;
   bool json = false;

@@ -13,14 +13,12 @@
 
 #include "sim_server/app/log.hpp"
 #include "sim_server/app/server.hpp"
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/manoeuvre_file.hpp"
 #include "sim_server/config/manoeuvre_setup.hpp"
 #include "sim_server/study/metrics.hpp"
 #include "sim_server/study/runner.hpp"
 
-#ifndef TUNESIM_DEFAULT_DATA_DIR
-#define TUNESIM_DEFAULT_DATA_DIR "data"
-#endif
 
 namespace tunesim::app {
 
@@ -75,13 +73,13 @@ void Server::handle_manoeuvre_request(const tunesim::request_t& r) {
     ++stats_.rejected;
     reply_error(r, "request_t.text = \"" + r.text.substr(0, 64) +
                        "\" is not a manoeuvre name: 1..64 characters of [A-Za-z0-9_-], a file NAME.toml in " +
-                       TUNESIM_DEFAULT_DATA_DIR "/manoeuvres");
+                       default_data_path("manoeuvres"));
     return;
   }
   loop_->post([this, r](SimLoop& loop) {
     auto world = std::make_shared<World>(loop.world());  // the copy the run starts from
     const bool queued = manoeuvres_->submit([this, r, world] {
-      auto setup = load_manoeuvre_setup(r.text, TUNESIM_DEFAULT_DATA_DIR "/manoeuvres");
+      auto setup = load_manoeuvre_setup(r.text, default_data_path("manoeuvres"));
       if (auto* e = std::get_if<std::string>(&setup)) {
         stats_.reasons.add("rejected.RUN_MANOEUVRE");
         ++stats_.rejected;

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <variant>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/demo/lap_run.hpp"
@@ -15,7 +16,7 @@ using namespace tunesim;
 
 int main(int argc, char** argv) {
   CLI::App app{"Drive one lap of a track with the path follower, offline, and print a lap report."};
-  std::string track_path = "data/tracks/gym.toml", tuning_path = "data/tunings/default.toml";
+  std::string track_path = default_data_path("tracks/gym.toml"), tuning_path = default_data_path("tunings/default.toml");
   double dt_s = 0.001, max_time_s = 300;
   bool json = false, force = false;
   app.add_option("--track", track_path, "track file (TOML)")->capture_default_str();

@@ -6,4 +6,3 @@ target_link_libraries(tunesim_study PUBLIC tunesim_core tunesim_driver tunesim_p
 
 add_executable(tunesim-eval tool/tunesim_eval.cpp tool/telemetry_plot.cpp)
 target_link_libraries(tunesim-eval PRIVATE tunesim_study tunesim_config tunesim_tuning CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(tunesim-eval PRIVATE TUNESIM_DEFAULT_MANOEUVRE_DIR="${CMAKE_SOURCE_DIR}/data/manoeuvres")

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <variant>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/manoeuvre_setup.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/study/metric_names.hpp"
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Run a manoeuvre in-process (as fast as the physics goes, bit-identical on every run) and print its metrics.\n"
       "With two or more --tuning files the metrics are printed side by side with the differences to the first."};
-  std::string manoeuvre_arg, manoeuvre_dir = TUNESIM_DEFAULT_MANOEUVRE_DIR, telemetry_path, plot_path;
+  std::string manoeuvre_arg, manoeuvre_dir = default_data_path("manoeuvres"), telemetry_path, plot_path;
   std::vector<std::string> tunings, assignments;
   double rate_hz = 100, dt_s = kDefaultTickDtS;
   bool json = false, force = false, list_metrics = false;
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
     std::cerr << "error: MANOEUVRE is required (a name in " << manoeuvre_dir << " or a path); see --help\n";
     return kExitInvalid;
   }
-  if (tunings.empty()) tunings.push_back("data/tunings/default.toml");
+  if (tunings.empty()) tunings.push_back(default_data_path("tunings/default.toml"));
 
   auto setup_or = load_manoeuvre_setup(manoeuvre_arg, manoeuvre_dir);
   if (auto* e = std::get_if<std::string>(&setup_or)) {

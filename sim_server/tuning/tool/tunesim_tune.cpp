@@ -12,6 +12,7 @@
 #include <sstream>
 #include <variant>
 
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/config/tuning_json.hpp"
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
   app.add_flag("--force", force,
                "accept a tuning whose effective parameters are unstable or whose body sits below the road at rest "
                "(exit 0, with a warning)");
-  std::string track_path = "data/tracks/gym.toml";
+  std::string track_path = default_data_path("tracks/gym.toml");
   bool lap_on = false, lap_off = false;
   app.add_option("--track", track_path, "track of the standard lap")->capture_default_str();
   auto* lap_flag = app.add_flag("--lap", lap_on,
