@@ -6,7 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 ./scripts/deps.sh
-./scripts/build.sh
+# Only the programs the job runs; ./test.sh builds the tests and benches.
+./scripts/build.sh --target tunesim-demo tunesim-server tunesim
 bin=build/bin
 track=data/tracks/gym.toml
 tuning=data/tunings/default.toml

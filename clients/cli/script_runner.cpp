@@ -10,27 +10,22 @@
 #include "clients/cli/signals.hpp"
 #include "clients/cli/state_view.hpp"
 
-#ifdef TUNESIM_CLI_HAS_DRIVER
+#include "sim_server/config/data_path.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/driver/path_follower.hpp"
-#endif
 
-#ifndef TUNESIM_SOURCE_DIR
-#define TUNESIM_SOURCE_DIR "."
-#endif
 
 namespace tunesim::cli {
 
 std::string resolve_data_path(const std::string& path, const std::string& script_dir) {
   namespace fs = std::filesystem;
   if (fs::path(path).is_absolute() || fs::exists(path)) return path;
-  for (const fs::path& base : {fs::path(script_dir), fs::path(TUNESIM_SOURCE_DIR)}) {
-    fs::path p = base / path;
-    if (fs::exists(p)) return p.string();
-  }
+  if (fs::path p = fs::path(script_dir) / path; fs::exists(p)) return p.string();
   // Scripts live in clients/scripts: data/ is two levels up.
   fs::path up = fs::path(script_dir) / ".." / ".." / path;
   if (fs::exists(up)) return up.lexically_normal().string();
+  // data/...: the programs' default data (sim_server/config/data_path.hpp).
+  if (path.rfind("data/", 0) == 0) return default_data_path(path.substr(5));
   return path;
 }
 
@@ -61,7 +56,7 @@ class Runner {
     track_path_ = opts_.track_override.empty() ? "data/tracks/gym.toml" : opts_.track_override;
     auto first = client_.wait_state(-1, client_.options().timeout_s);
     if (!first) {
-      result_.error = script_.origin + ": timeout: no STATE on " + client_.channel("STATE") + " within " +
+      result_.error = script_.origin + ": timeout: no STATE on " + client_.channel(channels::kState) + " within " +
                       std::to_string(client_.options().timeout_s) + " s; is tunesim-server running?";
       if (const std::string why = client_.auth_error(); !why.empty()) result_.error = script_.origin + ": " + why;
       result_.exit_code = kExitTimeout;
@@ -189,9 +184,11 @@ class Runner {
         return true;
       }
       case StepKind::Expect: {
-        auto s = client_.wait_state(-1, client_.options().timeout_s);
-        if (!s) return fail(step, "timeout: no STATE for expect", kExitTimeout);
-        auto v = json_path_number(state_json(*s), step.text, &err);
+        if (!client_.wait_state(-1, client_.options().timeout_s))
+          return fail(step, "timeout: no STATE for expect", kExitTimeout);
+        const auto m = client_.latest_state_message();
+        const tunesim::state_t* s = &m->state;
+        auto v = json_path_number(message_to_json(m->encoded), step.text, &err);
         if (!v) return fail(step, err, kExitFailed);
         bool pass = compare(*v, step.op, step.value);
         char buf[256];
@@ -216,9 +213,6 @@ class Runner {
   }
 
   bool drive(const ScriptStep& step) {
-#ifndef TUNESIM_CLI_HAS_DRIVER
-    return fail(step, "drive: the closed-loop driver is not available in this build", kExitFailed);
-#else
     if (!track_ || loaded_track_path_ != track_path_) {
       std::string path = resolve_data_path(track_path_, opts_.script_dir);
       auto loaded = load_track_file(path);
@@ -320,7 +314,6 @@ class Runner {
     echo(lap ? "lap completed" : "drive finished");
     record(step, {{"step", lap ? "drive lap" : "drive ticks"}, {"summary", sj}});
     return true;
-#endif
   }
 
   const Script& script_;
@@ -330,10 +323,8 @@ class Runner {
   std::string track_path_;
   std::string loaded_track_path_;
   std::optional<LapSummary> last_summary_;
-#ifdef TUNESIM_CLI_HAS_DRIVER
   std::unique_ptr<Track> track_;
   std::unique_ptr<PathFollower> follower_;
-#endif
 };
 
 }  // namespace

@@ -13,12 +13,8 @@ string(REPLACE "\"" "\\\"" _fp "${_fp}")
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/server_build_info.hpp
   CONTENT "#pragma once\n#define TUNESIM_BUILD_FINGERPRINT_TEXT \"${_fp}\"\n")
 target_include_directories(tunesim_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(tunesim_app PRIVATE TUNESIM_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # Replay requests are wired when the replay system is part of the build.
-if(TARGET tunesim_replay AND EXISTS ${CMAKE_SOURCE_DIR}/sim_server/replay/replay_system.cpp)
-  target_compile_definitions(tunesim_app PRIVATE TUNESIM_HAVE_REPLAY=1)
-  target_link_libraries(tunesim_app PUBLIC tunesim_replay)
-endif()
+target_link_libraries(tunesim_app PUBLIC tunesim_replay)
 
 add_executable(tunesim-server ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(tunesim-server PRIVATE tunesim_app)

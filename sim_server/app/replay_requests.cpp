@@ -1,6 +1,5 @@
 // Replay requests (HISTORY, SNAPSHOT, REVERT, REPLAY, TAKEOVER, CLEAR_HISTORY, SAVE, LOAD)
-// wired to sim_server/replay's ReplaySystem (the SimLoop's TickHook) when it is part of the
-// build (TUNESIM_HAVE_REPLAY); otherwise each gets a "not available in this build" error.
+// wired to sim_server/replay's ReplaySystem (the SimLoop's TickHook).
 // Every ReplaySystem call runs on the sim thread, inside a posted command. SAVE and LOAD name
 // files inside the data directory (data_dir.hpp); their file I/O, parsing and checks run on a
 // file worker thread, never on the sim thread: SAVE serializes on the sim thread and writes on
@@ -18,15 +17,11 @@
 #include "sim_server/tuning/parameter_table.hpp"
 #include "sim_server/tuning/physics_validation.hpp"
 
-#if TUNESIM_HAVE_REPLAY
 #include "sim_server/replay/replay_system.hpp"
 #include "sim_server/replay/snapshot.hpp"
 #include "sim_server/replay/world_processors.hpp"
-#endif
 
 namespace tunesim::app {
-
-#if TUNESIM_HAVE_REPLAY
 
 namespace {
 
@@ -379,32 +374,5 @@ void Server::stop_replay() {
   if (replay_ && replay_->system) replay_->system->flush_journal();
 }
 
-#else  // no replay system in this build
-
-struct ReplayBridge {};
-
-std::string Server::init_replay() {
-  if (!options_.inject_desync.empty())
-    return "inject-desync = '" + options_.inject_desync + "': replay is not available in this build";
-  std::lock_guard<std::mutex> lock(summary_mutex_);
-  replay_json_ = "{\"available\": false}";
-  return "";
-}
-
-bool Server::handle_replay_request(const tunesim::request_t& r) {
-  using R = tunesim::request_t;
-  if (r.kind < R::HISTORY || r.kind > R::LOAD) return false;
-  ++stats_.rejected;
-  reply_error(r, std::string(request_kind_name(r.kind)) + ": not available in this build (no replay system)");
-  return true;
-}
-
-int8_t Server::replay_mode_on_sim_thread() const { return 0; }
-void Server::refresh_replay_json() {}
-void Server::stop_replay() {}
-void Server::sync_tuning_in_force(const SimLoop&, const std::string&) {}
-void Server::sync_journal_before_acks() {}
-
-#endif
 
 }  // namespace tunesim::app
