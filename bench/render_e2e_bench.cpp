@@ -128,23 +128,23 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::string client_id = "render-e2e-bench-" + std::to_string(getpid());
-  auto ch = [](const char* n) { return tunesim::channels::name("sim", n); };
+  auto ch = [](std::string_view n) { return tunesim::channels::name(tunesim::channels::kDefaultInstance, n); };
   Inbox in;
-  bus->subscribe(ch("FRAME"), [&](const tunesim::transport::ReceivedMessage& m) {
+  bus->subscribe(ch(tunesim::channels::kFrame), [&](const tunesim::transport::ReceivedMessage& m) {
     tunesim::frame_t f;
     if (!tunesim::transport::decode_message(m, f) || f.client_id != client_id) return;
     std::lock_guard<std::mutex> lock(in.mutex);
     in.frames.emplace_back(std::move(f), m.receive_time_ns);
     in.cv.notify_all();
   });
-  bus->subscribe(ch("STATUS"), [&](const tunesim::transport::ReceivedMessage& m) {
+  bus->subscribe(ch(tunesim::channels::kStatus), [&](const tunesim::transport::ReceivedMessage& m) {
     tunesim::status_t s;
     if (!tunesim::transport::decode_message(m, s)) return;
     std::lock_guard<std::mutex> lock(in.mutex);
     in.statuses.push_back(s);
     in.cv.notify_all();
   });
-  bus->subscribe(ch("REPLY"), [&](const tunesim::transport::ReceivedMessage& m) {
+  bus->subscribe(ch(tunesim::channels::kReply), [&](const tunesim::transport::ReceivedMessage& m) {
     tunesim::reply_t r;
     if (!tunesim::transport::decode_message(m, r) || r.client_id != client_id) return;
     std::lock_guard<std::mutex> lock(in.mutex);
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
       r.kind = tunesim::request_t::GET_STATUS;
       r.from_tick = r.to_tick = -1;
       r.factor = 1;
-      tunesim::transport::publish_message(*bus, ch("REQUEST"), r);
+      tunesim::transport::publish_message(*bus, ch(tunesim::channels::kRequest), r);
       std::unique_lock<std::mutex> lock(in.mutex);
       ready = in.cv.wait_for(lock, 300ms, [&] { return in.replies.count(r.request_id) > 0; });
     }
@@ -247,7 +247,7 @@ int main(int argc, char** argv) {
       ++sent_count;
       req.request_id = next_id++;
       sent_ns[req.request_id] = tunesim::transport::monotonic_ns();
-      tunesim::transport::publish_message(*bus, ch("FRAME_REQUEST"), req);
+      tunesim::transport::publish_message(*bus, ch(tunesim::channels::kFrameRequest), req);
     };
     const auto end = t0 + std::chrono::duration<double>(seconds);
     for (int i = 0; i < inflight; ++i) send();

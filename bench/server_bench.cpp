@@ -161,7 +161,7 @@ bool wait_ready(transport::Bus& bus, const std::string& client_id) {
   std::mutex m;
   std::condition_variable cv;
   bool got = false;
-  const int sub = bus.subscribe(channels::name("sim", "REPLY"), [&](const transport::ReceivedMessage& msg) {
+  const int sub = bus.subscribe(channels::name(channels::kDefaultInstance, channels::kReply), [&](const transport::ReceivedMessage& msg) {
     tunesim::reply_t r;
     if (transport::decode_message(msg, r) && r.client_id == client_id) {
       std::lock_guard<std::mutex> lock(m);
@@ -176,7 +176,7 @@ bool wait_ready(transport::Bus& bus, const std::string& client_id) {
   const auto deadline = std::chrono::steady_clock::now() + 15s;
   bool ok = false;
   while (std::chrono::steady_clock::now() < deadline) {
-    transport::publish_message(bus, channels::name("sim", "REQUEST"), req);
+    transport::publish_message(bus, channels::name(channels::kDefaultInstance, channels::kRequest), req);
     std::unique_lock<std::mutex> lock(m);
     if (cv.wait_for(lock, 200ms, [&] { return got; })) {
       ok = true;
@@ -204,7 +204,7 @@ nlohmann::ordered_json bench_ack(const Settings& s, const std::string& kind) {
   latency_ms.reserve(static_cast<size_t>(s.inputs));
   int64_t rejected = 0;
   std::atomic<int64_t> acked{0};
-  bus->subscribe(channels::name("sim", "INPUT_ACK"), [&](const transport::ReceivedMessage& msg) {
+  bus->subscribe(channels::name(channels::kDefaultInstance, channels::kInputAck), [&](const transport::ReceivedMessage& msg) {
     tunesim::input_ack_t a;
     if (!transport::decode_message(msg, a) || a.client_id != id) return;
     if (a.seq < 0 || a.seq >= s.inputs) return;
@@ -237,7 +237,7 @@ nlohmann::ordered_json bench_ack(const Settings& s, const std::string& kind) {
       std::lock_guard<std::mutex> lock(m);
       sent_ns[static_cast<size_t>(i)] = transport::monotonic_ns();
     }
-    bus->publish(channels::name("sim", "INPUT"), bytes.data(), bytes.size());
+    bus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
   }
   std::this_thread::sleep_for(500ms);
   bus->stop();
@@ -269,7 +269,7 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
   int64_t first_tick = -1, last_tick = -1, first_ns = 0, last_ns = 0, states = 0;
   std::vector<double> p50s, p99s, maxes, rates;
   int64_t samples_first = -1, samples_last = 0, late_first = 0, late_last = 0;  // STATUS totals
-  bus->subscribe(channels::name("sim", "STATE"), [&](const transport::ReceivedMessage& msg) {
+  bus->subscribe(channels::name(channels::kDefaultInstance, channels::kState), [&](const transport::ReceivedMessage& msg) {
     tunesim::state_t st;
     if (!transport::decode_message(msg, st)) return;
     std::lock_guard<std::mutex> lock(m);
@@ -282,7 +282,7 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
     last_ns = msg.receive_time_ns;
     ++states;
   });
-  bus->subscribe(channels::name("sim", "STATUS"), [&](const transport::ReceivedMessage& msg) {
+  bus->subscribe(channels::name(channels::kDefaultInstance, channels::kStatus), [&](const transport::ReceivedMessage& msg) {
     tunesim::status_t st;
     if (!transport::decode_message(msg, st)) return;
     std::lock_guard<std::mutex> lock(m);
@@ -356,7 +356,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   std::vector<std::pair<int64_t, int64_t>> states;  // (receive ns, tick)
   tunesim::status_t last_status{};
   int64_t last_status_ns = 0;
-  bus->subscribe(channels::name("sim", "INPUT_ACK"), [&](const transport::ReceivedMessage& msg) {
+  bus->subscribe(channels::name(channels::kDefaultInstance, channels::kInputAck), [&](const transport::ReceivedMessage& msg) {
     tunesim::input_ack_t a;
     if (!transport::decode_message(msg, a)) return;
     std::lock_guard<std::mutex> lock(m);
@@ -370,13 +370,13 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
       if (flood_end_ns > 0 && msg.receive_time_ns > flood_end_ns + 100'000'000) ++flood_acks_late;
     }
   });
-  bus->subscribe(channels::name("sim", "STATE"), [&](const transport::ReceivedMessage& msg) {
+  bus->subscribe(channels::name(channels::kDefaultInstance, channels::kState), [&](const transport::ReceivedMessage& msg) {
     tunesim::state_t st;
     if (!transport::decode_message(msg, st)) return;
     std::lock_guard<std::mutex> lock(m);
     states.emplace_back(msg.receive_time_ns, st.tick);
   });
-  bus->subscribe(channels::name("sim", "STATUS"), [&](const transport::ReceivedMessage& msg) {
+  bus->subscribe(channels::name(channels::kDefaultInstance, channels::kStatus), [&](const transport::ReceivedMessage& msg) {
     tunesim::status_t st;
     if (!transport::decode_message(msg, st)) return;
     std::lock_guard<std::mutex> lock(m);
@@ -422,7 +422,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
         std::lock_guard<std::mutex> lock(m);
         sent_ns[static_cast<size_t>(i)] = transport::monotonic_ns();
       }
-      bus->publish(channels::name("sim", "INPUT"), bytes.data(), bytes.size());
+      bus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
       good_sent = i + 1;
     }
   });
@@ -450,7 +450,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
         in.throttle = (n % 100) / 100.0;
         in.steer = 0;
         const auto bytes = transport::encode_message(in);
-        fbus->publish(channels::name("sim", "INPUT"), bytes.data(), bytes.size());
+        fbus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
         ++n;
       }
       flood_sent[static_cast<size_t>(k)] = n;

@@ -5,6 +5,7 @@
 
 namespace tunesim::channels {
 
+constexpr std::string_view kPrefix = "TUNESIM/";  // every channel of every instance
 constexpr std::string_view kDefaultInstance = "sim";
 constexpr std::string_view kState = "STATE";
 constexpr std::string_view kStatus = "STATUS";
@@ -19,7 +20,7 @@ constexpr std::string_view kFrame = "FRAME";
 
 // "TUNESIM/<instance>/<name>"
 inline std::string name(std::string_view instance, std::string_view channel) {
-  std::string s = "TUNESIM/";
+  std::string s(kPrefix);
   s.append(instance);
   s.push_back('/');
   s.append(channel);
@@ -27,7 +28,7 @@ inline std::string name(std::string_view instance, std::string_view channel) {
 }
 // Regex matching every channel of an instance (for Bus::subscribe_pattern / lcm-spy).
 inline std::string all_pattern(std::string_view instance) {
-  return "TUNESIM/" + std::string(instance) + "/.*";
+  return std::string(kPrefix) + std::string(instance) + "/.*";
 }
 
 }  // namespace tunesim::channels

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <zlib.h>
+
 #include "msgs/channels.hpp"
 #include "tunesim/input_t.hpp"
 #include "tunesim/request_t.hpp"
@@ -39,22 +41,6 @@ class PendingGuard {
 
 }  // namespace
 
-uint32_t crc32_ieee(const uint8_t* data, size_t size) {
-  static uint32_t table[256];
-  static bool init = [] {
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      table[i] = c;
-    }
-    return true;
-  }();
-  (void)init;
-  uint32_t crc = 0xFFFFFFFFu;
-  for (size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
-  return crc ^ 0xFFFFFFFFu;
-}
-
 std::optional<transport::AuthKey> client_key(const CommonOptions& o, std::string* error) {
   if (o.insecure) return std::nullopt;
   return transport::load_key_file(o.key_file.empty() ? transport::default_key_path() : o.key_file, false, error);
@@ -78,7 +64,7 @@ Client::~Client() {
   if (bus_) bus_->stop();
 }
 
-std::string Client::channel(const char* name) const { return tunesim::channels::name(opts_.instance, name); }
+std::string Client::channel(std::string_view name) const { return tunesim::channels::name(opts_.instance, name); }
 
 std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* error) {
   auto bus = make_bus(o, error);
@@ -87,13 +73,13 @@ std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* err
   if (auto key = client_key(o, error)) c->verifier_ = std::make_unique<transport::MessageAuth>(*key);
   Client* self = c.get();
   auto& b = *c->bus_;
-  b.subscribe(c->channel("REPLY"), [self](const transport::ReceivedMessage& m) { self->on_reply(m); });
-  b.subscribe(c->channel("INPUT_ACK"), [self](const transport::ReceivedMessage& m) { self->on_ack(m); });
-  b.subscribe(c->channel("STATE"), [self](const transport::ReceivedMessage& m) { self->on_state(m); });
-  b.subscribe(c->channel("STATUS"), [self](const transport::ReceivedMessage& m) { self->on_status(m); });
-  b.subscribe(c->channel("TUNING"), [self](const transport::ReceivedMessage& m) { self->on_tuning(m); });
-  b.subscribe(c->channel("EVENTS"), [self](const transport::ReceivedMessage& m) { self->on_events(m); });
-  b.subscribe(c->channel("FRAME"), [self](const transport::ReceivedMessage& m) { self->on_frame(m); });
+  b.subscribe(c->channel(tunesim::channels::kReply), [self](const transport::ReceivedMessage& m) { self->on_reply(m); });
+  b.subscribe(c->channel(tunesim::channels::kInputAck), [self](const transport::ReceivedMessage& m) { self->on_ack(m); });
+  b.subscribe(c->channel(tunesim::channels::kState), [self](const transport::ReceivedMessage& m) { self->on_state(m); });
+  b.subscribe(c->channel(tunesim::channels::kStatus), [self](const transport::ReceivedMessage& m) { self->on_status(m); });
+  b.subscribe(c->channel(tunesim::channels::kTuning), [self](const transport::ReceivedMessage& m) { self->on_tuning(m); });
+  b.subscribe(c->channel(tunesim::channels::kEvents), [self](const transport::ReceivedMessage& m) { self->on_events(m); });
+  b.subscribe(c->channel(tunesim::channels::kFrame), [self](const transport::ReceivedMessage& m) { self->on_frame(m); });
   std::string err = b.start();
   if (!err.empty()) {
     *error = err;
@@ -154,6 +140,7 @@ void Client::on_state(const transport::ReceivedMessage& m) {
   ++states_received_;
   if (queue_states_) state_queue_.push_back(s);
   state_ = std::move(s);
+  state_bytes_.assign(m.data, m.data + m.size);
   cv_.notify_all();
 }
 
@@ -190,7 +177,7 @@ void Client::on_frame(const transport::ReceivedMessage& m) {
   if (!pending_frames_.count(f.request_id)) return;
   // End-to-end check: a frame whose bytes do not match its crc32 is discarded (and re-requested).
   if (f.ok && (f.size != static_cast<int32_t>(f.data.size()) ||
-               crc32_ieee(f.data.data(), f.data.size()) != static_cast<uint32_t>(f.crc32))) {
+               static_cast<uint32_t>(::crc32_z(0, f.data.data(), f.data.size())) != static_cast<uint32_t>(f.crc32))) {
     ++bad_frames_[f.request_id];
     cv_.notify_all();
     return;
@@ -246,7 +233,7 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
   PendingGuard pending(pending_requests_, r.request_id);
-  SendOutcome sent = send_until(lock, channel("REQUEST"), bytes, timeout_s, opts_.retry_interval_s, 1.0,
+  SendOutcome sent = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s, opts_.retry_interval_s, 1.0,
                                 [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
@@ -285,7 +272,7 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   msg.event_count = static_cast<int32_t>(in.events.size());
   msg.events = in.events;
   const std::vector<uint8_t> bytes = transport::encode_message(msg);
-  const std::string ch = channel("INPUT");
+  const std::string ch = channel(tunesim::channels::kInput);
   if (!wait_ack) {
     *error = bus_->publish(ch, bytes.data(), bytes.size());
     if (!error->empty()) return std::nullopt;
@@ -345,7 +332,7 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   int bad_seen = 0;
   // Rendering takes a while: resend after a generous silence, or at once after a corrupt frame.
   SendOutcome sent = send_until(
-      lock, channel("FRAME_REQUEST"), bytes, timeout_s, std::max(0.5, opts_.retry_interval_s), 2.0,
+      lock, channel(tunesim::channels::kFrameRequest), bytes, timeout_s, std::max(0.5, opts_.retry_interval_s), 2.0,
       [&] { return frames_.count(req.request_id) > 0; },
       [&] {
         int bad = bad_frames_[req.request_id];
@@ -376,6 +363,12 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
 std::optional<tunesim::state_t> Client::latest_state() {
   std::lock_guard<std::mutex> lock(mutex_);
   return state_;
+}
+
+std::optional<StateMessage> Client::latest_state_message() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!state_) return std::nullopt;
+  return StateMessage{*state_, state_bytes_};
 }
 
 std::optional<tunesim::state_t> Client::wait_state(int64_t after_tick, double timeout_s) {

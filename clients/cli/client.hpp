@@ -66,8 +66,10 @@ struct FrameResult {
   double latency_ms = 0;
 };
 
-// CRC-32 (IEEE 802.3, as zlib's crc32) of data.
-uint32_t crc32_ieee(const uint8_t* data, size_t size);
+struct StateMessage {
+  tunesim::state_t state;
+  std::vector<uint8_t> encoded;  // as received (auth fields included)
+};
 
 class Client {
  public:
@@ -76,7 +78,7 @@ class Client {
   ~Client();
 
   const CommonOptions& options() const { return opts_; }
-  std::string channel(const char* name) const;
+  std::string channel(std::string_view name) const;  // TUNESIM/<instance>/<name>, name from msgs/channels.hpp
   transport::Bus& bus() { return *bus_; }
 
   // Sends the request and waits for its reply, resending on silence until timeout_s.
@@ -94,6 +96,8 @@ class Client {
 
   // STATE: the latest one, or wait for one newer than after_tick (after_tick = -1: any).
   std::optional<tunesim::state_t> latest_state();
+  // The latest STATE with the bytes it was decoded from (for a by-name view of its fields).
+  std::optional<StateMessage> latest_state_message();
   std::optional<tunesim::state_t> wait_state(int64_t after_tick, double timeout_s);
   // Every STATE received since the last call (queued while enabled), oldest first.
   void set_state_queue(bool enabled);
@@ -140,6 +144,7 @@ class Client {
   std::map<int64_t, tunesim::frame_t> frames_;
   std::map<int64_t, int> bad_frames_;
   std::optional<tunesim::state_t> state_;
+  std::vector<uint8_t> state_bytes_;  // what state_ was decoded from
   bool queue_states_ = false;
   std::deque<tunesim::state_t> state_queue_;
   uint64_t states_received_ = 0;

@@ -54,13 +54,14 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
       }
       if (const std::string auth = client->auth_error(); !auth.empty()) why = auth;
       return report_error(cmd,
-                          "timeout: no STATE on " + client->channel("STATE") + " within " +
+                          "timeout: no STATE on " + client->channel(channels::kState) + " within " +
                               std::to_string(o.timeout_s) + " s; " + why,
                           kExitTimeout, o.json);
     }
     if (a->once) {
-      if (o.json) std::cout << state_json(*first).dump(2) << "\n";
-      else std::cout << state_panel(*first);
+      const auto m = client->latest_state_message();  // *first, or a newer one
+      if (o.json) std::cout << message_to_json(m->encoded).dump(2) << "\n";
+      else std::cout << state_panel(m->state);
       return static_cast<int>(kExitOk);
     }
     const bool tty = !o.json && ::isatty(STDOUT_FILENO);
@@ -69,16 +70,17 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
     auto last_state_time = std::chrono::steady_clock::now();
     int64_t last_tick = -1;
     while (!stop_requested() && (a->count == 0 || refreshes < a->count)) {
-      auto s = client->latest_state();
+      const auto m = client->latest_state_message();
+      const tunesim::state_t* s = m ? &m->state : nullptr;
       if (s && s->tick != last_tick) {
         last_tick = s->tick;
         last_state_time = std::chrono::steady_clock::now();
       }
       double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_state_time).count();
       if (o.json) {
-        std::cout << state_json(*s).dump() << "\n" << std::flush;
+        std::cout << message_to_json(m->encoded).dump() << "\n" << std::flush;
       } else {
-        std::string text = "tunesim watch: " + client->channel("STATE") + " on " + client->bus().kind() +
+        std::string text = "tunesim watch: " + client->channel(channels::kState) + " on " + client->bus().kind() +
                            "   (Ctrl-C to quit)\n" + state_panel(*s);
         if (silent_s > 1.0) text += "(no new tick for " + std::to_string(static_cast<int>(silent_s)) + " s)\n";
         if (tty) std::cout << "\033[H\033[2J";

@@ -4,6 +4,7 @@
 // subcommand).
 #include <string>
 
+#include "msgs/channels.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 
 namespace CLI {
@@ -17,7 +18,7 @@ struct CommonOptions {
   std::string lcm_url;            // empty: the transport's host-local default
   int dds_domain = 0;             // [0, 230]
   std::string dds_interface;      // DDS: empty = host-local; else join on this IPv4 interface
-  std::string instance = "sim";   // channel namespace TUNESIM/<instance>/...
+  std::string instance{tunesim::channels::kDefaultInstance};   // channel namespace TUNESIM/<instance>/...
   double timeout_s = 5.0;         // per request / wait, (0, 3600]
   double retry_interval_s = 0.1;  // first resend of an unanswered request; doubles up to 1 s
   std::string client_id;          // default tunesim-cli-<pid>

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "clients/cli/lcm_schema.hpp"
+#include "msgs/lcm_schema.hpp"
 
 namespace tunesim::cli {
 
@@ -67,7 +67,7 @@ int print_reply(const std::string& command, const ReplyResult& r, bool json) {
 
 nlohmann::ordered_json message_to_json(const std::vector<uint8_t>& encoded) {
   std::string type, err;
-  auto j = tunesim_schema().decode(encoded.data(), encoded.size(), &type, &err);
+  auto j = msgs::tunesim_schema().decode(encoded.data(), encoded.size(), &type, &err);
   if (!j) return nlohmann::ordered_json{{"decode_error", err}};
   return *j;
 }

@@ -4,19 +4,18 @@
 #include <cstdio>
 
 #include "clients/cli/output.hpp"
-#include "sim_server/transport/lcm_codec.hpp"
+#include "msgs/run_modes.hpp"
 
 namespace tunesim::cli {
 
 std::string state_panel(const tunesim::state_t& s) {
-  static const char* const modes[] = {"realtime", "factor", "max"};
   static const char* const replay[] = {"live", "recording", "replaying"};
   static const char* const wheels[] = {"FL", "FR", "RL", "RR"};
   char buf[256];
   std::string out;
   std::snprintf(buf, sizeof buf, "tick %lld   t = %.3f s   %s   mode %s x%.2f   %s   tuning rev %lld\n",
                 static_cast<long long>(s.tick), s.sim_time_s, s.paused ? "PAUSED" : "playing",
-                s.run_mode >= 0 && s.run_mode <= 2 ? modes[s.run_mode] : "?", s.speed_factor,
+                msgs::run_mode_name(s.run_mode).data(), s.speed_factor,
                 s.replay_mode >= 0 && s.replay_mode <= 2 ? replay[s.replay_mode] : "?",
                 static_cast<long long>(s.tuning_revision));
   out += buf;
@@ -45,8 +44,6 @@ std::string state_panel(const tunesim::state_t& s) {
   out += buf;
   return out;
 }
-
-nlohmann::ordered_json state_json(const tunesim::state_t& s) { return message_to_json(transport::encode_message(s)); }
 
 std::optional<double> json_path_number(const nlohmann::ordered_json& root, const std::string& path, std::string* error) {
   const nlohmann::ordered_json* j = &root;

@@ -1,6 +1,6 @@
 #pragma once
-// Renderings of a STATE message: a compact human-readable panel (for `watch`) and the decoded
-// fields as JSON (via the embedded schema, so names match msgs/state_t.lcm).
+// A compact human-readable panel of a STATE message (for `watch`); the fields by name as JSON
+// come from the received bytes (output.hpp message_to_json, names as in msgs/state_t.lcm).
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -10,7 +10,6 @@
 namespace tunesim::cli {
 
 std::string state_panel(const tunesim::state_t& s);
-nlohmann::ordered_json state_json(const tunesim::state_t& s);
 // Looks up a dotted path such as "speed_m_per_s", "wheels[2].in_contact" or "position_m[0]"
 // in a decoded message; numbers and booleans (as 0 / 1) only.
 std::optional<double> json_path_number(const nlohmann::ordered_json& j, const std::string& path, std::string* error);

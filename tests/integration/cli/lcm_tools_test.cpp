@@ -13,7 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "clients/cli/lcm_schema.hpp"
+#include "msgs/channels.hpp"
+#include "msgs/lcm_schema.hpp"
 #include "process.hpp"
 #include "tests/support/test_key.hpp"
 
@@ -62,6 +63,7 @@ std::vector<LogEvent> parse_lcm_log(const std::string& bytes, std::string* error
 }
 
 TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
+  const std::string state_channel = channels::name(channels::kDefaultInstance, channels::kState);
   if (!std::filesystem::exists("/usr/bin/lcm-logger") || !std::filesystem::exists("/usr/bin/lcm-logplayer"))
     GTEST_SKIP() << "liblcm-bin not installed";
   const int live_port = 7850, replay_port = 7851;
@@ -97,14 +99,14 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   bool ticks_increase = true, saw_throttle = false;
   for (const LogEvent& e : events) {
     ++per_channel[e.channel];
-    if (e.channel.rfind("TUNESIM/", 0) != 0) continue;  // e.g. LCM_SELF_TEST from lcm_create
+    if (e.channel.rfind(channels::kPrefix, 0) != 0) continue;  // e.g. LCM_SELF_TEST from lcm_create
     std::string type, derr;
-    auto j = cli::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type, &derr);
+    auto j = msgs::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type, &derr);
     if (!j) {
       ADD_FAILURE() << "undecodable " << e.channel << " (" << e.data.size() << " bytes): " << derr;
       continue;
     }
-    if (e.channel == "TUNESIM/sim/STATE") {
+    if (e.channel == state_channel) {
       EXPECT_EQ(type, "tunesim.state_t");
       int64_t tick = (*j)["tick"].get<int64_t>();
       ticks_increase &= tick > last_tick;
@@ -112,9 +114,9 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
       saw_throttle |= (*j)["throttle"].get<double>() == 0.5;
     }
   }
-  EXPECT_GT(per_channel["TUNESIM/sim/STATE"], 80) << "STATE at 100 Hz for ~1.5 s";
-  EXPECT_GE(per_channel["TUNESIM/sim/INPUT"], 1);
-  EXPECT_GE(per_channel["TUNESIM/sim/INPUT_ACK"], 1);
+  EXPECT_GT(per_channel[state_channel], 80) << "STATE at 100 Hz for ~1.5 s";
+  EXPECT_GE(per_channel[channels::name(channels::kDefaultInstance, channels::kInput)], 1);
+  EXPECT_GE(per_channel[channels::name(channels::kDefaultInstance, channels::kInputAck)], 1);
   EXPECT_TRUE(ticks_increase);
   EXPECT_TRUE(saw_throttle) << "the recorded STATE shows the input";
 
@@ -129,15 +131,15 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
     std::string channel, cls;
     int decoded = 0, failed = 0, java_states = 0;
     while (lines >> channel >> cls >> decoded >> failed) {
-      if (channel.rfind("TUNESIM/", 0) != 0) continue;
+      if (channel.rfind(channels::kPrefix, 0) != 0) continue;
       EXPECT_EQ(failed, 0) << channel << " has messages the Java types cannot decode";
       EXPECT_NE(cls, "?") << channel;
-      if (channel == "TUNESIM/sim/STATE") {
+      if (channel == state_channel) {
         EXPECT_EQ(cls, "tunesim.state_t");
         java_states = decoded;
       }
     }
-    EXPECT_EQ(java_states, per_channel["TUNESIM/sim/STATE"]) << java.out;
+    EXPECT_EQ(java_states, per_channel[state_channel]) << java.out;
   }
 
   // Play it back on another port (the daemon is gone): tunesim spy sees the recorded STATE.
@@ -152,7 +154,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   nlohmann::json j = nlohmann::json::parse(spy.out);
   int played_states = 0;
   for (const auto& c : j["channels"])
-    if (c["channel"] == "TUNESIM/sim/STATE") {
+    if (c["channel"] == state_channel) {
       EXPECT_EQ(c["type"], "tunesim.state_t");
       EXPECT_EQ(c["undecodable"], 0);
       played_states = c["count"].get<int>();
@@ -168,7 +170,7 @@ TEST(LcmTools, TypesJarHasEveryMessageForLcmSpy) {
   RunResult r = std::filesystem::exists("/usr/bin/jar") ? run_process({"/usr/bin/jar", "tf", jar}, 30)
                                                         : run_process({"/usr/bin/unzip", "-l", jar}, 30);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const auto& [name, st] : cli::tunesim_schema().structs()) {
+  for (const auto& [name, st] : msgs::tunesim_schema().structs()) {
     std::string cls = st.package + "/" + st.name + ".class";
     EXPECT_NE(r.out.find(cls), std::string::npos) << cls << " missing from " << jar;
   }
@@ -195,7 +197,7 @@ TEST(LcmTools, LcmSpyCommandStartsTheStockSpyWithEveryTypeAndJchart2d) {
                               60);
   const std::string all = spy.out + spy.err;
   EXPECT_EQ(spy.exit_code, 124) << "still running when timeout stopped it: " << all;
-  EXPECT_NE(all.find("Found " + std::to_string(cli::tunesim_schema().structs().size()) + " LCM types"),
+  EXPECT_NE(all.find("Found " + std::to_string(msgs::tunesim_schema().structs().size()) + " LCM types"),
             std::string::npos)
       << all;
   for (const char* bad : {"Exception", "Error", "NoClassDefFound"})

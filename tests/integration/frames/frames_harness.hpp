@@ -107,21 +107,21 @@ class FrameClient {
       error_ = err;
       return;
     }
-    bus_->subscribe(ch("FRAME"), [this](const transport::ReceivedMessage& m) {
+    bus_->subscribe(ch(channels::kFrame), [this](const transport::ReceivedMessage& m) {
       tunesim::frame_t f;
       if (!transport::decode_message(m, f) || f.client_id != client_id_) return;
       std::lock_guard<std::mutex> lock(mutex_);
       frames_[f.request_id] = {std::move(f), m.receive_time_ns};
       cv_.notify_all();
     });
-    bus_->subscribe(ch("REPLY"), [this](const transport::ReceivedMessage& m) {
+    bus_->subscribe(ch(channels::kReply), [this](const transport::ReceivedMessage& m) {
       tunesim::reply_t r;
       if (!transport::decode_message(m, r) || r.client_id != client_id_) return;
       std::lock_guard<std::mutex> lock(mutex_);
       replies_[r.request_id] = r;
       cv_.notify_all();
     });
-    bus_->subscribe(ch("STATE"), [this](const transport::ReceivedMessage& m) {
+    bus_->subscribe(ch(channels::kState), [this](const transport::ReceivedMessage& m) {
       tunesim::state_t s;
       if (!transport::decode_message(m, s)) return;
       std::lock_guard<std::mutex> lock(mutex_);
@@ -129,7 +129,7 @@ class FrameClient {
       if (states_.size() > 4000) states_.erase(states_.begin());
       cv_.notify_all();
     });
-    bus_->subscribe(ch("STATUS"), [this](const transport::ReceivedMessage& m) {
+    bus_->subscribe(ch(channels::kStatus), [this](const transport::ReceivedMessage& m) {
       tunesim::status_t s;
       if (!transport::decode_message(m, s)) return;
       std::lock_guard<std::mutex> lock(mutex_);
@@ -165,7 +165,7 @@ class FrameClient {
     while (Clock::now() < deadline) {
       ++out.attempts;
       const int64_t sent_ns = transport::monotonic_ns();
-      transport::publish_message(*bus_, ch("FRAME_REQUEST"), r);
+      transport::publish_message(*bus_, ch(channels::kFrameRequest), r);
       std::unique_lock<std::mutex> lock(mutex_);
       const auto attempt_deadline = std::min(deadline, Clock::now() + retry_after);
       while (Clock::now() < attempt_deadline) {
@@ -204,7 +204,7 @@ class FrameClient {
     r.factor = 1.0;
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
-      transport::publish_message(*bus_, ch("REQUEST"), r);
+      transport::publish_message(*bus_, ch(channels::kRequest), r);
       std::unique_lock<std::mutex> lock(mutex_);
       if (cv_.wait_for(lock, 250ms, [&] { return replies_.count(r.request_id) > 0; })) return replies_[r.request_id];
     }
@@ -232,7 +232,7 @@ class FrameClient {
   bool wait_ready() { return request(tunesim::request_t::GET_STATUS, 0, 15000ms).has_value(); }
 
  private:
-  std::string ch(const char* name) const { return channels::name("sim", name); }
+  std::string ch(std::string_view name) const { return channels::name(channels::kDefaultInstance, name); }
 
   std::string client_id_;
   std::unique_ptr<transport::Bus> bus_;

@@ -47,7 +47,7 @@ class DataDirTest : public ServerTest {
     const auto st0 = c().status();
     ASSERT_TRUE(st0.has_value());
     const size_t replies = c().count(c().replies_);
-    ASSERT_EQ(c().bus().publish(c().channel("REQUEST"), bytes.data(), bytes.size()), "");
+    ASSERT_EQ(c().bus().publish(c().channel(channels::kRequest), bytes.data(), bytes.size()), "");
     std::optional<tunesim::status_t> st1;
     for (const auto deadline = Clock::now() + 8000ms; Clock::now() < deadline;) {
       st1 = c().status();

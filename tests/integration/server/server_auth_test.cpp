@@ -76,7 +76,7 @@ class AuthTest : public ServerTest {
     return bus;
   }
   // Sends a few copies (DDS may lose the first messages of a new writer).
-  void Send(transport::Bus& bus, const char* name, const std::vector<uint8_t>& bytes, int copies = 3) {
+  void Send(transport::Bus& bus, std::string_view name, const std::vector<uint8_t>& bytes, int copies = 3) {
     for (int i = 0; i < copies; ++i) {
       bus.publish(c().channel(name), bytes.data(), bytes.size());
       std::this_thread::sleep_for(20ms);
@@ -111,12 +111,12 @@ TEST_P(AuthTest, UntaggedWrongKeyTamperedAndReplayedControlChangesNothing) {
   legit_in.value_mask = tunesim::input_t::THROTTLE;
   legit_in.throttle = 0.25;
   const auto legit_in_bytes = signed_bytes(legit_in, test_key());
-  raw->publish(c().channel("INPUT"), legit_in_bytes.data(), legit_in_bytes.size());
+  raw->publish(c().channel(channels::kInput), legit_in_bytes.data(), legit_in_bytes.size());
   ASSERT_TRUE(c().wait_ack(legit_in.seq).value_or(tunesim::input_ack_t{}).ok);
   auto legit_step = c().make_request(R::STEP);
   legit_step.count = 1;
   const auto legit_step_bytes = signed_bytes(legit_step, test_key());
-  raw->publish(c().channel("REQUEST"), legit_step_bytes.data(), legit_step_bytes.size());
+  raw->publish(c().channel(channels::kRequest), legit_step_bytes.data(), legit_step_bytes.size());
   ASSERT_TRUE(c().wait_for<tunesim::reply_t>(
       c().replies_, [&](const auto& r) { return r.request_id == legit_step.request_id && r.ok; }, 3000ms));
 
@@ -132,21 +132,21 @@ TEST_P(AuthTest, UntaggedWrongKeyTamperedAndReplayedControlChangesNothing) {
   evil_in.steer = -1.0;
   evil_in.events = {tunesim::input_t::EVENT_RESET_CAR};
   evil_in.event_count = 1;
-  Send(*raw, "INPUT", transport::encode_message(evil_in));           // no tag
-  Send(*raw, "INPUT", signed_bytes(evil_in, other_key()));           // another key
+  Send(*raw, channels::kInput, transport::encode_message(evil_in));           // no tag
+  Send(*raw, channels::kInput, signed_bytes(evil_in, other_key()));           // another key
   auto tampered_in = signed_bytes(legit_in, test_key());
   tampered_in[tampered_in.size() / 2] ^= 0x01;                       // changed after signing
-  Send(*raw, "INPUT", tampered_in);
-  Send(*raw, "INPUT", legit_in_bytes);                               // replayed
+  Send(*raw, channels::kInput, tampered_in);
+  Send(*raw, channels::kInput, legit_in_bytes);                               // replayed
   auto evil_step = c().make_request(R::STEP);
   evil_step.count = 100;
-  Send(*raw, "REQUEST", transport::encode_message(evil_step));
+  Send(*raw, channels::kRequest, transport::encode_message(evil_step));
   auto evil_tune = c().make_request(R::SET_TUNING_VALUES);
   evil_tune.text = "suspension.damping_factor=0.9";
-  Send(*raw, "REQUEST", signed_bytes(evil_tune, other_key()));
+  Send(*raw, channels::kRequest, signed_bytes(evil_tune, other_key()));
   auto evil_play = c().make_request(R::PLAY);
-  Send(*raw, "REQUEST", signed_bytes(evil_play, other_key()));
-  Send(*raw, "REQUEST", legit_step_bytes);                           // replayed
+  Send(*raw, channels::kRequest, signed_bytes(evil_play, other_key()));
+  Send(*raw, channels::kRequest, legit_step_bytes);                           // replayed
   // A correctly signed input with the victim's id that fails validation (throttle = 5) and
   // carries seq = INT64_MAX: rejected, and its seq must not be recorded.
   auto invalid = c().make_input();
@@ -218,7 +218,7 @@ TEST_P(InsecureTest, InsecureAcceptsUntaggedSaysSoAndCannotBeSeqPoisoned) {
   poison.seq = INT64_MAX;
   poison.value_mask = tunesim::input_t::THROTTLE;
   poison.throttle = 5;
-  Send(*raw, "INPUT", transport::encode_message(poison), 1);
+  Send(*raw, channels::kInput, transport::encode_message(poison), 1);
   auto ack = c().wait_ack(INT64_MAX);
   ASSERT_TRUE(ack);
   EXPECT_FALSE(ack->ok);
@@ -226,7 +226,7 @@ TEST_P(InsecureTest, InsecureAcceptsUntaggedSaysSoAndCannotBeSeqPoisoned) {
   auto good = c().make_input();  // an untagged, valid input from the victim: accepted
   good.value_mask = tunesim::input_t::THROTTLE;
   good.throttle = 0.5;
-  Send(*raw, "INPUT", transport::encode_message(good), 1);
+  Send(*raw, channels::kInput, transport::encode_message(good), 1);
   auto good_ack = c().wait_ack(good.seq);
   ASSERT_TRUE(good_ack);
   EXPECT_TRUE(good_ack->ok) << good_ack->error;
@@ -266,7 +266,7 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
     ASSERT_TRUE(bus) << err;
     transport::Bus* b = bus.get();
     std::atomic<int> answered{0};
-    bus->subscribe(channels::name("sim", "REQUEST"), [&, b](const transport::ReceivedMessage& m) {
+    bus->subscribe(channels::name(channels::kDefaultInstance, channels::kRequest), [&, b](const transport::ReceivedMessage& m) {
       tunesim::request_t r;
       if (!transport::decode_message(m, r)) return;
       tunesim::reply_t rep{};
@@ -275,7 +275,7 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
       rep.kind = r.kind;
       rep.ok = true;
       rep.payload_json = "{\"instance\":\"forged\",\"paused\":true}";
-      transport::publish_message(*b, channels::name("sim", "REPLY"), rep);
+      transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kReply), rep);
       ++answered;
     });
     ASSERT_EQ(bus->start(), "");
@@ -284,7 +284,7 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
       tunesim::state_t s{};
       while (!stop) {
         ++s.tick;
-        transport::publish_message(*b, channels::name("sim", "STATE"), s);
+        transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kState), s);
         std::this_thread::sleep_for(10ms);
       }
     });

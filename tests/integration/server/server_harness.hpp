@@ -127,7 +127,7 @@ class ServerProcess {
 // A client as a user's would be: real bus, collects what the server publishes.
 class TestClient {
  public:
-  explicit TestClient(const Endpoint& ep, std::string instance = "sim") : instance_(std::move(instance)) {
+  explicit TestClient(const Endpoint& ep, std::string instance = std::string(channels::kDefaultInstance)) : instance_(std::move(instance)) {
     std::string err;
     bus_ = transport::make_bus(ep.options(), &err);
     if (!bus_) {
@@ -135,13 +135,13 @@ class TestClient {
       return;
     }
     client_id_ = "test-" + std::to_string(getpid()) + "-" + std::to_string(ep.index);
-    sub<tunesim::state_t>("STATE", states_);
-    sub<tunesim::input_ack_t>("INPUT_ACK", acks_);
-    sub<tunesim::reply_t>("REPLY", replies_);
-    sub<tunesim::tuning_t>("TUNING", tunings_);
-    sub<tunesim::status_t>("STATUS", statuses_);
-    sub<tunesim::events_t>("EVENTS", events_);
-    sub<tunesim::frame_t>("FRAME", frames_);
+    sub<tunesim::state_t>(channels::kState, states_);
+    sub<tunesim::input_ack_t>(channels::kInputAck, acks_);
+    sub<tunesim::reply_t>(channels::kReply, replies_);
+    sub<tunesim::tuning_t>(channels::kTuning, tunings_);
+    sub<tunesim::status_t>(channels::kStatus, statuses_);
+    sub<tunesim::events_t>(channels::kEvents, events_);
+    sub<tunesim::frame_t>(channels::kFrame, frames_);
     error_ = bus_->start();
   }
   ~TestClient() {
@@ -150,7 +150,7 @@ class TestClient {
   const std::string& error() const { return error_; }
   const std::string& client_id() const { return client_id_; }
   transport::Bus& bus() { return *bus_; }
-  std::string channel(const char* name) const { return channels::name(instance_, name); }
+  std::string channel(std::string_view name) const { return channels::name(instance_, name); }
 
   template <class T>
   struct Inbox {
@@ -198,7 +198,7 @@ class TestClient {
   std::optional<tunesim::reply_t> request(const tunesim::request_t& r, std::chrono::milliseconds timeout = 8000ms) {
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
-      transport::publish_message(*bus_, channel("REQUEST"), r);
+      transport::publish_message(*bus_, channel(channels::kRequest), r);
       auto rep = wait_for<tunesim::reply_t>(
           replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
           250ms);
@@ -218,7 +218,7 @@ class TestClient {
     in.seq = next_seq_++;
     return in;
   }
-  void send_input(const tunesim::input_t& in) { transport::publish_message(*bus_, channel("INPUT"), in); }
+  void send_input(const tunesim::input_t& in) { transport::publish_message(*bus_, channel(channels::kInput), in); }
   std::optional<tunesim::input_ack_t> wait_ack(int64_t seq, std::chrono::milliseconds timeout = 3000ms) {
     return wait_for<tunesim::input_ack_t>(
         acks_, [&](const tunesim::input_ack_t& a) { return a.client_id == client_id_ && a.seq == seq; }, timeout);
@@ -241,7 +241,7 @@ class TestClient {
 
  private:
   template <class T>
-  void sub(const char* name, Inbox<T>& box) {
+  void sub(std::string_view name, Inbox<T>& box) {
     bus_->subscribe(channel(name), [this, &box](const transport::ReceivedMessage& m) {
       T msg;
       if (!transport::decode_message(m, msg)) return;

@@ -71,9 +71,9 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
       {},
       transport::encode_message(seventeen),
   };
-  for (const auto& j : junk) c().bus().publish(c().channel("INPUT"), j.data(), j.size());
-  for (const auto& j : junk) c().bus().publish(c().channel("REQUEST"), j.data(), j.size());
-  for (const auto& j : junk) c().bus().publish(c().channel("FRAME_REQUEST"), j.data(), j.size());
+  for (const auto& j : junk) c().bus().publish(c().channel(channels::kInput), j.data(), j.size());
+  for (const auto& j : junk) c().bus().publish(c().channel(channels::kRequest), j.data(), j.size());
+  for (const auto& j : junk) c().bus().publish(c().channel(channels::kFrameRequest), j.data(), j.size());
 
   // Bad requests name the field.
   struct ReqCase {
@@ -106,7 +106,7 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
   fr.request_id = 1;
   fr.width = 5000;
   fr.height = 100;
-  transport::publish_message(c().bus(), c().channel("FRAME_REQUEST"), fr);
+  transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
   auto frame = c().wait_for<tunesim::frame_t>(c().frames_, [&](const auto& f) { return f.request_id == 1; }, 3000ms);
   ASSERT_TRUE(frame);
   EXPECT_FALSE(frame->ok);

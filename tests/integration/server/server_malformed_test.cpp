@@ -20,16 +20,17 @@ namespace {
 namespace fs = std::filesystem;
 using Bytes = std::vector<uint8_t>;
 
-const char* const kInbound[] = {"INPUT", "REQUEST", "FRAME_REQUEST"};
-const char* const kOutbound[] = {"STATE", "STATUS", "EVENTS", "INPUT_ACK", "REPLY", "TUNING", "FRAME"};
+constexpr std::string_view kInbound[] = {channels::kInput, channels::kRequest, channels::kFrameRequest};
+constexpr std::string_view kOutbound[] = {channels::kState,    channels::kStatus, channels::kEvents, channels::kInputAck,
+                                          channels::kReply,    channels::kTuning, channels::kFrame};
 
 // Whether the daemon's decoder for the channel accepts the bytes (the same checked path).
-bool decodes_on(const std::string& channel, const Bytes& b) {
-  if (channel == "INPUT") {
+bool decodes_on(std::string_view channel, const Bytes& b) {
+  if (channel == channels::kInput) {
     tunesim::input_t m;
     return transport::decode_message(b.data(), b.size(), m);
   }
-  if (channel == "REQUEST") {
+  if (channel == channels::kRequest) {
     tunesim::request_t m;
     return transport::decode_message(b.data(), b.size(), m);
   }
@@ -164,12 +165,12 @@ class MalformedTest : public ServerTest {
     const auto deadline = Clock::now() + 10s;
     const Bytes probe = {0};
     while (Clock::now() < deadline) {
-      for (const char* ch : kInbound) raw_->publish(c().channel(ch), probe.data(), probe.size());
+      for (std::string_view ch : kInbound) raw_->publish(c().channel(ch), probe.data(), probe.size());
       std::this_thread::sleep_for(200ms);
       const auto now = c().status();
       bool all = now.has_value();
-      for (const char* ch : kInbound)
-        all = all && reason(*now, std::string("malformed.") + ch) > reason(*st, std::string("malformed.") + ch);
+      for (std::string_view ch : kInbound)
+        all = all && reason(*now, "malformed." + std::string(ch)) > reason(*st, "malformed." + std::string(ch));
       if (all) {
         std::this_thread::sleep_for(500ms);
         return true;
@@ -179,9 +180,9 @@ class MalformedTest : public ServerTest {
   }
   // Publishes in bursts so the loopback receive buffer never overflows: unsigned once the raw
   // bus is open, else signed by the client's bus (well-formed messages then pass the tag check).
-  void Send(const std::string& name, const Bytes& b) {
+  void Send(std::string_view name, const Bytes& b) {
     transport::Bus& bus = raw_ ? *raw_ : c().bus();
-    bus.publish(c().channel(name.c_str()), b.data(), b.size());
+    bus.publish(c().channel(name), b.data(), b.size());
     if (++sent_ % 50 == 0) std::this_thread::sleep_for(3ms);
   }
   // The next STATUS whose malformed counts reach want (they only grow); nullopt after timeout.
@@ -242,8 +243,9 @@ TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
   for (Bytes& b : kept_fuzz_inputs()) hostile.push_back(std::move(b));
   std::map<std::string, int64_t> want;
   int64_t inbound_sent = 0;
-  for (const char* ch : kInbound) {
-    want[ch] = reason(*st0, std::string("malformed.") + ch);
+  for (std::string_view name : kInbound) {
+    const std::string ch(name);
+    want[ch] = reason(*st0, "malformed." + ch);
     for (const Bytes& b : hostile)
       if (!decodes_on(ch, b)) {
         Send(ch, b);
@@ -251,7 +253,7 @@ TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
         ++inbound_sent;
       }
   }
-  for (const char* ch : kOutbound)
+  for (std::string_view ch : kOutbound)
     for (size_t i = 0; i < hostile.size(); i += 7) Send(ch, hostile[i]);
 
   auto st1 = StatusReaching(want);
@@ -288,10 +290,10 @@ TEST_P(MalformedTest, WellFormedFuzzInputsAreHandled) {
   ASSERT_TRUE(Simple(tunesim::request_t::PAUSE).ok);
   size_t n = 0;
   for (const Bytes& b : kept_fuzz_inputs())
-    for (const char* ch : kInbound)
+    for (std::string_view ch : kInbound)
       if (decodes_on(ch, b)) {
         tunesim::request_t r;
-        if (std::string(ch) == "REQUEST" && transport::decode_message(b.data(), b.size(), r) &&
+        if (ch == channels::kRequest && transport::decode_message(b.data(), b.size(), r) &&
             (r.kind == tunesim::request_t::SAVE || r.kind == tunesim::request_t::LOAD))
           continue;  // files are another test's subject
         Send(ch, b);

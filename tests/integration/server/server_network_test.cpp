@@ -108,7 +108,7 @@ TEST(NetworkExposure, DefaultTransportDropsDatagramsFromOtherHosts) {
     transport::MessageAuth(test_key()).sign(bytes.data(), bytes.size(), transport::realtime_ns());
     const std::string py = "python3 -c 'import socket,sys; s=socket.socket(socket.AF_INET,socket.SOCK_DGRAM); "
                            "s.sendto(bytes.fromhex(sys.argv[1]),(sys.argv[2],int(sys.argv[3])))' " +
-                           lcm_datagram_hex("TUNESIM/sim/REQUEST", bytes) + " " + ns.addr_a() + " " +
+                           lcm_datagram_hex(channels::name(channels::kDefaultInstance, channels::kRequest), bytes) + " " + ns.addr_a() + " " +
                            std::to_string(port);
     auto [code, out] = sh(from_b ? ns.in_b(py) : ns.in_a(py));
     EXPECT_EQ(code, 0) << out;

@@ -31,7 +31,7 @@ TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl
   std::mutex m;
   std::map<int64_t, int64_t> good_sent, good_acked;  // seq -> monotonic ns
   int64_t flood_end_ns = 0, last_flood_ack_ns = 0, flood_acks = 0;
-  c().bus().subscribe(c().channel("INPUT_ACK"), [&](const transport::ReceivedMessage& msg) {
+  c().bus().subscribe(c().channel(channels::kInputAck), [&](const transport::ReceivedMessage& msg) {
     tunesim::input_ack_t a;
     if (!transport::decode_message(msg, a) || !a.ok) return;
     std::lock_guard<std::mutex> lock(m);
@@ -86,7 +86,7 @@ TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl
         }
         in.seq = n;
         in.throttle = (n % 10) / 10.0;
-        transport::publish_message(*bus, c().channel("INPUT"), in);
+        transport::publish_message(*bus, c().channel(channels::kInput), in);
         ++flood_sent;
       }
     });
