@@ -1,24 +1,64 @@
 // `tunesim spy`: an lcm-spy-style terminal monitor of one instance's traffic (or any pattern)
 // on either transport: per channel type, count, Hz, jitter, bandwidth, undecodable count, and
-// the decoded fields of the latest message of a chosen channel.
+// the decoded fields of the latest message of a chosen channel. Types are recognised by their
+// LCM fingerprint in a schema model read from .lcm text (msgs/lcm_schema.hpp): tunesim's own
+// schemas, embedded at build time, plus any other program's .lcm files given with --lcm-types,
+// so one monitor shows every type on a shared bus without code generated for it.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <thread>
+#include <vector>
 
 #include "clients/cli/commands.hpp"
-#include "clients/cli/lcm_schema.hpp"
 #include "clients/cli/output.hpp"
 #include "clients/cli/signals.hpp"
 #include "clients/cli/spy_stats.hpp"
 #include "msgs/channels.hpp"
+#include "msgs/lcm_schema.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 
 namespace tunesim::cli {
+
+namespace {
+// Adds the .lcm files (a directory: every *.lcm in it, in name order) to schema; the error names
+// the file and line.
+std::string add_lcm_type_files(msgs::LcmSchema& schema, const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  if (paths.empty()) return "";
+  std::vector<fs::path> files;
+  for (const std::string& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<fs::path> in_dir;
+      for (const auto& e : fs::directory_iterator(p, ec))
+        if (e.path().extension() == ".lcm") in_dir.push_back(e.path());
+      if (in_dir.empty()) return "lcm-types = '" + p + "': a directory without .lcm files";
+      std::sort(in_dir.begin(), in_dir.end());
+      files.insert(files.end(), in_dir.begin(), in_dir.end());
+    } else {
+      files.emplace_back(p);
+    }
+  }
+  for (const fs::path& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    if (!in) return "lcm-types = '" + f.string() + "' cannot be read";
+    std::stringstream text;
+    text << in.rdbuf();
+    if (std::string e = schema.add_text(text.str(), f.string()); !e.empty()) return "lcm-types: " + e;
+  }
+  if (std::string e = schema.finish(); !e.empty()) return "lcm-types: " + e;
+  return "";
+}
+}  // namespace
 
 void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
   struct Args {
@@ -26,7 +66,8 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
     double duration_s = 2.0;
     double interval_s = 0.5;
     std::string pattern;
-    std::string channel = "STATE";
+    std::string channel{tunesim::channels::kState};
+    std::vector<std::string> lcm_types;
     bool all = false;
     bool no_detail = false;
     int64_t count = 0;
@@ -34,7 +75,8 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
   auto a = std::make_shared<Args>();
   Command c;
   c.app = app.add_subcommand("spy", "Monitor traffic like lcm-spy: per channel count, Hz, jitter, bandwidth, "
-                                    "undecodable, and the latest decoded message of one channel");
+                                    "undecodable, and the latest decoded message of one channel. Decodes tunesim's "
+                                    "types and, with --lcm-types, any other LCM type from its .lcm file");
   c.app->add_flag("--once", a->once, "Listen for --duration seconds, print one report and exit");
   c.app->add_option("--duration", a->duration_s, "Listening time for --once, seconds")->capture_default_str();
   c.app->add_option("--interval", a->interval_s, "Refresh interval of the live view, seconds")->capture_default_str();
@@ -45,6 +87,9 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_option("--pattern", a->pattern, "Regex of channels to monitor (default TUNESIM/<instance>/.*)");
   c.app->add_flag("--all", a->all, "Monitor every channel on the bus (pattern .*)");
   c.app->add_option("--count", a->count, "Live view: stop after this many refreshes (0 = until Ctrl-C)");
+  c.app->add_option("--lcm-types", a->lcm_types,
+                    "LCM type definitions (.lcm files, or directories of them) of other programs on the bus: "
+                    "their messages are named and decoded as well (repeatable)");
   c.run = [&o, a] {
     const std::string cmd = "spy";
     std::string err = finish_common_options(o);
@@ -61,7 +106,9 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
 
     auto bus = transport::make_bus(transport_options(o), &err);  // spy only listens: it needs no key
     if (!bus) return report_error(cmd, err, kExitTransport, o.json);
-    const LcmSchema& schema = tunesim_schema();
+    msgs::LcmSchema schema = msgs::tunesim_schema();
+    err = add_lcm_type_files(schema, a->lcm_types);
+    if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     std::mutex mutex;
     SpyStats stats;
     bus->subscribe_pattern(pattern, [&](const transport::ReceivedMessage& m) {
