@@ -11,6 +11,7 @@ packages=(
   default-jdk-headless default-jre libjchart2d-java xvfb python3 python3-venv
   clang-14 libclang-rt-14-dev ccache
   gnuplot-nox libsleef-dev
+  libzstd-dev
 )
 missing=()
 for p in "${packages[@]}"; do
