@@ -83,7 +83,7 @@ set(TUNESIM_BUILD_FINGERPRINT
 
 # Every module directory owns its CMakeLists.txt; sources are globbed so a new file needs no edit here.
 foreach(dir
-    msgs
+    msgs third_party/mcap clients/mcap
     sim_server/core sim_server/physics sim_server/tuning sim_server/config sim_server/driver
     sim_server/replay sim_server/render sim_server/transport sim_server/app sim_server/demo sim_server/study
     clients/cli bench)
