@@ -1,6 +1,7 @@
 // tunesim-replay: re-simulates a replay file without a server and checks every snapshot CRC.
 //   tunesim-replay verify FILE [--json] [--from TICK] [--to TICK] [--inject-desync TICK:COMPONENT.FIELD]
 //   tunesim-replay info FILE [--json]
+//   tunesim-replay export FILE -o OUT.mcap [--state-rate HZ] [--frames ...]   (mcap_export.hpp)
 // Exit status: 0 every CRC matched (info: file is valid), 1 desync, 2 bad file or usage.
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -15,6 +16,9 @@
 #include "sim_server/replay/replay_engine.hpp"
 #include "sim_server/replay/replay_file.hpp"
 #include "sim_server/replay/world_processors.hpp"
+#ifdef TUNESIM_REPLAY_HAS_EXPORT
+#include "sim_server/replay/tool/mcap_export.hpp"
+#endif
 
 using namespace tunesim;
 using json = nlohmann::json;
@@ -94,11 +98,19 @@ int main(int argc, char** argv) {
   info->add_option("file", path, "replay file or journal")->required();
   info->add_flag("--json", as_json, "print as JSON");
 
+#ifdef TUNESIM_REPLAY_HAS_EXPORT
+  replay_tool::ExportOptions export_options;
+  auto* exporter = replay_tool::add_export_command(app, export_options);
+#endif
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+#ifdef TUNESIM_REPLAY_HAS_EXPORT
+  if (exporter->parsed()) return replay_tool::run_export(export_options);
+#endif
 
   SnapshotRegistry registry;
   register_world_processors(registry);
