@@ -26,5 +26,6 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out);
 void add_lcm_spy_command(CLI::App& app, CommonOptions& o, Commands& out);
 void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out);   // frame, frames
 void add_script_command(CLI::App& app, CommonOptions& o, Commands& out);
+void add_record_command(CLI::App& app, CommonOptions& o, Commands& out);   // MCAP of the live bus
 
 }  // namespace tunesim::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add_lcm_spy_command(app, opts, commands);
   add_frame_commands(app, opts, commands);
   add_script_command(app, opts, commands);
+  add_record_command(app, opts, commands);
   app.footer(
       "Exit status: 0 ok, 1 the server answered with an error or a check failed, 2 bad command line or value, "
       "3 timeout, 4 transport error.");
