@@ -2,8 +2,9 @@
 // for Foxglove and PlotJuggler (clients/mcap): every chosen channel as JSON with the JSON
 // Schema of its .lcm type, FRAME as foxglove.CompressedImage (PNG frames that some client asked
 // for). Log and publish times are simulation time: a message's own tick (STATE, EVENTS,
-// FRAME, STATUS), applied_tick (TUNING, INPUT_ACK), else the tick of the latest STATE, times
-// the STATE's tick_dt_s. Messages without a valid authentication tag are not recorded.
+// FRAME, STATUS), else the tick of the latest STATE (TUNING, which the daemon repeats with its
+// first applied_tick, INPUT, ...), times the STATE's tick_dt_s. Messages without a valid
+// authentication tag are not recorded.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -104,8 +105,6 @@ struct Recorder {
       last_state_tick = tick;
     } else if (j.contains("tick") && j["tick"].is_number_integer()) {
       tick = j["tick"].get<int64_t>();
-    } else if (j.contains("applied_tick") && j["applied_tick"].is_number_integer() && j["applied_tick"].get<int64_t>() >= 0) {
-      tick = j["applied_tick"].get<int64_t>();
     }
     keep(log.write_json(ch, j, mcap_log::sim_time_ns(static_cast<uint64_t>(std::max<int64_t>(tick, 0)), tick_dt_s)));
   }
