@@ -23,7 +23,7 @@ endforeach()
 add_library(tunesim_cli STATIC ${_srcs})
 # The closed-loop driver (script `drive` steps) needs the path follower and the track loader.
 target_link_libraries(tunesim_cli PUBLIC tunesim_cli_core tunesim_msgs tunesim_transport tunesim_driver tunesim_config
-  CLI11::CLI11 Threads::Threads ZLIB::ZLIB)
+  tunesim_mcap CLI11::CLI11 Threads::Threads ZLIB::ZLIB)  # tunesim_mcap: `tunesim record`
 if(TUNESIM_TYPES_JAR)
   target_compile_definitions(tunesim_cli PRIVATE TUNESIM_TYPES_JAR="${TUNESIM_TYPES_JAR}")
 endif()
