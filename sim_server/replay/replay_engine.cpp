@@ -129,6 +129,13 @@ VerifyResult verify_recording(const SnapshotRegistry& registry, const Track& tra
   }
   out.from_tick = key->tick;
   out.to_tick = to;
+  // A fault after a tick that is never simulated would pass silently: refuse it.
+  if (opt.fault && (opt.fault->tick <= key->tick || opt.fault->tick > to)) {
+    out.error = "inject-desync tick = " + std::to_string(opt.fault->tick) + " is outside the verified ticks: must be in [" +
+                std::to_string(key->tick + 1) + ", " + std::to_string(to) + "] (history [" +
+                std::to_string(h.first_tick()) + ", " + std::to_string(h.last_tick()) + "])";
+    return out;
+  }
   const FaultInjection* fault = opt.fault ? &*opt.fault : nullptr;
   Snapshot snap;
   if (const SnapshotCrc* crc = h.snapshot_crc_at(w.tick)) {
