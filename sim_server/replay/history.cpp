@@ -18,12 +18,14 @@ TickHash tick_hash_of(const SnapshotCrc& crc) {
 
 void History::clear() {
   active_ = false;
-  first_tick_ = tick_count_ = 0;
+  origin_tick_ = first_tick_ = tick_count_ = 0;
   component_count_ = 0;
   stream_.clear();
   index_.clear();
   index_.shrink_to_fit();
+  index_dropped_ = 0;
   hash_segments_.clear();
+  hash_segments_live_ = 0;
   snapshot_crcs_.clear();
   snapshot_crcs_.shrink_to_fit();
 }
@@ -31,7 +33,7 @@ void History::clear() {
 void History::reset(uint64_t first_tick, const InputValues& values_at_first, const TickHash& hash_at_first) {
   clear();
   active_ = true;
-  first_tick_ = first_tick;
+  origin_tick_ = first_tick_ = first_tick;
   component_count_ = hash_at_first.components.size();
   values_first_ = values_last_ = values_at_first;
   uint8_t* slot = hash_slot(0);
@@ -40,20 +42,23 @@ void History::reset(uint64_t first_tick, const InputValues& values_at_first, con
 }
 
 uint8_t* History::hash_slot(uint64_t index) {
-  const uint64_t per = SegmentedBytes::kSegmentBytes / hash_record_size();
+  const uint64_t per = hashes_per_segment();
   const uint64_t seg = index / per;
-  while (hash_segments_.size() <= seg) hash_segments_.push_back(std::make_unique<uint8_t[]>(SegmentedBytes::kSegmentBytes));
+  while (hash_segments_.size() <= seg) {
+    hash_segments_.push_back(std::make_unique<uint8_t[]>(SegmentedBytes::kSegmentBytes));
+    ++hash_segments_live_;
+  }
   return hash_segments_[seg].get() + (index % per) * hash_record_size();
 }
 
 const uint8_t* History::hash_slot(uint64_t index) const {
-  const uint64_t per = SegmentedBytes::kSegmentBytes / hash_record_size();
+  const uint64_t per = hashes_per_segment();
   return hash_segments_[index / per].get() + (index % per) * hash_record_size();
 }
 
 TickHash History::hash_at(uint64_t tick) const {
   assert(tick >= first_tick_ && tick <= last_tick());
-  const uint8_t* slot = hash_slot(tick - first_tick_);
+  const uint8_t* slot = hash_slot(tick - origin_tick_);
   TickHash h;
   std::memcpy(&h.whole, slot, 4);
   h.components.resize(component_count_);
@@ -63,7 +68,8 @@ TickHash History::hash_at(uint64_t tick) const {
 
 uint32_t History::whole_hash_at(uint64_t tick) const {
   uint32_t w;
-  std::memcpy(&w, hash_slot(tick - first_tick_), 4);
+  assert(tick >= first_tick_ && tick <= last_tick());
+  std::memcpy(&w, hash_slot(tick - origin_tick_), 4);
   return w;
 }
 
@@ -103,7 +109,7 @@ History::Cursor History::cursor_at(uint64_t tick) const {
     c.values_ = values_last_;
     return c;
   }
-  const IndexEntry& e = index_[(tick - first_tick_ - 1) / kIndexEveryTicks];
+  const IndexEntry& e = index_[(tick - origin_tick_ - 1) / kIndexEveryTicks - index_dropped_];
   c.next_tick_ = e.tick;
   c.pos_ = e.pos;
   c.values_ = e.before;
@@ -154,18 +160,45 @@ void History::cut_after(uint64_t tick) {
   const Cursor c = cursor_at(tick + 1);
   stream_.truncate(c.pos_);
   values_last_ = c.values_;
-  tick_count_ = tick - first_tick_;
+  tick_count_ = tick - origin_tick_;
   while (!index_.empty() && index_.back().tick > tick) index_.pop_back();
-  const uint64_t per = SegmentedBytes::kSegmentBytes / hash_record_size();
-  hash_segments_.resize(tick_count_ / per + 1);
+  const uint64_t keep = tick_count_ / hashes_per_segment() + 1;
+  for (uint64_t i = keep; i < hash_segments_.size(); ++i) hash_segments_live_ -= hash_segments_[i] ? 1 : 0;
+  hash_segments_.resize(keep);
   while (!snapshot_crcs_.empty() && snapshot_crcs_.back().tick > tick) snapshot_crcs_.pop_back();
 }
 
+void History::drop_before(uint64_t tick) {
+  assert(active_ && tick >= first_tick_ && tick <= last_tick());
+  if (tick == first_tick_) return;
+  values_first_ = values_at(tick);
+  first_tick_ = tick;
+  // Keep the index block that holds the record of tick + 1 (cursor_at starts there) and the
+  // stream segments from its position on.
+  const uint64_t keep_block = (tick - origin_tick_) / kIndexEveryTicks;
+  while (!index_.empty() && index_dropped_ < keep_block) {
+    index_.pop_front();
+    ++index_dropped_;
+  }
+  stream_.release_before(index_.empty() ? stream_.end() : index_.front().pos);
+  const uint64_t keep_hash_segment = (tick - origin_tick_) / hashes_per_segment();
+  for (uint64_t i = 0; i < keep_hash_segment && i < hash_segments_.size(); ++i)
+    if (hash_segments_[i]) {
+      hash_segments_[i].reset();
+      --hash_segments_live_;
+    }
+  auto keep = std::lower_bound(snapshot_crcs_.begin(), snapshot_crcs_.end(), tick,
+                               [](const SnapshotCrc& c, uint64_t t) { return c.tick < t; });
+  snapshot_crcs_.erase(snapshot_crcs_.begin(), keep);
+  if (snapshot_crcs_.capacity() > 2 * snapshot_crcs_.size() + 64) snapshot_crcs_.shrink_to_fit();
+}
+
 uint64_t History::memory_bytes() const {
-  uint64_t n = stream_.memory_bytes() + index_.capacity() * sizeof(IndexEntry) +
-               hash_segments_.size() * SegmentedBytes::kSegmentBytes + snapshot_crcs_.capacity() * sizeof(SnapshotCrc);
-  for (const auto& c : snapshot_crcs_) n += c.components.capacity() * 4;
-  return n;
+  // Component CRCs: every record holds component_count_ of them (a running sum would be a
+  // second copy of that fact).
+  return stream_.memory_bytes() + index_.size() * sizeof(IndexEntry) +
+         hash_segments_live_ * SegmentedBytes::kSegmentBytes + hash_segments_.capacity() * sizeof(void*) +
+         snapshot_crcs_.capacity() * sizeof(SnapshotCrc) + snapshot_crcs_.size() * component_count_ * 4;
 }
 
 // ---------------------------------------------------------------- keyframes
@@ -229,6 +262,21 @@ void KeyframeStore::cut_after(uint64_t tick) {
     by_level_[levels_[it->first]].erase(it->first);
     levels_.erase(it->first);
     frames_.erase(it);
+  }
+}
+
+void KeyframeStore::drop_before(uint64_t tick) {
+  while (!frames_.empty() && frames_.begin()->first < tick) {
+    auto it = frames_.begin();
+    memory_bytes_ -= it->second.memory_bytes() + 64;
+    by_level_[levels_[it->first]].erase(it->first);
+    levels_.erase(it->first);
+    frames_.erase(it);
+  }
+  if (auto it = levels_.find(tick); it != levels_.end() && it->second != 64) {  // the new first keyframe stays
+    by_level_[it->second].erase(tick);
+    it->second = 64;
+    by_level_[64].insert(tick);
   }
 }
 

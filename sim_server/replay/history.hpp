@@ -2,8 +2,10 @@
 // Recorded history of one session: the tick records of ticks (first_tick, last_tick] (what each
 // tick consumed, only changed values), a state hash after every tick (whole CRC-32 plus the low
 // 16 bits of each component's CRC-32, used to localise desyncs), and the snapshot CRC records
-// of every snapshot tick. Keyframes (full states) live in KeyframeStore.
+// of every snapshot tick. Keyframes (full states) live in KeyframeStore. Under a memory budget
+// the oldest ticks are dropped (drop_before): first_tick moves forward, what is kept is unchanged.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <set>
@@ -32,7 +34,7 @@ class History {
   void clear();
   bool active() const { return active_; }
   uint64_t first_tick() const { return first_tick_; }
-  uint64_t last_tick() const { return first_tick_ + tick_count_; }
+  uint64_t last_tick() const { return origin_tick_ + tick_count_; }
   size_t component_count() const { return component_count_; }
 
   // Appends the record of tick last_tick() + 1 and the hash of the state after it.
@@ -72,6 +74,9 @@ class History {
 
   // Drops every tick after `tick` (first_tick <= tick <= last_tick).
   void cut_after(uint64_t tick);
+  // Drops every tick before `tick` (first_tick <= tick <= last_tick): tick becomes first_tick.
+  // Memory is freed a segment at a time (SegmentedBytes), so the bytes go down in 1 MiB steps.
+  void drop_before(uint64_t tick);
   uint64_t memory_bytes() const;
 
  private:
@@ -81,19 +86,23 @@ class History {
     InputValues before;  // values in force before the record
   };
   uint64_t hash_record_size() const { return 4 + 2 * component_count_; }
+  uint64_t hashes_per_segment() const { return SegmentedBytes::kSegmentBytes / hash_record_size(); }
   uint8_t* hash_slot(uint64_t index);
   const uint8_t* hash_slot(uint64_t index) const;
   uint64_t record_end(uint64_t pos) const;
 
   bool active_ = false;
-  uint64_t first_tick_ = 0;
-  uint64_t tick_count_ = 0;
+  uint64_t origin_tick_ = 0;  // first tick since reset(): hash slots and index blocks count from it
+  uint64_t first_tick_ = 0;   // >= origin_tick_ once older ticks are dropped
+  uint64_t tick_count_ = 0;   // ticks (origin_tick_, last_tick]
   size_t component_count_ = 0;
   InputValues values_first_;
   InputValues values_last_;
   SegmentedBytes stream_;
-  std::vector<IndexEntry> index_;              // every kIndexEveryTicks records
-  std::vector<std::unique_ptr<uint8_t[]>> hash_segments_;
+  std::deque<IndexEntry> index_;               // every kIndexEveryTicks records
+  uint64_t index_dropped_ = 0;                 // entries popped from the front of index_
+  std::vector<std::unique_ptr<uint8_t[]>> hash_segments_;  // null once dropped
+  uint64_t hash_segments_live_ = 0;
   std::vector<SnapshotCrc> snapshot_crcs_;
   std::vector<uint8_t> scratch_;
 };
@@ -113,6 +122,8 @@ class KeyframeStore {
   const Snapshot* find(uint64_t tick) const;
   bool pinned(uint64_t tick) const;
   void cut_after(uint64_t tick);
+  // Drops the keyframes before tick; the one at tick (the history's new start) becomes pinned.
+  void drop_before(uint64_t tick);
   // Evicts until memory_bytes() <= budget (or nothing evictable is left). Returns evictions.
   size_t enforce_budget(uint64_t budget_bytes);
   size_t count() const { return frames_.size(); }

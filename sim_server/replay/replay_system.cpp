@@ -1,5 +1,7 @@
 #include "sim_server/replay/replay_system.hpp"
 
+#include <algorithm>
+
 #include "sim_server/replay/replay_engine.hpp"
 #include "sim_server/replay/byte_io.hpp"
 #include "sim_server/replay/journal_file.hpp"
@@ -20,8 +22,11 @@ const char* to_string(ReplayMode m) {
 std::string validate_replay_config(const ReplayConfig& c, const SnapshotRegistry& registry) {
   if (c.snapshot_interval_ticks < 1 || c.snapshot_interval_ticks > 1000000)
     return "snapshot_interval_ticks: " + std::to_string(c.snapshot_interval_ticks) + " outside [1, 1000000]";
-  if (c.keyframe_budget_bytes < (1ull << 20) || c.keyframe_budget_bytes > (64ull << 30))
-    return "keyframe_budget_bytes: " + std::to_string(c.keyframe_budget_bytes) + " outside [1048576, 68719476736]";
+  if (c.history_budget_bytes < (4ull << 20) || c.history_budget_bytes > (64ull << 30))
+    return "history_budget_bytes: " + std::to_string(c.history_budget_bytes) + " outside [4194304, 68719476736]";
+  if (c.keyframe_budget_bytes < (1ull << 20) || c.keyframe_budget_bytes > c.history_budget_bytes)
+    return "keyframe_budget_bytes: " + std::to_string(c.keyframe_budget_bytes) + " outside [1048576, " +
+           std::to_string(c.history_budget_bytes) + "] (history_budget_bytes)";
   if (c.journal_flush_interval_ns < 1000000 || c.journal_flush_interval_ns > 100000000)
     return "journal_flush_interval_ns: " + std::to_string(c.journal_flush_interval_ns) + " outside [1000000, 100000000]";
   if (c.journal_keyframe_every_snapshots < 1 || c.journal_keyframe_every_snapshots > 1000000)
@@ -50,6 +55,7 @@ struct ReplaySystem::Impl {
   TickInputs pending;
   Snapshot scratch;
   uint64_t snapshots_recorded = 0;
+  uint64_t ticks_dropped = 0;
 
   // replaying
   bool replay_active = false;  // false once stopped (desync, reached replay_to)
@@ -192,7 +198,26 @@ struct ReplaySystem::Impl {
       if (journal_in_sync && ++snapshots_recorded % cfg.journal_keyframe_every_snapshots == 0)
         append_keyframe_chunk(scratch, false, journal_keyframes);
     }
+    enforce_history_budget();  // every tick: a new 1 MiB segment may come at any tick
     pending = TickInputs{};
+  }
+
+  // Past the total budget, the oldest eighth of the ticks goes (to the first keyframe after it,
+  // which becomes the history's start), until the history fits. Dropping an eighth at a time
+  // keeps this rare (memory is freed in 1 MiB segments) and each drop cheap (no copying).
+  void enforce_history_budget() {
+    History& h = rec.history;
+    while (h.memory_bytes() + rec.keyframes.memory_bytes() > cfg.history_budget_bytes) {
+      const uint64_t first = h.first_tick();
+      const uint64_t target = first + std::max<uint64_t>((h.last_tick() - first) / 8, 1);
+      auto it = rec.keyframes.frames().lower_bound(target);
+      if (it == rec.keyframes.frames().end() || it->first >= h.last_tick()) return;  // keep the newest stretch
+      const uint64_t start = it->first;
+      h.drop_before(start);
+      rec.keyframes.drop_before(start);
+      rec.header.first_tick = start;
+      ticks_dropped += start - first;
+    }
   }
 
   // ---------------------------------------------------------------- replaying
@@ -259,6 +284,8 @@ HistoryInfo ReplaySystem::history_info() const {
   i.snapshot_count = m.rec.history.snapshot_crcs().size();
   i.keyframe_count = m.rec.keyframes.count();
   i.memory_bytes = m.rec.history.memory_bytes() + m.rec.keyframes.memory_bytes();
+  i.budget_bytes = m.cfg.history_budget_bytes;
+  i.ticks_dropped = m.ticks_dropped;
   i.snapshot_interval_ticks = m.rec.history.active() ? m.rec.header.snapshot_interval_ticks : m.cfg.snapshot_interval_ticks;
   i.snapshots_compared = m.compared;
   i.journal_open = m.journal.is_open();

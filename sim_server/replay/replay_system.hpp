@@ -28,7 +28,9 @@ const char* to_string(ReplayMode m);
 
 struct ReplayConfig {
   uint32_t snapshot_interval_ticks = 100;          // [1, 1000000]; 1 = every tick
-  uint64_t keyframe_budget_bytes = 64ull << 20;    // [1 MiB, 64 GiB]; older keyframes are thinned past it
+  uint64_t history_budget_bytes = 256ull << 20;    // [4 MiB, 64 GiB]: everything the history holds in memory;
+                                                   // past it the oldest ticks are dropped (the journal keeps them)
+  uint64_t keyframe_budget_bytes = 64ull << 20;    // [1 MiB, history_budget_bytes]; older keyframes are thinned past it
   std::string journal_path;                        // crash-safe append-only journal; empty = none
   int64_t journal_flush_interval_ns = 50000000;    // [1 ms, 100 ms] of loop clock time
   JournalSync journal_sync = JournalSync::Interval;  // how often the journal is also fdatasync'ed
@@ -61,6 +63,8 @@ struct HistoryInfo {
   uint64_t snapshot_count = 0;    // snapshot CRC records (one per snapshot tick)
   uint64_t keyframe_count = 0;    // snapshots whose full state is retained (revert targets)
   uint64_t memory_bytes = 0;      // inputs + per-tick hashes + CRC records + keyframes
+  uint64_t budget_bytes = 0;      // the bound on memory_bytes while recording (history_budget_bytes)
+  uint64_t ticks_dropped = 0;     // oldest ticks dropped from memory to stay within it (since start)
   uint32_t snapshot_interval_ticks = 0;
   uint64_t snapshots_compared = 0;  // this replay so far
   bool journal_open = false;

@@ -1,6 +1,7 @@
 #pragma once
 // Append-only byte storage in fixed 1 MiB segments: growth never copies or doubles, so the
 // memory used is what is stored (plus under one segment). A record never straddles segments.
+// The oldest segments can be released (release_before): positions stay valid for what is kept.
 #include <cassert>
 #include <cstdint>
 #include <cstring>
@@ -18,6 +19,7 @@ class SegmentedBytes {
     assert(n <= kSegmentBytes);
     if (segments_.empty() || used_ + n > kSegmentBytes) {
       segments_.push_back(std::make_unique<uint8_t[]>(kSegmentBytes));
+      ++live_segments_;
       used_ = 0;
       fill_.push_back(0);
     }
@@ -39,6 +41,7 @@ class SegmentedBytes {
   void truncate(uint64_t pos) {
     if (pos >= end()) return;
     const size_t seg = pos / kSegmentBytes;
+    for (size_t i = seg + 1; i < segments_.size(); ++i) live_segments_ -= segments_[i] ? 1 : 0;
     segments_.resize(seg + 1);
     fill_.resize(seg + 1);
     used_ = pos % kSegmentBytes;
@@ -55,13 +58,32 @@ class SegmentedBytes {
     const size_t seg = pos / kSegmentBytes;
     return seg * kSegmentBytes + (seg < fill_.size() ? fill_[seg] : 0);
   }
-  void clear() { segments_.clear(); fill_.clear(); used_ = 0; }
-  uint64_t memory_bytes() const { return segments_.size() * kSegmentBytes + segments_.capacity() * sizeof(void*); }
+  // Frees every segment before the one holding pos (a record start or end()).
+  void release_before(uint64_t pos) {
+    const size_t seg = pos / kSegmentBytes;
+    for (size_t i = released_; i < seg && i < segments_.size(); ++i) {
+      segments_[i].reset();
+      --live_segments_;
+    }
+    if (seg > released_) released_ = seg < segments_.size() ? seg : segments_.size();
+  }
+  void clear() {
+    segments_.clear();
+    fill_.clear();
+    used_ = 0;
+    live_segments_ = 0;
+    released_ = 0;
+  }
+  uint64_t memory_bytes() const {
+    return live_segments_ * kSegmentBytes + segments_.capacity() * (sizeof(void*) + sizeof(size_t));
+  }
 
  private:
   std::vector<std::unique_ptr<uint8_t[]>> segments_;
   std::vector<size_t> fill_;  // bytes used per segment
   size_t used_ = 0;
+  size_t live_segments_ = 0;  // segments not released
+  size_t released_ = 0;       // segments [0, released_) are released
 };
 
 }  // namespace tunesim
