@@ -39,7 +39,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
     install_stop_signals();
     auto first = client->wait_state(-1, o.timeout_s);
     if (!first) {
-      // STATE only follows ticks: ask the server whether it is there and paused.
+      // A paused server repeats its STATE once a second: ask whether it is there at all.
       std::string why = "is tunesim-server running?";
       RequestSpec status;
       status.kind = RequestKind::GetStatus;
@@ -49,7 +49,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
         bool paused = p.is_object() && p.contains("paused") &&
                       (p["paused"].is_boolean() ? p["paused"].get<bool>() : p["paused"] != 0);
         why = paused ? "the server is paused at tick " + std::to_string(r->tick) +
-                           " (STATE is published when it ticks: play or step)"
+                           " and answers status, but its STATE did not arrive (lost in transit, or an older server)"
                      : "the server answers status but publishes no STATE";
       }
       if (const std::string auth = client->auth_error(); !auth.empty()) why = auth;

@@ -40,6 +40,12 @@ void Server::drain_admitted_inputs(SimLoop& loop) {
 }
 
 void Server::apply_input(SimLoop& loop, const tunesim::input_t& in) {
+  if (replay_mode_on_sim_thread() == 2) {  // the replay's recorded inputs drive every tick
+    ++stats_.rejected;
+    stats_.reasons.add("replaying.INPUT");
+    publish_ack(in.client_id, in.seq, false, -1, kNotAppliedWhileReplaying);
+    return;
+  }
   TickInputs& live = loop.live_inputs();
   if (live.events.size() + in.events.size() > kMaxEventsPerTick) {  // held while paused; history keeps 255
     ++stats_.rejected;
@@ -91,11 +97,8 @@ void Server::reply_busy(const tunesim::request_t& r, const std::string& why) {
   rep.ok = false;
   rep.error = why;
   rep.payload_json = "{}";
-  {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
-    rep.tick = static_cast<int64_t>(summary_.tick);
-  }
-  if (auto e = transport::publish_message(*bus_, channel("REPLY"), rep); !e.empty()) log_warn(e);
+  rep.tick = static_cast<int64_t>(status_.tick());
+  publish("REPLY", rep);
 }
 
 }  // namespace tunesim::app

@@ -3,6 +3,10 @@
 // is published with its CRC-32 from the render thread.
 #include <zlib.h>
 
+#include <chrono>
+#include <future>
+#include <thread>
+
 #include <tunesim/frame_t.hpp>
 
 #include "sim_server/app/frame_request_params.hpp"
@@ -58,7 +62,7 @@ int32_t Server::frame_queue_depth() const {
 
 void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   auto publish = [this](const tunesim::frame_t& f) {
-    if (auto e = transport::publish_message(*bus_, channel("FRAME"), f); !e.empty()) log_warn(e);
+    this->publish("FRAME", f);
   };
   if (auto e = validate_frame_request(r); !e.empty()) {
     ++stats_.rejected;
@@ -105,6 +109,20 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
 
 namespace tunesim::app {
 void Server::stop_frames() {
-  if (frames_ && frames_->service) frames_->service->stop();
+  if (!frames_ || !frames_->service) return;
+  // The render threads run at SCHED_IDLE: on a busy machine a frame under way can take seconds
+  // to finish. Shutdown waits for it at most 200 ms; past that the service is left to the
+  // process exit (kept alive, never destroyed, so its threads touch nothing freed).
+  auto stopped = std::make_shared<std::promise<void>>();
+  std::future<void> done = stopped->get_future();
+  std::thread([service = frames_->service.get(), stopped] {
+    service->stop();
+    stopped->set_value();
+  }).detach();
+  if (done.wait_for(std::chrono::milliseconds(200)) == std::future_status::ready) return;
+  log_warn("frames: the renderer did not stop within 200 ms; the daemon exits without waiting for it");
+  static_cast<void>(frames_->service.release());
 }
+
+bool Server::renderer_started() const { return frames_ && frames_->start_error.empty() && options_.render; }
 }  // namespace tunesim::app

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     j["data_dir"] = options.data_dir;
     j["max_load_bytes"] = options.max_load_bytes;
     j["snapshot_interval_ticks"] = options.snapshot_interval_ticks;
+    j["history_budget_mb"] = options.history_budget_mb;
     j["rt_priority"] = options.rt_priority;
     j["key_file"] = options.key_file;
     j["insecure"] = options.insecure;
@@ -86,5 +88,13 @@ int main(int argc, char** argv) {
   server.run_status_loop(g_stop);
   server.shutdown();
   remove_pid_file(options.pid_file);
+  if (server.renderer_started()) {
+    // Everything that must outlive the process is done: journal flushed, replies sent, threads
+    // of the daemon joined. What is left are Mesa's exit handlers, which wait for llvmpipe's
+    // threads; those run at SCHED_IDLE, and on a busy machine that wait took 1.4 s to over a
+    // minute. So the process ends here, without them.
+    std::fflush(nullptr);
+    std::_Exit(0);
+  }
   return 0;
 }

@@ -133,6 +133,8 @@ nlohmann::ordered_json history_json(const HistoryInfo& h) {
   j["snapshot_count"] = h.snapshot_count;
   j["keyframe_count"] = h.keyframe_count;
   j["memory_bytes"] = h.memory_bytes;
+  j["budget_bytes"] = h.budget_bytes;
+  j["ticks_dropped"] = h.ticks_dropped;
   j["snapshot_interval_ticks"] = h.snapshot_interval_ticks;
   j["snapshots_compared"] = h.snapshots_compared;
   j["journal_open"] = h.journal_open;
@@ -185,6 +187,8 @@ std::string Server::init_replay() {
                " (`tunesim-replay verify " + moved_to + "` reads it) and started a new journal");
   }
   config.snapshot_interval_ticks = static_cast<uint32_t>(options_.snapshot_interval_ticks);
+  config.history_budget_bytes = static_cast<uint64_t>(options_.history_budget_mb) << 20;
+  config.keyframe_budget_bytes = config.history_budget_bytes / 4;
   if (!options_.inject_desync.empty()) {
     auto f = parse_fault_injection(options_.inject_desync, replay_->registry);
     if (auto* e = std::get_if<FaultInjectionError>(&f)) return "inject-desync = '" + options_.inject_desync + "': " + e->message;
@@ -354,6 +358,12 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
     nlohmann::ordered_json j;
     j["tick"] = o.tick;
     j["warning"] = o.warning;
+    // A revert keeps the pause state, like a seek in a player: say what happens next.
+    j["paused"] = loop.paused();
+    if (r.kind == R::REVERT)
+      j["next"] = loop.paused() ? "paused at tick " + std::to_string(o.tick) + ": step or play replays the recorded inputs from here"
+                                : "playing on from tick " + std::to_string(o.tick) +
+                                      ", replaying the recorded inputs (pause first to inspect a tick; takeover to drive live)";
     j["history"] = history_json(rs.history_info());
     reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   });
@@ -365,13 +375,9 @@ int8_t Server::replay_mode_on_sim_thread() const {
   return static_cast<int8_t>(replay_->system->mode());
 }
 
-void Server::refresh_replay_json() {
-  if (!replay_ || !replay_->system) return;
-  loop_->post([this](SimLoop&) {
-    std::string j = history_json(replay_->system->history_info()).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    std::lock_guard<std::mutex> lock(summary_mutex_);
-    replay_json_ = std::move(j);
-  });
+std::string Server::replay_summary_json() const {
+  if (!replay_ || !replay_->system) return "{}";
+  return history_json(replay_->system->history_info()).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 void Server::stop_replay() {
@@ -386,8 +392,6 @@ struct ReplayBridge {};
 std::string Server::init_replay() {
   if (!options_.inject_desync.empty())
     return "inject-desync = '" + options_.inject_desync + "': replay is not available in this build";
-  std::lock_guard<std::mutex> lock(summary_mutex_);
-  replay_json_ = "{\"available\": false}";
   return "";
 }
 
@@ -400,7 +404,7 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
 }
 
 int8_t Server::replay_mode_on_sim_thread() const { return 0; }
-void Server::refresh_replay_json() {}
+std::string Server::replay_summary_json() const { return "{\"available\": false}"; }
 void Server::stop_replay() {}
 void Server::sync_tuning_in_force(const SimLoop&, const std::string&) {}
 void Server::sync_journal_before_acks() {}

@@ -68,7 +68,7 @@ void Server::handle_request(const tunesim::request_t& r) {
       });
       return;
     case R::GET_TUNING:
-      reply_ok(r, static_cast<int64_t>(collect_status(false).tick), tuning_.get_json());
+      reply_ok(r, static_cast<int64_t>(status_.tick()), tuning_.get_json());
       return;
     case R::SET_TUNING:
     case R::SET_TUNING_VALUES:
@@ -77,11 +77,14 @@ void Server::handle_request(const tunesim::request_t& r) {
     case R::RUN_MANOEUVRE:
       handle_manoeuvre_request(r);
       return;
-    case R::GET_STATUS: {
-      const tunesim::status_t s = collect_status(false);
-      reply_ok(r, s.tick, status_json(s));
+    case R::GET_STATUS:
+      // Taken on the sim thread, so every field describes the same tick.
+      loop_->post([this, r](SimLoop& loop) {
+        take_status(loop, false);
+        const tunesim::status_t s = status_.latest();
+        reply_ok(r, s.tick, status_json(s));
+      });
       return;
-    }
     default:
       if (handle_replay_request(r)) return;
       reply_error(r, std::string("request_t.kind = ") + std::to_string(r.kind) + " (" + request_kind_name(r.kind) +
@@ -100,6 +103,9 @@ void Server::handle_step(const tunesim::request_t& r) {
 }
 
 void Server::handle_tuning_request(const tunesim::request_t& r) {
+  // A replay owns the physics: a retune now would be overridden, so it is refused before it
+  // becomes the latest tuning (and again on the sim thread, where the mode is exact).
+  if (replaying_now()) return refuse_while_replaying(r);
   const std::string source = "client " + r.client_id + " request " + std::to_string(r.request_id);
   TuningChange change = r.kind == tunesim::request_t::SET_TUNING ? tuning_.accept_toml(r.text, source)
                                                                  : tuning_.accept_assignments(r.text, source);
@@ -110,6 +116,10 @@ void Server::handle_tuning_request(const tunesim::request_t& r) {
   }
   log_info("tuning revision " + std::to_string(change.revision) + " accepted from " + source);
   loop_->post([this, r, change = std::move(change)](SimLoop& loop) {
+    if (replay_mode_on_sim_thread() == 2) {
+      sync_tuning_in_force(loop, "replay in force at tick " + std::to_string(loop.world().tick));
+      return refuse_while_replaying(r);
+    }
     loop.live_inputs().tuning = change.physics;
     when_applied(loop, [this, r, revision = change.revision, warnings = change.warnings](uint64_t tick) {
       tuning_.mark_applied(revision, static_cast<int64_t>(tick));
@@ -119,8 +129,15 @@ void Server::handle_tuning_request(const tunesim::request_t& r) {
       j["applied_tick"] = tick;
       j["warnings"] = warnings;
       reply_ok(r, static_cast<int64_t>(tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+      request_state_publish();  // STATE carries the tuning revision: a paused client sees it
     });
   });
+}
+
+void Server::refuse_while_replaying(const tunesim::request_t& r) {
+  ++stats_.rejected;
+  stats_.reasons.add(std::string("replaying.") + request_kind_name(r.kind));
+  reply(r, false, kNotAppliedWhileReplaying, static_cast<int64_t>(status_.tick()), R"({"applied": false, "reason": "replaying"})");
 }
 
 }  // namespace tunesim::app

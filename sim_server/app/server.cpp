@@ -98,22 +98,23 @@ std::string Server::init() {
   // What waits in the transport for the bus thread is bounded in count (so in age) per channel.
   bus_->set_queue_capacity(input_sub, kInputTransportQueue);
   bus_->set_queue_capacity(request_sub, kRequestTransportQueue);
-  {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
-    summary_.tick = loop_->world().tick;
-    summary_.tick_dt_s = loop_->world().params.tick_dt_s;
-    summary_.paused = loop_->paused();
-    summary_.run_mode = static_cast<int8_t>(loop_->run_mode());
-    summary_.speed_factor = loop_->speed_factor();
-  }
+  StatusIdentity id;
+  id.instance = options_.instance;
+  id.transport = bus_->kind();
+  id.endpoint = bus_->endpoint();
+  id.build = TUNESIM_BUILD_FINGERPRINT_TEXT;
+  id.auth_mode = auth_ ? "hmac-sha256" : "insecure";
+  id.state_rate_hz = static_cast<int32_t>(std::lround(1.0 / (loop_->world().params.tick_dt_s * state_every_)));
+  id.start_ns = start_ns_;
+  status_.set_identity(std::move(id));
+  status_.note_update(loop_->world().tick, replay_mode_on_sim_thread());
+  take_status(*loop_, false);  // the sim thread does not run yet
   return "";
 }
 
 std::string Server::start() {
   if (auto e = bus_->start(); !e.empty()) return e;
   publish_tuning();
-  window_start_ns_ = transport::monotonic_ns();
-  window_start_ticks_ = 0;
   sim_stop_ = false;
   sim_thread_ = std::thread([this] { loop_->run(sim_stop_); });
   if (options_.rt_priority > 0) {
@@ -157,17 +158,14 @@ void Server::reply(const tunesim::request_t& r, bool ok, const std::string& erro
   replies_.complete(rep);
   ++stats_.requests_handled;
   if (!ok) log_debug("request " + std::to_string(r.request_id) + " from '" + r.client_id + "' failed: " + error);
-  if (auto e = transport::publish_message(*bus_, channel("REPLY"), rep); !e.empty()) log_warn(e);
+  publish("REPLY", rep);
 }
 
 void Server::reply_error(const tunesim::request_t& r, const std::string& error) {
-  int64_t tick = 0;
-  {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
-    tick = static_cast<int64_t>(summary_.tick);
-  }
-  reply(r, false, error, tick, "{}");
+  reply(r, false, error, static_cast<int64_t>(status_.tick()), "{}");
 }
+
+void Server::log_publish_error(const std::string& e) { log_warn(e); }
 
 void Server::reply_ok(const tunesim::request_t& r, int64_t tick, const std::string& payload) {
   reply(r, true, "", tick, payload);
@@ -180,7 +178,7 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
   ack.ok = ok;
   ack.applied_tick = tick;
   ack.error = error;
-  if (auto e = transport::publish_message(*bus_, channel("INPUT_ACK"), ack); !e.empty()) log_warn(e);
+  publish("INPUT_ACK", ack);
 }
 
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
@@ -280,7 +278,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
     case ReplyCache::Lookup::Done:
       ++stats_.requests_repeated;
       ++stats_.requests_handled;
-      if (auto e = transport::publish_message(*bus_, channel("REPLY"), cached); !e.empty()) log_warn(e);
+      publish("REPLY", cached);
       return;
     case ReplyCache::Lookup::New:
       break;
@@ -316,7 +314,7 @@ void Server::publish_state(const SimLoop& loop) {
   extras.replay_mode = replay_mode_on_sim_thread();
   extras.tuning_revision = tuning_.applied_revision();
   fill_state(loop, extras, s);
-  if (auto e = transport::publish_message(*bus_, channel("STATE"), s); !e.empty()) log_warn(e);
+  publish("STATE", s);
   last_state_tick_ = loop.world().tick;
   force_state_ = false;
 }
@@ -341,7 +339,7 @@ void Server::publish_events(tunesim::events_t&& ev) {
   auto out = event_budget_.offer(std::move(ev), transport::monotonic_ns());
   if (auto n = event_budget_.take_dropped(); n > 0) stats_.drop("events_over_budget", n);
   if (!out) return;
-  if (auto err = transport::publish_message(*bus_, channel("EVENTS"), *out); !err.empty()) log_warn(err);
+  publish("EVENTS", *out);
 }
 
 void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickReport& report) {
@@ -396,93 +394,35 @@ void Server::on_update(const SimLoop& loop) {
   if (force_state_) publish_state(loop);
   if (event_budget_.held() > 0)
     if (auto held = event_budget_.flush(transport::monotonic_ns()))
-      if (auto e = transport::publish_message(*bus_, channel("EVENTS"), *held); !e.empty()) log_warn(e);
-  std::lock_guard<std::mutex> lock(summary_mutex_);
-  summary_.tick = tick;
-  summary_.tick_dt_s = loop.world().params.tick_dt_s;
-  summary_.paused = loop.paused();
-  summary_.run_mode = static_cast<int8_t>(loop.run_mode());
-  summary_.speed_factor = loop.speed_factor();
-  summary_.replay_mode = replay_mode_on_sim_thread();
-  summary_.ticks_total = loop.stats().ticks;
-  summary_.deadline_resets = loop.stats().deadline_resets;
+      publish("EVENTS", *held);
+  status_.note_update(tick, replay_mode_on_sim_thread());
 }
 
 void Server::publish_tuning() {
-  const tunesim::tuning_t t = tuning_.message();
-  if (auto e = transport::publish_message(*bus_, channel("TUNING"), t); !e.empty()) log_warn(e);
+  publish("TUNING", tuning_.message());
 }
 
 // ---------------------------------------------------------------- STATUS
 
-tunesim::status_t Server::collect_status(bool take_window) {
-  std::lock_guard<std::mutex> status_lock(status_mutex_);
-  SimSummary sum;
-  std::string replay_json;
-  {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
-    sum = summary_;
-    replay_json = replay_json_;
-  }
-  const int64_t now = transport::monotonic_ns();
-  if (take_window) {
-    const double wall_s = static_cast<double>(now - window_start_ns_) / 1e9;
-    if (wall_s > 0) {
-      const double ticks = static_cast<double>(sum.ticks_total - window_start_ticks_);
-      achieved_rate_hz_ = ticks / wall_s;
-      real_time_factor_ = ticks * sum.tick_dt_s / wall_s;
-    }
-    window_start_ns_ = now;
-    window_start_ticks_ = sum.ticks_total;
-    std::vector<int64_t> lateness = stats_.take_lateness();
-    last_lateness_ = percentiles_ms(lateness);
-    lateness_samples_total_ += static_cast<int64_t>(lateness.size());
-    lateness_over_half_ms_total_ += std::count_if(lateness.begin(), lateness.end(), [](int64_t ns) { return ns > 500000; });
-  }
-  tunesim::status_t s;
-  s.instance = options_.instance;
-  s.transport = bus_->kind();
-  s.endpoint = bus_->endpoint();
-  s.build = TUNESIM_BUILD_FINGERPRINT_TEXT;
-  s.uptime_s = static_cast<double>(now - start_ns_) / 1e9;
-  s.tick = static_cast<int64_t>(sum.tick);
-  s.sim_time_s = static_cast<double>(sum.tick) * sum.tick_dt_s;
-  s.tick_dt_s = sum.tick_dt_s;
-  s.paused = sum.paused;
-  s.run_mode = sum.run_mode;
-  s.speed_factor = sum.speed_factor;
-  s.state_rate_hz = static_cast<int32_t>(std::lround(1.0 / (sum.tick_dt_s * state_every_)));
-  s.achieved_tick_rate_hz = achieved_rate_hz_;
-  s.real_time_factor = real_time_factor_;
-  s.tick_lateness_p50_ms = last_lateness_.p50_ms;
-  s.tick_lateness_p99_ms = last_lateness_.p99_ms;
-  s.tick_lateness_max_ms = last_lateness_.max_ms;
-  s.tick_lateness_samples = lateness_samples_total_;
-  s.tick_lateness_over_0_5ms = lateness_over_half_ms_total_;
-  s.deadline_resets = static_cast<int64_t>(sum.deadline_resets);
-  s.command_queue_depth = static_cast<int32_t>(loop_->queue_depth());
-  s.frame_queue_depth = frame_queue_depth();
-  s.messages_received = stats_.messages_received;
-  s.inputs_applied = stats_.inputs_applied;
-  s.requests_handled = stats_.requests_handled;
-  s.requests_repeated = stats_.requests_repeated;
-  s.malformed_messages = stats_.malformed;
-  s.rejected_messages = stats_.rejected;
-  s.dropped_messages = stats_.dropped;
-  for (const auto& [reason, count] : stats_.reasons.snapshot()) {
-    s.reasons.push_back(reason);
-    s.reason_counts.push_back(count);
-  }
-  s.reason_count = static_cast<int32_t>(s.reasons.size());
-  s.clients_seen = stats_.clients_seen();
-  s.client_ids = stats_.recent_clients();
-  s.client_count = static_cast<int32_t>(s.client_ids.size());
-  s.replay_mode = sum.replay_mode;
-  s.recording = sum.replay_mode == 1;
-  s.replaying = sum.replay_mode == 2;
-  s.replay_json = replay_json.empty() ? "{}" : replay_json;
-  s.auth_mode = auth_ ? "hmac-sha256" : "insecure";
-  return s;
+void Server::take_status(const SimLoop& loop, bool close_window) {
+  StatusExtras extras;
+  extras.replay_mode = replay_mode_on_sim_thread();
+  extras.replay_json = replay_summary_json();
+  extras.frame_queue_depth = frame_queue_depth();
+  status_.take(loop, std::move(extras), close_window);
+}
+
+tunesim::status_t Server::collect_status() {
+  const uint64_t n = status_.windows_closed() + 1;
+  loop_->post([this](SimLoop& loop) {
+    take_status(loop, true);
+    // No tick, no STATE: once a second a paused server repeats it, so a client that starts
+    // watching after the last change (a revert, a step) still sees the state it is paused at.
+    if (loop.paused() && loop.steps_pending() == 0) request_state_publish();
+  });
+  // A sim thread that does not get to it within 250 ms (a long LOAD adoption) leaves this
+  // period's STATUS at the previous report: the status thread never waits longer.
+  return status_.wait_window(n, 250);
 }
 
 void Server::run_status_loop(const std::atomic<bool>& stop) {
@@ -492,57 +432,11 @@ void Server::run_status_loop(const std::atomic<bool>& stop) {
     if (now >= next) {
       next += 1000000000LL;
       if (now > next) next = now + 1000000000LL;
-      refresh_replay_json();
-      const tunesim::status_t s = collect_status(true);
-      if (auto e = transport::publish_message(*bus_, channel("STATUS"), s); !e.empty()) log_warn(e);
+      publish("STATUS", collect_status());
       if (bus_->kind() == "lcm") publish_tuning();  // LCM has no late-joiner durability
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-}
-
-std::string status_json(const tunesim::status_t& s) {
-  nlohmann::ordered_json j;
-  j["instance"] = s.instance;
-  j["transport"] = s.transport;
-  j["endpoint"] = s.endpoint;
-  j["build"] = s.build;
-  j["uptime_s"] = s.uptime_s;
-  j["tick"] = s.tick;
-  j["sim_time_s"] = s.sim_time_s;
-  j["tick_dt_s"] = s.tick_dt_s;
-  j["paused"] = s.paused;
-  j["run_mode"] = s.run_mode;
-  j["speed_factor"] = s.speed_factor;
-  j["state_rate_hz"] = s.state_rate_hz;
-  j["achieved_tick_rate_hz"] = s.achieved_tick_rate_hz;
-  j["real_time_factor"] = s.real_time_factor;
-  j["tick_lateness_p50_ms"] = s.tick_lateness_p50_ms;
-  j["tick_lateness_p99_ms"] = s.tick_lateness_p99_ms;
-  j["tick_lateness_max_ms"] = s.tick_lateness_max_ms;
-  j["tick_lateness_samples"] = s.tick_lateness_samples;
-  j["tick_lateness_over_0_5ms"] = s.tick_lateness_over_0_5ms;
-  j["deadline_resets"] = s.deadline_resets;
-  j["command_queue_depth"] = s.command_queue_depth;
-  j["frame_queue_depth"] = s.frame_queue_depth;
-  j["messages_received"] = s.messages_received;
-  j["inputs_applied"] = s.inputs_applied;
-  j["requests_handled"] = s.requests_handled;
-  j["requests_repeated"] = s.requests_repeated;
-  j["malformed_messages"] = s.malformed_messages;
-  j["rejected_messages"] = s.rejected_messages;
-  j["dropped_messages"] = s.dropped_messages;
-  nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
-  for (int32_t i = 0; i < s.reason_count; ++i) reasons[s.reasons[i]] = s.reason_counts[i];
-  j["dropped_by_reason"] = reasons;
-  j["clients_seen"] = s.clients_seen;
-  j["client_ids"] = s.client_ids;
-  j["replay_mode"] = s.replay_mode;
-  j["recording"] = s.recording;
-  j["replaying"] = s.replaying;
-  j["replay"] = nlohmann::json::parse(s.replay_json, nullptr, false);
-  j["auth_mode"] = s.auth_mode;
-  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace tunesim::app

@@ -2,7 +2,9 @@
 // The daemon: wires track, tuning, SimLoop, transport and (when built) replay and frames.
 // Threads: the bus thread decodes + validates messages and post()s commands to the SimLoop;
 // the sim thread runs SimLoop::run() and publishes STATE / EVENTS / acks (TickPublisher);
-// the main thread publishes STATUS (1 Hz) and waits for shutdown.
+// the main thread publishes STATUS (1 Hz; taken on the sim thread, StatusReporter) and waits for
+// shutdown. Request handling by kind: requests.cpp (clock, car, tuning, status), replay_requests.cpp,
+// frame_requests.cpp, manoeuvre_requests.cpp; admission: admitted_inputs.cpp; auth: server_auth.cpp.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -26,13 +28,20 @@
 #include "sim_server/app/reply_cache.hpp"
 #include "sim_server/app/server_options.hpp"
 #include "sim_server/app/server_stats.hpp"
+#include "sim_server/app/status_reporter.hpp"
 #include "sim_server/app/tuning_service.hpp"
 #include "sim_server/core/clock.hpp"
 #include "sim_server/core/sim_loop.hpp"
 #include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
+#include "sim_server/transport/lcm_codec.hpp"
 
 namespace tunesim::app {
+
+// The answer to an INPUT or retune that arrives while a replay drives the sim (not applied).
+inline constexpr const char* kNotAppliedWhileReplaying =
+    "not applied: the server is replaying recorded inputs, which override live inputs and retunes; "
+    "take over first with `tunesim takeover` (then the simulation continues live from the current tick)";
 
 struct ReplayBridge;  // replay_requests.cpp
 struct FrameBridge;   // frame_requests.cpp
@@ -48,8 +57,11 @@ class Server final : public TickPublisher {
   std::string start();
   // Main thread: publishes STATUS at 1 Hz until stop is set (checked every 20 ms).
   void run_status_loop(const std::atomic<bool>& stop);
-  // Stops the sim thread, then the bus; returns within ~200 ms.
+  // Stops the sim thread, flushes the journal, stops the renderer (waits at most 200 ms for
+  // it), the manoeuvre worker and the bus; returns within ~300 ms.
   void shutdown();
+  // True when the OSMesa renderer was started (main ends the process without exit handlers).
+  bool renderer_started() const;
 
   // TickPublisher (sim thread)
   void on_tick(const SimLoop& loop, const TickInputs& applied, const TickReport& report) override;
@@ -61,6 +73,11 @@ class Server final : public TickPublisher {
   transport::Bus& bus() { return *bus_; }
   ServerStats& stats() { return stats_; }
   std::string channel(const char* name) const;
+  // Publishes msg on this instance's channel `name` (any thread); a failure is logged, never fatal.
+  template <typename Msg>
+  void publish(const char* name, const Msg& msg) {
+    if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) log_publish_error(e);
+  }
   // Replies (any thread): publishes, caches, counts.
   void reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick, const std::string& payload);
   void reply_error(const tunesim::request_t& r, const std::string& error);
@@ -84,7 +101,14 @@ class Server final : public TickPublisher {
   void handle_step(const tunesim::request_t& r);           // requests.cpp
   void publish_state(const SimLoop& loop);
   void publish_tuning();
-  tunesim::status_t collect_status(bool take_window);
+  void log_publish_error(const std::string& e);
+  // Sim thread: a STATUS report as of this update (StatusReporter::take).
+  void take_status(const SimLoop& loop, bool close_window);
+  // Status thread: closes the 1 Hz window on the sim thread and returns its report.
+  tunesim::status_t collect_status();
+  // Sim thread: an INPUT or retune that a replay would override is refused with the hint to take over.
+  void refuse_while_replaying(const tunesim::request_t& r);
+  bool replaying_now() const { return status_.replaying(); }
   void publish_ack(const std::string& client_id, int64_t seq, bool ok, int64_t tick, const std::string& error);
   // admitted_inputs.cpp: after decode + validation + authentication
   void init_admission();
@@ -118,8 +142,8 @@ class Server final : public TickPublisher {
   bool handle_replay_request(const tunesim::request_t& r);  // true when r is a replay kind
   void handle_frame_request(const tunesim::frame_request_t& r);
   int8_t replay_mode_on_sim_thread() const;
-  // Posts a command that copies the replay summary into replay_json_ (STATUS, 1 s late).
-  void refresh_replay_json();
+  // Sim thread: the replay summary JSON that STATUS carries (history range, memory, budget).
+  std::string replay_summary_json() const;
   void stop_replay();  // after the sim thread stopped: flush the journal
   void handle_save(const tunesim::request_t& r);  // name check here, serialize on the sim thread, write on the file worker
   void handle_load(const tunesim::request_t& r);  // read + parse + check on the file worker, adopt on the sim thread
@@ -166,37 +190,11 @@ class Server final : public TickPublisher {
   EventBudget event_budget_;  // sim thread
   uint64_t last_state_tick_ = UINT64_MAX;
 
-  // sim -> status thread
-  struct SimSummary {
-    uint64_t tick = 0;
-    double tick_dt_s = 0.001;
-    bool paused = false;
-    int8_t run_mode = 0;
-    double speed_factor = 1.0;
-    int8_t replay_mode = 0;
-    uint64_t ticks_total = 0;
-    uint64_t deadline_resets = 0;
-    int32_t command_queue_depth = 0;
-  };
-  mutable std::mutex summary_mutex_;
-  SimSummary summary_;
-  std::string replay_json_ = "{}";  // under summary_mutex_
+  StatusReporter status_{stats_};  // STATUS reports, taken on the sim thread
 
   std::atomic<bool> sim_stop_{false};
   std::thread sim_thread_;
   bool started_ = false;
-  // status rate window
-  int64_t window_start_ns_ = 0;
-  uint64_t window_start_ticks_ = 0;
-  double achieved_rate_hz_ = 0;
-  double real_time_factor_ = 0;
-  Percentiles last_lateness_;
-  int64_t lateness_samples_total_ = 0;      // since start
-  int64_t lateness_over_half_ms_total_ = 0;  // samples later than 0.5 ms, since start
-  std::mutex status_mutex_;
 };
-
-// status_t as a JSON object (GET_STATUS payload).
-std::string status_json(const tunesim::status_t& s);
 
 }  // namespace tunesim::app

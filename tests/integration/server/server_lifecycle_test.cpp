@@ -1,4 +1,4 @@
-// The daemon's life cycle: SIGTERM / SIGINT exit cleanly within 1 s; --daemon detaches and
+// The daemon's life cycle: SIGTERM / SIGINT exit cleanly within 1 s (0.3 s with the renderer); --daemon detaches and
 // writes a pid file; bad options exit with status 2 naming the option.
 #include <fstream>
 
@@ -28,6 +28,22 @@ TEST_P(LifecycleTest, SigtermExitsCleanlyWithinOneSecond) {
   const size_t n = c().count(c().states_);
   std::this_thread::sleep_for(200ms);
   EXPECT_LE(c().count(c().states_), n + 1);
+}
+
+// With the OSMesa renderer running (its threads at SCHED_IDLE, which a busy machine starves):
+// the exit used to wait for Mesa's exit handlers, 1.4 s to over a minute at load 16.
+TEST_P(LifecycleTest, SigtermExitsWithin300MsWithTheRendererRunning) {
+  ep_.transport = GetParam();
+  ep_.index = 202;  // LCM port 7902, DDS domain 212
+  const std::string log = "/tmp/tunesim-server-test-" + ep_.transport + "-202.log";
+  server_ = std::make_unique<ServerProcess>(ep_, std::vector<std::string>{"--render", "true"}, log);
+  client_ = std::make_unique<TestClient>(ep_);
+  ASSERT_TRUE(client_->wait_ready(60000ms)) << "see " << log;  // the renderer starts before the bus
+  ASSERT_TRUE(c().wait_for<tunesim::state_t>(c().states_, [](const auto& s) { return s.tick > 100; }, 5000ms));
+  std::chrono::milliseconds took{0};
+  const int status = server_->signal_and_wait(SIGTERM, 3000ms, &took);
+  EXPECT_EQ(status, 0) << "exit status (-1 = still running after 3 s)";
+  EXPECT_LT(took.count(), 300);
 }
 
 TEST_P(LifecycleTest, SigintExitsCleanlyWhilePaused) {
