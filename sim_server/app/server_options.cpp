@@ -93,7 +93,7 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                  "replay snapshot (CRC keyframe) every N ticks, [1, 1000000]; 1 = every tick")
       ->capture_default_str();
   app.add_option("--history-budget-mb", o.history_budget_mb,
-                 "memory for the replay history, [4, 65536] MiB: per-tick input records and state hashes, snapshot "
+                 "memory for the replay history, [8, 65536] MiB: per-tick input records and state hashes, snapshot "
                  "CRC records and keyframes together (keyframes at most a quarter of it, older ones thinned). Past "
                  "it the oldest ticks are dropped from memory (kept in the --journal file, if any); STATUS shows the "
                  "kept range (replay.first_tick) and memory (replay.memory_bytes, replay.budget_bytes)")
@@ -145,8 +145,8 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
   if (o.nice < -20 || o.nice > 19) errors.push_back("nice = " + std::to_string(o.nice) + " out of range [-20, 19]");
   if (o.snapshot_interval_ticks < 1 || o.snapshot_interval_ticks > 1000000)
     errors.push_back("snapshot-interval = " + std::to_string(o.snapshot_interval_ticks) + " out of range [1, 1000000]");
-  if (o.history_budget_mb < 4 || o.history_budget_mb > 65536)
-    errors.push_back("history-budget-mb = " + std::to_string(o.history_budget_mb) + " out of range [4, 65536]");
+  if (o.history_budget_mb < 8 || o.history_budget_mb > 65536)
+    errors.push_back("history-budget-mb = " + std::to_string(o.history_budget_mb) + " out of range [8, 65536]");
   if (o.max_load_bytes < (1ll << 20) || o.max_load_bytes > (16ll << 30))
     errors.push_back("max-load-bytes = " + std::to_string(o.max_load_bytes) + " out of range [1048576, 17179869184]");
   if (o.journal_fsync != "never" && o.journal_fsync != "interval" && o.journal_fsync != "every")

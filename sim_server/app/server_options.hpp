@@ -32,7 +32,7 @@ struct ServerOptions {
   int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)
   std::string journal_path;               // crash-safe replay journal (append-only); empty = none
   int64_t snapshot_interval_ticks = 100;  // [1, 1000000]: replay snapshot every N ticks (1 = every tick)
-  int64_t history_budget_mb = 256;        // [4, 65536]: replay history memory, keyframes included
+  int64_t history_budget_mb = 256;        // [8, 65536]: replay history memory, keyframes included
   std::string key_file;                   // authentication key; empty = transport::default_key_path()
   bool insecure = false;                  // accept unauthenticated control messages, sign nothing
   std::string data_dir;                   // SAVE / LOAD names live here; default default_data_dir() (set by parse)

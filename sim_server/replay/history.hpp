@@ -77,6 +77,14 @@ class History {
   // Drops every tick before `tick` (first_tick <= tick <= last_tick): tick becomes first_tick.
   // Memory is freed a segment at a time (SegmentedBytes), so the bytes go down in 1 MiB steps.
   void drop_before(uint64_t tick);
+  // The smallest tick whose drop_before() frees the oldest per-tick hash segment (the largest
+  // part of the history: one 1 MiB segment holds 1 MiB / (4 + 2 * components) ticks).
+  uint64_t next_segment_tick() const {
+    const uint64_t per = hashes_per_segment();
+    return origin_tick_ + ((first_tick_ - origin_tick_) / per + 1) * per;
+  }
+  // True when the hash of tick is the first of a hash segment (a tick next_segment_tick() returns).
+  bool starts_hash_segment(uint64_t tick) const { return (tick - origin_tick_) % hashes_per_segment() == 0; }
   uint64_t memory_bytes() const;
 
  private:

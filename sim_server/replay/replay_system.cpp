@@ -22,8 +22,8 @@ const char* to_string(ReplayMode m) {
 std::string validate_replay_config(const ReplayConfig& c, const SnapshotRegistry& registry) {
   if (c.snapshot_interval_ticks < 1 || c.snapshot_interval_ticks > 1000000)
     return "snapshot_interval_ticks: " + std::to_string(c.snapshot_interval_ticks) + " outside [1, 1000000]";
-  if (c.history_budget_bytes < (4ull << 20) || c.history_budget_bytes > (64ull << 30))
-    return "history_budget_bytes: " + std::to_string(c.history_budget_bytes) + " outside [4194304, 68719476736]";
+  if (c.history_budget_bytes < (8ull << 20) || c.history_budget_bytes > (64ull << 30))
+    return "history_budget_bytes: " + std::to_string(c.history_budget_bytes) + " outside [8388608, 68719476736]";
   if (c.keyframe_budget_bytes < (1ull << 20) || c.keyframe_budget_bytes > c.history_budget_bytes)
     return "keyframe_budget_bytes: " + std::to_string(c.keyframe_budget_bytes) + " outside [1048576, " +
            std::to_string(c.history_budget_bytes) + "] (history_budget_bytes)";
@@ -198,19 +198,21 @@ struct ReplaySystem::Impl {
       if (journal_in_sync && ++snapshots_recorded % cfg.journal_keyframe_every_snapshots == 0)
         append_keyframe_chunk(scratch, false, journal_keyframes);
     }
+    // Where a hash segment starts, a keyframe: the history can later start here, freeing the
+    // segment before it (one state per ~50k ticks, within the keyframe budget).
+    if (rec.history.starts_hash_segment(w.tick)) rec.keyframes.put(scratch, true);
     enforce_history_budget();  // every tick: a new 1 MiB segment may come at any tick
     pending = TickInputs{};
   }
 
-  // Past the total budget, the oldest eighth of the ticks goes (to the first keyframe after it,
-  // which becomes the history's start), until the history fits. Dropping an eighth at a time
-  // keeps this rare (memory is freed in 1 MiB segments) and each drop cheap (no copying).
+  // Past the total budget, the oldest ticks go: up to the keyframe where the second oldest
+  // hash segment starts (which becomes the history's start), until the history fits. Whole 1 MiB
+  // segments are freed, nothing is copied, and the kept range is unchanged.
   void enforce_history_budget() {
     History& h = rec.history;
     while (h.memory_bytes() + rec.keyframes.memory_bytes() > cfg.history_budget_bytes) {
       const uint64_t first = h.first_tick();
-      const uint64_t target = first + std::max<uint64_t>((h.last_tick() - first) / 8, 1);
-      auto it = rec.keyframes.frames().lower_bound(target);
+      auto it = rec.keyframes.frames().lower_bound(h.next_segment_tick());
       if (it == rec.keyframes.frames().end() || it->first >= h.last_tick()) return;  // keep the newest stretch
       const uint64_t start = it->first;
       h.drop_before(start);

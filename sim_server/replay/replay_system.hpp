@@ -28,7 +28,7 @@ const char* to_string(ReplayMode m);
 
 struct ReplayConfig {
   uint32_t snapshot_interval_ticks = 100;          // [1, 1000000]; 1 = every tick
-  uint64_t history_budget_bytes = 256ull << 20;    // [4 MiB, 64 GiB]: everything the history holds in memory;
+  uint64_t history_budget_bytes = 256ull << 20;    // [8 MiB, 64 GiB]: everything the history holds in memory;
                                                    // past it the oldest ticks are dropped (the journal keeps them)
   uint64_t keyframe_budget_bytes = 64ull << 20;    // [1 MiB, history_budget_bytes]; older keyframes are thinned past it
   std::string journal_path;                        // crash-safe append-only journal; empty = none

@@ -89,8 +89,8 @@ TEST_P(HonestRepliesTest, RevertPausedStateAndRefusalsWhileReplaying) {
 
 TEST_P(HonestRepliesTest, MaxModeHistoryStaysWithinItsBudgetAndTheKeptRangeReplays) {
   // STATE once per 1000 ticks: in max mode a higher rate would flood the test client.
-  Start(201, {"--mode", "max", "--history-budget-mb", "4", "--state-rate-hz", "1"});
-  // ~150k recorded ticks fill 4 MiB; poll until the oldest ticks were dropped.
+  Start(201, {"--mode", "max", "--history-budget-mb", "8", "--state-rate-hz", "1"});
+  // ~250k recorded ticks fill 8 MiB; poll until the oldest ticks were dropped.
   json st;
   const auto deadline = std::chrono::steady_clock::now() + 90s;
   for (;;) {
@@ -99,17 +99,17 @@ TEST_P(HonestRepliesTest, MaxModeHistoryStaysWithinItsBudgetAndTheKeptRangeRepla
     st = json::parse(rep->payload_json);
     // All of one report is taken at one tick, even while ticking as fast as possible.
     ASSERT_EQ(st["replay"]["current_tick"], st["tick"]);
-    ASSERT_LE(st["replay"]["memory_bytes"].get<int64_t>(), 4 << 20) << st["replay"].dump();
+    ASSERT_LE(st["replay"]["memory_bytes"].get<int64_t>(), 8 << 20) << st["replay"].dump();
     if (st["replay"]["ticks_dropped"].get<int64_t>() > 0) break;
     ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no ticks dropped: " << st["replay"].dump();
     std::this_thread::sleep_for(200ms);
   }
-  EXPECT_EQ(st["replay"]["budget_bytes"], 4 << 20);
+  EXPECT_EQ(st["replay"]["budget_bytes"], 8 << 20);
   ASSERT_TRUE(Simple(R::PAUSE).ok);
   const json h = json::parse(Simple(R::HISTORY).payload_json);
   const int64_t first = h["first_tick"].get<int64_t>();
   EXPECT_GT(first, 0);
-  EXPECT_LE(h["memory_bytes"].get<int64_t>(), 4 << 20);
+  EXPECT_LE(h["memory_bytes"].get<int64_t>(), 8 << 20);
 
   // The oldest kept ticks replay with every CRC matching: the replay pauses at its end, no DESYNC.
   auto replay = c().make_request(R::REPLAY);

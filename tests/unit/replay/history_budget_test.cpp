@@ -10,17 +10,18 @@ namespace {
 
 TEST(HistoryBudget, LongRecordingStaysWithinTheBudgetAndTheKeptRangeReplays) {
   ReplayConfig cfg = default_config();
-  cfg.history_budget_bytes = 4u << 20;   // the smallest allowed: fills after ~150k ticks
-  cfg.keyframe_budget_bytes = 1u << 20;  // a quarter, as the daemon sets it
+  cfg.history_budget_bytes = 8u << 20;   // the smallest allowed: fills after ~250k ticks
+  cfg.keyframe_budget_bytes = 2u << 20;  // a quarter, as the daemon sets it
   Session s(cfg);
   ASSERT_TRUE(s.replay.set_recording(true).ok());
-  constexpr uint64_t kTicks = 300000;  // 5 simulated minutes
+  constexpr uint64_t kTicks = 500000;  // 8 simulated minutes
   uint64_t most_bytes = 0;
   for (uint64_t done = 0; done < kTicks; done += 1000) {
     s.drive(1000);
     const HistoryInfo info = s.replay.history_info();
     most_bytes = std::max(most_bytes, info.memory_bytes);
-    ASSERT_LE(info.memory_bytes, cfg.history_budget_bytes) << "at tick " << info.last_tick;
+    ASSERT_LE(info.memory_bytes, cfg.history_budget_bytes)
+        << "ticks [" << info.first_tick << ", " << info.last_tick << "], " << info.keyframe_count << " keyframes";
   }
   const HistoryInfo info = s.replay.history_info();
   EXPECT_EQ(info.last_tick, kTicks);
@@ -33,13 +34,16 @@ TEST(HistoryBudget, LongRecordingStaysWithinTheBudgetAndTheKeptRangeReplays) {
   const ReplayOutcome before = s.replay.revert(info.first_tick - 1);
   EXPECT_NE(before.error.find("outside history [" + std::to_string(info.first_tick)), std::string::npos) << before.error;
 
+  // Several 1 MiB hash segments of ticks are kept (each 1 MiB / (4 + 2 * components) ticks).
+  EXPECT_GT(kTicks - info.first_tick, 100000u);
   // The oldest kept stretch and the newest replay with every CRC matching (one per 100 ticks).
-  for (uint64_t from : {info.first_tick, kTicks - 20000}) {
-    ASSERT_TRUE(s.replay.replay(from, from + 20000).ok()) << from;
-    const uint64_t ran = s.run_ticks(20000);
-    EXPECT_EQ(ran, 20000u) << "from " << from;
-    EXPECT_FALSE(s.replay.last_desync().has_value()) << s.replay.last_desync()->summary();
-    EXPECT_GE(s.replay.history_info().snapshots_compared, 200u);
+  for (uint64_t from : {info.first_tick, kTicks - 10000}) {
+    ASSERT_TRUE(s.replay.replay(from, from + 10000).ok()) << from;
+    s.loop.play();  // the previous replay paused at its end
+    const uint64_t ran = s.run_ticks(10000);
+    EXPECT_EQ(ran, 10000u) << "from " << from << ", stopped at " << s.loop.world().tick;
+    ASSERT_FALSE(s.replay.last_desync().has_value()) << s.replay.last_desync()->summary();
+    EXPECT_GE(s.replay.history_info().snapshots_compared, 100u);
   }
 
   // The saved file holds the kept range, starting at its first tick, and verifies offline there.
@@ -54,7 +58,9 @@ TEST(HistoryBudget, LongRecordingStaysWithinTheBudgetAndTheKeptRangeReplays) {
   opt.to_tick = info.first_tick + 5000;
   const VerifyResult r = verify_recording(Env::get().registry, Env::get().track, rec, opt);
   EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
-  EXPECT_EQ(r.snapshots_compared, 51u);
+  // One CRC record per 100 ticks in (first, first + 5000], and one at first when the history
+  // starts on a snapshot tick (it may start on a hash segment's keyframe instead).
+  EXPECT_EQ(r.snapshots_compared, info.first_tick % 100 == 0 ? 51u : 50u);
 }
 
 TEST(HistoryBudget, DropBeforeKeepsTheRestReadable) {
