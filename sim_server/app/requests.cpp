@@ -102,6 +102,33 @@ void Server::handle_step(const tunesim::request_t& r) {
   });
 }
 
+void Server::answer_finished_steps(const SimLoop& loop) {
+  if (pending_steps_.empty()) return;
+  const uint64_t tick = loop.world().tick;
+  const bool idle = loop.paused() && loop.steps_pending() == 0;
+  std::vector<PendingStep> still;
+  uint64_t queued = 0;  // steps of earlier pending requests not yet done
+  for (auto& p : pending_steps_) {
+    if (!p.anchored) {
+      // Steps run after any tick that was already due when the command ran.
+      p.from_tick = tick;
+      p.target_tick = tick + queued + p.count;
+      p.anchored = true;
+    }
+    queued = p.target_tick > tick ? p.target_tick - tick : 0;
+    if (tick >= p.target_tick || idle) {
+      nlohmann::ordered_json j;
+      j["from_tick"] = p.from_tick;
+      j["to_tick"] = tick;
+      j["count"] = tick - p.from_tick;
+      reply_ok(p.request, static_cast<int64_t>(tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    } else {
+      still.push_back(std::move(p));
+    }
+  }
+  pending_steps_.swap(still);
+}
+
 void Server::handle_tuning_request(const tunesim::request_t& r) {
   // A replay owns the physics: a retune now would be overridden, so it is refused before it
   // becomes the latest tuning (and again on the sim thread, where the mode is exact).

@@ -367,30 +367,7 @@ void Server::on_update(const SimLoop& loop) {
     fns.swap(end_of_update_);
     for (auto& fn : fns) fn(loop);
   }
-  if (!pending_steps_.empty()) {
-    const bool idle = loop.paused() && loop.steps_pending() == 0;
-    std::vector<PendingStep> still;
-    uint64_t queued = 0;  // steps of earlier pending requests not yet done
-    for (auto& p : pending_steps_) {
-      if (!p.anchored) {
-        // Steps run after any tick that was already due when the command ran.
-        p.from_tick = tick;
-        p.target_tick = tick + queued + p.count;
-        p.anchored = true;
-      }
-      queued = p.target_tick > tick ? p.target_tick - tick : 0;
-      if (tick >= p.target_tick || idle) {
-        nlohmann::ordered_json j;
-        j["from_tick"] = p.from_tick;
-        j["to_tick"] = tick;
-        j["count"] = tick - p.from_tick;
-        reply_ok(p.request, static_cast<int64_t>(tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-      } else {
-        still.push_back(std::move(p));
-      }
-    }
-    pending_steps_.swap(still);
-  }
+  answer_finished_steps(loop);
   if (force_state_) publish_state(loop);
   if (event_budget_.held() > 0)
     if (auto held = event_budget_.flush(transport::monotonic_ns()))

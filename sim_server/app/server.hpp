@@ -99,6 +99,7 @@ class Server final : public TickPublisher {
   void handle_request(const tunesim::request_t& r);        // requests.cpp
   void handle_tuning_request(const tunesim::request_t& r); // requests.cpp
   void handle_step(const tunesim::request_t& r);           // requests.cpp
+  void answer_finished_steps(const SimLoop& loop);         // requests.cpp, end of every update
   void publish_state(const SimLoop& loop);
   void publish_tuning();
   void log_publish_error(const std::string& e);

@@ -135,10 +135,10 @@ TEST_P(CliTest, PauseStopsTicksStepAdvancesExactlyPlayResumes) {
   json sj = parse_json(st);
   EXPECT_EQ(sj["result"]["tick"].get<int64_t>(), t0 + 137);
   EXPECT_TRUE(truthy(sj["result"]["paused"]));
-  // No ticks, so no STATE: watch says why instead of hanging.
-  RunResult w = cli({"--timeout", "1", "watch", "--once"});
-  EXPECT_EQ(w.exit_code, 3);
-  EXPECT_NE(w.err.find("paused"), std::string::npos) << w.err;
+  // No ticks, but a paused server repeats its STATE once a second: watch shows where it is.
+  RunResult w = cli({"--json", "--timeout", "3", "watch", "--once"});
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  EXPECT_EQ(parse_json(w)["tick"].get<int64_t>(), t0 + 137) << w.out;
   ASSERT_EQ(cli({"play"}).exit_code, 0);
   sleep_s(0.3);
   EXPECT_GT(status_tick(), t0 + 137 + 100);
@@ -345,6 +345,13 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
   RunResult st = cli({"--json", "status"});
   ASSERT_EQ(st.exit_code, 0);
   EXPECT_EQ(parse_json(st)["result"]["tick"].get<int64_t>(), 900) << "replay stops at TO";
+  // While replaying, inputs and retunes are not applied: the CLI says so and fails.
+  RunResult tune = cli({"tune", "set", "suspension.damping_factor=0.7"});
+  EXPECT_EQ(tune.exit_code, 1) << tune.out;
+  EXPECT_NE(tune.err.find("take over first with `tunesim takeover`"), std::string::npos) << tune.err;
+  RunResult in = cli({"input", "--throttle", "0.5"});
+  EXPECT_EQ(in.exit_code, 1) << in.out;
+  EXPECT_NE(in.err.find("not applied: the server is replaying"), std::string::npos) << in.err;
   ASSERT_EQ(cli({"takeover"}).exit_code, 0);
   RunResult ld = cli({"--json", "load", name});
   EXPECT_EQ(ld.exit_code, 0) << ld.err;

@@ -70,6 +70,14 @@ TEST(ReplayFile, VerifiesInASeparateProcessWithTheTool) {
   auto [s3, out3] = run_command(tool + " verify " + short_file() + " --inject-desync 5:nope.x 2>&1");
   EXPECT_EQ(s3, 2);
   EXPECT_NE(out3.find("'nope' is not a component"), std::string::npos) << out3;
+  // A fault after a tick that is not re-simulated would pass silently: it is an error.
+  auto [s6, out6] = run_command(tool + " verify " + short_file() + " --json --inject-desync 300000:chassis.position_m.y");
+  EXPECT_EQ(s6, 2) << out6;
+  EXPECT_NE(json::parse(out6)["error"].get<std::string>().find("inject-desync tick = 300000 is outside the verified ticks: must be in [1, 6000]"),
+            std::string::npos) << out6;
+  auto [s7, out7] = run_command(tool + " verify " + short_file() + " --from 3000 --inject-desync 2999:chassis.position_m.y 2>&1");
+  EXPECT_EQ(s7, 2) << out7;
+  EXPECT_NE(out7.find("must be in [3001, 6000]"), std::string::npos) << out7;
   auto [s4, out4] = run_command(tool + " info " + short_file() + " --json");
   EXPECT_EQ(s4, 0);
   EXPECT_EQ(json::parse(out4)["last_tick"].get<uint64_t>(), 6000u);
