@@ -1,7 +1,11 @@
 // FRAME_REQUEST -> FRAME through sim_server/render's FrameService: the request is validated on
 // the bus thread, the world is copied on the sim thread (FrameService::request), and the frame
 // is published with its CRC-32 from the render thread.
+#include <dirent.h>
+#include <sched.h>
 #include <zlib.h>
+
+#include <cstdlib>
 
 #include <chrono>
 #include <future>
@@ -108,11 +112,30 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
 }  // namespace tunesim::app
 
 namespace tunesim::app {
+namespace {
+// The render threads (and llvmpipe's) run at SCHED_IDLE, which a busy machine starves: they
+// would need seconds to finish a frame, stop, and even to die at exit. Once the sim thread is
+// stopped nothing needs protecting from them, so every SCHED_IDLE thread of the process goes
+// back to normal scheduling (allowed for one's own threads within RLIMIT_NICE; best effort).
+void end_idle_scheduling() {
+  DIR* dir = ::opendir("/proc/self/task");
+  if (!dir) return;
+  while (const dirent* e = ::readdir(dir)) {
+    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (tid <= 0 || ::sched_getscheduler(tid) != SCHED_IDLE) continue;
+    sched_param sp{};
+    ::sched_setscheduler(tid, SCHED_OTHER, &sp);
+  }
+  ::closedir(dir);
+}
+}  // namespace
+
 void Server::stop_frames() {
   if (!frames_ || !frames_->service) return;
-  // The render threads run at SCHED_IDLE: on a busy machine a frame under way can take seconds
-  // to finish. Shutdown waits for it at most 200 ms; past that the service is left to the
-  // process exit (kept alive, never destroyed, so its threads touch nothing freed).
+  end_idle_scheduling();
+  // Even so a frame under way may take a while on a loaded machine. Shutdown waits for it at
+  // most 200 ms; past that the service is left to the process exit (kept alive, never
+  // destroyed, so its threads touch nothing freed).
   auto stopped = std::make_shared<std::promise<void>>();
   std::future<void> done = stopped->get_future();
   std::thread([service = frames_->service.get(), stopped] {

@@ -94,8 +94,10 @@ TEST_P(HonestRepliesTest, MaxModeHistoryStaysWithinItsBudgetAndTheKeptRangeRepla
   json st;
   const auto deadline = std::chrono::steady_clock::now() + 90s;
   for (;;) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no ticks dropped: " << st.dump();
     auto rep = c().simple(R::GET_STATUS);
-    ASSERT_TRUE(rep && rep->ok);
+    ASSERT_TRUE(rep);
+    if (!rep->ok) continue;  // "server busy" on a loaded machine: ask again
     st = json::parse(rep->payload_json);
     // All of one report is taken at one tick, even while ticking as fast as possible.
     ASSERT_EQ(st["replay"]["current_tick"], st["tick"]);
