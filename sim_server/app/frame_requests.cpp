@@ -1,7 +1,15 @@
 // FRAME_REQUEST -> FRAME through sim_server/render's FrameService: the request is validated on
 // the bus thread, the world is copied on the sim thread (FrameService::request), and the frame
 // is published with its CRC-32 from the render thread, through its own publish-only bus.
+#include <dirent.h>
+#include <sched.h>
 #include <zlib.h>
+
+#include <cstdlib>
+
+#include <chrono>
+#include <future>
+#include <thread>
 
 #include <tunesim/frame_t.hpp>
 
@@ -65,7 +73,7 @@ int32_t Server::frame_queue_depth() const {
 
 void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   auto publish = [this](const tunesim::frame_t& f) {
-    if (auto e = transport::publish_message(*bus_, channel("FRAME"), f); !e.empty()) log_warn(e);
+    this->publish("FRAME", f);
   };
   if (auto e = validate_frame_request(r); !e.empty()) {
     ++stats_.rejected;
@@ -115,7 +123,40 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
 }  // namespace tunesim::app
 
 namespace tunesim::app {
-void Server::stop_frames() {
-  if (frames_ && frames_->service) frames_->service->stop();
+namespace {
+// The render threads (and llvmpipe's) run at SCHED_IDLE, which a busy machine starves: they
+// would need seconds to finish a frame, stop, and even to die at exit. Once the sim thread is
+// stopped nothing needs protecting from them, so every SCHED_IDLE thread of the process goes
+// back to normal scheduling (allowed for one's own threads within RLIMIT_NICE; best effort).
+void end_idle_scheduling() {
+  DIR* dir = ::opendir("/proc/self/task");
+  if (!dir) return;
+  while (const dirent* e = ::readdir(dir)) {
+    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (tid <= 0 || ::sched_getscheduler(tid) != SCHED_IDLE) continue;
+    sched_param sp{};
+    ::sched_setscheduler(tid, SCHED_OTHER, &sp);
+  }
+  ::closedir(dir);
 }
+}  // namespace
+
+void Server::stop_frames() {
+  if (!frames_ || !frames_->service) return;
+  end_idle_scheduling();
+  // Even so a frame under way may take a while on a loaded machine. Shutdown waits for it at
+  // most 200 ms; past that the service is left to the process exit (kept alive, never
+  // destroyed, so its threads touch nothing freed).
+  auto stopped = std::make_shared<std::promise<void>>();
+  std::future<void> done = stopped->get_future();
+  std::thread([service = frames_->service.get(), stopped] {
+    service->stop();
+    stopped->set_value();
+  }).detach();
+  if (done.wait_for(std::chrono::milliseconds(200)) == std::future_status::ready) return;
+  log_warn("frames: the renderer did not stop within 200 ms; the daemon exits without waiting for it");
+  static_cast<void>(frames_->service.release());
+}
+
+bool Server::renderer_started() const { return frames_ && frames_->start_error.empty() && options_.render; }
 }  // namespace tunesim::app
