@@ -6,6 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 ./scripts/deps.sh
+./scripts/web_deps.sh
 ./scripts/build.sh
 bin=build/bin
 track=data/tracks/gym.toml

@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 ./scripts/deps.sh
+./scripts/web_deps.sh
 ./scripts/build.sh
 # The Python environment (pinned packages, build/venv) for the package, its tests and tools.
 venv=$(./scripts/python_env.sh)

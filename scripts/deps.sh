@@ -11,7 +11,10 @@ packages=(
   default-jdk-headless default-jre libjchart2d-java xvfb python3 python3-venv
   clang-14 libclang-rt-14-dev ccache
   gnuplot-nox libsleef-dev
+  chromium
 )
+# npm for the dashboard's uPlot (scripts/web_deps.sh); a Node.js that bundles npm already has it.
+command -v npm > /dev/null || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,189 @@
+"""tunesim-dashboard in a real browser: the real daemon process, the real dashboard process,
+Debian's chromium driven by Playwright. The screenshot lands in <build>/test-artifacts/dashboard.png."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import urllib.error
+import urllib.request
+
+import pytest
+
+import _client_daemon as support
+from _dashboard_support import CHROMIUM, Dashboard, launch_chromium
+
+playwright_sync = pytest.importorskip("playwright.sync_api")
+if not os.path.exists(CHROMIUM):
+    pytest.skip(f"{CHROMIUM} not installed (scripts/deps.sh installs Debian's chromium)", allow_module_level=True)
+
+DAMPING = "suspension.damping_factor"
+WAIT_MS = 60000  # generous: ./test.sh runs this beside the C++ build and tests on two cores
+
+
+@pytest.fixture(scope="module")
+def daemon(tmp_path_factory):
+    d = support.Daemon(tmp_path_factory.mktemp("dash-daemon"), f"dash-{os.getpid()}", support.session_port() + 11)
+    try:
+        with d.client() as c:
+            d.wait_ready(c)
+        yield d
+    finally:
+        d.stop()
+
+
+@pytest.fixture(scope="module")
+def client(daemon):
+    with daemon.client(timeout_s=30) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def dashboard(daemon, tmp_path_factory):
+    d = Dashboard(daemon, tmp_path_factory.mktemp("dash"))
+    yield d
+    d.stop()
+
+
+@pytest.fixture(scope="module")
+def page(dashboard):
+    with playwright_sync.sync_playwright() as p:
+        browser = launch_chromium(p)
+        pg = browser.new_page(viewport={"width": 1700, "height": 1000})
+        pg.set_default_timeout(WAIT_MS)
+        pg.goto(dashboard.url)
+        pg.wait_for_function("window.dash && window.dash.tick >= 0")
+        yield pg
+        browser.close()
+
+
+def http_status(url: str, headers: dict | None = None) -> int:
+    try:
+        with urllib.request.urlopen(urllib.request.Request(url, headers=headers or {}), timeout=30) as r:
+            return r.status
+    except urllib.error.HTTPError as e:
+        return e.code
+
+
+def test_refuses_without_token(dashboard):
+    base = dashboard.base
+    assert http_status(base + "/") == 403
+    assert http_status(base + "/?token=" + "0" * len(dashboard.token)) == 403
+    assert http_status(base + "/api/config") == 403
+    assert http_status(base + "/api/config", {"Cookie": "tunesim_dashboard_token=nope"}) == 403
+    assert http_status(base + f"/api/config?token={dashboard.token}") == 200
+    with playwright_sync.sync_playwright() as p:
+        browser = launch_chromium(p)
+        pg = browser.new_page()
+        r = pg.goto(base + "/")
+        assert r.status == 403
+        assert "token" in pg.content()
+        browser.close()
+
+
+def test_page_loads_with_token_and_lists_every_parameter(page, dashboard):
+    import tunesim
+
+    assert page.url == dashboard.base + "/"  # the token left the address bar for a cookie
+    params = tunesim.parameters()
+    rows = page.locator(".param").count()
+    assert rows == len(params)
+    row = page.locator(f'.param[data-key="{DAMPING}"]')
+    p = tunesim.parameter(DAMPING)
+    assert p["range"] in row.inner_text()
+    assert float(row.locator('input[type=number]').input_value()) == pytest.approx(p["default"])
+
+
+def test_pause_stops_the_tick_and_step_advances_exactly(page, client):
+    page.click("#pause")
+    page.wait_for_function("window.dash.summary && window.dash.summary.paused")
+    before = client.status()["tick"]
+    time.sleep(0.5)
+    assert client.status()["tick"] == before
+    page.fill("#stepcount", "100")
+    page.click("#step")
+    page.wait_for_function(f"document.getElementById('controlmsg').textContent.includes('→ {before + 100}')")
+    assert client.status()["tick"] == before + 100
+    page.wait_for_function(f"window.dash.tick === {before + 100}")
+    assert page.inner_text("#tick") == str(before + 100)
+
+
+def test_speed_plot_advances(page, client):
+    client.send_input(throttle=0.6)
+    page.click("#play")
+    js = "window.dash.charts.speed.data[0].length ? window.dash.charts.speed.data[0].slice(-1)[0] : -1"
+    t0 = page.evaluate(js)
+    page.wait_for_function(f"({js}) > {t0} + 0.5")  # half a second more of sim time on the plot
+    page.wait_for_function("window.dash.charts.speed.data[1].slice(-1)[0] > 1")  # km/h: the car moves
+    page.click("#pause")
+    client.send_input(throttle=0.0)
+
+
+def compression_after_reset(page, client, ticks: int = 400):
+    """Front-left compression plotted over the ``ticks`` after a car reset (paused, stepped)."""
+    page.click("#pause")
+    page.wait_for_function("window.dash.summary.paused")
+    client.reset_car()
+    start = client.status()["tick"]
+    page.fill("#stepcount", str(ticks))
+    page.click("#step")
+    page.wait_for_function(f"window.dash.tick === {start + ticks}")
+    # The plotted column itself (what the chart draws), the rows after the reset's tick.
+    return page.evaluate(f"""(() => {{
+        const d = window.dash.data, out = [];
+        for (let i = 0; i < d.ticks.length; i++) if (d.ticks[i] > {start}) out.push(d.cols.compression_0[i]);
+        return out; }})()""")
+
+
+def test_damping_slider_retunes_and_changes_the_suspension_response(page, client):
+    rev0 = client.tune_get()["revision"]
+    soft = compression_after_reset(page, client)
+    slider = page.locator(f'input[type=range][data-key="{DAMPING}"]')
+    slider.focus()
+    page.keyboard.press("Home")  # the slider to its minimum, 0: an undamped suspension
+    page.wait_for_function(f"Number(document.getElementById('revision').textContent) > {rev0}")
+    t = client.tune_get()
+    assert t["revision"] > rev0
+    assert "damping_factor = 0\n" in t["designer_toml"] or "damping_factor = 0.0" in t["designer_toml"]
+    undamped = compression_after_reset(page, client)
+    n = min(len(soft), len(undamped))
+    assert n >= 20
+    diff = max(abs(a - b) for a, b in zip(soft[:n], undamped[:n]))
+    assert diff > 0.01, (soft[:n], undamped[:n])
+
+
+def test_out_of_range_value_shows_the_range_and_changes_nothing(page, client):
+    before = client.tune_get()
+    box = page.locator(f'.param[data-key="{DAMPING}"] input[type=number]')
+    box.fill("1.5")
+    box.press("Enter")
+    err = page.locator(f'.err[data-key="{DAMPING}"]')
+    err.wait_for()
+    page.wait_for_function(f"""document.querySelector('.err[data-key="{DAMPING}"]').textContent.includes('[0, 1]')""")
+    assert "1.5" in err.inner_text()
+    after = client.tune_get()
+    assert after["revision"] == before["revision"]
+    assert after["designer_toml"] == before["designer_toml"]
+
+
+def test_frame_image_updates(page, client):
+    page.click("#play")
+    page.wait_for_function("window.dash.frames >= 1")
+    first = page.evaluate("window.dash.frameTick")
+    page.wait_for_function(f"window.dash.frames >= 2 && window.dash.frameTick > {first}")
+    size = page.evaluate("[document.getElementById('frame').naturalWidth, document.getElementById('frame').naturalHeight]")
+    assert size == [640, 360]
+
+
+def test_screenshot_artifact(page, build_dir, client):
+    client.send_input(throttle=0.4)
+    page.click("#play")
+    page.wait_for_function("window.dash.frames >= 3")
+    time.sleep(1.0)
+    out = build_dir / "test-artifacts" / "dashboard.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(out), full_page=True)
+    assert out.stat().st_size > 10000
+    page.click("#pause")
+    client.send_input(throttle=0.0)
