@@ -19,7 +19,7 @@ import pathlib
 import sys
 from typing import Any, Optional
 
-from . import token_auth
+from . import token_auth, tune_plot
 from .bridge import CAMERAS, ROW_FIELDS, Bridge
 
 WEB_DIR = pathlib.Path(__file__).resolve().parent / "web"
@@ -46,7 +46,7 @@ def parameter_table() -> list[dict]:
     return [{k: finite(v) for k, v in p.items()} for p in tunesim.parameters()]
 
 
-def create_app(bridge: Bridge, token: str, parameters: list[dict]):
+def create_app(bridge: Bridge, token: str, parameters: list[dict], tune_tool: Optional[str] = None):
     from fastapi import FastAPI, HTTPException, Request, WebSocket, WebSocketDisconnect
     from fastapi.responses import FileResponse, JSONResponse, RedirectResponse, Response
     from fastapi.staticfiles import StaticFiles
@@ -94,7 +94,19 @@ def create_app(bridge: Bridge, token: str, parameters: list[dict]):
     @app.get("/api/config")
     def config():
         return {"parameters": parameters, "cameras": list(CAMERAS), "row_fields": ROW_FIELDS,
-                "instance": bridge.client.instance, "frame_size": list(bridge.frame_size), "max_fps": bridge.max_fps}
+                "instance": bridge.client.instance, "frame_size": list(bridge.frame_size), "max_fps": bridge.max_fps,
+                "tune_plot": tune_tool is not None}
+
+    @app.get("/api/tuning/plot.png")
+    def tuning_plot():
+        if tune_tool is None:
+            raise HTTPException(404, detail="no tunesim-tune with --plot found (--tune-tool PATH)")
+        toml = call(bridge.tuning).get("designer_toml", "")
+        try:
+            return Response(tune_plot.render(tune_tool, toml), media_type="image/png",
+                            headers={"Cache-Control": "no-store"})
+        except (RuntimeError, OSError) as e:
+            raise HTTPException(500, detail=str(e))
 
     @app.get("/api/tuning")
     def tuning():
@@ -181,6 +193,8 @@ def _parse(argv):
     p.add_argument("--print-token", action="store_true",
                    help="print the token of an exposed dashboard (from the key file) and exit")
     p.add_argument("--max-fps", type=float, default=10.0, help="frames per second fetched, [0, 60] (0: none)")
+    p.add_argument("--tune-tool", default=None,
+                   help="tunesim-tune for the tuning plot (default: on PATH; used when it has --plot)")
     p.add_argument("--frame-size", default="640x360", help="frame WIDTHxHEIGHT (default 640x360)")
     a = p.parse_args(argv)
     errors = []
@@ -226,7 +240,7 @@ def main(argv=None) -> int:
         print(f"tunesim-dashboard: {e}", file=sys.stderr)
         return 2
     bridge = Bridge(client, max_fps=a.max_fps, frame_size=a.frame_size)
-    app = create_app(bridge, token, parameter_table())
+    app = create_app(bridge, token, parameter_table(), tune_plot.find_tool(a.tune_tool))
     shown = "127.0.0.1" if a.host in ("127.0.0.1", "localhost") else a.host
     print(f"tunesim-dashboard: instance '{a.instance}' on {client.lcm_url}", flush=True)
     if a.exposed:

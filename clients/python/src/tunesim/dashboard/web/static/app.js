@@ -244,6 +244,7 @@ async function loadTuning() {
     else if (k !== "warnings") flat.push([pre + k, Array.isArray(v) ? v.map((x) => fmt(x)).join(", ") : fmt(v)]); } };
   walk(derived, "");
   $("derived").innerHTML = flat.slice(0, 80).map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join("");
+  if (dash.config.tune_plot) { $("tuneplot").src = "/api/tuning/plot.png?rev=" + t.revision; $("tuneplot").hidden = false; }
   $("warnings").innerHTML = warnings.map((w) => `<div>${typeof w === "string" ? w : JSON.stringify(w)}</div>`).join("");
 }
 
