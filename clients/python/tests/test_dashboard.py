@@ -121,14 +121,19 @@ def test_speed_plot_advances(page, client):
 
 
 def compression_after_reset(page, client, ticks: int = 400):
-    """Front-left compression plotted over the ``ticks`` after a car reset (paused, stepped)."""
+    """Front-left compression plotted over the ``ticks`` after a car reset and full throttle
+    (paused, stepped from the page). The car starts at rest at its sit height, so it is the
+    squat under acceleration that moves the suspension: the rear axle loads, the front unloads
+    (compression falls from its idle 0.4); how far and how fast is set by the damping."""
     page.click("#pause")
     page.wait_for_function("window.dash.summary.paused")
     client.reset_car()
+    client.send_input(throttle=1.0)  # sent after the reset, so it stands from the same tick on
     start = client.status()["tick"]
     page.fill("#stepcount", str(ticks))
     page.click("#step")
     page.wait_for_function(f"window.dash.tick === {start + ticks}")
+    client.send_input(throttle=0.0)
     # The plotted column itself (what the chart draws), the rows after the reset's tick.
     return page.evaluate(f"""(() => {{
         const d = window.dash.data, out = [];
@@ -145,12 +150,15 @@ def test_damping_slider_retunes_and_changes_the_suspension_response(page, client
     page.wait_for_function(f"Number(document.getElementById('revision').textContent) > {rev0}")
     t = client.tune_get()
     assert t["revision"] > rev0
-    assert "damping_factor = 0\n" in t["designer_toml"] or "damping_factor = 0.0" in t["designer_toml"]
+    assert "\ndamping_factor = 0\n" in t["designer_toml"]
     undamped = compression_after_reset(page, client)
     n = min(len(soft), len(undamped))
     assert n >= 20
+    # Damping slows the front's rise out of its idle compression: without it the front extends
+    # further within the same 0.4 s (measured: 0.21 vs 0.06 at the end), so the traces part.
     diff = max(abs(a - b) for a, b in zip(soft[:n], undamped[:n]))
-    assert diff > 0.01, (soft[:n], undamped[:n])
+    assert diff > 0.05, (soft[:n], undamped[:n])
+    assert undamped[n - 1] < soft[n - 1]
 
 
 def test_out_of_range_value_shows_the_range_and_changes_nothing(page, client):

@@ -183,10 +183,32 @@ class Bridge:
         return self.client.tune_set({key: value})
 
     def tuning(self) -> dict:
-        return self.client.tune_get()
+        """GET_TUNING plus the solver's full report of that tuning at the daemon's step (the
+        daemon's reply has the physics and binding limits; the stability report and damper
+        clamps come from the same solver in-process, tunesim.tuning_report)."""
+        t = self.client.tune_get()
+        s = self.client.latest_state()
+        dt_s = float(s.tick_dt_s) if s is not None else 0.001
+        try:
+            t["report"] = _report(t.get("designer_toml", ""), dt_s)
+        except (ValueError, OSError, ImportError) as e:
+            t["report_error"] = str(e)
+        return t
 
     def history(self) -> dict:
         return self.client.history()
+
+
+def _report(designer_toml: str, dt_s: float) -> dict:
+    import tempfile
+
+    import tunesim
+
+    with tempfile.TemporaryDirectory(prefix="tunesim-dashboard-") as d:
+        path = f"{d}/in_force.toml"
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(designer_toml)
+        return tunesim.tuning_report(path, dt_s=dt_s, force=True)
 
 
 __all__ = ["Bridge", "CAMERAS", "ROW_FIELDS", "RequestError", "state_row"]

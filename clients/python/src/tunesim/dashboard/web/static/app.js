@@ -16,6 +16,7 @@ async function api(path, body) {
   if (!r.ok) throw new Error(j.detail || r.statusText);
   return j;
 }
+const esc = (t) => String(t).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]);
 const fmt = (v, d = 3) => (typeof v === "number" ? (Math.abs(v) >= 1e4 ? v.toExponential(3) : +v.toFixed(d)) : v);
 
 // ---------------------------------------------------------------- plots
@@ -98,9 +99,9 @@ function onEvents(events) {
 function showDesync(d, tick) {
   const at = d.tick !== undefined ? d.tick : tick;
   const fields = (d.fields || []).slice(0, 6).map((f) =>
-    `${f.component || d.component}.${f.field}: recorded ${f.recorded}, replayed ${f.replayed}`).join("<br>");
-  $("desync").innerHTML = `<b>DESYNC at tick ${at}</b>, component <b>${d.component || "?"}</b>` +
-    (d.summary ? ` — ${d.summary}` : "") + (fields ? "<br>" + fields : "");
+    esc(`${f.component || d.component}.${f.field}: recorded ${f.recorded}, replayed ${f.replayed}`)).join("<br>");
+  $("desync").innerHTML = `<b>DESYNC at tick ${at}</b>, component <b>${esc(d.component || "?")}</b>` +
+    (d.summary ? ` — ${esc(d.summary)}` : "") + (fields ? "<br>" + fields : "");
   $("desync").hidden = false;
   dash.desync = { tick: at, component: d.component, fields: d.fields };
   placeMarker($("desyncmark"), at); $("desyncmark").hidden = false;
@@ -181,7 +182,7 @@ function paramRow(p) {
   const row = document.createElement("div");
   row.className = "param"; row.dataset.key = p.key;
   const range = p.range || "";
-  row.innerHTML = `<label title="${p.help}">${p.name.replace(/_/g, " ")} <span class="unit">${p.unit === "1" ? "" : "[" + p.unit + "]"}</span>
+  row.innerHTML = `<label title="${esc(p.help)}">${p.name.replace(/_/g, " ")} <span class="unit">${p.unit === "1" ? "" : "[" + p.unit + "]"}</span>
     <span class="range">${range}, default ${p.default}</span></label><span></span><span class="err" data-key="${p.key}"></span>`;
   const slot = row.children[1];
   const num = document.createElement("input");
@@ -236,16 +237,27 @@ async function loadTuning() {
   let t; try { t = await api("/api/tuning"); } catch (e) { return; }
   dash.tuning = t;
   if (t.designer_toml) setParamValues(t.designer_toml);
-  const derived = t.derived || {};
-  const warnings = [].concat(derived.warnings || [], t.warnings || []);
-  const flat = [];
-  const walk = (o, pre) => { for (const [k, v] of Object.entries(o)) {
+  const rep = t.report || {}, warnings = [];
+  // Warnings: binding limits (daemon), clamp and stability warnings (solver), anywhere in the report.
+  const collect = (o, k) => {
+    if (Array.isArray(o) && /warning|binding|clamp/.test(k)) o.forEach((w) => warnings.push(typeof w === "string" ? w : JSON.stringify(w)));
+    else if (o && typeof o === "object") for (const [kk, v] of Object.entries(o)) collect(v, kk);
+  };
+  collect({ binding_limits: (t.derived || {}).binding_limits, warnings: t.warnings }, "");
+  collect(rep, "");
+  const rows = [];
+  const walk = (o, pre) => { for (const [k, v] of Object.entries(o || {})) {
     if (v && typeof v === "object" && !Array.isArray(v)) walk(v, pre + k + ".");
-    else if (k !== "warnings") flat.push([pre + k, Array.isArray(v) ? v.map((x) => fmt(x)).join(", ") : fmt(v)]); } };
-  walk(derived, "");
-  $("derived").innerHTML = flat.slice(0, 80).map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join("");
+    else if (!Array.isArray(v) || typeof v[0] !== "object") rows.push([pre + k, Array.isArray(v) ? v.map((x) => fmt(x)).join(", ") : fmt(v)]); } };
+  const section = (title, o) => { if (o && Object.keys(o).length) { rows.push([title, null]); walk(o, ""); } };
+  section("Derived values", rep.derived);
+  section("Stability (RK4 at the daemon's step)", rep.stability);
+  if (!rep.derived) section("Physics in force", (t.derived || {}).physics);
+  if (t.report_error) warnings.push("report: " + t.report_error);
+  $("derived").innerHTML = rows.map(([k, v]) => v === null ? `<tr><th colspan="2">${esc(k)}</th></tr>`
+    : `<tr><td>${esc(k)}</td><td>${esc(v)}</td></tr>`).join("");
   if (dash.config.tune_plot) { $("tuneplot").src = "/api/tuning/plot.png?rev=" + t.revision; $("tuneplot").hidden = false; }
-  $("warnings").innerHTML = warnings.map((w) => `<div>${typeof w === "string" ? w : JSON.stringify(w)}</div>`).join("");
+  $("warnings").innerHTML = [...new Set(warnings)].map((w) => `<div>${esc(w)}</div>`).join("");
 }
 
 async function start() {
