@@ -19,6 +19,11 @@ import pathlib
 import sys
 from typing import Any, Optional
 
+from fastapi import FastAPI, HTTPException, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import FileResponse, RedirectResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+from ..client import RequestError, TunesimError
 from . import token_auth, tune_plot
 from .bridge import CAMERAS, ROW_FIELDS, Bridge
 
@@ -47,12 +52,6 @@ def parameter_table() -> list[dict]:
 
 
 def create_app(bridge: Bridge, token: str, parameters: list[dict], tune_tool: Optional[str] = None):
-    from fastapi import FastAPI, HTTPException, Request, WebSocket, WebSocketDisconnect
-    from fastapi.responses import FileResponse, JSONResponse, RedirectResponse, Response
-    from fastapi.staticfiles import StaticFiles
-
-    from ..client import RequestError, TunesimError
-
     app = FastAPI(title="tunesim-dashboard", docs_url=None, redoc_url=None, openapi_url=None)
 
     def authorised(cookies, query) -> bool:

@@ -142,7 +142,7 @@ class Bridge:
             last_start = time.monotonic()
             try:
                 f = self.client.frame(self.frame_size[0], self.frame_size[1], self.camera, legend=True,
-                                      timeout_s=10.0)
+                                      timeout_s=60.0)  # a first frame takes seconds on a loaded host
             except Exception as e:  # the daemon busy or away: say so on the page, try again later
                 with self._lock:
                     self._frame_info = dict(self._frame_info, error=str(e))
@@ -191,7 +191,7 @@ class Bridge:
         dt_s = float(s.tick_dt_s) if s is not None else 0.001
         try:
             t["report"] = _report(t.get("designer_toml", ""), dt_s)
-        except (ValueError, OSError, ImportError) as e:
+        except (ValueError, OSError, ImportError, AttributeError) as e:
             t["report_error"] = str(e)
         return t
 

@@ -254,7 +254,7 @@ async function loadTuning() {
   section("Stability (RK4 at the daemon's step)", rep.stability);
   if (!rep.derived) section("Physics in force", (t.derived || {}).physics);
   if (t.report_error) warnings.push("report: " + t.report_error);
-  $("derived").innerHTML = rows.map(([k, v]) => v === null ? `<tr><th colspan="2">${esc(k)}</th></tr>`
+  $("derived").innerHTML = rows.slice(0, 60).map(([k, v]) => v === null ? `<tr><th colspan="2">${esc(k)}</th></tr>`
     : `<tr><td>${esc(k)}</td><td>${esc(v)}</td></tr>`).join("");
   if (dash.config.tune_plot) { $("tuneplot").src = "/api/tuning/plot.png?rev=" + t.revision; $("tuneplot").hidden = false; }
   $("warnings").innerHTML = [...new Set(warnings)].map((w) => `<div>${esc(w)}</div>`).join("");
@@ -275,5 +275,6 @@ async function start() {
     $("paramlist").appendChild(paramRow(p));
   }
   makeCharts(); bindControls(); connect(); loadTuning(); loadHistory();
+  setInterval(() => { if (document.activeElement !== $("scrub")) loadHistory(); }, 2000);
 }
 start();
