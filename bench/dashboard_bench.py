@@ -6,9 +6,9 @@ Starts the real daemon (realtime, car driving), the real dashboard and Debian's 
 (Playwright). A Client of its own stamps each STATE's arrival (wall clock, ms); the page
 stamps the last tick of each batch when the browser paints it (requestAnimationFrame,
 window.dash.plotted). Same host, same clock: delay = painted - arrived. It prints figures;
-it asserts nothing. Run it in a private network namespace:
+it asserts nothing. The daemon uses an LCM port of its own, so it runs beside other daemons:
 
-    /work/bin/isolated build/venv/bin/python bench/dashboard_bench.py --seconds 20
+    build/venv/bin/python bench/dashboard_bench.py --seconds 20
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ sys.path.insert(0, str(REPO / "clients" / "python" / "tests"))
 import psutil  # noqa: E402
 
 import _client_daemon as support  # noqa: E402
-from _dashboard_support import Dashboard, launch_chromium  # noqa: E402
+from _dashboard_support import Dashboard, launch_chromium, wait_ready  # noqa: E402
 
 
 def pct(values, q):
@@ -54,7 +54,7 @@ def main() -> int:
     dash = None
     try:
         with daemon.client(timeout_s=30) as c:
-            daemon.wait_ready(c)
+            wait_ready(daemon)
             c.on_state(stamp)
             dash = Dashboard(daemon, work, ("--max-fps", str(a.max_fps)))
             proc = psutil.Process(dash.process.pid)

@@ -69,6 +69,22 @@ class Dashboard:
         self._log.close()
 
 
+def wait_ready(daemon: support.Daemon, timeout_s: float = 60.0) -> None:
+    """Until the daemon answers STATUS; a loaded host may answer "server busy" meanwhile."""
+    from tunesim.client import RequestError
+
+    deadline = time.monotonic() + timeout_s
+    with daemon.client() as c:
+        while True:
+            try:
+                daemon.wait_ready(c, timeout_s)
+                return
+            except RequestError as e:
+                if "busy" not in str(e) or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.2)
+
+
 def launch_chromium(playwright):
     args = ["--no-sandbox"] if os.geteuid() == 0 else []
     return playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=args)

@@ -12,13 +12,20 @@ import urllib.request
 import pytest
 
 import _client_daemon as support
-from _dashboard_support import CHROMIUM, Dashboard, launch_chromium
+from _dashboard_support import CHROMIUM, Dashboard, launch_chromium, wait_ready
 
 playwright_sync = pytest.importorskip("playwright.sync_api")
 if not os.path.exists(CHROMIUM):
     pytest.skip(f"{CHROMIUM} not installed (scripts/deps.sh installs Debian's chromium)", allow_module_level=True)
 
 DAMPING = "suspension.damping_factor"
+
+
+def call(fn, *args, **kw):
+    """The Client's request, again while a loaded host's daemon answers "server busy"."""
+    from tunesim.dashboard.bridge import retry_busy
+
+    return retry_busy(lambda: fn(*args, **kw))
 WAIT_MS = 60000  # generous: ./test.sh runs this beside the C++ build and tests on two cores
 
 
@@ -26,8 +33,7 @@ WAIT_MS = 60000  # generous: ./test.sh runs this beside the C++ build and tests 
 def daemon(tmp_path_factory):
     d = support.Daemon(tmp_path_factory.mktemp("dash-daemon"), f"dash-{os.getpid()}", support.session_port() + 11)
     try:
-        with d.client() as c:
-            d.wait_ready(c)
+        wait_ready(d)
         yield d
     finally:
         d.stop()
@@ -52,8 +58,15 @@ def page(dashboard):
         browser = launch_chromium(p)
         pg = browser.new_page(viewport={"width": 1700, "height": 1000})
         pg.set_default_timeout(WAIT_MS)
+        console: list[str] = []
+        pg.on("console", lambda m: console.append(m.text))
+        pg.on("pageerror", lambda e: console.append(f"page error: {e}"))
         pg.goto(dashboard.url)
-        pg.wait_for_function("window.dash && window.dash.tick >= 0")
+        try:
+            pg.wait_for_function("window.dash && window.dash.tick >= 0")
+        except playwright_sync.TimeoutError:
+            raise AssertionError("the page shows no STATE; console:\n" + "\n".join(console)
+                                 + "\ndashboard log:\n" + dashboard.log_text()[-3000:]) from None
         yield pg
         browser.close()
 
@@ -98,26 +111,26 @@ def test_page_loads_with_token_and_lists_every_parameter(page, dashboard):
 def test_pause_stops_the_tick_and_step_advances_exactly(page, client):
     page.click("#pause")
     page.wait_for_function("window.dash.summary && window.dash.summary.paused")
-    before = client.status()["tick"]
+    before = call(client.status)["tick"]
     time.sleep(0.5)
-    assert client.status()["tick"] == before
+    assert call(client.status)["tick"] == before
     page.fill("#stepcount", "100")
     page.click("#step")
     page.wait_for_function(f"document.getElementById('controlmsg').textContent.includes('→ {before + 100}')")
-    assert client.status()["tick"] == before + 100
+    assert call(client.status)["tick"] == before + 100
     page.wait_for_function(f"window.dash.tick === {before + 100}")
     assert page.inner_text("#tick") == str(before + 100)
 
 
 def test_speed_plot_advances(page, client):
-    client.send_input(throttle=0.6)
+    call(client.send_input, throttle=0.6)
     page.click("#play")
     js = "window.dash.charts.speed.data[0].length ? window.dash.charts.speed.data[0].slice(-1)[0] : -1"
     t0 = page.evaluate(js)
     page.wait_for_function(f"({js}) > {t0} + 0.5")  # half a second more of sim time on the plot
     page.wait_for_function("window.dash.charts.speed.data[1].slice(-1)[0] > 1")  # km/h: the car moves
     page.click("#pause")
-    client.send_input(throttle=0.0)
+    call(client.send_input, throttle=0.0)
 
 
 def compression_after_reset(page, client, ticks: int = 400):
@@ -127,13 +140,13 @@ def compression_after_reset(page, client, ticks: int = 400):
     (compression falls from its idle 0.4); how far and how fast is set by the damping."""
     page.click("#pause")
     page.wait_for_function("window.dash.summary.paused")
-    client.reset_car()
-    client.send_input(throttle=1.0)  # sent after the reset, so it stands from the same tick on
-    start = client.status()["tick"]
+    call(client.reset_car)
+    call(client.send_input, throttle=1.0)  # sent after the reset, so it stands from the same tick on
+    start = call(client.status)["tick"]
     page.fill("#stepcount", str(ticks))
     page.click("#step")
     page.wait_for_function(f"window.dash.tick === {start + ticks}")
-    client.send_input(throttle=0.0)
+    call(client.send_input, throttle=0.0)
     # The plotted column itself (what the chart draws), the rows after the reset's tick.
     return page.evaluate(f"""(() => {{
         const d = window.dash.data, out = [];
@@ -142,13 +155,13 @@ def compression_after_reset(page, client, ticks: int = 400):
 
 
 def test_damping_slider_retunes_and_changes_the_suspension_response(page, client):
-    rev0 = client.tune_get()["revision"]
+    rev0 = call(client.tune_get)["revision"]
     soft = compression_after_reset(page, client)
     slider = page.locator(f'input[type=range][data-key="{DAMPING}"]')
     slider.focus()
     page.keyboard.press("Home")  # the slider to its minimum, 0: an undamped suspension
     page.wait_for_function(f"Number(document.getElementById('revision').textContent) > {rev0}")
-    t = client.tune_get()
+    t = call(client.tune_get)
     assert t["revision"] > rev0
     assert "\ndamping_factor = 0\n" in t["designer_toml"]
     undamped = compression_after_reset(page, client)
@@ -162,7 +175,7 @@ def test_damping_slider_retunes_and_changes_the_suspension_response(page, client
 
 
 def test_out_of_range_value_shows_the_range_and_changes_nothing(page, client):
-    before = client.tune_get()
+    before = call(client.tune_get)
     box = page.locator(f'.param[data-key="{DAMPING}"] input[type=number]')
     box.fill("1.5")
     box.press("Enter")
@@ -170,7 +183,7 @@ def test_out_of_range_value_shows_the_range_and_changes_nothing(page, client):
     err.wait_for()
     page.wait_for_function(f"""document.querySelector('.err[data-key="{DAMPING}"]').textContent.includes('[0, 1]')""")
     assert "1.5" in err.inner_text()
-    after = client.tune_get()
+    after = call(client.tune_get)
     assert after["revision"] == before["revision"]
     assert after["designer_toml"] == before["designer_toml"]
 
@@ -185,7 +198,7 @@ def test_frame_image_updates(page, client):
 
 
 def test_screenshot_artifact(page, build_dir, client):
-    client.send_input(throttle=0.4)
+    call(client.send_input, throttle=0.4)
     page.click("#play")
     page.wait_for_function("window.dash.frames >= 3")
     time.sleep(1.0)
@@ -194,4 +207,4 @@ def test_screenshot_artifact(page, build_dir, client):
     page.screenshot(path=str(out), full_page=True)
     assert out.stat().st_size > 10000
     page.click("#pause")
-    client.send_input(throttle=0.0)
+    call(client.send_input, throttle=0.0)

@@ -15,7 +15,7 @@ import urllib.request
 import pytest
 
 import _client_daemon as support
-from _dashboard_support import Dashboard
+from _dashboard_support import Dashboard, wait_ready
 
 
 def run_dashboard(*args: str) -> subprocess.CompletedProcess:
@@ -58,8 +58,7 @@ def test_exposed_dashboard_uses_the_key_token_and_says_what_it_exposes(tmp_path)
     d = support.Daemon(tmp_path, f"dash-exp-{os.getpid()}", support.session_port() + 13)
     dash = None
     try:
-        with d.client() as c:
-            d.wait_ready(c)
+        wait_ready(d)
         dash = Dashboard(d, tmp_path, ("--host", "0.0.0.0", "--max-fps", "0"))
         key = bytes.fromhex(d.key_file.read_text().strip())
         token = hmac.new(key, b"tunesim-dashboard-token", hashlib.sha256).hexdigest()

@@ -60,7 +60,8 @@ class Bridge:
         self._frame_info: dict = {"id": 0}
         self._wake = threading.Condition(self._lock)
         self._closed = False
-        self._subs = [client.on_state(self._on_state), client.on_events(self._on_events)]
+        self._subs = [client.on_state(self._on_state), client.on_events(self._on_events),
+                      client.on_status(self._on_status)]
         self._frame_thread = threading.Thread(target=self._frame_loop, name="dashboard-frames", daemon=True)
         self._frame_thread.start()
 
@@ -82,6 +83,18 @@ class Bridge:
                 if len(page.rows) == page.rows.maxlen:
                     self.rows_dropped += 1
                 page.rows.append(row)
+            self._summary = summary
+
+    def _on_status(self, st: dict) -> None:
+        # A paused daemon publishes no STATE, but STATUS still comes: the clock readout from it.
+        with self._lock:
+            if self._summary is not None and self._summary["tick"] > int(st.get("tick", -1)):
+                return
+            summary = dict(self._summary or {"tuning_revision": -1, "replay_mode": 0, "gear": 0,
+                                              "auto_gearbox": False, "damper_clamp_hits": 0, "grip_loss_ticks": 0})
+            for k in ("tick", "sim_time_s", "paused", "run_mode", "speed_factor", "tuning_revision", "replay_mode"):
+                if k in st:
+                    summary[k] = st[k]
             self._summary = summary
 
     def _on_events(self, msg: dict) -> None:
@@ -157,6 +170,9 @@ class Bridge:
     # ---------------------------------------------------------------- page -> bus
 
     def control(self, action: str, body: dict) -> dict:
+        return retry_busy(lambda: self._control(action, body))
+
+    def _control(self, action: str, body: dict) -> dict:
         c = self.client
         if action == "pause":
             r = c.pause()
@@ -180,13 +196,13 @@ class Bridge:
         return {"ok": r.ok, "tick": r.tick, "payload": r.payload}
 
     def set_parameter(self, key: str, value: Any) -> dict:
-        return self.client.tune_set({key: value})
+        return retry_busy(lambda: self.client.tune_set({key: value}))
 
     def tuning(self) -> dict:
         """GET_TUNING plus the solver's full report of that tuning at the daemon's step (the
         daemon's reply has the physics and binding limits; the stability report and damper
         clamps come from the same solver in-process, tunesim.tuning_report)."""
-        t = self.client.tune_get()
+        t = retry_busy(self.client.tune_get)
         s = self.client.latest_state()
         dt_s = float(s.tick_dt_s) if s is not None else 0.001
         try:
@@ -196,7 +212,19 @@ class Bridge:
         return t
 
     def history(self) -> dict:
-        return self.client.history()
+        return retry_busy(self.client.history)
+
+
+def retry_busy(fn, attempts: int = 20, wait_s: float = 0.25):
+    """``fn()``, again while the daemon answers "server busy ... retry" (it sheds requests that
+    waited too long on a loaded host; nothing was applied), at most ``attempts`` times."""
+    for i in range(attempts):
+        try:
+            return fn()
+        except RequestError as e:
+            if "busy" not in str(e) or i == attempts - 1:
+                raise
+            time.sleep(wait_s)
 
 
 def _report(designer_toml: str, dt_s: float) -> dict:

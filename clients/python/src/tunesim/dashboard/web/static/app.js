@@ -84,6 +84,7 @@ function onSummary(s) {
   const mode = ["realtime", "factor ×" + s.speed_factor, "max"][s.run_mode] || s.run_mode;
   $("runstate").textContent = s.paused ? "PAUSED" : "running, " + mode;
   $("replaymode").textContent = ["live", "recording", "REPLAYING"][s.replay_mode] || "";
+  if (s.tuning_revision < 0) return;       // from STATUS only (paused, no STATE yet)
   $("revision").textContent = s.tuning_revision;
   if (dash.rev !== -1 && s.tuning_revision !== dash.rev) loadTuning();
   dash.rev = s.tuning_revision;
@@ -213,6 +214,7 @@ async function applyParam(p, text, row) {
     const r = await api("/api/tuning", { key: p.key, value });
     err.textContent = (r.warnings && r.warnings.length) ? "warning: " + r.warnings.join("; ") : "";
     row.classList.add("changed");
+    if (typeof r.revision === "number") { dash.rev = r.revision; $("revision").textContent = r.revision; loadTuning(); }
   } catch (e) {
     err.textContent = e.message + (e.message.includes(p.range) ? "" : ` (allowed ${p.range} ${p.unit})`);
     loadTuning();                           // the daemon kept its value: show it again
