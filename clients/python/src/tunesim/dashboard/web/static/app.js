@@ -242,7 +242,11 @@ async function loadTuning() {
   const rep = t.report || {}, warnings = [];
   // Warnings: binding limits (daemon), clamp and stability warnings (solver), anywhere in the report.
   const collect = (o, k) => {
-    if (Array.isArray(o) && /warning|binding|clamp/.test(k)) o.forEach((w) => warnings.push(typeof w === "string" ? w : JSON.stringify(w)));
+    if (Array.isArray(o) && /warning|binding|clamp/.test(k)) o.forEach((w) => {
+      if (typeof w === "string") warnings.push(w);
+      else if (w && w.binds) warnings.push(`clamp binds: ${w.parameter || w.clamp}: requested ${fmt(w.requested_n_s_per_m)}` +
+                                           ` N s/m, allowed ${fmt(w.limit_n_s_per_m)} N s/m`);
+    });
     else if (o && typeof o === "object") for (const [kk, v] of Object.entries(o)) collect(v, kk);
   };
   collect({ binding_limits: (t.derived || {}).binding_limits, warnings: t.warnings }, "");
