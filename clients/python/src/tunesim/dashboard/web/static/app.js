@@ -217,6 +217,7 @@ async function applyParam(p, text, row) {
     if (typeof r.revision === "number") { dash.rev = r.revision; $("revision").textContent = r.revision; loadTuning(); }
   } catch (e) {
     err.textContent = e.message + (e.message.includes(p.range) ? "" : ` (allowed ${p.range} ${p.unit})`);
+    row.querySelectorAll("input").forEach((i) => i.blur());
     loadTuning();                           // the daemon kept its value: show it again
   }
 }
