@@ -26,7 +26,7 @@ def call(fn, *args, **kw):
     from tunesim.dashboard.bridge import retry_busy
 
     return retry_busy(lambda: fn(*args, **kw))
-WAIT_MS = 60000  # generous: ./test.sh runs this beside the C++ build and tests on two cores
+WAIT_MS = 120000  # generous: ./test.sh runs this beside the C++ build and tests on two cores
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 // controls and parameters go to the dashboard's small JSON API, which forwards them to the daemon.
 "use strict";
 const $ = (id) => document.getElementById(id);
-const WINDOW_POINTS = 3000;                 // 30 s of STATE at the daemon's default 100 Hz
+const WINDOW_POINTS = 1500;                 // 15 s of STATE at the daemon's default 100 Hz
 const WHEELS = ["FL", "FR", "RL", "RR"];
 const WHEEL_COLOURS = ["#1f5fbf", "#e07b00", "#2a9d3a", "#9b3fb5"];
 const dash = { tick: -1, summary: null, charts: {}, frames: 0, plotted: [], rev: -1, config: null };
@@ -64,16 +64,24 @@ function addRows(rows) {
   if (extra > 0) { data.t.splice(0, extra); data.ticks.splice(0, extra); for (const f in data.cols) data.cols[f].splice(0, extra); }
 }
 
-function redraw(lastTick) {
-  for (const c of CHARTS) {
-    const series = c.series.map((s) => (s.k ? data.cols[s.field].map((v) => v * s.k) : data.cols[s.field].slice()));
-    dash.charts[c.id].setData([data.t.slice()].concat(series));
+// Redraw at most once per displayed frame, however many batches arrived: a slow (loaded) browser
+// then skips frames instead of queueing messages and falling ever further behind.
+let pendingTick = null;
+function redraw() {
+  if (pendingTick !== null) {
+    const lastTick = pendingTick;
+    pendingTick = null;
+    for (const c of CHARTS) {
+      const series = c.series.map((s) => (s.k ? data.cols[s.field].map((v) => v * s.k) : data.cols[s.field].slice()));
+      dash.charts[c.id].setData([data.t.slice()].concat(series));
+    }
+    // The tick is on the plot once the browser has painted it: stamp it then (latency bench).
+    requestAnimationFrame(() => {
+      dash.plotted.push([lastTick, Date.now()]);
+      if (dash.plotted.length > 5000) dash.plotted.splice(0, 1000);
+    });
   }
-  // The tick is on the plot once the browser has painted it: stamp it then (latency bench).
-  requestAnimationFrame(() => {
-    dash.plotted.push([lastTick, Date.now()]);
-    if (dash.plotted.length > 5000) dash.plotted.splice(0, 1000);
-  });
+  requestAnimationFrame(redraw);
 }
 
 // ---------------------------------------------------------------- live updates
@@ -125,7 +133,7 @@ function connect() {
   ws.onmessage = (m) => {
     const msg = JSON.parse(m.data);
     onSummary(msg.summary);
-    if (msg.rows) { addRows(msg.rows); redraw(msg.rows[msg.rows.length - 1][col.tick]); }
+    if (msg.rows) { addRows(msg.rows); pendingTick = msg.rows[msg.rows.length - 1][col.tick]; }
     if (msg.events) onEvents(msg.events);
     if (msg.frame) onFrame(msg.frame);
   };
@@ -281,7 +289,7 @@ async function start() {
     }
     $("paramlist").appendChild(paramRow(p));
   }
-  makeCharts(); bindControls(); connect(); loadTuning(); loadHistory();
+  makeCharts(); bindControls(); connect(); requestAnimationFrame(redraw); loadTuning(); loadHistory();
   setInterval(() => { if (document.activeElement !== $("scrub")) loadHistory(); }, 2000);
 }
 start();
