@@ -1,0 +1,78 @@
+"""What a Dask worker runs: the study's manoeuvres for a group of trials' parameters, in one
+evaluate_many call (the GIL is released; the metrics are tunesim-eval's, bit-identical on any
+worker). Plain functions and data only, so the task pickles small and any `dask worker` with the
+tunesim package installed can run it.
+
+Fault injection for the tests (a worker that dies mid-trial): TUNESIM_STUDY_DIE_ON_TRIAL =
+"NUMBER:TIMES:COUNT_FILE[,...]" makes the worker process kill itself with SIGKILL when it starts
+that trial, the first TIMES times (counted in COUNT_FILE, shared by all workers of the host)."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import time
+from typing import Any, Optional
+
+from .objectives import flatten_report, manoeuvre_name
+
+DIE_ENV = "TUNESIM_STUDY_DIE_ON_TRIAL"
+
+
+def _maybe_die(number: int) -> None:
+    for spec in filter(None, os.environ.get(DIE_ENV, "").split(",")):
+        trial, times, count_file = spec.split(":", 2)
+        if int(trial) != number:
+            continue
+        with open(count_file, "ab") as f:
+            f.write(b"x")
+            f.flush()
+            deaths = f.tell()
+        if deaths <= int(times):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return "local"
+
+
+def _kwargs(params: dict[str, float]) -> dict[str, float]:
+    """Designer keys as tuning_report's keyword arguments (suspension__damping_factor)."""
+    return {k.replace(".", "__"): v for k, v in params.items()}
+
+
+def run_trials(manoeuvres: list[str], baseline: Optional[str], trials: list[tuple[int, dict[str, float]]]) -> list[dict[str, Any]]:
+    """For each (number, params): {"number", "metrics": {"bump.max_compression_fraction": ...,
+    "stability....": ...}, "error": None or the reason, "worker", "seconds", "simulated_s"}."""
+    from tunesim import _core, tuning_report
+    from tunesim._tuning import manoeuvre_dir
+    from tunesim.evaluate import _job
+
+    worker = _worker_name()
+    out = []
+    for number, params in trials:
+        _maybe_die(number)
+        start = time.perf_counter()
+        result: dict[str, Any] = {"number": number, "metrics": {}, "error": None, "worker": worker,
+                                  "simulated_s": 0.0}
+        try:
+            result["metrics"].update(flatten_report(tuning_report(baseline, **_kwargs(params))))
+            jobs = [_job(m, baseline, params, 0.001, False) for m in manoeuvres]
+            for m, r in zip(manoeuvres, _core.evaluate_batch(jobs, manoeuvre_dir(), 0.0, 1)):
+                if "error" in r:
+                    raise ValueError(r["error"])
+                name = manoeuvre_name(m)
+                for k, v in r["metrics"].items():
+                    result["metrics"][f"{name}.{k}"] = float(v) if v is not None else math.nan
+                result["simulated_s"] += float(r["simulated_s"])
+        except ValueError as e:
+            result["error"] = str(e)
+        result["seconds"] = time.perf_counter() - start
+        out.append(result)
+    return out
