@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any, Optional
 
 from .errors import StudyError
-from .objectives import INFEASIBLE
 from .spec import Study
 
 STORAGE_FILE = "study.db"
@@ -39,19 +38,14 @@ def fingerprint(spec: Study) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _constraints(trial: Any) -> list[float]:
-    return list(trial.user_attrs.get("constraints", [INFEASIBLE]))
-
-
 def make_sampler(spec: Study, seed: int) -> Any:
     import optuna
 
-    constraints = _constraints if spec.constraints else None
     if spec.sampler == "tpe":
-        return optuna.samplers.TPESampler(seed=seed, constraints_func=constraints, multivariate=True,
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True,
                                           n_startup_trials=min(10, max(1, spec.trials // 4)))
     if spec.sampler == "nsga2":
-        return optuna.samplers.NSGAIISampler(seed=seed, constraints_func=constraints,
+        return optuna.samplers.NSGAIISampler(seed=seed,
                                              population_size=max(4, min(50, spec.batch * 2)))
     if spec.sampler == "cmaes":
         return optuna.samplers.CmaEsSampler(seed=seed)
@@ -99,15 +93,20 @@ def counted(trial: Any) -> bool:
     return trial.state == optuna.trial.TrialState.FAIL and trial.user_attrs.get("fail_reason") != INTERRUPTED
 
 
+def _set(study: Any, number: int, key: str, value: Any) -> None:
+    """A user attribute straight into the storage (a Trial object would call the sampler)."""
+    trial_id = study._storage.get_trial_id_from_study_id_trial_number(study._study_id, number)
+    study._storage.set_trial_user_attr(trial_id, key, value)
+
+
 def tell(study: Any, spec: Study, number: int, result: dict[str, Any]) -> None:
     """Records a result on its trial and tells Optuna: values, or FAIL with the reason."""
     import optuna
 
-    trial = optuna.trial.Trial(study, study._storage.get_trial_id_from_study_id_trial_number(study._study_id, number))
     metrics = result.get("metrics", {})
     for key in ("worker", "seconds", "simulated_s", "attempts"):
-        trial.set_user_attr(key, result.get(key))
-    trial.set_user_attr("metrics", metrics)
+        _set(study, number, key, result.get(key))
+    _set(study, number, "metrics", metrics)
     reason = result.get("error")
     values = [o.expr.value(metrics) for o in spec.objectives]
     if reason is None:
@@ -115,11 +114,17 @@ def tell(study: Any, spec: Study, number: int, result: dict[str, Any]) -> None:
         if bad:
             reason = f"objective {', '.join(bad)} is undefined (NaN) for these parameters"
     if reason is not None:
-        trial.set_user_attr("fail_reason", reason)
-        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        _set(study, number, "fail_reason", reason)
+        study.tell(number, state=optuna.trial.TrialState.FAIL)
         return
-    trial.set_user_attr("constraints", [c.violation(metrics) for c in spec.constraints])
-    study.tell(trial, values)
+    violations = [c.violation(metrics) for c in spec.constraints]
+    _set(study, number, "constraints", violations)
+    # Optuna's own record of constraints (what Trial.set_constraint writes): TPE and NSGA-II
+    # prefer feasible trials, optuna-dashboard shows them.
+    trial_id = study._storage.get_trial_id_from_study_id_trial_number(study._study_id, number)
+    for c, v in zip(spec.constraints, violations):
+        study._storage.set_trial_system_attr(trial_id, f"constraints:{c.text}", v)
+    study.tell(number, values)
 
 
 def recover(study: Any, spec: Study) -> int:
@@ -134,9 +139,8 @@ def recover(study: Any, spec: Study) -> int:
             tell(study, spec, t.number, t.user_attrs["result"])
             told += 1
         else:
-            trial = optuna.trial.Trial(study, t._trial_id)
-            trial.set_user_attr("fail_reason", INTERRUPTED)
-            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            _set(study, t.number, "fail_reason", INTERRUPTED)
+            study.tell(t.number, state=optuna.trial.TrialState.FAIL)
             study.enqueue_trial(dict(t.params), skip_if_exists=False)
     return told
 
@@ -160,10 +164,9 @@ def run(spec: Study, out: Path, executor: Any, *, per_task: int = 1,
         asked = [study.ask(dists) for _ in range(min(spec.batch, remaining))]
         jobs = [(t.number, dict(t.params)) for t in asked]
         groups = [jobs[i:i + per_task] for i in range(0, len(jobs), per_task)]
-        by_number = {t.number: t for t in asked}
         results: dict[int, dict[str, Any]] = {}
         for r in executor.run(spec.manoeuvres, spec.baseline, groups):
-            by_number[r["number"]].set_user_attr("result", r)  # kept if the driver dies now
+            _set(study, r["number"], "result", r)  # kept if the driver dies now
             results[r["number"]] = r
             if progress:
                 progress(study, r)

@@ -68,7 +68,7 @@ def write_trials_csv(spec: Study, study: Any, path: Path) -> None:
     trials = sorted(study.get_trials(deepcopy=False), key=lambda t: t.number)
     params = [d.key for d in spec.dimensions]
     metrics = metric_columns(spec, trials)
-    objectives = [o.expr.text for o in spec.objectives]
+    objectives = [f"objective {o.expr.text}" for o in spec.objectives]
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["number", "state", *params, *objectives, "feasible", *metrics, "worker", "seconds",

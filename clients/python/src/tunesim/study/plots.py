@@ -78,24 +78,21 @@ def pareto(spec: Study, study: Any, baseline: Optional[list[float]], path: Path)
 
 
 def importance(spec: Study, study: Any, path: Path) -> bool:
-    """fANOVA importances of the parameters for the first objective (Optuna's evaluator)."""
+    """PED-ANOVA importances of the parameters for the first objective (Optuna's evaluator that
+    needs no further package; fANOVA would need scikit-learn)."""
     import optuna
 
     if len(complete(study)) < 4 or len(spec.dimensions) < 1:
         return False
-    try:
-        values = optuna.importance.get_param_importances(
-            study, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=spec.seed),
-            target=lambda t: t.values[0])
-    except (ImportError, RuntimeError, ValueError):
-        values = optuna.importance.get_param_importances(
-            study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(), target=lambda t: t.values[0])
+    sign = 1.0 if spec.objectives[0].direction == "minimize" else -1.0  # PED-ANOVA looks for low values
+    values = optuna.importance.get_param_importances(
+        study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(), target=lambda t: sign * t.values[0])
     plt = _plt()
     names = list(values)[::-1]
     fig, ax = plt.subplots(figsize=(7, 0.5 * len(names) + 1.5))
     ax.barh(names, [values[n] for n in names], color="tab:purple")
     ax.set_xlabel(f"importance for {spec.objectives[0].expr.text}")
-    ax.set_title("parameter importance (fANOVA)")
+    ax.set_title("parameter importance (PED-ANOVA)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
