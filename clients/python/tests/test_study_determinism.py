@@ -97,7 +97,8 @@ def test_resume_after_kill_9_of_the_driver(tmp_path: Path) -> None:
     interrupted = [t for t in after if t.state.name == "FAIL"]
     assert all(t.user_attrs.get("fail_reason") == "interrupted" for t in interrupted)
     done_params = [t.params for t in done]
-    assert all(t.params in done_params for t in interrupted)
+    ran = [t for t in interrupted if len(t.params) == 2]  # (one killed while being asked has fewer)
+    assert all(t.params in done_params for t in ran), ([(t.number, t.params) for t in interrupted], done_params)
 
 
 def test_worker_dying_mid_trial_is_retried_once_then_failed(tmp_path: Path) -> None:

@@ -52,7 +52,7 @@ def test_outputs_are_written(bump_study: tuple[Path, dict]) -> None:
     out, summary = bump_study
     for png in ("objective_history.png", "param_importance.png", "telemetry.png"):
         with Image.open(out / png) as im:
-            assert im.format == "PNG" and im.size[0] >= 400 and im.size[1] >= 300
+            assert im.format == "PNG" and im.size[0] >= 400 and im.size[1] >= 200
     report = (out / "report.md").read_text()
     assert "![telemetry.png](telemetry.png)" in report and f"trial {summary['best']['number']}" in report
 

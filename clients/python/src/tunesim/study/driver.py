@@ -104,7 +104,7 @@ def tell(study: Any, spec: Study, number: int, result: dict[str, Any]) -> None:
     import optuna
 
     metrics = result.get("metrics", {})
-    for key in ("worker", "seconds", "simulated_s", "attempts"):
+    for key in ("worker", "seconds", "cpu_s", "simulated_s", "attempts"):
         _set(study, number, key, result.get(key))
     _set(study, number, "metrics", metrics)
     reason = result.get("error")
@@ -141,7 +141,8 @@ def recover(study: Any, spec: Study) -> int:
         else:
             _set(study, t.number, "fail_reason", INTERRUPTED)
             study.tell(t.number, state=optuna.trial.TrialState.FAIL)
-            study.enqueue_trial(dict(t.params), skip_if_exists=False)
+            if len(t.params) == len(spec.dimensions):  # else killed while asking: nothing ran
+                study.enqueue_trial(dict(t.params), skip_if_exists=False)
     return told
 
 

@@ -72,14 +72,15 @@ def write_trials_csv(spec: Study, study: Any, path: Path) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["number", "state", *params, *objectives, "feasible", *metrics, "worker", "seconds",
-                    "simulated_s", "attempts", "fail_reason"])
+                    "cpu_s", "simulated_s", "attempts", "fail_reason"])
         for t in trials:
             m = t.user_attrs.get("metrics", {})
             values = list(t.values) if t.values is not None else [""] * len(objectives)
             w.writerow([t.number, t.state.name, *[_cell(t.params.get(k)) for k in params], *map(_cell, values),
                         feasible(spec, t) if t.values is not None else "",
                         *[_cell(m.get(k)) for k in metrics], t.user_attrs.get("worker", ""),
-                        _cell(t.user_attrs.get("seconds")), _cell(t.user_attrs.get("simulated_s")),
+                        _cell(t.user_attrs.get("seconds")), _cell(t.user_attrs.get("cpu_s")),
+                        _cell(t.user_attrs.get("simulated_s")),
                         _cell(t.user_attrs.get("attempts")), t.user_attrs.get("fail_reason", "")])
 
 

@@ -49,7 +49,8 @@ def _kwargs(params: dict[str, float]) -> dict[str, float]:
 
 def run_trials(manoeuvres: list[str], baseline: Optional[str], trials: list[tuple[int, dict[str, float]]]) -> list[dict[str, Any]]:
     """For each (number, params): {"number", "metrics": {"bump.max_compression_fraction": ...,
-    "stability....": ...}, "error": None or the reason, "worker", "seconds", "simulated_s"}."""
+    "stability....": ...}, "error": None or the reason, "worker", "seconds" (wall), "cpu_s" (the worker process's CPU
+    time), "simulated_s"}."""
     from tunesim import _core, tuning_report
     from tunesim._tuning import manoeuvre_dir
     from tunesim.evaluate import _job
@@ -58,7 +59,7 @@ def run_trials(manoeuvres: list[str], baseline: Optional[str], trials: list[tupl
     out = []
     for number, params in trials:
         _maybe_die(number)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result: dict[str, Any] = {"number": number, "metrics": {}, "error": None, "worker": worker,
                                   "simulated_s": 0.0}
         try:
@@ -74,5 +75,6 @@ def run_trials(manoeuvres: list[str], baseline: Optional[str], trials: list[tupl
         except ValueError as e:
             result["error"] = str(e)
         result["seconds"] = time.perf_counter() - start
+        result["cpu_s"] = time.process_time() - start_cpu
         out.append(result)
     return out
