@@ -5,6 +5,7 @@ the baseline's on the first manoeuvre (suspension compression per wheel, speed).
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 from typing import Any, Optional
 
@@ -85,8 +86,10 @@ def importance(spec: Study, study: Any, path: Path) -> bool:
     if len(complete(study)) < 4 or len(spec.dimensions) < 1:
         return False
     sign = 1.0 if spec.objectives[0].direction == "minimize" else -1.0  # PED-ANOVA looks for low values
-    values = optuna.importance.get_param_importances(
-        study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(), target=lambda t: sign * t.values[0])
+    with warnings.catch_warnings():  # its notes on few trials and on the target's sign
+        warnings.simplefilter("ignore")
+        values = optuna.importance.get_param_importances(
+            study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(), target=lambda t: sign * t.values[0])
     plt = _plt()
     names = list(values)[::-1]
     fig, ax = plt.subplots(figsize=(7, 0.5 * len(names) + 1.5))
