@@ -72,7 +72,7 @@ def study_path(workers: int, trials: int, batch: int, per_task: int) -> dict[str
             wall, driver_cpu = time.perf_counter() - t0, _cpu_s() - driver_before
             workers_cpu = sum(ex.client.run(_cpu_s).values()) - workers_before
         done = [t for t in study.get_trials(deepcopy=False) if t.state.name == "COMPLETE"]
-    evaluation_cpu = sum(t.user_attrs["cpu_s"] for t in done)
+    evaluation_cpu = sum(t.user_attrs["result"]["cpu_s"] for t in done)
     return {"rate": len(done) / wall, "evaluation_cpu_s": evaluation_cpu / len(done),
             "overhead": (driver_cpu + workers_cpu - evaluation_cpu) / evaluation_cpu,
             "driver_share": driver_cpu / evaluation_cpu, "per_cpu_s": len(done) / evaluation_cpu}

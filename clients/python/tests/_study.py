@@ -39,7 +39,13 @@ def stored_trials(out: Path, name: str) -> list[Any]:
     return sorted(study.get_trials(deepcopy=False), key=lambda t: t.number)
 
 
+def info(trial: Any) -> dict[str, Any]:
+    from tunesim.study.outputs import info as trial_info
+
+    return trial_info(trial)
+
+
 def outcome(trials: list[Any]) -> list[tuple[Any, ...]]:
     """What must not depend on workers or completion order: number, state, params, values, metrics."""
     return [(t.number, t.state.name, sorted(t.params.items()), t.values,
-             sorted((k, repr(v)) for k, v in t.user_attrs.get("metrics", {}).items())) for t in trials]
+             sorted((k, repr(v)) for k, v in info(t)["metrics"].items())) for t in trials]

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import psutil
 
-from _study import outcome, run_study, stored_trials, study_command, write_study
+from _study import info, outcome, run_study, stored_trials, study_command, write_study
 
 STUDY = """
 name = "det"
@@ -45,7 +45,7 @@ def test_batch_results_do_not_depend_on_the_number_of_workers(tmp_path: Path) ->
         runs[workers] = stored_trials(out, "det")
     assert len(runs["1"]) == 12
     assert outcome(runs["1"]) == outcome(runs["2"])
-    assert len({t.user_attrs["worker"] for t in runs["2"]}) == 2
+    assert len({info(t)["worker"] for t in runs["2"]}) == 2
     # A different batch size asks differently: the check above is not vacuous.
     out = tmp_path / "b3"
     run_study(study, "--out", str(out), "--workers", "2", "--batch", "3", "--no-plots", "--quiet")
@@ -113,8 +113,8 @@ def test_worker_dying_mid_trial_is_retried_once_then_failed(tmp_path: Path) -> N
     trials = {t.number: t for t in stored_trials(out, "det")}
     calm_trials = {t.number: t for t in stored_trials(calm, "det")}
     # Trial 2's worker died once: it ran again and gave the undisturbed run's metrics.
-    assert trials[2].state.name == "COMPLETE" and trials[2].user_attrs["attempts"] == 2
-    assert trials[2].user_attrs["metrics"] == calm_trials[2].user_attrs["metrics"]
+    assert trials[2].state.name == "COMPLETE" and info(trials[2])["attempts"] == 2
+    assert info(trials[2])["metrics"] == info(calm_trials[2])["metrics"]
     # Trial 5's worker died twice: failed, with the reason; the study went on to 8 counted trials.
     assert trials[5].state.name == "FAIL"
     assert "the worker died twice running it" in trials[5].user_attrs["fail_reason"]

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from _study import outcome, run_study, stored_trials, write_study
+from _study import info, outcome, run_study, stored_trials, write_study
 from test_study_determinism import STUDY
 
 SCHEDULER = "tcp://192.0.2.1:8786"
@@ -108,6 +108,6 @@ def test_trials_run_on_both_hosts_and_equal_the_embedded_run(tmp_path: Path) -> 
                       timeout_s=300)
         assert p.returncode == 0, p.stderr
     trials = stored_trials(remote, "det")
-    hosts_used = {t.user_attrs["worker"].rsplit(":", 1)[0] for t in trials}
+    hosts_used = {info(t)["worker"].rsplit(":", 1)[0] for t in trials}
     assert hosts_used == {"tcp://192.0.2.1", "tcp://192.0.2.2"}
     assert outcome(trials) == outcome(stored_trials(embedded, "det"))

@@ -100,13 +100,11 @@ def _set(study: Any, number: int, key: str, value: Any) -> None:
 
 
 def tell(study: Any, spec: Study, number: int, result: dict[str, Any]) -> None:
-    """Records a result on its trial and tells Optuna: values, or FAIL with the reason."""
+    """Tells Optuna a result (already stored on the trial as "result"): values, or FAIL with the
+    reason. Few storage writes: each is a SQLite commit."""
     import optuna
 
     metrics = result.get("metrics", {})
-    for key in ("worker", "seconds", "cpu_s", "simulated_s", "attempts"):
-        _set(study, number, key, result.get(key))
-    _set(study, number, "metrics", metrics)
     reason = result.get("error")
     values = [o.expr.value(metrics) for o in spec.objectives]
     if reason is None:
@@ -117,13 +115,11 @@ def tell(study: Any, spec: Study, number: int, result: dict[str, Any]) -> None:
         _set(study, number, "fail_reason", reason)
         study.tell(number, state=optuna.trial.TrialState.FAIL)
         return
-    violations = [c.violation(metrics) for c in spec.constraints]
-    _set(study, number, "constraints", violations)
-    # Optuna's own record of constraints (what Trial.set_constraint writes): TPE and NSGA-II
-    # prefer feasible trials, optuna-dashboard shows them.
-    trial_id = study._storage.get_trial_id_from_study_id_trial_number(study._study_id, number)
-    for c, v in zip(spec.constraints, violations):
-        study._storage.set_trial_system_attr(trial_id, f"constraints:{c.text}", v)
+    if spec.constraints:
+        # Optuna's record of constraints (the list form Trial.constraints reads): TPE and NSGA-II
+        # prefer feasible trials, optuna-dashboard shows them.
+        trial_id = study._storage.get_trial_id_from_study_id_trial_number(study._study_id, number)
+        study._storage.set_trial_system_attr(trial_id, "constraints", [c.violation(metrics) for c in spec.constraints])
     study.tell(number, values)
 
 

@@ -15,6 +15,19 @@ from .objectives import REPORT_SECTIONS
 from .spec import Study
 
 
+def info(trial: Any) -> dict[str, Any]:
+    """What a trial recorded: its result (metrics, worker, seconds, cpu_s, simulated_s, attempts)
+    and fail_reason."""
+    d = dict(trial.user_attrs.get("result", {}))
+    d.update({k: v for k, v in trial.user_attrs.items() if k != "result"})
+    d.setdefault("metrics", {})
+    return d
+
+
+def violations(trial: Any) -> list[float]:
+    return list(trial.system_attrs.get("constraints", []))
+
+
 def complete(study: Any) -> list[Any]:
     import optuna
 
@@ -22,7 +35,7 @@ def complete(study: Any) -> list[Any]:
 
 
 def feasible(spec: Study, trial: Any) -> bool:
-    return all(v <= 0 for v in trial.user_attrs.get("constraints", [])) if spec.constraints else True
+    return all(v <= 0 for v in violations(trial)) if spec.constraints else True
 
 
 def _key(spec: Study, values: list[float]) -> list[float]:
@@ -52,7 +65,7 @@ def metric_columns(spec: Study, trials: list[Any]) -> list[str]:
     used = {o.expr.ref for o in spec.objectives} | {c.expr.ref for c in spec.constraints}
     names: set[str] = set()
     for t in trials:
-        for k in t.user_attrs.get("metrics", {}):
+        for k in info(t)["metrics"]:
             if k.split(".", 1)[0] not in REPORT_SECTIONS or k in used:
                 names.add(k)
     return sorted(names)
@@ -74,14 +87,14 @@ def write_trials_csv(spec: Study, study: Any, path: Path) -> None:
         w.writerow(["number", "state", *params, *objectives, "feasible", *metrics, "worker", "seconds",
                     "cpu_s", "simulated_s", "attempts", "fail_reason"])
         for t in trials:
-            m = t.user_attrs.get("metrics", {})
+            i = info(t)
+            m = i["metrics"]
             values = list(t.values) if t.values is not None else [""] * len(objectives)
             w.writerow([t.number, t.state.name, *[_cell(t.params.get(k)) for k in params], *map(_cell, values),
                         feasible(spec, t) if t.values is not None else "",
-                        *[_cell(m.get(k)) for k in metrics], t.user_attrs.get("worker", ""),
-                        _cell(t.user_attrs.get("seconds")), _cell(t.user_attrs.get("cpu_s")),
-                        _cell(t.user_attrs.get("simulated_s")),
-                        _cell(t.user_attrs.get("attempts")), t.user_attrs.get("fail_reason", "")])
+                        *[_cell(m.get(k)) for k in metrics], i.get("worker", ""),
+                        _cell(i.get("seconds")), _cell(i.get("cpu_s")), _cell(i.get("simulated_s")),
+                        _cell(i.get("attempts")), i.get("fail_reason", "")])
 
 
 def best_toml(spec: Study, trial: Any) -> str:

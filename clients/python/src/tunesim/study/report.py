@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Optional
 
-from .outputs import complete, feasible
+from .outputs import complete, feasible, info
 from .spec import Study
 
 
@@ -37,7 +37,7 @@ def write(spec: Study, study: Any, best: Optional[Any], baseline: Optional[dict[
         base_metrics = baseline.get("metrics", {}) if baseline else {}
         for d in spec.dimensions:
             lines.append(f"| {d.key} | {_fmt(base_params.get(d.key, ''))} | {_fmt(best.params[d.key])} |")
-        metrics = best.user_attrs.get("metrics", {})
+        metrics = info(best)["metrics"]
         for o in spec.objectives:
             lines.append(f"| {o.expr.text} ({o.direction}) | {_fmt(o.expr.value(base_metrics)) if baseline else ''} | "
                          f"{_fmt(o.expr.value(metrics))} |")
