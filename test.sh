@@ -6,6 +6,8 @@ cd "$(dirname "$0")"
 ./scripts/build.sh
 # The Python environment (pinned packages, build/venv) for the package, its tests and tools.
 venv=$(./scripts/python_env.sh)
+# Python classes of the typed DDS topics (idlc -l py on the generated IDL) for the DDS subscriber test.
+./scripts/dds_python_types.sh "$venv" >/dev/null
 # The fuzz harnesses (clang, ASan + UBSan, build-fuzz/): every kept corpus input, then each
 # harness for FUZZ_SECONDS (all of them together under 2 minutes).
 FUZZ_SECONDS=${FUZZ_SECONDS:-12} ./scripts/fuzz.sh

@@ -69,3 +69,9 @@ target_include_directories(tunesim_msgs_schema PUBLIC ${_repo_root})
 target_link_libraries(tunesim_msgs_schema PUBLIC nlohmann_json::nlohmann_json)
 set_target_properties(tunesim_msgs_schema PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(tunesim_msgs INTERFACE tunesim_msgs_schema)
+
+# tunesim-lcm-to-idl: msgs/*.lcm -> the typed DDS topics' IDL and the sample layout table
+# (run by sim_server/transport/CMakeLists.txt at build time).
+add_executable(tunesim-lcm-to-idl ${CMAKE_CURRENT_SOURCE_DIR}/lcm_to_idl.cpp)
+target_link_libraries(tunesim-lcm-to-idl PRIVATE tunesim_msgs_schema)
+set(TUNESIM_LCM_FILES ${_lcm_files} CACHE INTERNAL "msgs/*.lcm")

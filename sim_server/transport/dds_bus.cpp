@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "sim_server/transport/dds_config.hpp"
+#include "sim_server/transport/dds_sample_codec.hpp"
 #include "tunesim_envelope.h"
 
 namespace tunesim::transport {
@@ -92,11 +93,55 @@ DdsBus::~DdsBus() {
   if (participant_ > 0) dds_delete(participant_);  // deletes every child entity
 }
 
+DdsBus::TypedChannel* DdsBus::typed_channel(const std::string& channel) {
+  auto it = typed_.find(channel);
+  if (it != typed_.end()) return it->second.topic > 0 ? &it->second : nullptr;
+  TypedChannel& tc = typed_[channel];  // remembered even when refused, so it is tried once
+  tc.type = dds_type_for_channel(channel);
+  if (tc.type == nullptr || participant_ <= 0) return nullptr;
+  dds_qos_t* q = make_qos(dds_qos_class_for_channel(channel));
+  const dds_entity_t t = dds_create_topic(participant_, tc.type->descriptor, channel.c_str(), q, nullptr);
+  dds_delete_qos(q);
+  if (t < 0) return nullptr;
+  tc.topic = t;
+  return &tc;
+}
+
+bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t size, std::string* error) {
+  dds_entity_t writer = 0;
+  const DdsType* type = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    TypedChannel* tc = typed_channel(channel);
+    if (tc == nullptr) return false;
+    if (tc->writer == 0) {
+      dds_qos_t* q = make_qos(dds_qos_class_for_channel(channel));
+      tc->writer = dds_create_writer(participant_, tc->topic, q, nullptr);
+      dds_delete_qos(q);
+    }
+    if (tc->writer < 0) return false;
+    writer = tc->writer;
+    type = tc->type;
+  }
+  void* sample = dds_alloc(type->sample_size);  // zeroed
+  const bool ok = dds_sample_from_lcm(*type, static_cast<const uint8_t*>(data), size, sample, nullptr);
+  if (ok) {
+    const dds_return_t rc = dds_write(writer, sample);
+    if (rc != DDS_RETCODE_OK) *error = dds_error(("write on '" + channel + "'").c_str(), rc);
+  }
+  dds_free_sample_contents(*type, sample);
+  dds_free(sample);
+  return ok;
+}
+
 std::string DdsBus::publish(std::string_view channel, const void* data, size_t size) {
   const int c = static_cast<int>(dds_qos_class_for_channel(channel));
   if (participant_ <= 0 || writers_[c] <= 0) return "dds: not connected";
   if (size > 0xffffffffu) return "dds: message too large";
   const std::string ch(channel);
+  std::string error;
+  if (publish_typed(ch, data, size, &error)) return error;
+  // Not a well-formed message of the channel's type (or no type): the bytes as they are.
   tunesim_dds_Envelope e{};
   e.channel = const_cast<char*>(ch.c_str());
   e.payload._maximum = static_cast<uint32_t>(size);
@@ -123,6 +168,29 @@ void DdsBus::ensure_reader(DdsQosClass c) {
   dds_waitset_attach(waitset_, r, r);
 }
 
+void DdsBus::ensure_typed_reader(const std::string& channel) {
+  TypedChannel* tc = typed_channel(channel);
+  if (tc == nullptr || tc->reader != 0) return;
+  const DdsQosClass c = dds_qos_class_for_channel(channel);
+  dds_qos_t* q = make_qos(c);
+  if (c == DdsQosClass::Reliable) dds_qset_resource_limits(q, kDdsReaderMaxSamples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  const dds_entity_t r = dds_create_reader(participant_, tc->topic, q, nullptr);
+  dds_delete_qos(q);
+  tc->reader = r < 0 ? -1 : r;
+  if (r < 0) return;
+  dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS);
+  dds_waitset_attach(waitset_, r, r);
+}
+
+void DdsBus::ensure_discovery_reader() {
+  if (discovery_reader_ != 0 || participant_ <= 0) return;
+  const dds_entity_t r = dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  discovery_reader_ = r < 0 ? -1 : r;
+  if (r < 0) return;
+  dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS);
+  dds_waitset_attach(waitset_, r, r);
+}
+
 SubscriptionId DdsBus::add(std::unique_ptr<Subscription> sub, int qos_mask) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (participant_ <= 0) return -1;
@@ -139,7 +207,12 @@ SubscriptionId DdsBus::subscribe(const std::string& channel, Handler handler) {
   sub->handler = std::move(handler);
   sub->exact = true;
   sub->channel = channel;
-  return add(std::move(sub), 1 << static_cast<int>(dds_qos_class_for_channel(channel)));
+  const SubscriptionId id = add(std::move(sub), 1 << static_cast<int>(dds_qos_class_for_channel(channel)));
+  if (id >= 0) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ensure_typed_reader(channel);
+  }
+  return id;
 }
 
 SubscriptionId DdsBus::subscribe_pattern(const std::string& pattern, Handler handler) {
@@ -151,7 +224,17 @@ SubscriptionId DdsBus::subscribe_pattern(const std::string& pattern, Handler han
   } catch (const std::regex_error&) {
     return -1;
   }
-  return add(std::move(sub), (1 << kDdsQosClassCount) - 1);
+  const std::regex pattern_copy = sub->pattern;
+  const SubscriptionId id = add(std::move(sub), (1 << kDdsQosClassCount) - 1);
+  if (id >= 0) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ensure_discovery_reader();
+    for (const auto& [topic, type_name] : discovered_)  // typed topics discovered before
+      if (const DdsType* t = dds_type_for_channel(topic);
+          t && type_name == t->dds_name && std::regex_match(topic, pattern_copy))
+        ensure_typed_reader(topic);
+  }
+  return id;
 }
 
 void DdsBus::unsubscribe(SubscriptionId id) {
@@ -202,11 +285,72 @@ void DdsBus::dispatch(const char* channel, const uint8_t* data, size_t size) {
     if (s->active) s->handler(m);
 }
 
+// New publications in the domain: a typed topic whose name an active pattern subscription
+// matches (and whose type is the channel's) gets a reader.
+void DdsBus::take_discovered() {
+  constexpr int kBatch = 16;
+  for (;;) {
+    void* samples[kBatch] = {nullptr};
+    dds_sample_info_t infos[kBatch];
+    const int n = dds_take(discovery_reader_, samples, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (int k = 0; k < n; ++k) {
+      if (!infos[k].valid_data) continue;
+      const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(samples[k]);
+      if (ep->topic_name == nullptr || ep->type_name == nullptr) continue;
+      const std::string topic = ep->topic_name;
+      const DdsType* t = dds_type_for_channel(topic);
+      if (t == nullptr || std::string(ep->type_name) != t->dds_name) continue;
+      if (discovered_.size() < 4096) discovered_[topic] = ep->type_name;  // bounded
+      for (auto& [id, sub] : subs_)
+        if (sub->active && !sub->exact && std::regex_match(topic, sub->pattern)) {
+          ensure_typed_reader(topic);
+          break;
+        }
+    }
+    dds_return_loan(discovery_reader_, samples, n);
+    if (n < kBatch) break;
+  }
+}
+
+void DdsBus::take_typed(const std::string& channel, int32_t reader) {
+  constexpr int kBatch = 64;
+  const DdsType* type = dds_type_for_channel(channel);
+  for (;;) {
+    void* samples[kBatch] = {nullptr};
+    dds_sample_info_t infos[kBatch];
+    const int n = dds_take(reader, samples, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    for (int k = 0; k < n; ++k) {
+      if (!infos[k].valid_data) continue;
+      dds_sample_to_lcm(*type, samples[k], &rx_bytes_);
+      dispatch(channel.c_str(), rx_bytes_.data(), rx_bytes_.size());
+    }
+    dds_return_loan(reader, samples, n);
+    if (n < kBatch) break;
+  }
+}
+
 void DdsBus::run() {
   constexpr int kBatch = 64;
+  std::vector<std::pair<std::string, dds_entity_t>> typed_readers;
   while (!stop_.load()) {
     dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(100));
     if (stop_.load()) break;
+    dds_entity_t discovery;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      discovery = discovery_reader_;
+    }
+    if (discovery > 0) take_discovered();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      typed_readers.clear();
+      for (const auto& [ch, tc] : typed_)
+        if (tc.reader > 0) typed_readers.emplace_back(ch, tc.reader);
+    }
+    for (const auto& [ch, r] : typed_readers) take_typed(ch, r);
     for (int i = 0; i < kDdsQosClassCount; ++i) {
       dds_entity_t r;
       {

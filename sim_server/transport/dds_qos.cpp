@@ -12,11 +12,11 @@ DdsQosClass dds_qos_class_for_channel(std::string_view channel) {
 
 const char* dds_topic_name(DdsQosClass c) {
   switch (c) {
-    case DdsQosClass::Reliable: return "tunesim_reliable";
-    case DdsQosClass::BestEffort: return "tunesim_best_effort";
-    case DdsQosClass::Latched: return "tunesim_latched";
+    case DdsQosClass::Reliable: return "tunesim_raw_reliable";
+    case DdsQosClass::BestEffort: return "tunesim_raw_best_effort";
+    case DdsQosClass::Latched: return "tunesim_raw_latched";
   }
-  return "tunesim_reliable";
+  return "tunesim_raw_reliable";
 }
 
 }  // namespace tunesim::transport

@@ -1,5 +1,5 @@
 #pragma once
-// Which DDS topic (and so which QoS) carries a channel, chosen by the last name component:
+// Which QoS a channel's DDS topic has, chosen by the last name component:
 // STATE -> best effort, keep last; STATUS and TUNING -> reliable, transient-local, keep last 1
 // per channel (late joiners get them); everything else (inputs, requests, replies, events,
 // frames) -> reliable, keep all.
@@ -11,6 +11,8 @@ enum class DdsQosClass : int { Reliable = 0, BestEffort = 1, Latched = 2 };
 constexpr int kDdsQosClassCount = 3;
 
 DdsQosClass dds_qos_class_for_channel(std::string_view channel);
-const char* dds_topic_name(DdsQosClass c);  // "tunesim_reliable", "tunesim_best_effort", "tunesim_latched"
+// The envelope topic of a QoS class, for bytes that are not a message of the channel's type:
+// "tunesim_raw_reliable", "tunesim_raw_best_effort", "tunesim_raw_latched".
+const char* dds_topic_name(DdsQosClass c);
 
 }  // namespace tunesim::transport
