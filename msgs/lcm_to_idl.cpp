@@ -52,7 +52,11 @@ struct Kind {
 };
 const std::map<std::string, Kind>& kinds() {
   static const std::map<std::string, Kind> k = {
-      {"int8_t", {"int8", "I8"}},    {"int16_t", {"short", "I16"}},  {"int32_t", {"long", "I32"}},
+      // int8_t -> octet, the same bits: Cyclone 0.10 describes an IDL int8 member to type lookup
+      // as a character (XTypes TK_CHAR8), so dynamic-type tools (`cyclonedds subscribe`) print
+      // int8 values as characters and fail on negative ones, and a Python type made by
+      // idlc -l py (TK_INT8) would not match the C writer's type. octet is TK_BYTE everywhere.
+      {"int8_t", {"octet", "I8"}},    {"int16_t", {"short", "I16"}},  {"int32_t", {"long", "I32"}},
       {"int64_t", {"long long", "I64"}}, {"float", {"float", "F32"}}, {"double", {"double", "F64"}},
       {"string", {"string", "STR"}}, {"boolean", {"boolean", "BOOL"}}, {"byte", {"octet", "BYTE"}}};
   return k;
@@ -117,7 +121,8 @@ struct Generator {
           *error = "struct " + st->full_name + ": constant " + c.name + " has type " + c.type + ", not a number";
           return "";
         }
-        o << "const " << k->second.idl << " " << st->name << "_" << c.name << " = " << c.value << ";\n";
+        const char* type = c.type == "int8_t" ? "int8" : k->second.idl;  // constants may be negative
+        o << "const " << type << " " << st->name << "_" << c.name << " = " << c.value << ";\n";
       }
       const auto ch = channel_of.find(st->full_name);
       if (ch != channel_of.end()) o << "// TUNESIM/<instance>/" << ch->second << "\n";

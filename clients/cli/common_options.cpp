@@ -12,7 +12,10 @@
 namespace tunesim::cli {
 
 void add_common_options(CLI::App& app, CommonOptions& o) {
-  app.add_option("--transport", o.transport, "Message transport: lcm or dds")->capture_default_str();
+  app.add_option("--transport", o.transport,
+                 "Message transport: lcm or dds (typed DDS topics TUNESIM/<instance>/<CHANNEL>; for DDS tools on this "
+                 "host: CYCLONEDDS_URI=file://$PWD/data/dds/cyclonedds-loopback.xml cyclonedds ls)")
+      ->capture_default_str();
   app.add_option("--lcm-url", o.lcm_url,
                  "LCM URL (default host-local udpm://239.255.76.67:7667?ttl=0 with a 4 MB receive buffer: "
                  "this host only; a URL with ttl=1 reaches the local network and needs --allow-remote)");

@@ -26,7 +26,11 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                "LCM or Cyclone DDS (channels TUNESIM/<instance>/..., see msgs/README.md).",
                "tunesim-server"};
   app.set_config("--config", "", "TOML config file with the same keys as the long options");
-  app.add_option("--transport", o.transport.transport, "lcm | dds")->capture_default_str();
+  app.add_option("--transport", o.transport.transport,
+                 "lcm | dds. DDS: one typed topic per channel (TUNESIM/<instance>/STATE is a tunesim::state_t "
+                 "with the fields of msgs/state_t.lcm); DDS tools on this host see them with the shipped "
+                 "CYCLONEDDS_URI=file://$PWD/data/dds/cyclonedds-loopback.xml cyclonedds subscribe TUNESIM/sim/STATE")
+      ->capture_default_str();
   app.add_option("--lcm-url", o.transport.lcm_url,
                  "LCM URL. Default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304: this host only (ttl=0 "
                  "keeps what it sends on this host, and datagrams whose source is not an address of this host are "

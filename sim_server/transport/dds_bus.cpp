@@ -72,12 +72,7 @@ DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_a
       dds_delete_qos(q);
       return;
     }
-    writers_[i] = dds_create_writer(participant_, topics_[i], q, nullptr);
-    dds_delete_qos(q);
-    if (writers_[i] < 0) {
-      fail(dds_error("create writer", writers_[i]));
-      return;
-    }
+    dds_delete_qos(q);  // its writer comes with the first message that needs it
   }
   waitset_ = dds_create_waitset(participant_);
   guard_ = dds_create_guardcondition(participant_);
@@ -136,19 +131,30 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
 
 std::string DdsBus::publish(std::string_view channel, const void* data, size_t size) {
   const int c = static_cast<int>(dds_qos_class_for_channel(channel));
-  if (participant_ <= 0 || writers_[c] <= 0) return "dds: not connected";
+  if (participant_ <= 0 || topics_[c] <= 0) return "dds: not connected";
   if (size > 0xffffffffu) return "dds: message too large";
   const std::string ch(channel);
   std::string error;
   if (publish_typed(ch, data, size, &error)) return error;
   // Not a well-formed message of the channel's type (or no type): the bytes as they are.
+  dds_entity_t writer;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (writers_[c] == 0) {
+      dds_qos_t* q = make_qos(static_cast<DdsQosClass>(c));
+      writers_[c] = dds_create_writer(participant_, topics_[c], q, nullptr);
+      dds_delete_qos(q);
+    }
+    writer = writers_[c];
+  }
+  if (writer < 0) return dds_error("create writer", writer);
   tunesim_dds_Envelope e{};
   e.channel = const_cast<char*>(ch.c_str());
   e.payload._maximum = static_cast<uint32_t>(size);
   e.payload._length = static_cast<uint32_t>(size);
   e.payload._buffer = static_cast<uint8_t*>(const_cast<void*>(data));
   e.payload._release = false;
-  const dds_return_t rc = dds_write(writers_[c], &e);
+  const dds_return_t rc = dds_write(writer, &e);
   if (rc != DDS_RETCODE_OK) return dds_error(("write on '" + ch + "'").c_str(), rc);
   return "";
 }

@@ -5,8 +5,8 @@
 // (dds_sample_codec.hpp) walks these tables to turn LCM bytes into a sample and back.
 //
 // Mapping, per LCM member (in .lcm order):
-//   int8_t -> int8, int16_t -> short, int32_t -> long, int64_t -> long long, float, double,
-//   boolean -> boolean, byte -> octet, string -> string, struct -> the struct;
+//   int8_t -> octet (the same bits; see lcm_to_idl.cpp), int16_t -> short, int32_t -> long,
+//   int64_t -> long long, float, double, boolean, byte -> octet, string, struct -> the struct;
 //   fixed dimensions T x[3][4] -> IDL array (inline in the C struct, row-major);
 //   one variable dimension T x[n] -> sequence<T> (dds_sequence_t in C); the size member n
 //   stays a field of its own, so a sample carries exactly what the LCM encoding carries.

@@ -118,7 +118,7 @@ TEST_F(TypedDdsTest, PlainDdsReaderSeesStateFields) {
   EXPECT_TRUE(std::isfinite(s.speed_m_per_s));
   EXPECT_GT(s.auth_counter, 0);
   bool tagged = false;
-  for (int8_t b : s.auth_tag) tagged = tagged || b != 0;
+  for (uint8_t b : s.auth_tag) tagged = tagged || b != 0;
   EXPECT_TRUE(tagged);
 }
 
@@ -130,7 +130,7 @@ TEST_F(TypedDdsTest, InconsistentTypedInputIsMalformedAndBadTagIsRejected) {
   const dds_entity_t writer = MatchedWriter(topic);
 
   char client[] = "typed-hostile";
-  int8_t events[2] = {1, 2};
+  uint8_t events[2] = {1, 2};
   tunesim_input_t in{};
   in.client_id = client;
   in.seq = 1;
@@ -155,7 +155,7 @@ TEST_F(TypedDdsTest, InconsistentTypedInputIsMalformedAndBadTagIsRejected) {
   // Well-formed, tagged with the wrong key: it reaches the tag check and fails there.
   in.event_count = 2;
   in.auth_counter = 1;  // any counter: the tag is checked first
-  for (int8_t& b : in.auth_tag) b = 0x5a;
+  for (uint8_t& b : in.auth_tag) b = 0x5a;
   in.seq = 10;
   ASSERT_EQ(dds_write(writer, &in), DDS_RETCODE_OK);
   auto st2 = StatusWhere([&](const tunesim::status_t& s) { return reason(s, "auth.bad_tag") > reason(*st1, "auth.bad_tag"); });

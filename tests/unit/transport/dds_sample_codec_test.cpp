@@ -221,7 +221,7 @@ TEST(DdsSampleCodec, ASampleWhoseCountDisagreesWithItsSequenceIsMalformedBytes) 
   const DdsType* in = dds_type_for_channel("TUNESIM/sim/INPUT");
   tunesim_input_t s{};
   char client[] = "typed";
-  int8_t events[2] = {1, 2};
+  uint8_t events[2] = {1, 2};
   s.client_id = client;
   s.events._buffer = events;
   s.events._length = s.events._maximum = 2;
