@@ -33,6 +33,11 @@ if [ ! -f "$out/.stamp" ] || [ "$idl" -nt "$out/.stamp" ]; then
   rm -rf "$out" && mkdir -p "$out"
   (cd "$out" && PATH="$venv/bin:$PATH" PYTHONPATH="$backend" idlc -l py "$idl" >&2)
   [ -f "$out/tunesim/__init__.py" ] || { echo "dds python types: idlc -l py produced nothing" >&2; exit 1; }
+  # The 0.10.2 backend writes IDL octet as types.uint8, which the 11.0.1 runtime announces as
+  # XTypes TK_UINT8, a kind Cyclone 0.10 does not know: the daemon's Cyclone logs "invalid type
+  # object" and crashes in its type lookup. types.byte is octet's own kind (TK_BYTE), as in the
+  # daemon's type information.
+  sed -i 's/types\.uint8\b/types.byte/g' "$out"/tunesim/_*.py
   touch "$out/.stamp"
 fi
 echo "$out"

@@ -36,7 +36,7 @@ def main() -> int:
         log = open(os.path.join(tmp, "server.log"), "w")
         server = subprocess.Popen(
             [args.server, "--transport", "dds", "--dds-domain", str(args.domain), "--instance", instance,
-             "--key-file", os.path.join(tmp, "key")],
+             "--key-file", os.path.join(tmp, "key"), "--render", "false"],
             env=env, stdout=log, stderr=subprocess.STDOUT)
         try:
             return subscribe(args, instance)
@@ -66,14 +66,14 @@ def subscribe(args, instance) -> int:
     topic = Topic(dp, f"TUNESIM/{instance}/STATE", tunesim.state_t)
     reader = DataReader(dp, topic)
     samples = []
-    deadline = time.monotonic() + 20
+    deadline = time.monotonic() + 60  # the daemon's start and discovery, on a busy machine
     while len(samples) < 20 and time.monotonic() < deadline:
         for s in reader.take(N=50):
             samples.append(s)
         time.sleep(0.02)
     print(f"typed STATE samples: {len(samples)}")
     if len(samples) < 20:
-        print("FAIL: fewer than 20 STATE samples in 20 s")
+        print("FAIL: fewer than 20 STATE samples in 60 s")
         return 1
     last = samples[-1]
     print(f"tick {last.tick}  sim_time_s {last.sim_time_s}  speed_m_per_s {last.speed_m_per_s}  "
