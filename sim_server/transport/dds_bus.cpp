@@ -308,7 +308,9 @@ void DdsBus::take_discovered() {
       const std::string topic = ep->topic_name;
       const DdsType* t = dds_type_for_channel(topic);
       if (t == nullptr || std::string(ep->type_name) != t->dds_name) continue;
-      if (discovered_.size() < 4096) discovered_[topic] = ep->type_name;  // bounded
+      // Bounded: a participant announcing endless topic names gets no more readers here.
+      if (discovered_.size() >= 4096 && !discovered_.count(topic)) continue;
+      discovered_[topic] = ep->type_name;
       for (auto& [id, sub] : subs_)
         if (sub->active && !sub->exact && std::regex_match(topic, sub->pattern)) {
           ensure_typed_reader(topic);

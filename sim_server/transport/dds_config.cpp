@@ -11,12 +11,14 @@ std::string dds_loopback_config_xml() {
          "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
          "<MaxAutoParticipantIndex>120</MaxAutoParticipantIndex>"
          "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+         "<Internal><WriterLingerDuration>100 ms</WriterLingerDuration></Internal>"
          "</Domain></CycloneDDS>";
 }
 
 std::string dds_interface_config_xml(const std::string& ipv4_address) {
   return "<CycloneDDS><Domain id=\"any\">"
          "<General><Interfaces><NetworkInterface address=\"" + ipv4_address + "\"/></Interfaces></General>"
+         "<Internal><WriterLingerDuration>100 ms</WriterLingerDuration></Internal>"
          "</Domain></CycloneDDS>";
 }
 

@@ -5,6 +5,9 @@
 //   same text, for third-party tools (CYCLONEDDS_URI=file://...; a test keeps them equal);
 // - on a network interface (--dds-interface ADDRESS): that interface only, with Cyclone's
 //   default multicast discovery, so processes on other hosts of that network find each other.
+// Both let a deleted writer wait at most 100 ms (Cyclone's default: 1 s) for acknowledgements:
+// every channel has a writer of its own, and a reader that left without acknowledging (a CLI
+// that exits right after its reply) would otherwise hold a stopping daemon 1 s per writer.
 #include <string>
 
 namespace tunesim::transport {
