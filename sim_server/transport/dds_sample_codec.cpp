@@ -49,8 +49,9 @@ struct FromLcm {
   size_t pos = 0;
   std::string* err;
 
-  bool element(const DdsMember& m, uint8_t* dst, const std::string& field) {
-    if (m.kind == DdsKind::STRUCT) return structure(t.types[m.sub], dst, field);
+  // prefix + "." + m.name names the field; built only for an error message.
+  bool element(const DdsMember& m, uint8_t* dst, const std::string& prefix) {
+    if (m.kind == DdsKind::STRUCT) return structure(t.types[m.sub], dst, prefix + "." + m.name);
     if (m.kind == DdsKind::STR) {
       uint32_t len = 0;  // counts the NUL; check() made sure it is >= 1 and within the bytes
       for (int k = 0; k < 4; ++k) len = (len << 8) | p[pos++];
@@ -62,7 +63,7 @@ struct FromLcm {
     }
     const size_t n = scalar_bytes(m.kind);
     if (m.kind == DdsKind::BOOL && p[pos] > 1) {
-      *err = field + " = " + std::to_string(p[pos]) + " is not a boolean (0 or 1)";
+      *err = prefix + "." + m.name + " = " + std::to_string(p[pos]) + " is not a boolean (0 or 1)";
       return false;
     }
     uint64_t v = 0;
@@ -80,7 +81,6 @@ struct FromLcm {
   bool structure(const DdsType& type, uint8_t* base, const std::string& prefix) {
     for (uint32_t i = 0; i < type.member_count; ++i) {
       const DdsMember& m = type.members[i];
-      const std::string field = prefix + "." + m.name;
       const size_t each = element_size(t, m);
       if (m.sequence) {
         const int64_t n = integer_at(base, type.members[m.size_member]);  // check() bounded it
@@ -89,11 +89,11 @@ struct FromLcm {
         seq->_release = true;
         seq->_buffer = n > 0 ? static_cast<uint8_t*>(dds_alloc(static_cast<size_t>(n) * each)) : nullptr;
         for (int64_t k = 0; k < n; ++k)
-          if (!element(m, seq->_buffer + static_cast<size_t>(k) * each, field)) return false;
+          if (!element(m, seq->_buffer + static_cast<size_t>(k) * each, prefix)) return false;
         continue;
       }
       for (uint32_t k = 0; k < m.fixed_count; ++k)
-        if (!element(m, at(base, m.offset + k * each), field)) return false;
+        if (!element(m, at(base, m.offset + k * each), prefix)) return false;
     }
     return true;
   }
