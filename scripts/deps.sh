@@ -9,6 +9,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libosmesa6-dev libpng-dev libssl-dev
   default-jdk-headless default-jre libjchart2d-java xvfb python3 python3-venv
+  python3-dev  # scripts/dds_python_types.sh builds the idlc Python backend (a C extension)
   clang-14 libclang-rt-14-dev ccache
   gnuplot-nox libsleef-dev
 )
