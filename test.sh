@@ -7,6 +7,8 @@ cd "$(dirname "$0")"
 ./scripts/build.sh
 # The Python environment (pinned packages, build/venv) for the package, its tests and tools.
 venv=$(./scripts/python_env.sh)
+# Python classes of the typed DDS topics (idlc -l py on the generated IDL) for the DDS subscriber test.
+./scripts/dds_python_types.sh "$venv" >/dev/null
 # The Python package: built from this checkout into the venv (incremental: a persistent build
 # directory), then its tests. --no-build-isolation uses the venv's pinned scikit-build-core and
 # nanobind instead of downloading them.
