@@ -79,7 +79,8 @@ TEST_P(LifecycleTest, DaemonModeWritesPidFileAndStopsOnSigterm) {
 
 TEST_P(LifecycleTest, BadOptionsExitWithStatus2NamingTheOption) {
   const std::string bin = std::string(TUNESIM_BIN_DIR) + "/tunesim-server";
-  const std::string out = "/tmp/tunesim-server-test-badopt.txt";
+  // One file per transport and process: ctest runs the lcm and dds variants at the same time.
+  const std::string out = "/tmp/tunesim-server-test-badopt-" + GetParam() + "-" + std::to_string(getpid()) + ".txt";
   auto run = [&](const std::string& args) {
     const int rc = std::system((bin + " " + args + " --transport " + GetParam() + " > " + out + " 2>&1").c_str());
     std::ifstream f(out);
@@ -98,6 +99,7 @@ TEST_P(LifecycleTest, BadOptionsExitWithStatus2NamingTheOption) {
   auto [rc4, t4] = run("--help");
   EXPECT_EQ(rc4, 0);
   EXPECT_NE(t4.find("--state-rate-hz"), std::string::npos);
+  std::remove(out.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, LifecycleTest, ::testing::Values("lcm", "dds"), TransportName);
