@@ -250,7 +250,7 @@ def main(argv=None) -> int:
               file=sys.stderr, flush=True)
     print(f"tunesim-dashboard: open http://{shown}:{a.port}/?token={token}", flush=True)
     try:
-        uvicorn.run(app, host=a.host, port=a.port, log_level="warning", ws="websockets")
+        uvicorn.run(app, host=a.host, port=a.port, log_level="warning", ws="websockets-sansio")
     finally:
         bridge.close()
         client.close()
