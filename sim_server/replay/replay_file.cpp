@@ -156,6 +156,35 @@ void TickChunkBuilder::finish(std::vector<uint8_t>& out) {
   hashes_.clear();
 }
 
+uint64_t append_tick_chunks(const History& h, uint32_t ticks_per_chunk, std::vector<uint8_t>& out) {
+  if (h.last_tick() <= h.first_tick()) return 0;
+  uint64_t chunks = 0;
+  TickChunkBuilder tb;
+  History::Cursor c = h.cursor_at(h.first_tick() + 1);
+  tb.start(c.next_tick(), c.values(), h.component_count());
+  TickInputs in;
+  std::vector<uint8_t> record;
+  uint32_t in_chunk = 0;
+  while (c.next_tick() <= h.last_tick()) {
+    const InputValues before = c.values();
+    h.read(c, in);
+    record.clear();
+    TickCodec::instance().encode(before, in, record);
+    tb.add(record, h.hash_at(c.next_tick() - 1));
+    if (++in_chunk == ticks_per_chunk) {
+      tb.finish(out);
+      ++chunks;
+      in_chunk = 0;
+      tb.start(c.next_tick(), c.values(), h.component_count());
+    }
+  }
+  if (!tb.empty()) {
+    tb.finish(out);
+    ++chunks;
+  }
+  return chunks;
+}
+
 // ------------------------------------------------------------------ write
 
 std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every) {
@@ -176,29 +205,7 @@ std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out,
     append_snapshot_crcs_chunk(crcs, i, std::min(crcs.size(), i + 4096), buf);
     ++chunks;
   }
-  TickChunkBuilder tb;
-  std::vector<uint8_t> record;
-  if (h.last_tick() > h.first_tick()) {
-    History::Cursor c = h.cursor_at(h.first_tick() + 1);
-    tb.start(h.first_tick() + 1, c.values(), h.component_count());
-    TickInputs in;
-    while (c.next_tick() <= h.last_tick()) {
-      const InputValues before = c.values();
-      h.read(c, in);
-      record.clear();
-      TickCodec::instance().encode(before, in, record);
-      tb.add(record, h.hash_at(c.next_tick() - 1));
-      if (c.next_tick() - tb.next_tick() == 0 && (c.next_tick() - h.first_tick() - 1) % 4096 == 0) {
-        tb.finish(buf);
-        ++chunks;
-        tb.start(c.next_tick(), c.values(), h.component_count());
-      }
-    }
-    if (!tb.empty()) {
-      tb.finish(buf);
-      ++chunks;
-    }
-  }
+  chunks += append_tick_chunks(h, 4096, buf);
   const uint64_t keyframe_step = uint64_t(rec.header.snapshot_interval_ticks) * (keyframe_every ? keyframe_every : 1);
   for (const auto& [tick, snap] : rec.keyframes.frames()) {
     if (tick == h.first_tick()) continue;
@@ -264,13 +271,196 @@ std::variant<LoadedRecording, ReplayFileError> read_recording(const std::string&
   return parse_recording(bytes, path, registry);
 }
 
+namespace {
+
+// What the chunk readers share while a file is parsed. Each reader returns an error (without
+// the file name; empty = ok) and mirrors the append_*_chunk writer of its chunk type.
+struct ChunkReading {
+  LoadedRecording& out;
+  const SnapshotRegistry& registry;
+  const uint8_t* file;  // byte 0 of the file, for offsets of records
+  uint64_t chunks = 0;  // chunks read before the current one
+  bool have_head = false, have_end = false;
+};
+
+std::string read_head_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+  Recording& rec = st.out.recording;
+  RecordingHeader& h = rec.header;
+  const SnapshotRegistry& registry = st.registry;
+  if (st.have_head) return "offset " + std::to_string(off) + ": second HEAD chunk";
+  uint8_t journal = 0;
+  uint32_t ncomp = 0;
+  r.get(journal, "head.journal") && r.get(h.tick_dt_s, "head.tick_dt_s") &&
+      r.get(h.snapshot_interval_ticks, "head.snapshot_interval_ticks") && r.get(h.first_tick, "head.first_tick") &&
+      r.str(h.track_name, "head.track_name") && r.str(h.track_toml, "head.track_toml") &&
+      r.str(h.build_fingerprint, "head.build_fingerprint") && r.get(ncomp, "head.component_count");
+  if (!r.error().empty()) return r.error();
+  h.journal = journal != 0;
+  if (ncomp > 1024) return "offset " + std::to_string(r.offset()) + ": head.component_count " + std::to_string(ncomp) + " exceeds 1024";
+  for (uint32_t i = 0; i < ncomp && r.error().empty(); ++i) {
+    ComponentInfo c;
+    r.str(c.name, "head.component.name", 256) && r.get(c.byte_size, "head.component.byte_size") &&
+        r.get(c.layout_crc, "head.component.layout_crc");
+    h.components.push_back(c);
+  }
+  if (!r.error().empty()) return r.error();
+  if (!(h.tick_dt_s > 0 && h.tick_dt_s <= 1))
+    return "offset " + std::to_string(off + 9) + ": head.tick_dt_s " + std::to_string(h.tick_dt_s) + " outside (0, 1]";
+  if (h.snapshot_interval_ticks < 1 || h.snapshot_interval_ticks > 1000000)
+    return "offset " + std::to_string(off + 17) + ": head.snapshot_interval_ticks " +
+           std::to_string(h.snapshot_interval_ticks) + " outside [1, 1000000]";
+  if (auto err = check_component_table(h.components, registry); !err.empty())
+    return "offset " + std::to_string(off) + ": HEAD " + err;
+  Snapshot start;
+  if (!get_snapshot_images(r, registry, start)) return r.error();
+  if (start.tick != h.first_tick)
+    return "offset " + std::to_string(off) + ": HEAD keyframe tick " + std::to_string(start.tick) +
+           " differs from head.first_tick " + std::to_string(h.first_tick);
+  World w{};
+  if (auto err = restore_snapshot(registry, start, w); !err.empty())
+    return "offset " + std::to_string(off) + ": HEAD keyframe: " + err;
+  if (w.tick != start.tick)
+    return "offset " + std::to_string(off) + ": HEAD keyframe of tick " + std::to_string(start.tick) +
+           " holds a world at tick " + std::to_string(w.tick);
+  rec.keyframes.set_interval(h.snapshot_interval_ticks);
+  rec.keyframes.put(start, true);
+  rec.history.reset(h.first_tick, w.input, tick_hash_of(start.crc));
+  if (h.build_fingerprint != build_fingerprint())
+    st.out.warnings.push_back("file written by a different build: '" + h.build_fingerprint + "' (this build: '" +
+                              build_fingerprint() + "'); verifying anyway");
+  st.have_head = true;
+  return {};
+}
+
+std::string read_keyframe_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+  Recording& rec = st.out.recording;
+  uint8_t pinned;
+  Snapshot snap;
+  if (!r.get(pinned, "keyframe.pinned") || !get_snapshot_images(r, st.registry, snap)) return r.error();
+  World w{};
+  if (auto err = restore_snapshot(st.registry, snap, w); !err.empty()) return "offset " + std::to_string(off) + ": KEYF: " + err;
+  if (w.tick != snap.tick)
+    return "offset " + std::to_string(off) + ": KEYF of tick " + std::to_string(snap.tick) + " holds a world at tick " +
+           std::to_string(w.tick);
+  if (snap.tick < rec.history.first_tick() || snap.tick > rec.history.last_tick())
+    return "offset " + std::to_string(off) + ": KEYF tick " + std::to_string(snap.tick) + " outside history [" +
+           std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]";
+  rec.keyframes.put(snap, pinned != 0);
+  return {};
+}
+
+std::string read_snapshot_crcs_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+  History& history = st.out.recording.history;
+  uint32_t n, ncomp;
+  if (!r.get(n, "snap.count") || !r.get(ncomp, "snap.component_count")) return r.error();
+  if (n > 0 && ncomp != st.registry.size())
+    return "offset " + std::to_string(off + 12) + ": snap.component_count " + std::to_string(ncomp) + ", expected " +
+           std::to_string(st.registry.size());
+  for (uint32_t i = 0; i < n; ++i) {
+    SnapshotCrc c;
+    c.components.resize(ncomp);
+    if (!r.get(c.tick, "snap.tick") || !r.get(c.whole, "snap.whole_crc")) return r.error();
+    for (auto& v : c.components)
+      if (!r.get(v, "snap.component_crc")) return r.error();
+    if (!history.snapshot_crcs().empty() && c.tick <= history.snapshot_crcs().back().tick)
+      return "offset " + std::to_string(r.offset() - 12 - 4 * ncomp) + ": snap.tick " + std::to_string(c.tick) +
+             " not after the previous record's " + std::to_string(history.snapshot_crcs().back().tick);
+    if (whole_crc(c.components) != c.whole)
+      return "offset " + std::to_string(r.offset() - 4 * ncomp - 4) + ": snap.whole_crc of tick " + std::to_string(c.tick) +
+             " is not the CRC of its component CRCs";
+    history.add_snapshot_crc(c);
+  }
+  return {};
+}
+
+std::string read_tick_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+  History& history = st.out.recording.history;
+  const TickCodec& codec = TickCodec::instance();
+  uint64_t first;
+  uint32_t n, ncomp;
+  if (!r.get(first, "tick.first_tick") || !r.get(n, "tick.count") || !r.get(ncomp, "tick.component_count")) return r.error();
+  if (first != history.last_tick() + 1)
+    return "offset " + std::to_string(off + 8) + ": tick.first_tick " + std::to_string(first) + ", expected " +
+           std::to_string(history.last_tick() + 1) + " (ticks must be contiguous)";
+  if (ncomp != st.registry.size())
+    return "offset " + std::to_string(off + 20) + ": tick.component_count " + std::to_string(ncomp) + ", expected " +
+           std::to_string(st.registry.size());
+  const uint8_t* before = r.take(codec.values_image_size(), "tick.values_before");
+  if (!before) return r.error();
+  if (uint64_t(n) * (2 + 4 + 2 * uint64_t(ncomp)) > r.remaining())
+    return "offset " + std::to_string(off + 16) + ": tick.count " + std::to_string(n) + " does not fit the chunk's " +
+           std::to_string(r.remaining()) + " remaining bytes";
+  std::vector<std::pair<const uint8_t*, uint16_t>> records(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    uint16_t len;
+    if (!r.get(len, "tick.record_length")) return r.error();
+    const uint8_t* b = r.take(len, "tick.record");
+    if (!b) return r.error();
+    records[i] = {b, len};
+  }
+  const size_t hash_size = 4 + 2 * size_t(ncomp);
+  const uint8_t* hashes = r.take(size_t(n) * hash_size, "tick.hashes");
+  if (!hashes) return r.error();
+  TickHash th;
+  th.components.resize(ncomp);
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint8_t* hp = hashes + i * hash_size;
+    std::memcpy(&th.whole, hp, 4);
+    for (uint32_t c = 0; c < ncomp; ++c) std::memcpy(&th.components[c], hp + 4 + 2 * c, 2);
+    if (auto err = history.append_encoded(records[i].first, records[i].second, th); !err.empty())
+      return "offset " + std::to_string(records[i].first - st.file) + ": tick " + std::to_string(first + i) + ": " + err;
+  }
+  return {};
+}
+
+std::string read_cut_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+  Recording& rec = st.out.recording;
+  uint64_t tick;
+  if (!r.get(tick, "cut.tick")) return r.error();
+  if (tick < rec.history.first_tick() || tick > rec.history.last_tick())
+    return "offset " + std::to_string(off + 8) + ": cut.tick " + std::to_string(tick) + " outside history [" +
+           std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]";
+  rec.history.cut_after(tick);
+  rec.keyframes.cut_after(tick);
+  return {};
+}
+
+std::string read_end_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+  const History& history = st.out.recording.history;
+  uint64_t last, count;
+  if (!r.get(last, "end.last_tick") || !r.get(count, "end.chunk_count")) return r.error();
+  if (last != history.last_tick())
+    return "offset " + std::to_string(off + 8) + ": end.last_tick " + std::to_string(last) +
+           " but the chunks hold ticks up to " + std::to_string(history.last_tick());
+  if (count != st.chunks)
+    return "offset " + std::to_string(off + 16) + ": end.chunk_count " + std::to_string(count) + " but " +
+           std::to_string(st.chunks) + " chunks precede it";
+  st.have_end = true;
+  return {};
+}
+
+using ChunkReader = std::string (*)(ByteReader&, size_t, ChunkReading&);
+
+ChunkReader chunk_reader(uint32_t type) {
+  switch (type) {
+    case kChunkHead: return read_head_chunk;
+    case kChunkKeyframe: return read_keyframe_chunk;
+    case kChunkSnapshotCrcs: return read_snapshot_crcs_chunk;
+    case kChunkTicks: return read_tick_chunk;
+    case kChunkCut: return read_cut_chunk;
+    case kChunkEnd: return read_end_chunk;
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
 std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
                                                                const SnapshotRegistry& registry) {
   auto fail = [&](const std::string& m) { return ReplayFileError{origin + ": " + m}; };
   LoadedRecording out;
   out.file_bytes = bytes.size();
-  Recording& rec = out.recording;
-  RecordingHeader& h = rec.header;
+  const RecordingHeader& h = out.recording.header;
   if (bytes.size() < 12) return fail("offset 0: file is " + std::to_string(bytes.size()) + " bytes, too short for the 12-byte file start");
   if (std::memcmp(bytes.data(), kReplayMagic, 8) != 0) return fail("offset 0: not a tunesim replay file (magic is not TUNESIMR)");
   uint32_t version;
@@ -279,11 +469,9 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
     return fail("offset 8: format_version " + std::to_string(version) + ", this build reads " + std::to_string(kReplayFormatVersion));
 
   size_t off = 12;
-  bool have_head = false, have_end = false;
-  uint64_t chunks = 0;
-  TickCodec const& codec = TickCodec::instance();
+  ChunkReading st{out, registry, bytes.data()};
   while (off < bytes.size()) {
-    if (have_end) return fail("offset " + std::to_string(off) + ": data after the END chunk");
+    if (st.have_end) return fail("offset " + std::to_string(off) + ": data after the END chunk");
     const size_t left = bytes.size() - off;
     uint32_t type = 0, len = 0;
     bool truncated = left < 12;
@@ -295,7 +483,7 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
     if (truncated) {
       const std::string what = "offset " + std::to_string(off) + ": truncated chunk (" + std::to_string(left) +
                                " bytes left, chunk needs " + (left < 12 ? std::string("at least 12") : std::to_string(uint64_t(len) + 12)) + ")";
-      if (have_head && h.journal) {
+      if (st.have_head && h.journal) {
         out.warnings.push_back("journal ends in a partial chunk; " + what + " ignored");
         break;
       }
@@ -312,149 +500,18 @@ std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector
     }
     ByteReader r(bytes.data() + off + 8, len, off + 8);
     const std::string tname = type_name(type);
-    if (!have_head && type != kChunkHead) return fail("offset " + std::to_string(off) + ": first chunk is " + tname + ", expected HEAD");
-
-    if (type == kChunkHead) {
-      if (have_head) return fail("offset " + std::to_string(off) + ": second HEAD chunk");
-      uint8_t journal = 0;
-      uint32_t ncomp = 0;
-      r.get(journal, "head.journal") && r.get(h.tick_dt_s, "head.tick_dt_s") &&
-          r.get(h.snapshot_interval_ticks, "head.snapshot_interval_ticks") && r.get(h.first_tick, "head.first_tick") &&
-          r.str(h.track_name, "head.track_name") && r.str(h.track_toml, "head.track_toml") &&
-          r.str(h.build_fingerprint, "head.build_fingerprint") && r.get(ncomp, "head.component_count");
-      if (!r.error().empty()) return fail(r.error());
-      h.journal = journal != 0;
-      if (ncomp > 1024) return fail("offset " + std::to_string(r.offset()) + ": head.component_count " + std::to_string(ncomp) + " exceeds 1024");
-      for (uint32_t i = 0; i < ncomp && r.error().empty(); ++i) {
-        ComponentInfo c;
-        r.str(c.name, "head.component.name", 256) && r.get(c.byte_size, "head.component.byte_size") &&
-            r.get(c.layout_crc, "head.component.layout_crc");
-        h.components.push_back(c);
-      }
-      if (!r.error().empty()) return fail(r.error());
-      if (!(h.tick_dt_s > 0 && h.tick_dt_s <= 1))
-        return fail("offset " + std::to_string(off + 9) + ": head.tick_dt_s " + std::to_string(h.tick_dt_s) + " outside (0, 1]");
-      if (h.snapshot_interval_ticks < 1 || h.snapshot_interval_ticks > 1000000)
-        return fail("offset " + std::to_string(off + 17) + ": head.snapshot_interval_ticks " +
-                    std::to_string(h.snapshot_interval_ticks) + " outside [1, 1000000]");
-      if (auto err = check_component_table(h.components, registry); !err.empty())
-        return fail("offset " + std::to_string(off) + ": HEAD " + err);
-      Snapshot start;
-      if (!get_snapshot_images(r, registry, start)) return fail(r.error());
-      if (start.tick != h.first_tick)
-        return fail("offset " + std::to_string(off) + ": HEAD keyframe tick " + std::to_string(start.tick) +
-                    " differs from head.first_tick " + std::to_string(h.first_tick));
-      World w{};
-      if (auto err = restore_snapshot(registry, start, w); !err.empty())
-        return fail("offset " + std::to_string(off) + ": HEAD keyframe: " + err);
-      if (w.tick != start.tick)
-        return fail("offset " + std::to_string(off) + ": HEAD keyframe of tick " + std::to_string(start.tick) +
-                    " holds a world at tick " + std::to_string(w.tick));
-      rec.keyframes.set_interval(h.snapshot_interval_ticks);
-      rec.keyframes.put(start, true);
-      rec.history.reset(h.first_tick, w.input, tick_hash_of(start.crc));
-      if (h.build_fingerprint != build_fingerprint())
-        out.warnings.push_back("file written by a different build: '" + h.build_fingerprint + "' (this build: '" +
-                               build_fingerprint() + "'); verifying anyway");
-      have_head = true;
-    } else if (type == kChunkKeyframe) {
-      uint8_t pinned;
-      Snapshot snap;
-      if (!r.get(pinned, "keyframe.pinned") || !get_snapshot_images(r, registry, snap)) return fail(r.error());
-      World w{};
-      if (auto err = restore_snapshot(registry, snap, w); !err.empty())
-        return fail("offset " + std::to_string(off) + ": KEYF: " + err);
-      if (w.tick != snap.tick)
-        return fail("offset " + std::to_string(off) + ": KEYF of tick " + std::to_string(snap.tick) +
-                    " holds a world at tick " + std::to_string(w.tick));
-      if (snap.tick < rec.history.first_tick() || snap.tick > rec.history.last_tick())
-        return fail("offset " + std::to_string(off) + ": KEYF tick " + std::to_string(snap.tick) + " outside history [" +
-                    std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]");
-      rec.keyframes.put(snap, pinned != 0);
-    } else if (type == kChunkSnapshotCrcs) {
-      uint32_t n, ncomp;
-      if (!r.get(n, "snap.count") || !r.get(ncomp, "snap.component_count")) return fail(r.error());
-      if (n > 0 && ncomp != registry.size())
-        return fail("offset " + std::to_string(off + 12) + ": snap.component_count " + std::to_string(ncomp) +
-                    ", expected " + std::to_string(registry.size()));
-      for (uint32_t i = 0; i < n; ++i) {
-        SnapshotCrc c;
-        c.components.resize(ncomp);
-        if (!r.get(c.tick, "snap.tick") || !r.get(c.whole, "snap.whole_crc")) return fail(r.error());
-        for (auto& v : c.components)
-          if (!r.get(v, "snap.component_crc")) return fail(r.error());
-        if (!rec.history.snapshot_crcs().empty() && c.tick <= rec.history.snapshot_crcs().back().tick)
-          return fail("offset " + std::to_string(r.offset() - 12 - 4 * ncomp) + ": snap.tick " + std::to_string(c.tick) +
-                      " not after the previous record's " + std::to_string(rec.history.snapshot_crcs().back().tick));
-        if (whole_crc(c.components) != c.whole)
-          return fail("offset " + std::to_string(r.offset() - 4 * ncomp - 4) + ": snap.whole_crc of tick " +
-                      std::to_string(c.tick) + " is not the CRC of its component CRCs");
-        rec.history.add_snapshot_crc(c);
-      }
-    } else if (type == kChunkTicks) {
-      uint64_t first;
-      uint32_t n, ncomp;
-      if (!r.get(first, "tick.first_tick") || !r.get(n, "tick.count") || !r.get(ncomp, "tick.component_count"))
-        return fail(r.error());
-      if (first != rec.history.last_tick() + 1)
-        return fail("offset " + std::to_string(off + 8) + ": tick.first_tick " + std::to_string(first) + ", expected " +
-                    std::to_string(rec.history.last_tick() + 1) + " (ticks must be contiguous)");
-      if (ncomp != registry.size())
-        return fail("offset " + std::to_string(off + 20) + ": tick.component_count " + std::to_string(ncomp) +
-                    ", expected " + std::to_string(registry.size()));
-      const uint8_t* before = r.take(codec.values_image_size(), "tick.values_before");
-      if (!before) return fail(r.error());
-      if (uint64_t(n) * (2 + 4 + 2 * uint64_t(ncomp)) > r.remaining())
-        return fail("offset " + std::to_string(off + 16) + ": tick.count " + std::to_string(n) + " does not fit the chunk's " +
-                    std::to_string(r.remaining()) + " remaining bytes");
-      std::vector<std::pair<const uint8_t*, uint16_t>> records(n);
-      for (uint32_t i = 0; i < n; ++i) {
-        uint16_t len;
-        if (!r.get(len, "tick.record_length")) return fail(r.error());
-        const uint8_t* b = r.take(len, "tick.record");
-        if (!b) return fail(r.error());
-        records[i] = {b, len};
-      }
-      const size_t hash_size = 4 + 2 * size_t(ncomp);
-      const uint8_t* hashes = r.take(size_t(n) * hash_size, "tick.hashes");
-      if (!hashes) return fail(r.error());
-      TickHash th;
-      th.components.resize(ncomp);
-      for (uint32_t i = 0; i < n; ++i) {
-        const uint8_t* hp = hashes + i * hash_size;
-        std::memcpy(&th.whole, hp, 4);
-        for (uint32_t c = 0; c < ncomp; ++c) std::memcpy(&th.components[c], hp + 4 + 2 * c, 2);
-        if (auto err = rec.history.append_encoded(records[i].first, records[i].second, th); !err.empty())
-          return fail("offset " + std::to_string(records[i].first - bytes.data()) + ": tick " + std::to_string(first + i) + ": " + err);
-      }
-    } else if (type == kChunkCut) {
-      uint64_t tick;
-      if (!r.get(tick, "cut.tick")) return fail(r.error());
-      if (tick < rec.history.first_tick() || tick > rec.history.last_tick())
-        return fail("offset " + std::to_string(off + 8) + ": cut.tick " + std::to_string(tick) + " outside history [" +
-                    std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]");
-      rec.history.cut_after(tick);
-      rec.keyframes.cut_after(tick);
-    } else if (type == kChunkEnd) {
-      uint64_t last, count;
-      if (!r.get(last, "end.last_tick") || !r.get(count, "end.chunk_count")) return fail(r.error());
-      if (last != rec.history.last_tick())
-        return fail("offset " + std::to_string(off + 8) + ": end.last_tick " + std::to_string(last) +
-                    " but the chunks hold ticks up to " + std::to_string(rec.history.last_tick()));
-      if (count != chunks)
-        return fail("offset " + std::to_string(off + 16) + ": end.chunk_count " + std::to_string(count) + " but " +
-                    std::to_string(chunks) + " chunks precede it");
-      have_end = true;
-    } else {
-      return fail("offset " + std::to_string(off) + ": unknown chunk type " + tname);
-    }
-    ++chunks;
+    if (!st.have_head && type != kChunkHead) return fail("offset " + std::to_string(off) + ": first chunk is " + tname + ", expected HEAD");
+    const ChunkReader read = chunk_reader(type);
+    if (!read) return fail("offset " + std::to_string(off) + ": unknown chunk type " + tname);
+    if (auto err = read(r, off, st); !err.empty()) return fail(err);
+    ++st.chunks;
     off += size_t(len) + 12;
   }
-  if (!have_head) return fail("offset 12: no HEAD chunk");
-  if (!have_end && !h.journal)
+  if (!st.have_head) return fail("offset 12: no HEAD chunk");
+  if (!st.have_end && !h.journal)
     return fail("offset " + std::to_string(bytes.size()) + ": file ends without its END chunk (truncated)");
-  if (!have_end) out.warnings.push_back("journal without END chunk: loaded up to tick " + std::to_string(rec.history.last_tick()));
+  if (!st.have_end)
+    out.warnings.push_back("journal without END chunk: loaded up to tick " + std::to_string(out.recording.history.last_tick()));
   return out;
 }
 

@@ -46,6 +46,11 @@ class TickChunkBuilder {
   std::vector<uint8_t> values_before_, records_, hashes_;
 };
 
+// TICK chunks for the history's ticks first_tick + 1 .. last_tick, re-encoded from its records,
+// each holding at most ticks_per_chunk ticks (0: all in one chunk). Shared by save and the
+// journal rewrite. Returns the number of chunks appended (0 for a history without ticks).
+uint64_t append_tick_chunks(const History& h, uint32_t ticks_per_chunk, std::vector<uint8_t>& out);
+
 // The whole file in memory (what write_recording writes). Empty on success.
 std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every_snapshots = 1);
 // Whole-file writer: atomically (temp file + rename). Keeps pinned keyframes and those on every

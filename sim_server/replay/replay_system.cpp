@@ -111,21 +111,7 @@ struct ReplaySystem::Impl {
     header.first_tick = h.first_tick();
     append_file_start(buf);
     append_head_chunk(header, *rec.keyframes.find(h.first_tick()), buf);
-    if (h.last_tick() > h.first_tick()) {
-      TickChunkBuilder tb;
-      History::Cursor c = h.cursor_at(h.first_tick() + 1);
-      tb.start(c.next_tick(), c.values(), h.component_count());
-      TickInputs in;
-      std::vector<uint8_t> record;
-      while (c.next_tick() <= h.last_tick()) {
-        const InputValues before = c.values();
-        h.read(c, in);
-        record.clear();
-        TickCodec::instance().encode(before, in, record);
-        tb.add(record, h.hash_at(c.next_tick() - 1));
-      }
-      tb.finish(buf);
-    }
+    append_tick_chunks(h, 0, buf);  // all ticks in one TICK chunk
     if (!h.snapshot_crcs().empty()) append_snapshot_crcs_chunk(h.snapshot_crcs(), 0, h.snapshot_crcs().size(), buf);
     for (const auto& [t, snap] : rec.keyframes.frames())
       if (t != h.first_tick()) append_keyframe_chunk(snap, rec.keyframes.pinned(t), buf);
