@@ -6,6 +6,7 @@
 
 #include <zlib.h>
 
+#include "clients/cli/duration_text.hpp"
 #include "msgs/channels.hpp"
 #include "tunesim/input_t.hpp"
 #include "tunesim/request_t.hpp"
@@ -238,7 +239,7 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
     *error = timeout_error(std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " +
-                           std::to_string(r.request_id) + ") within " + std::to_string(timeout_s) + " s after " +
+                           std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
                            std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
                            " instance '" + opts_.instance + "'; is tunesim-server running?");
     return std::nullopt;
@@ -291,7 +292,7 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
     *error = timeout_error("timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
-                           std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
+                           decimal_text(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
                            bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance +
                            "'; is tunesim-server running?");
     return std::nullopt;
@@ -344,7 +345,7 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   if (sent == SendOutcome::PublishFailed) return std::nullopt;
   if (sent == SendOutcome::Timeout) {
     *error = timeout_error("timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
-                           std::to_string(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
+                           decimal_text(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
                            std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " +
                            bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance + "'");
     bad_frames_.erase(req.request_id);

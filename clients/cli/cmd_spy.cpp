@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "clients/cli/commands.hpp"
+#include "clients/cli/duration_text.hpp"
 #include "clients/cli/output.hpp"
 #include "clients/cli/signals.hpp"
 #include "clients/cli/spy_stats.hpp"
@@ -95,10 +96,15 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
     std::string err = finish_common_options(o);
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     if (a->duration_s <= 0 || a->duration_s > 3600)
-      return report_error(cmd, "duration = " + std::to_string(a->duration_s) + " out of range (0, 3600] s", kExitUsage,
+      return report_error(cmd, "duration = " + decimal_text(a->duration_s) + " out of range (0, 3600] s", kExitUsage,
                           o.json);
     if (a->interval_s < 0.05 || a->interval_s > 60)
-      return report_error(cmd, "interval = " + std::to_string(a->interval_s) + " out of range [0.05, 60] s",
+      return report_error(cmd, "interval = " + decimal_text(a->interval_s) + " out of range [0.05, 60] s",
+                          kExitUsage, o.json);
+    if (a->all && !a->pattern.empty())
+      return report_error(cmd,
+                          "--all and --pattern '" + a->pattern +
+                              "' exclude each other: --all monitors every channel (pattern .*); give one of them",
                           kExitUsage, o.json);
     std::string pattern = a->all ? ".*" : a->pattern.empty() ? tunesim::channels::all_pattern(o.instance) : a->pattern;
     std::string detail = a->no_detail ? "" : a->channel;

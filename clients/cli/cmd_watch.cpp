@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "clients/cli/commands.hpp"
+#include "clients/cli/duration_text.hpp"
 #include "clients/cli/output.hpp"
 #include "clients/cli/signals.hpp"
 #include "clients/cli/state_view.hpp"
@@ -31,7 +32,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
     std::string err = finish_common_options(o);
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     if (a->interval_s < 0.02 || a->interval_s > 60)
-      return report_error(cmd, "interval = " + std::to_string(a->interval_s) + " out of range [0.02, 60] s",
+      return report_error(cmd, "interval = " + decimal_text(a->interval_s) + " out of range [0.02, 60] s",
                           kExitUsage, o.json);
     int code = 0;
     auto client = connect_or_report(cmd, o, &code);
@@ -55,7 +56,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
       if (const std::string auth = client->auth_error(); !auth.empty()) why = auth;
       return report_error(cmd,
                           "timeout: no STATE on " + client->channel(channels::kState) + " within " +
-                              std::to_string(o.timeout_s) + " s; " + why,
+                              decimal_text(o.timeout_s) + " s; " + why,
                           kExitTimeout, o.json);
     }
     if (a->once) {

@@ -122,7 +122,7 @@ std::string Server::start() {
   }
   started_ = true;
   log_info("started: instance '" + options_.instance + "' on " + bus_->kind() + " " + bus_->endpoint() + ", dt " +
-           std::to_string(options_.dt_s) + " s, mode " + options_.mode + ", STATE every " +
+           nlohmann::json(options_.dt_s).dump() + " s, mode " + options_.mode + ", STATE every " +
            std::to_string(state_every_) + " ticks, track " + options_.track_path);
   return "";
 }

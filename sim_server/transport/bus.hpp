@@ -41,7 +41,7 @@ class Bus {
   // Stops and joins the receive thread (returns within ~100 ms); no handler runs afterwards.
   virtual void stop() = 0;
   virtual std::string kind() const = 0;      // "lcm" or "dds"
-  virtual std::string endpoint() const = 0;  // LCM URL or "dds domain N"
+  virtual std::string endpoint() const = 0;  // LCM URL or "domain N" (DDS); printed after kind()
 };
 
 // CLOCK_MONOTONIC in ns (the transport stamps receive times with it).

@@ -31,7 +31,8 @@ class DdsBus final : public Bus {
   std::string start() override;
   void stop() override;
   std::string kind() const override { return "dds"; }
-  std::string endpoint() const override { return "dds domain " + std::to_string(domain_id_); }
+  // Printed after kind(), so logs read "dds domain 201".
+  std::string endpoint() const override { return "domain " + std::to_string(domain_id_); }
 
  private:
   struct Subscription {

@@ -179,6 +179,7 @@ TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
       {{"mode", "warp"}, 2, "mode = 'warp'"},
       {{"tune", "set", "suspension.damping_factor=7"}, 1, "damping_factor"},
       {{"tune", "set", "nonsense.key=1"}, 1, "nonsense.key"},
+      {{"spy", "--all", "--pattern", "TUNESIM/x/.*"}, 2, "--all and --pattern 'TUNESIM/x/.*' exclude each other"},
   };
   for (const Case& c : cases) {
     RunResult r = cli(c.args);
@@ -309,6 +310,7 @@ TEST_P(CliTest, NoServerTimesOutWithExitStatus3) {
   EXPECT_FALSE(parse_json(r)["ok"].get<bool>());
   RunResult w = cli({"--timeout", "0.5", "watch", "--once"});
   EXPECT_EQ(w.exit_code, 3);
+  EXPECT_NE(w.err.find("within 0.5 s;"), std::string::npos) << "durations as people write them: " << w.err;
   RunResult spy = cli({"spy", "--once", "--duration", "0.5"});
   EXPECT_EQ(spy.exit_code, 3);
 }
