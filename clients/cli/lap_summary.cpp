@@ -30,6 +30,7 @@ void LapSummary::add(const LapSample& s) {
 
 nlohmann::ordered_json LapSummary::to_json() const {
   nlohmann::ordered_json j;
+  j["kind"] = lap_ ? "lap" : "ticks";
   j["completed"] = completed_;
   j["lap_time_s"] = lap_time_s();
   j["ticks"] = ticks();
@@ -58,7 +59,8 @@ nlohmann::ordered_json LapSummary::to_json() const {
 std::string LapSummary::to_text() const {
   char buf[256];
   std::string out;
-  std::snprintf(buf, sizeof buf, "lap %s: %.3f s (%lld ticks, %.1f m)\n", completed_ ? "completed" : "NOT completed",
+  std::snprintf(buf, sizeof buf, "%s %s: %.3f s (%lld ticks, %.1f m)\n", lap_ ? "lap" : "drive",
+                completed_ ? "completed" : "NOT completed",
                 lap_time_s(), static_cast<long long>(ticks()), distance_m_);
   out += buf;
   std::snprintf(buf, sizeof buf, "speed: max %.2f m/s (%.1f km/h), mean %.2f m/s\n", max_speed_, max_speed_ * 3.6,

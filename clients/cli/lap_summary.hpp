@@ -31,6 +31,8 @@ class LapSummary {
   void add_event(const std::string& name) { ++event_counts_[name]; }
   void set_distance_m(double d) { distance_m_ = d; }
   void set_completed(bool c) { completed_ = c; }
+  // false for a fixed number of ticks ("drive ticks N"): the text then says "drive", not "lap".
+  void set_lap(bool lap) { lap_ = lap; }
 
   int64_t samples() const { return samples_; }
   double lap_time_s() const { return samples_ ? last_.sim_time_s - first_.sim_time_s : 0; }
@@ -57,6 +59,7 @@ class LapSummary {
   std::map<std::string, int64_t> event_counts_;
   double distance_m_ = 0;
   bool completed_ = false;
+  bool lap_ = true;
 };
 
 }  // namespace tunesim::cli

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <thread>
 
+#include "clients/cli/duration_text.hpp"
 #include "clients/cli/output.hpp"
 #include "clients/cli/signals.hpp"
 #include "clients/cli/state_view.hpp"
@@ -57,7 +58,7 @@ class Runner {
     auto first = client_.wait_state(-1, client_.options().timeout_s);
     if (!first) {
       result_.error = script_.origin + ": timeout: no STATE on " + client_.channel(channels::kState) + " within " +
-                      std::to_string(client_.options().timeout_s) + " s; is tunesim-server running?";
+                      decimal_text(client_.options().timeout_s) + " s; is tunesim-server running?";
       if (const std::string why = client_.auth_error(); !why.empty()) result_.error = script_.origin + ": " + why;
       result_.exit_code = kExitTimeout;
       return result_;
@@ -125,7 +126,7 @@ class Runner {
       }
       if (total_timeout_s && std::chrono::duration<double>(now - start).count() > *total_timeout_s)
         return fail(step, "timeout: tick " + std::to_string(target) + " not reached within " +
-                              std::to_string(*total_timeout_s) + " s (at " + std::to_string(last_tick) + ")",
+                              decimal_text(*total_timeout_s) + " s (at " + std::to_string(last_tick) + ")",
                     kExitTimeout);
     }
   }
@@ -225,6 +226,7 @@ class Runner {
     const double total_timeout_s = step.timeout_s.value_or(opts_.drive_timeout_s);
     const double stall_s = client_.options().timeout_s;
     LapSummary summary;
+    summary.set_lap(lap);
     client_.take_events();
     client_.set_state_queue(true);
     auto start = std::chrono::steady_clock::now();
@@ -247,14 +249,14 @@ class Runner {
         break;
       }
       if (std::chrono::duration<double>(now - start).count() > total_timeout_s) {
-        error = "timeout: drive did not finish within " + std::to_string(total_timeout_s) + " s";
+        error = "timeout: drive did not finish within " + decimal_text(total_timeout_s) + " s";
         code = kExitTimeout;
         break;
       }
       if (!s) {
         if (std::chrono::duration<double>(now - last_state).count() > stall_s) {
           auto latest = client_.latest_state();
-          error = std::string("timeout: no STATE for ") + std::to_string(stall_s) + " s while driving" +
+          error = std::string("timeout: no STATE for ") + decimal_text(stall_s) + " s while driving" +
                   (latest && latest->paused ? " (the server is paused)" : "");
           code = kExitTimeout;
           break;

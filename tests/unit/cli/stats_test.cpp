@@ -69,5 +69,22 @@ TEST(LapSummary, AccumulatesMaximaFractionsAndShifts) {
   EXPECT_NE(l.to_text().find("lap completed"), std::string::npos);
 }
 
+// "drive ticks N" is not a lap: its summary must not claim one.
+TEST(LapSummary, TicksDriveIsNotCalledALap) {
+  LapSummary l;
+  l.set_lap(false);
+  LapSample s;
+  s.tick = 0;
+  l.add(s);
+  s.tick = 2000;
+  s.sim_time_s = 2.0;
+  l.add(s);
+  l.set_completed(true);
+  const std::string text = l.to_text();
+  EXPECT_NE(text.find("drive completed: 2.000 s (2000 ticks"), std::string::npos) << text;
+  EXPECT_EQ(text.find("lap"), std::string::npos) << text;
+  EXPECT_EQ(l.to_json()["kind"], "ticks");
+}
+
 }  // namespace
 }  // namespace tunesim::cli
