@@ -55,6 +55,134 @@ bool compare(double a, CompareOp op, double b) {
   return false;
 }
 
+namespace {
+
+// One non-empty line as a step; on error returns nullopt and sets *what (without file:line).
+std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::string& line, int line_no,
+                                     std::optional<int64_t>& last_at, const std::string& base_dir, std::string* what) {
+  auto fail = [&](const std::string& message) -> std::optional<ScriptStep> {
+    *what = message;
+    return std::nullopt;
+  };
+  ScriptStep step;
+  step.line = line_no;
+  std::string err;
+  if (w[0] == "at") {
+    if (w.size() < 3) return fail("'at' needs a tick and a step, e.g. 'at 100 input throttle=1'");
+    bool relative = w[1][0] == '+';
+    auto t = parse_int_field("tick", relative ? w[1].substr(1) : w[1], 0, INT64_MAX / 2, &err);
+    if (!t) return fail(err);
+    int64_t tick = relative ? (last_at ? *last_at : 0) + *t : *t;
+    if (last_at && tick < *last_at)
+      return fail("tick = " + std::to_string(tick) + " is before the previous 'at' (" + std::to_string(*last_at) +
+                  "); ticks must not decrease");
+    step.at_tick = tick;
+    last_at = tick;
+    w.erase(w.begin(), w.begin() + 2);
+  }
+  const std::string verb = w[0];
+  std::vector<std::string> args(w.begin() + 1, w.end());
+  if (verb == "track") {
+    if (args.size() != 1) return fail("'track' needs one path");
+    step.kind = StepKind::Track;
+    step.text = args[0];
+  } else if (verb == "input") {
+    if (args.empty()) return fail("'input' needs key=value pairs (throttle, brake, steer, handbrake, event)");
+    step.kind = StepKind::Input;
+    for (const std::string& a : args) {
+      size_t eq = a.find('=');
+      if (eq == std::string::npos) return fail("'" + a + "' is not of the form key=value");
+      std::string e = set_input_field(step.input, a.substr(0, eq), a.substr(eq + 1));
+      if (!e.empty()) return fail(e);
+    }
+    std::string e = validate_input_spec(step.input);
+    if (!e.empty()) return fail(e);
+  } else if (verb == "event") {
+    if (args.empty()) return fail(std::string("'event' needs a name: ") + event_names_help());
+    step.kind = StepKind::Event;
+    for (const std::string& a : args) {
+      auto code = event_code(a);
+      if (!code) return fail("event = '" + a + "' is not one of " + event_names_help());
+      step.input.events.push_back(*code);
+    }
+    std::string e = validate_input_spec(step.input);
+    if (!e.empty()) return fail(e);
+  } else if (verb == "request") {
+    if (args.size() >= 2 && args[0] == "tune-file" && !std::filesystem::path(args[1]).is_absolute())
+      args[1] = (std::filesystem::path(base_dir) / args[1]).string();
+    auto r = parse_request_words(args, &err);
+    if (!r) return fail(err);
+    step.kind = StepKind::Request;
+    step.request = *r;
+    step.request_words = args;
+  } else if (verb == "wait") {
+    if (args.size() < 2) return fail("'wait' needs 'ticks N' or 'seconds S'");
+    if (!take_timeout(args, step.timeout_s, &err)) return fail(err);
+    if (args.size() != 2) return fail("'wait' needs 'ticks N [timeout S]' or 'seconds S'");
+    if (args[0] == "ticks") {
+      auto n = parse_int_field("ticks", args[1], 0, INT64_MAX / 2, &err);
+      if (!n) return fail(err);
+      step.kind = StepKind::WaitTicks;
+      step.ticks = *n;
+    } else if (args[0] == "seconds") {
+      auto s = parse_double_field("seconds", args[1], &err);
+      if (!s) return fail(err);
+      if (*s < 0 || *s > 3600) return fail("seconds = " + args[1] + " out of range [0, 3600]");
+      step.kind = StepKind::WaitSeconds;
+      step.seconds = *s;
+    } else {
+      return fail("wait unit = '" + args[0] + "' is not one of ticks, seconds");
+    }
+  } else if (verb == "drive") {
+    if (!take_timeout(args, step.timeout_s, &err)) return fail(err);
+    if (args.size() == 1 && args[0] == "lap") {
+      step.kind = StepKind::DriveLap;
+    } else if (args.size() == 2 && args[0] == "ticks") {
+      auto n = parse_int_field("ticks", args[1], 1, INT64_MAX / 2, &err);
+      if (!n) return fail(err);
+      step.kind = StepKind::DriveTicks;
+      step.ticks = *n;
+    } else {
+      return fail("'drive' needs 'lap' or 'ticks N' (optionally followed by 'timeout S')");
+    }
+  } else if (verb == "summary") {
+    if (!args.empty()) return fail("'summary' takes no arguments");
+    step.kind = StepKind::Summary;
+  } else if (verb == "expect") {
+    if (args.size() != 3) return fail("'expect' needs FIELD OP VALUE, e.g. 'expect speed_m_per_s > 1'");
+    step.kind = StepKind::Expect;
+    step.text = args[0];
+    const std::string& op = args[1];
+    if (op == "<") step.op = CompareOp::Less;
+    else if (op == "<=") step.op = CompareOp::LessEqual;
+    else if (op == ">") step.op = CompareOp::Greater;
+    else if (op == ">=") step.op = CompareOp::GreaterEqual;
+    else if (op == "==") step.op = CompareOp::Equal;
+    else if (op == "!=") step.op = CompareOp::NotEqual;
+    else return fail("operator = '" + op + "' is not one of < <= > >= == !=");
+    if (args[2] == "true" || args[2] == "false") {
+      step.value = args[2] == "true" ? 1 : 0;
+    } else {
+      auto v = parse_double_field("value", args[2], &err);
+      if (!v) return fail(err);
+      step.value = *v;
+    }
+  } else if (verb == "print") {
+    step.kind = StepKind::Print;
+    size_t pos = line.find("print");
+    std::string t = line.substr(pos + 5);
+    size_t b = t.find_first_not_of(" \t");
+    step.text = b == std::string::npos ? "" : t.substr(b);
+    size_t e = step.text.find_last_not_of(" \t\r");
+    step.text = e == std::string::npos ? "" : step.text.substr(0, e + 1);
+  } else {
+    return fail("step = '" + verb + "' is not one of track, input, event, request, wait, drive, summary, expect, print");
+  }
+  return step;
+}
+
+}  // namespace
+
 std::optional<Script> parse_script(const std::string& text, const std::string& origin, std::string* error,
                                    const std::string& base_dir) {
   Script script;
@@ -63,133 +191,24 @@ std::optional<Script> parse_script(const std::string& text, const std::string& o
   std::string raw;
   int line_no = 0;
   std::optional<int64_t> last_at;
-  auto fail = [&](const std::string& what) -> std::optional<Script> {
-    *error = origin + ":" + std::to_string(line_no) + ": " + what;
-    return std::nullopt;
-  };
+  std::vector<std::string> errors;  // every bad line is reported, not only the first
   while (std::getline(in, raw)) {
     ++line_no;
     size_t hash = raw.find('#');
     std::string line = hash == std::string::npos ? raw : raw.substr(0, hash);
     std::vector<std::string> w = split_words(line);
     if (w.empty()) continue;
-    ScriptStep step;
-    step.line = line_no;
-    std::string err;
-    if (w[0] == "at") {
-      if (w.size() < 3) return fail("'at' needs a tick and a step, e.g. 'at 100 input throttle=1'");
-      bool relative = w[1][0] == '+';
-      auto t = parse_int_field("tick", relative ? w[1].substr(1) : w[1], 0, INT64_MAX / 2, &err);
-      if (!t) return fail(err);
-      int64_t tick = relative ? (last_at ? *last_at : 0) + *t : *t;
-      if (last_at && tick < *last_at)
-        return fail("tick = " + std::to_string(tick) + " is before the previous 'at' (" + std::to_string(*last_at) +
-                    "); ticks must not decrease");
-      step.at_tick = tick;
-      last_at = tick;
-      w.erase(w.begin(), w.begin() + 2);
-    }
-    const std::string verb = w[0];
-    std::vector<std::string> args(w.begin() + 1, w.end());
-    if (verb == "track") {
-      if (args.size() != 1) return fail("'track' needs one path");
-      step.kind = StepKind::Track;
-      step.text = args[0];
-    } else if (verb == "input") {
-      if (args.empty()) return fail("'input' needs key=value pairs (throttle, brake, steer, handbrake, event)");
-      step.kind = StepKind::Input;
-      for (const std::string& a : args) {
-        size_t eq = a.find('=');
-        if (eq == std::string::npos) return fail("'" + a + "' is not of the form key=value");
-        std::string e = set_input_field(step.input, a.substr(0, eq), a.substr(eq + 1));
-        if (!e.empty()) return fail(e);
-      }
-      std::string e = validate_input_spec(step.input);
-      if (!e.empty()) return fail(e);
-    } else if (verb == "event") {
-      if (args.empty()) return fail(std::string("'event' needs a name: ") + event_names_help());
-      step.kind = StepKind::Event;
-      for (const std::string& a : args) {
-        auto code = event_code(a);
-        if (!code) return fail("event = '" + a + "' is not one of " + event_names_help());
-        step.input.events.push_back(*code);
-      }
-      std::string e = validate_input_spec(step.input);
-      if (!e.empty()) return fail(e);
-    } else if (verb == "request") {
-      if (args.size() >= 2 && args[0] == "tune-file" && !std::filesystem::path(args[1]).is_absolute())
-        args[1] = (std::filesystem::path(base_dir) / args[1]).string();
-      auto r = parse_request_words(args, &err);
-      if (!r) return fail(err);
-      step.kind = StepKind::Request;
-      step.request = *r;
-      step.request_words = args;
-    } else if (verb == "wait") {
-      if (args.size() < 2) return fail("'wait' needs 'ticks N' or 'seconds S'");
-      if (!take_timeout(args, step.timeout_s, &err)) return fail(err);
-      if (args.size() != 2) return fail("'wait' needs 'ticks N [timeout S]' or 'seconds S'");
-      if (args[0] == "ticks") {
-        auto n = parse_int_field("ticks", args[1], 0, INT64_MAX / 2, &err);
-        if (!n) return fail(err);
-        step.kind = StepKind::WaitTicks;
-        step.ticks = *n;
-      } else if (args[0] == "seconds") {
-        auto s = parse_double_field("seconds", args[1], &err);
-        if (!s) return fail(err);
-        if (*s < 0 || *s > 3600) return fail("seconds = " + args[1] + " out of range [0, 3600]");
-        step.kind = StepKind::WaitSeconds;
-        step.seconds = *s;
-      } else {
-        return fail("wait unit = '" + args[0] + "' is not one of ticks, seconds");
-      }
-    } else if (verb == "drive") {
-      if (!take_timeout(args, step.timeout_s, &err)) return fail(err);
-      if (args.size() == 1 && args[0] == "lap") {
-        step.kind = StepKind::DriveLap;
-      } else if (args.size() == 2 && args[0] == "ticks") {
-        auto n = parse_int_field("ticks", args[1], 1, INT64_MAX / 2, &err);
-        if (!n) return fail(err);
-        step.kind = StepKind::DriveTicks;
-        step.ticks = *n;
-      } else {
-        return fail("'drive' needs 'lap' or 'ticks N' (optionally followed by 'timeout S')");
-      }
-    } else if (verb == "summary") {
-      if (!args.empty()) return fail("'summary' takes no arguments");
-      step.kind = StepKind::Summary;
-    } else if (verb == "expect") {
-      if (args.size() != 3) return fail("'expect' needs FIELD OP VALUE, e.g. 'expect speed_m_per_s > 1'");
-      step.kind = StepKind::Expect;
-      step.text = args[0];
-      const std::string& op = args[1];
-      if (op == "<") step.op = CompareOp::Less;
-      else if (op == "<=") step.op = CompareOp::LessEqual;
-      else if (op == ">") step.op = CompareOp::Greater;
-      else if (op == ">=") step.op = CompareOp::GreaterEqual;
-      else if (op == "==") step.op = CompareOp::Equal;
-      else if (op == "!=") step.op = CompareOp::NotEqual;
-      else return fail("operator = '" + op + "' is not one of < <= > >= == !=");
-      if (args[2] == "true" || args[2] == "false") {
-        step.value = args[2] == "true" ? 1 : 0;
-      } else {
-        auto v = parse_double_field("value", args[2], &err);
-        if (!v) return fail(err);
-        step.value = *v;
-      }
-    } else if (verb == "print") {
-      step.kind = StepKind::Print;
-      size_t pos = line.find("print");
-      std::string t = line.substr(pos + 5);
-      size_t b = t.find_first_not_of(" \t");
-      step.text = b == std::string::npos ? "" : t.substr(b);
-      size_t e = step.text.find_last_not_of(" \t\r");
-      step.text = e == std::string::npos ? "" : step.text.substr(0, e + 1);
-    } else {
-      return fail("step = '" + verb + "' is not one of track, input, event, request, wait, drive, summary, expect, print");
-    }
-    script.steps.push_back(std::move(step));
+    std::string what;
+    std::optional<ScriptStep> step = parse_step(std::move(w), line, line_no, last_at, base_dir, &what);
+    if (step)
+      script.steps.push_back(std::move(*step));
+    else
+      errors.push_back(origin + ":" + std::to_string(line_no) + ": " + what);
   }
-  return script;
+  if (errors.empty()) return script;
+  error->clear();
+  for (const std::string& e : errors) *error += (error->empty() ? "" : "\n") + e;
+  return std::nullopt;
 }
 
 std::optional<Script> load_script(const std::string& path, std::string* error) {

@@ -49,7 +49,8 @@ struct Script {
   std::vector<ScriptStep> steps;
 };
 
-// Parses script text. On error returns nullopt and sets error to "origin:line: what".
+// Parses script text. On error returns nullopt and sets error to one "origin:line: what" line
+// per bad line (all of them, so that one --check run lists every mistake).
 // Relative paths in `request tune-file` are resolved against base_dir.
 std::optional<Script> parse_script(const std::string& text, const std::string& origin, std::string* error,
                                    const std::string& base_dir = ".");

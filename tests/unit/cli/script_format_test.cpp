@@ -99,6 +99,16 @@ TEST(ScriptFormat, RejectsBadLinesNamingLineAndField) {
   }
 }
 
+// A check run lists every bad line at once, each with file:line, and keeps the good ones quiet.
+TEST(ScriptFormat, ReportsEveryBadLineNotOnlyTheFirst) {
+  std::string err;
+  EXPECT_FALSE(parse("input throttle=2\nprint fine\nwait minutes 5\n\njump 3\n", &err).has_value());
+  EXPECT_EQ(err,
+            "s.tsim:1: throttle = 2 out of range [0, 1]\n"
+            "s.tsim:3: wait unit = 'minutes' is not one of ticks, seconds\n"
+            "s.tsim:5: step = 'jump' is not one of track, input, event, request, wait, drive, summary, expect, print");
+}
+
 TEST(ScriptFormat, ShippedScriptsParse) {
   for (const char* name : {"gym_lap.tsim", "smoke.tsim"}) {
     std::string err;
