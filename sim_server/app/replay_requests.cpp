@@ -250,7 +250,7 @@ void Server::handle_save(const tunesim::request_t& r) {
       j["bytes"] = o.bytes;
       j["path"] = r.text;
       j["data_dir"] = replay_->data_dir.path();
-      j["warning"] = o.warning;
+      if (!o.warning.empty()) j["warning"] = o.warning;  // absent when there is none
       j["history"] = history_json(info);
       reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     });
@@ -295,7 +295,7 @@ void Server::handle_load(const tunesim::request_t& r) {
       j["bytes"] = o.bytes;
       j["path"] = r.text;
       j["data_dir"] = replay_->data_dir.path();
-      j["warning"] = o.warning;
+      if (!o.warning.empty()) j["warning"] = o.warning;  // absent when there is none
       j["history"] = history_json(replay_->system->history_info());
       reply_ok(r, static_cast<int64_t>(o.tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     });
@@ -352,7 +352,7 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
     request_state_publish();
     nlohmann::ordered_json j;
     j["tick"] = o.tick;
-    j["warning"] = o.warning;
+    if (!o.warning.empty()) j["warning"] = o.warning;
     // A revert keeps the pause state, like a seek in a player: say what happens next.
     j["paused"] = loop.paused();
     if (r.kind == R::REVERT)

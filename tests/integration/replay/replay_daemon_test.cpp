@@ -80,7 +80,8 @@ TEST_P(ReplayDaemonTest, FileFromOneServerVerifiesOfflineAndReplaysInAnother) {
   load.text = "session.tsr";
   auto loaded = c2.request(load);
   ASSERT_TRUE(loaded && loaded->ok) << (loaded ? loaded->error : "no reply");
-  EXPECT_EQ(json::parse(loaded->payload_json)["warning"], "");  // same build
+  // Same build: no warning, and no empty "warning" field (the CLI would print an empty line).
+  EXPECT_FALSE(json::parse(loaded->payload_json).contains("warning")) << loaded->payload_json;
   auto replay = c2.make_request(R::REPLAY);
   replay.from_tick = 0;
   replay.to_tick = -1;
