@@ -213,11 +213,22 @@ TEST_P(CliTest, TuneSetKeyValueChangesThePhysics) {
   RunResult s = cli({"--json", "tune", "set", "suspension.grounded_length_m=0.22"});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_TRUE(parse_json(s)["ok"].get<bool>());
-  sleep_s(2.0);  // let the car settle on the new springs
-  json after = state();
+  // Grounded length 0.30 -> 0.22 m: the idle car sits about 8 cm lower. Poll until it has settled
+  // there: at the new revision, moved down by more than 1 cm, two STATEs 0.1 s apart within 1 mm.
+  json after;
+  double dz = 0;
+  double last_z = before["position_m"][2].get<double>();
+  for (auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+       std::chrono::steady_clock::now() < deadline;) {
+    after = state();
+    const double z = after["position_m"][2].get<double>();
+    dz = before["position_m"][2].get<double>() - z;
+    const bool settled = std::fabs(z - last_z) < 1e-3 && dz > 0.01;
+    last_z = z;
+    if (after["tuning_revision"].get<int64_t>() > before["tuning_revision"].get<int64_t>() && settled) break;
+    sleep_s(0.1);
+  }
   EXPECT_GT(after["tuning_revision"].get<int64_t>(), before["tuning_revision"].get<int64_t>());
-  // Grounded length 0.30 -> 0.22 m: the idle car sits about 8 cm lower.
-  double dz = before["position_m"][2].get<double>() - after["position_m"][2].get<double>();
   EXPECT_NEAR(dz, 0.08, 0.03) << "z before " << before["position_m"][2] << " after " << after["position_m"][2];
   RunResult g2 = cli({"--json", "tune", "get"});
   ASSERT_EQ(g2.exit_code, 0);

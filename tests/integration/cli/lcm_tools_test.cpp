@@ -86,9 +86,32 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   ASSERT_TRUE(logger.start({"/usr/bin/lcm-logger", "-f", "--lcm-url=" + url(live_port), log_path},
                            "/tmp/tunesim-cli-test-lcm-logger.log", &err))
       << err;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Counts the STATEs already in the log (lcm-logger flushes every 100 ms by default) until
+  // enough(count, state showing throttle 0.5) holds or 10 s pass.
+  auto wait_for_log = [&](auto enough) {
+    int states = 0;
+    bool throttle = false;
+    for (auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+         !enough(states, throttle) && std::chrono::steady_clock::now() < deadline;) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::string perr;
+      states = 0;
+      for (const LogEvent& e : parse_lcm_log(read_file(log_path), &perr)) {
+        if (e.channel != state_channel) continue;
+        ++states;
+        std::string type, derr;
+        auto j = msgs::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type, &derr);
+        throttle |= j && (*j)["throttle"].get<double>() == 0.5;
+      }
+    }
+    return enough(states, throttle);
+  };
+  // The logger records before the input is sent (a STATE is in the log), then until the input
+  // shows and about 1.5 s of STATE at 100 Hz are in.
+  EXPECT_TRUE(wait_for_log([](int states, bool) { return states >= 1; })) << "lcm-logger wrote no STATE";
   EXPECT_EQ(run_process({kBin + "/tunesim", "--key-file", tunesim::testing::test_key_file(), "--lcm-url", url(live_port), "input", "--throttle", "0.5"}, 10).exit_code, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  EXPECT_TRUE(wait_for_log([](int states, bool throttle) { return throttle && states >= 150; }))
+      << "the log did not reach 150 STATEs with the input";
   logger.stop();
   EXPECT_EQ(server.stop(), 0);
 

@@ -142,7 +142,10 @@ TEST_P(ServerTest, RunModeAndResetCar) {
   in.throttle = 1;
   c().send_input(in);
   ASSERT_TRUE(c().wait_ack(in.seq));
-  std::this_thread::sleep_for(1500ms);
+  // Wait (at a quarter of real time) until the throttle has moved the car, not a fixed time.
+  EXPECT_TRUE(c().wait_for<tunesim::state_t>(
+      c().states_, [](const tunesim::state_t& s) { return s.speed_m_per_s > 0.5; }, 10000ms))
+      << "the car did not pass 0.5 m/s under full throttle";
   ASSERT_TRUE(Simple(R::PAUSE).ok);
   auto moved = LatestState();
   ASSERT_TRUE(moved);
