@@ -32,6 +32,17 @@ bool truthy(const json& j) { return j.is_boolean() ? j.get<bool>() : j.get<doubl
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+// Polls done() every 50 ms until it holds or timeout_s passes: a wait on a condition, not a time.
+template <class F>
+bool eventually(F done, double timeout_s = 10) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    sleep_s(0.05);
+  }
+  return true;
+}
+
 json parse_json(const RunResult& r) {
   json j = json::parse(r.out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << "stdout is not JSON:\n" << r.out << "\nstderr:\n" << r.err;
@@ -153,11 +164,13 @@ TEST_P(CliTest, InputChangesTheCarsState) {
   json ack = parse_json(r);
   EXPECT_TRUE(ack["ok"].get<bool>());
   EXPECT_GE(ack["applied_tick"].get<int64_t>(), before["tick"].get<int64_t>());
-  sleep_s(1.5);
-  json after = state();
+  json after;
+  EXPECT_TRUE(eventually([&] {
+    after = state();
+    return after["speed_m_per_s"].get<double>() > 1.0;
+  })) << "full throttle for 10 s did not move the car past 1 m/s: " << after.dump();
   EXPECT_DOUBLE_EQ(after["throttle"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(after["steer"].get<double>(), 0.1);
-  EXPECT_GT(after["speed_m_per_s"].get<double>(), 1.0) << "full throttle for 1.5 s did not move the car";
 }
 
 TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
@@ -330,7 +343,8 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
   const std::string data = "/tmp/tunesim-cli-test-data-" + GetParam() + "-" + std::to_string(::getpid());
   std::filesystem::remove_all(data);
   start_server(9, {"--data-dir", data});
-  sleep_s(1.2);  // some history to work with
+  // Some history to work with: the revert and replay below need ticks 500..900 recorded.
+  ASSERT_TRUE(eventually([&] { return status_tick() >= 1000; })) << "the server did not reach tick 1000";
   RunResult h = cli({"--json", "history"});
   ASSERT_EQ(h.exit_code, 0) << h.err;
   json hj = parse_json(h);
