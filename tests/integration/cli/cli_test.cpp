@@ -32,6 +32,17 @@ bool truthy(const json& j) { return j.is_boolean() ? j.get<bool>() : j.get<doubl
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+// Polls done() every 50 ms until it holds or timeout_s passes: a wait on a condition, not a time.
+template <class F>
+bool eventually(F done, double timeout_s = 10) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    sleep_s(0.05);
+  }
+  return true;
+}
+
 json parse_json(const RunResult& r) {
   json j = json::parse(r.out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << "stdout is not JSON:\n" << r.out << "\nstderr:\n" << r.err;
@@ -153,11 +164,13 @@ TEST_P(CliTest, InputChangesTheCarsState) {
   json ack = parse_json(r);
   EXPECT_TRUE(ack["ok"].get<bool>());
   EXPECT_GE(ack["applied_tick"].get<int64_t>(), before["tick"].get<int64_t>());
-  sleep_s(1.5);
-  json after = state();
+  json after;
+  EXPECT_TRUE(eventually([&] {
+    after = state();
+    return after["speed_m_per_s"].get<double>() > 1.0;
+  })) << "full throttle for 10 s did not move the car past 1 m/s: " << after.dump();
   EXPECT_DOUBLE_EQ(after["throttle"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(after["steer"].get<double>(), 0.1);
-  EXPECT_GT(after["speed_m_per_s"].get<double>(), 1.0) << "full throttle for 1.5 s did not move the car";
 }
 
 TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
@@ -179,6 +192,7 @@ TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
       {{"mode", "warp"}, 2, "mode = 'warp'"},
       {{"tune", "set", "suspension.damping_factor=7"}, 1, "damping_factor"},
       {{"tune", "set", "nonsense.key=1"}, 1, "nonsense.key"},
+      {{"spy", "--all", "--pattern", "TUNESIM/x/.*"}, 2, "--all and --pattern 'TUNESIM/x/.*' exclude each other"},
   };
   for (const Case& c : cases) {
     RunResult r = cli(c.args);
@@ -212,11 +226,22 @@ TEST_P(CliTest, TuneSetKeyValueChangesThePhysics) {
   RunResult s = cli({"--json", "tune", "set", "suspension.grounded_length_m=0.22"});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_TRUE(parse_json(s)["ok"].get<bool>());
-  sleep_s(2.0);  // let the car settle on the new springs
-  json after = state();
+  // Grounded length 0.30 -> 0.22 m: the idle car sits about 8 cm lower. Poll until it has settled
+  // there: at the new revision, moved down by more than 1 cm, two STATEs 0.1 s apart within 1 mm.
+  json after;
+  double dz = 0;
+  double last_z = before["position_m"][2].get<double>();
+  for (auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+       std::chrono::steady_clock::now() < deadline;) {
+    after = state();
+    const double z = after["position_m"][2].get<double>();
+    dz = before["position_m"][2].get<double>() - z;
+    const bool settled = std::fabs(z - last_z) < 1e-3 && dz > 0.01;
+    last_z = z;
+    if (after["tuning_revision"].get<int64_t>() > before["tuning_revision"].get<int64_t>() && settled) break;
+    sleep_s(0.1);
+  }
   EXPECT_GT(after["tuning_revision"].get<int64_t>(), before["tuning_revision"].get<int64_t>());
-  // Grounded length 0.30 -> 0.22 m: the idle car sits about 8 cm lower.
-  double dz = before["position_m"][2].get<double>() - after["position_m"][2].get<double>();
   EXPECT_NEAR(dz, 0.08, 0.03) << "z before " << before["position_m"][2] << " after " << after["position_m"][2];
   RunResult g2 = cli({"--json", "tune", "get"});
   ASSERT_EQ(g2.exit_code, 0);
@@ -309,6 +334,7 @@ TEST_P(CliTest, NoServerTimesOutWithExitStatus3) {
   EXPECT_FALSE(parse_json(r)["ok"].get<bool>());
   RunResult w = cli({"--timeout", "0.5", "watch", "--once"});
   EXPECT_EQ(w.exit_code, 3);
+  EXPECT_NE(w.err.find("within 0.5 s;"), std::string::npos) << "durations as people write them: " << w.err;
   RunResult spy = cli({"spy", "--once", "--duration", "0.5"});
   EXPECT_EQ(spy.exit_code, 3);
 }
@@ -317,7 +343,8 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
   const std::string data = "/tmp/tunesim-cli-test-data-" + GetParam() + "-" + std::to_string(::getpid());
   std::filesystem::remove_all(data);
   start_server(9, {"--data-dir", data});
-  sleep_s(1.2);  // some history to work with
+  // Some history to work with: the revert and replay below need ticks 500..900 recorded.
+  ASSERT_TRUE(eventually([&] { return status_tick() >= 1000; })) << "the server did not reach tick 1000";
   RunResult h = cli({"--json", "history"});
   ASSERT_EQ(h.exit_code, 0) << h.err;
   json hj = parse_json(h);
