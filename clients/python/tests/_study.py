@@ -23,9 +23,10 @@ def study_command() -> list[str]:
 
 
 def run_study(study: Path, *args: str, env: dict[str, str] | None = None, timeout_s: float = STUDY_TIMEOUT_S,
-              check: bool = True) -> subprocess.CompletedProcess:
+              check: bool = True, prefix: tuple[str, ...] = ()) -> subprocess.CompletedProcess:
+    """Runs tunesim-study; `prefix` goes before the command (e.g. `ip netns exec NS`)."""
     full_env = dict(os.environ, **(env or {}))
-    p = subprocess.run([*study_command(), str(study), *args], capture_output=True, text=True, timeout=timeout_s,
+    p = subprocess.run([*prefix, *study_command(), str(study), *args], capture_output=True, text=True, timeout=timeout_s,
                        env=full_env)
     if check and p.returncode not in (0, 1):
         raise AssertionError(f"tunesim-study exited {p.returncode}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr[-4000:]}")
