@@ -132,13 +132,17 @@ LcmBus::~LcmBus() {
   }
 }
 
-std::string LcmBus::publish(std::string_view channel, const void* data, size_t size) {
-  if (!lcm_) return "lcm: not connected";
+std::string lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size) {
+  if (!lcm) return "lcm: not connected";
   const std::string ch(channel);
   if (size > static_cast<size_t>(INT32_MAX)) return "lcm: message too large";
-  if (lcm_publish(lcm_, ch.c_str(), data, static_cast<unsigned int>(size)) != 0)
+  if (lcm_publish(lcm, ch.c_str(), data, static_cast<unsigned int>(size)) != 0)
     return "lcm: publish on '" + ch + "' failed";
   return "";
+}
+
+std::string LcmBus::publish(std::string_view channel, const void* data, size_t size) {
+  return lcm_publish_checked(lcm_, channel, data, size);
 }
 
 SubscriptionId LcmBus::subscribe(const std::string& channel, Handler handler) {

@@ -22,6 +22,9 @@ constexpr int kLcmSubscriptionQueueCapacity = 100000;  // messages waiting for t
 std::string lcm_url_for_port(int port);
 std::string default_lcm_url();
 
+// lcm_publish with the checks and error text every LCM bus gives (LcmBus, LcmPublisher).
+std::string lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size);
+
 class LcmBus final : public Bus {
  public:
   // Empty *error on success; the bus is unusable otherwise. Unless allow_remote, a udpm URL

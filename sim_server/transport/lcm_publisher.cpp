@@ -20,12 +20,7 @@ LcmPublisher::~LcmPublisher() {
 }
 
 std::string LcmPublisher::publish(std::string_view channel, const void* data, size_t size) {
-  if (!lcm_) return "lcm: not connected";
-  const std::string ch(channel);
-  if (size > static_cast<size_t>(INT32_MAX)) return "lcm: message too large";
-  if (lcm_publish(lcm_, ch.c_str(), data, static_cast<unsigned int>(size)) != 0)
-    return "lcm: publish on '" + ch + "' failed";
-  return "";
+  return lcm_publish_checked(lcm_, channel, data, size);
 }
 
 std::unique_ptr<Bus> make_publisher_bus(const TransportOptions& o, std::string* error) {
