@@ -4,6 +4,7 @@ Debian's chromium driven by Playwright. The screenshot lands in <build>/test-art
 from __future__ import annotations
 
 import json
+import subprocess
 import os
 import time
 import urllib.error
@@ -47,7 +48,8 @@ def client(daemon):
 
 @pytest.fixture(scope="module")
 def dashboard(daemon, tmp_path_factory):
-    d = Dashboard(daemon, tmp_path_factory.mktemp("dash"))
+    # With the tuning plot: the report card shows tunesim-tune --plot of the tuning in force.
+    d = Dashboard(daemon, tmp_path_factory.mktemp("dash"), ("--tune-tool", str(support.BIN / "tunesim-tune")))
     yield d
     d.stop()
 
@@ -207,4 +209,70 @@ def test_screenshot_artifact(page, build_dir, client):
     page.screenshot(path=str(out), full_page=True)
     assert out.stat().st_size > 10000
     page.click("#pause")
+    call(client.send_input, throttle=0.0)
+
+
+def fetch(dashboard, path: str) -> bytes:
+    req = urllib.request.Request(dashboard.base + path, headers={"Cookie": f"tunesim_dashboard_token={dashboard.token}"})
+    with urllib.request.urlopen(req, timeout=120) as r:
+        return r.read()
+
+
+def test_tuning_report_shows_the_plot_of_the_tuning_in_force(page, dashboard, client, tmp_path):
+    t = call(client.tune_get)
+    page.wait_for_function(f"""(() => {{ const i = document.getElementById('tuneplot');
+        return !i.hidden && i.src.endsWith('rev={t["revision"]}') && i.complete && i.naturalWidth > 0; }})()""")
+    width, height = page.evaluate("[document.getElementById('tuneplot').naturalWidth, "
+                                  "document.getElementById('tuneplot').naturalHeight]")
+    served = fetch(dashboard, "/api/tuning/plot.png")
+    assert served[:8] == b"\x89PNG\r\n\x1a\n"
+    # One plot, one implementation: the page shows what tunesim-tune --plot draws for the tuning
+    # the daemon reports (gnuplot's PNG of the same input and title is the same bytes).
+    from tunesim.dashboard.tune_plot import PLOT_FILE_NAME
+
+    (tmp_path / PLOT_FILE_NAME).write_text(t["designer_toml"])
+    subprocess.run([str(support.BIN / "tunesim-tune"), PLOT_FILE_NAME, "--plot", "p.png"], cwd=tmp_path,
+                   check=True, capture_output=True, timeout=120)
+    direct = (tmp_path / "p.png").read_bytes()
+    assert served == direct
+    png_w, png_h = int.from_bytes(direct[16:20], "big"), int.from_bytes(direct[20:24], "big")
+    assert (width, height) == (png_w, png_h)
+    assert width >= 600 and height >= 300
+
+
+def test_timeline_scrubs_reverts_and_replays(page, client):
+    page.click("#pause")
+    page.wait_for_function("window.dash.summary.paused")
+    call(client.send_input, throttle=0.5)
+    call(client.step, 1500)  # recorded history to scrub through
+    hist = call(client.history)
+    assert hist["mode"] == "recording" and hist["snapshot_interval_ticks"] > 0
+    first, last, every = hist["first_tick"], hist["last_tick"], hist["snapshot_interval_ticks"]
+    page.click("#refreshhist")
+    page.wait_for_function(f"Number(document.getElementById('scrub').max) === {last}")
+    assert int(page.get_attribute("#scrub", "min")) == first
+    # Snapshot marks: each at a snapshot tick inside the recording, placed in proportion.
+    marks = page.evaluate("[...document.querySelectorAll('#snapticks span')].map(m => [m.title, m.style.left])")
+    assert 1 <= len(marks) <= 201
+    for title, left in marks:
+        tick = int(title.rsplit(" ", 1)[1])
+        assert first <= tick <= last and tick % every == 0
+        assert float(left.rstrip("%")) == pytest.approx(100 * (tick - first) / (last - first), abs=1e-3)  # CSS keeps 6 digits
+    # Scrub to a tick between two snapshots and revert there: the daemon re-simulates to it.
+    target = last - 437
+    page.evaluate(f"""(() => {{ const s = document.getElementById('scrub'); s.value = {target};
+        s.dispatchEvent(new Event('input')); }})()""")
+    assert page.inner_text("#scrubtick") == str(target)
+    page.click("#revert")
+    page.wait_for_function(f"window.dash.tick === {target}")  # STATE is published while paused
+    assert call(client.status)["tick"] == target
+    page.wait_for_function(f"document.getElementById('scrub').value === '{target}'")
+    # Replay from there: the header says so and the tick runs on through the recorded inputs.
+    page.click("#replay")
+    page.wait_for_function("document.getElementById('replaymode').textContent === 'REPLAYING'")
+    page.wait_for_function(f"window.dash.tick > {target + 200}")
+    assert "DESYNC" not in page.inner_text("#desync") or page.locator("#desync").is_hidden()
+    call(client.takeover)
+    page.click("#pause")
+    page.wait_for_function("document.getElementById('replaymode').textContent !== 'REPLAYING'")
     call(client.send_input, throttle=0.0)

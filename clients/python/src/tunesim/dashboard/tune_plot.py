@@ -11,6 +11,9 @@ from pathlib import Path
 from typing import Optional
 
 
+PLOT_FILE_NAME = "tuning_in_force.toml"
+
+
 def find_tool(path: Optional[str]) -> Optional[str]:
     """``path`` or tunesim-tune on PATH, if its --help offers --plot; else None."""
     tool = path or shutil.which("tunesim-tune")
@@ -26,9 +29,12 @@ def find_tool(path: Optional[str]) -> Optional[str]:
 def render(tool: str, designer_toml: str, timeout_s: float = 120.0) -> bytes:
     """PNG bytes of ``tunesim-tune`` on the tuning in force; RuntimeError with its message."""
     with tempfile.TemporaryDirectory(prefix="tunesim-dashboard-") as d:
-        tuning, png = Path(d) / "tuning.toml", Path(d) / "plot.png"
+        # Run in the folder with a relative name: the plot's title names the file as given, so
+        # it reads "tuning_in_force.toml", not a random temporary path.
+        tuning, png = Path(d) / PLOT_FILE_NAME, Path(d) / "plot.png"
         tuning.write_text(designer_toml)
-        r = subprocess.run([tool, str(tuning), "--plot", str(png)], capture_output=True, text=True, timeout=timeout_s)
+        r = subprocess.run([tool, PLOT_FILE_NAME, "--plot", str(png)], cwd=d, capture_output=True, text=True,
+                           timeout=timeout_s)
         if r.returncode != 0 or not png.is_file():
             raise RuntimeError(f"tunesim-tune --plot failed ({r.returncode}): {(r.stderr or r.stdout).strip()[-500:]}")
         return png.read_bytes()
