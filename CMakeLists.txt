@@ -101,7 +101,7 @@ foreach(dir
     msgs third_party/mcap clients/mcap
     sim_server/core sim_server/physics sim_server/plot sim_server/tuning sim_server/config sim_server/driver
     sim_server/replay sim_server/render sim_server/transport sim_server/app sim_server/demo sim_server/study
-    clients/cli bench)
+    clients/cli tests/support bench)
   if(dir STREQUAL "bench" AND NOT TUNESIM_BENCH)
     continue()
   endif()

@@ -14,7 +14,7 @@ foreach(dir ${_test_dirs})
   get_filename_component(_kind ${_parent} NAME)
   set(test_target test_${_kind}_${_name})
   add_executable(${test_target} ${_srcs})
-  target_link_libraries(${test_target} PRIVATE GTest::gtest_main GTest::gmock)
+  target_link_libraries(${test_target} PRIVATE GTest::gtest_main GTest::gmock tunesim_test_support)
   target_compile_definitions(${test_target} PRIVATE
     TUNESIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TUNESIM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   set_target_properties(${test_target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -34,3 +35,24 @@ def repo() -> Path:
 @pytest.fixture(scope="session")
 def build_dir() -> Path:
     return BUILD
+
+
+@pytest.fixture(scope="module")
+def daemon(request, tmp_path_factory):
+    """The real tunesim-server for one test module, started paused on its own instance, port, key
+    and data directory, answering before the first test; stopped (SIGTERM, then SIGKILL) after the
+    module. A module varies it with DAEMON_NAME (instance prefix), DAEMON_PORT_OFFSET (added to
+    the session's port) and DAEMON_EXTRA (more server arguments)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import _client_daemon as support
+
+    name = getattr(request.module, "DAEMON_NAME", "pytest")
+    d = support.Daemon(tmp_path_factory.mktemp(name), f"{name}-{os.getpid()}",
+                       support.session_port() + getattr(request.module, "DAEMON_PORT_OFFSET", 0),
+                       extra=tuple(getattr(request.module, "DAEMON_EXTRA", ())))
+    try:
+        with d.client() as c:
+            d.wait_ready(c)
+        yield d
+    finally:
+        d.stop()

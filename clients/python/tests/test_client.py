@@ -14,20 +14,12 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helper beside, whatever pytest's import mode
 import _client_daemon as support  # noqa: E402
-from _client_daemon import Daemon, write_key
+from _client_daemon import write_key
 from tunesim.client import Client, RequestError, RequestTimeout, State
 from tunesim._messages import request_t
 
 
-@pytest.fixture(scope="module")
-def daemon(tmp_path_factory):
-    d = Daemon(tmp_path_factory.mktemp("daemon"), f"pytest-{os.getpid()}", support.session_port())
-    try:
-        with d.client() as c:
-            d.wait_ready(c)
-        yield d
-    finally:
-        d.stop()
+# daemon: the module's tunesim-server, from conftest.py.
 
 
 @pytest.fixture

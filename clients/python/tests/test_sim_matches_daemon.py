@@ -16,7 +16,7 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # the helper beside, whatever pytest's import mode
 import _client_daemon as support  # noqa: E402
-from _client_daemon import REPO, Daemon  # noqa: E402
+from _client_daemon import REPO  # noqa: E402
 
 import tunesim  # noqa: E402
 
@@ -25,17 +25,11 @@ TRACK = REPO / "data" / "tracks" / "gym.toml"
 TUNING = REPO / "data" / "tunings" / "default.toml"
 
 
-@pytest.fixture(scope="module")
-def daemon(tmp_path_factory):
-    # A daemon of its own, so its world starts at tick 0 untouched by other tests.
-    d = Daemon(tmp_path_factory.mktemp("same-state"), f"pytest-same-{os.getpid()}", support.session_port() + 1,
-               extra=("--track", str(TRACK), "--tuning", str(TUNING)))
-    try:
-        with d.client() as c:
-            d.wait_ready(c)
-        yield d
-    finally:
-        d.stop()
+# The daemon fixture (conftest.py) with these settings: a daemon of its own, so its world starts at
+# tick 0 untouched by other tests.
+DAEMON_NAME = "pytest-same"
+DAEMON_PORT_OFFSET = 1
+DAEMON_EXTRA = ("--track", str(TRACK), "--tuning", str(TUNING))
 
 
 def sim_bytes_like(sim: tunesim.Sim, daemon_state) -> bytes:

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "process.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/test_key.hpp"
 
 namespace tunesim::test {
@@ -43,7 +43,7 @@ bool eventually(F done, double timeout_s = 10) {
   return true;
 }
 
-json parse_json(const RunResult& r) {
+json parse_json(const ProcessResult& r) {
   json j = json::parse(r.out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << "stdout is not JSON:\n" << r.out << "\nstderr:\n" << r.err;
   return j;
@@ -71,18 +71,18 @@ class CliTest : public ::testing::TestWithParam<std::string> {
     std::string err;
     ASSERT_TRUE(server_.start(argv, log_path_, &err)) << err;
     for (int i = 0; i < 40; ++i) {
-      RunResult r = cli({"--timeout", "0.5", "status"}, 5);
+      ProcessResult r = cli({"--timeout", "0.5", "status"}, 5);
       if (r.exit_code == 0) return;
-      ASSERT_TRUE(server_.running()) << "tunesim-server exited:\n" << read_file(log_path_);
+      ASSERT_TRUE(server_.running()) << "tunesim-server exited:\n" << read_text_file(log_path_);
     }
-    FAIL() << "tunesim-server did not answer status:\n" << read_file(log_path_);
+    FAIL() << "tunesim-server did not answer status:\n" << read_text_file(log_path_);
   }
   void use_slot(int slot) { slot_ = slot; }
 
   void TearDown() override {
     if (server_.running()) {
       int code = server_.stop();
-      EXPECT_EQ(code, 0) << "server exit status; log:\n" << read_file(log_path_);
+      EXPECT_EQ(code, 0) << "server exit status; log:\n" << read_text_file(log_path_);
     }
   }
 
@@ -92,7 +92,7 @@ class CliTest : public ::testing::TestWithParam<std::string> {
     return {"--transport", "lcm", "--lcm-url", lcm_url(7800 + slot_), "--key-file", key};
   }
 
-  RunResult cli(const std::vector<std::string>& args, double timeout_s = 20) {
+  ProcessResult cli(const std::vector<std::string>& args, double timeout_s = 20) {
     std::vector<std::string> argv{kCli};
     for (const std::string& a : transport_args()) argv.push_back(a);
     for (const std::string& a : args) argv.push_back(a);
@@ -100,12 +100,12 @@ class CliTest : public ::testing::TestWithParam<std::string> {
   }
 
   json state() {
-    RunResult r = cli({"--json", "watch", "--once"});
+    ProcessResult r = cli({"--json", "watch", "--once"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return parse_json(r);
   }
   int64_t status_tick() {
-    RunResult r = cli({"--json", "status"});
+    ProcessResult r = cli({"--json", "status"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return parse_json(r)["result"]["tick"].get<int64_t>();
   }
@@ -117,7 +117,7 @@ class CliTest : public ::testing::TestWithParam<std::string> {
 
 TEST_P(CliTest, StatusReportsTheServer) {
   start_server(0);
-  RunResult r = cli({"--json", "status"});
+  ProcessResult r = cli({"--json", "status"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   json j = parse_json(r);
   EXPECT_TRUE(j["ok"].get<bool>());
@@ -126,40 +126,39 @@ TEST_P(CliTest, StatusReportsTheServer) {
   EXPECT_GT(j["result"]["tick"].get<int64_t>(), 0);
   EXPECT_GE(j["attempts"].get<int>(), 1);
   // Text output too.
-  RunResult t = cli({"status"});
+  ProcessResult t = cli({"status"});
   EXPECT_EQ(t.exit_code, 0);
   EXPECT_NE(t.out.find("status: ok"), std::string::npos) << t.out;
 }
 
 TEST_P(CliTest, PauseStopsTicksStepAdvancesExactlyPlayResumes) {
   start_server(1);
-  RunResult p = cli({"--json", "pause"});
+  ProcessResult p = cli({"--json", "pause"});
   ASSERT_EQ(p.exit_code, 0) << p.err;
   int64_t t0 = status_tick();
   sleep_s(0.3);
   EXPECT_EQ(status_tick(), t0) << "ticks advanced while paused";
-  RunResult s = cli({"--json", "step", "137"});
+  ProcessResult s = cli({"--json", "step", "137"});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_EQ(parse_json(s)["tick"].get<int64_t>(), t0 + 137);
-  RunResult st = cli({"--json", "status"});
+  ProcessResult st = cli({"--json", "status"});
   ASSERT_EQ(st.exit_code, 0) << st.err;
   json sj = parse_json(st);
   EXPECT_EQ(sj["result"]["tick"].get<int64_t>(), t0 + 137);
   EXPECT_TRUE(truthy(sj["result"]["paused"]));
   // No ticks, but a paused server repeats its STATE once a second: watch shows where it is.
-  RunResult w = cli({"--json", "--timeout", "3", "watch", "--once"});
+  ProcessResult w = cli({"--json", "--timeout", "3", "watch", "--once"});
   ASSERT_EQ(w.exit_code, 0) << w.err;
   EXPECT_EQ(parse_json(w)["tick"].get<int64_t>(), t0 + 137) << w.out;
   ASSERT_EQ(cli({"play"}).exit_code, 0);
-  sleep_s(0.3);
-  EXPECT_GT(status_tick(), t0 + 137 + 100);
+  EXPECT_TRUE(eventually([&] { return status_tick() > t0 + 137 + 100; })) << "no ticks after play";
 }
 
 TEST_P(CliTest, InputChangesTheCarsState) {
   start_server(2);
   json before = state();
   EXPECT_DOUBLE_EQ(before["throttle"].get<double>(), 0.0);
-  RunResult r = cli({"--json", "input", "--throttle", "1", "--steer", "0.1"});
+  ProcessResult r = cli({"--json", "input", "--throttle", "1", "--steer", "0.1"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   json ack = parse_json(r);
   EXPECT_TRUE(ack["ok"].get<bool>());
@@ -195,13 +194,13 @@ TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
       {{"spy", "--all", "--pattern", "TUNESIM/x/.*"}, 2, "--all and --pattern 'TUNESIM/x/.*' exclude each other"},
   };
   for (const Case& c : cases) {
-    RunResult r = cli(c.args);
+    ProcessResult r = cli(c.args);
     std::string cmd;
     for (const auto& a : c.args) cmd += a + " ";
     EXPECT_EQ(r.exit_code, c.exit_code) << cmd << "\n" << r.err;
     EXPECT_NE(r.err.find(c.field), std::string::npos) << cmd << ": stderr does not name the field:\n" << r.err;
   }
-  RunResult t = run_process({kCli, "--transport", "carrier-pigeon", "status"}, 10);
+  ProcessResult t = run_process({kCli, "--transport", "carrier-pigeon", "status"}, 10);
   EXPECT_EQ(t.exit_code, 2);
   EXPECT_NE(t.err.find("transport = 'carrier-pigeon' is not one of lcm, dds"), std::string::npos) << t.err;
   // Rejected inputs changed nothing.
@@ -211,7 +210,7 @@ TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
   EXPECT_DOUBLE_EQ(st["brake"].get<double>(), 0.0);
   EXPECT_EQ(st["tuning_revision"].get<int64_t>(), 0);
   // --json error documents.
-  RunResult j = cli({"--json", "input", "--throttle", "2", "--raw"});
+  ProcessResult j = cli({"--json", "input", "--throttle", "2", "--raw"});
   EXPECT_EQ(j.exit_code, 1);
   json e = parse_json(j);
   EXPECT_FALSE(e["ok"].get<bool>());
@@ -221,9 +220,9 @@ TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
 TEST_P(CliTest, TuneSetKeyValueChangesThePhysics) {
   start_server(4);
   json before = state();
-  RunResult g = cli({"--json", "tune", "get"});
+  ProcessResult g = cli({"--json", "tune", "get"});
   ASSERT_EQ(g.exit_code, 0) << g.err;
-  RunResult s = cli({"--json", "tune", "set", "suspension.grounded_length_m=0.22"});
+  ProcessResult s = cli({"--json", "tune", "set", "suspension.grounded_length_m=0.22"});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_TRUE(parse_json(s)["ok"].get<bool>());
   // Grounded length 0.30 -> 0.22 m: the idle car sits about 8 cm lower. Poll until it has settled
@@ -243,14 +242,14 @@ TEST_P(CliTest, TuneSetKeyValueChangesThePhysics) {
   }
   EXPECT_GT(after["tuning_revision"].get<int64_t>(), before["tuning_revision"].get<int64_t>());
   EXPECT_NEAR(dz, 0.08, 0.03) << "z before " << before["position_m"][2] << " after " << after["position_m"][2];
-  RunResult g2 = cli({"--json", "tune", "get"});
+  ProcessResult g2 = cli({"--json", "tune", "get"});
   ASSERT_EQ(g2.exit_code, 0);
   EXPECT_NE(g2.out.find("0.22"), std::string::npos);
 }
 
 TEST_P(CliTest, SpyOnceSeesStateAtItsRate) {
   start_server(5);
-  RunResult r = cli({"--json", "spy", "--once", "--duration", "1.5"});
+  ProcessResult r = cli({"--json", "spy", "--once", "--duration", "1.5"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   json j = parse_json(r);
   EXPECT_EQ(j["transport"], GetParam());
@@ -265,7 +264,7 @@ TEST_P(CliTest, SpyOnceSeesStateAtItsRate) {
   EXPECT_GT((*state)["bandwidth_bytes_per_s"].get<double>(), 1000.0);
   EXPECT_GT((*state)["latest"]["tick"].get<int64_t>(), 0);
   // Text view names the channel and shows the decoded fields.
-  RunResult t = cli({"spy", "--once", "--duration", "0.5", "--channel", "STATE"});
+  ProcessResult t = cli({"spy", "--once", "--duration", "0.5", "--channel", "STATE"});
   EXPECT_EQ(t.exit_code, 0);
   EXPECT_NE(t.out.find("tunesim.state_t"), std::string::npos);
   EXPECT_NE(t.out.find("in_contact"), std::string::npos) << t.out;
@@ -274,7 +273,7 @@ TEST_P(CliTest, SpyOnceSeesStateAtItsRate) {
 
 TEST_P(CliTest, ScriptRunsATimeline) {
   start_server(6);
-  RunResult r = cli({"--json", "script", kSrc + "/clients/scripts/smoke.tsim"}, 60);
+  ProcessResult r = cli({"--json", "script", kSrc + "/clients/scripts/smoke.tsim"}, 60);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   json j = parse_json(r);
   EXPECT_TRUE(j["ok"].get<bool>());
@@ -293,14 +292,14 @@ TEST_P(CliTest, ScriptRunsATimeline) {
   // A script that fails to parse sends nothing and exits 2 naming file:line.
   std::string bad = "/tmp/tunesim-cli-test-bad-" + GetParam() + ".tsim";
   std::ofstream(bad) << "request pause\ninput throttle=3\n";
-  RunResult b = cli({"script", bad});
+  ProcessResult b = cli({"script", bad});
   EXPECT_EQ(b.exit_code, 2);
   EXPECT_NE(b.err.find(bad + ":2: throttle = 3 out of range [0, 1]"), std::string::npos) << b.err;
   EXPECT_FALSE(state()["paused"].get<bool>()) << "the bad script's first line was sent";
   // A failing expect exits 1.
   std::string failing = "/tmp/tunesim-cli-test-expect-" + GetParam() + ".tsim";
   std::ofstream(failing) << "expect speed_m_per_s > 1000\n";
-  RunResult f = cli({"script", failing});
+  ProcessResult f = cli({"script", failing});
   EXPECT_EQ(f.exit_code, 1);
   EXPECT_NE(f.err.find("FAILED"), std::string::npos) << f.err;
 }
@@ -310,7 +309,7 @@ TEST_P(CliTest, ScriptDrivesClosedLoopFromState) {
   std::string path = "/tmp/tunesim-cli-test-drive-" + GetParam() + ".tsim";
   std::ofstream(path) << "track " << kSrc << "/data/tracks/gym.toml\nrequest reset\nrequest play\nwait ticks 200\n"
                       << "drive ticks 3000\nsummary\n";
-  RunResult r = cli({"--json", "script", path}, 60);
+  ProcessResult r = cli({"--json", "script", path}, 60);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   json j = parse_json(r);
   ASSERT_EQ(j["summaries"].size(), 1u);
@@ -326,16 +325,16 @@ TEST_P(CliTest, ScriptDrivesClosedLoopFromState) {
 TEST_P(CliTest, NoServerTimesOutWithExitStatus3) {
   use_slot(8);  // nothing listens here
   auto t0 = std::chrono::steady_clock::now();
-  RunResult r = cli({"--json", "--timeout", "0.6", "status"});
+  ProcessResult r = cli({"--json", "--timeout", "0.6", "status"});
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_LT(s, 5.0);
   EXPECT_NE(r.err.find("timeout"), std::string::npos);
   EXPECT_FALSE(parse_json(r)["ok"].get<bool>());
-  RunResult w = cli({"--timeout", "0.5", "watch", "--once"});
+  ProcessResult w = cli({"--timeout", "0.5", "watch", "--once"});
   EXPECT_EQ(w.exit_code, 3);
   EXPECT_NE(w.err.find("within 0.5 s;"), std::string::npos) << "durations as people write them: " << w.err;
-  RunResult spy = cli({"spy", "--once", "--duration", "0.5"});
+  ProcessResult spy = cli({"spy", "--once", "--duration", "0.5"});
   EXPECT_EQ(spy.exit_code, 3);
 }
 
@@ -345,7 +344,7 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
   start_server(9, {"--data-dir", data});
   // Some history to work with: the revert and replay below need ticks 500..900 recorded.
   ASSERT_TRUE(eventually([&] { return status_tick() >= 1000; })) << "the server did not reach tick 1000";
-  RunResult h = cli({"--json", "history"});
+  ProcessResult h = cli({"--json", "history"});
   ASSERT_EQ(h.exit_code, 0) << h.err;
   json hj = parse_json(h);
   if (hj["result"].contains("available") && !truthy(hj["result"]["available"]))
@@ -354,35 +353,40 @@ TEST_P(CliTest, ReplayCommandsRoundTrip) {
   ASSERT_EQ(cli({"snapshot"}).exit_code, 0);
   const std::string name = "cli-test-" + GetParam() + ".tsr";
   const std::string file = data + "/" + name;
-  RunResult save = cli({"--json", "save", name});
+  ProcessResult save = cli({"--json", "save", name});
   ASSERT_EQ(save.exit_code, 0) << save.err;
   EXPECT_TRUE(std::filesystem::exists(file));
   EXPECT_GT(std::filesystem::file_size(file), 100u);
-  RunResult again = cli({"save", name});
+  ProcessResult again = cli({"save", name});
   EXPECT_EQ(again.exit_code, 1) << "an existing file is kept without --overwrite";
   EXPECT_NE(again.err.find("already exists"), std::string::npos) << again.err;
-  RunResult over = cli({"save", "--overwrite", name});
+  ProcessResult over = cli({"save", "--overwrite", name});
   EXPECT_EQ(over.exit_code, 0) << over.err;
-  RunResult rv = cli({"--json", "revert", "500"});
+  ProcessResult rv = cli({"--json", "revert", "500"});
   ASSERT_EQ(rv.exit_code, 0) << rv.err;
   EXPECT_LE(parse_json(rv)["tick"].get<int64_t>(), 500);
-  RunResult rp = cli({"--json", "replay", "500", "900"});
+  ProcessResult rp = cli({"--json", "replay", "500", "900"});
   ASSERT_EQ(rp.exit_code, 0) << rp.err;
-  sleep_s(0.8);
-  RunResult st = cli({"--json", "status"});
-  ASSERT_EQ(st.exit_code, 0);
-  EXPECT_EQ(parse_json(st)["result"]["tick"].get<int64_t>(), 900) << "replay stops at TO";
+  // The replay pauses at its end: wait for that, then it must be at TO, not past it.
+  json st;
+  EXPECT_TRUE(eventually([&] {
+    ProcessResult r = cli({"--json", "status"});
+    st = r.exit_code == 0 ? parse_json(r) : json();
+    return st.contains("result") && truthy(st["result"]["paused"]) && st["result"]["tick"].get<int64_t>() >= 900;
+  })) << st.dump();
+  ASSERT_TRUE(st.contains("result"));
+  EXPECT_EQ(st["result"]["tick"].get<int64_t>(), 900) << "replay stops at TO";
   // While replaying, inputs and retunes are not applied: the CLI says so and fails.
-  RunResult tune = cli({"tune", "set", "suspension.damping_factor=0.7"});
+  ProcessResult tune = cli({"tune", "set", "suspension.damping_factor=0.7"});
   EXPECT_EQ(tune.exit_code, 1) << tune.out;
   EXPECT_NE(tune.err.find("take over first with `tunesim takeover`"), std::string::npos) << tune.err;
-  RunResult in = cli({"input", "--throttle", "0.5"});
+  ProcessResult in = cli({"input", "--throttle", "0.5"});
   EXPECT_EQ(in.exit_code, 1) << in.out;
   EXPECT_NE(in.err.find("not applied: the server is replaying"), std::string::npos) << in.err;
   ASSERT_EQ(cli({"takeover"}).exit_code, 0);
-  RunResult ld = cli({"--json", "load", name});
+  ProcessResult ld = cli({"--json", "load", name});
   EXPECT_EQ(ld.exit_code, 0) << ld.err;
-  RunResult bad = cli({"load", "/nonexistent/x.tsr"});
+  ProcessResult bad = cli({"load", "/nonexistent/x.tsr"});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("'/nonexistent/x.tsr': file names must be plain names inside the data directory"),
             std::string::npos)
@@ -395,30 +399,30 @@ TEST_P(CliTest, FramesAreFetchedAndChecked) {
   start_server(10, {"--render", "true"});
   const std::string png = "/tmp/tunesim-cli-test-frame-" + GetParam() + ".png";
   std::filesystem::remove(png);
-  RunResult f = cli({"--json", "--timeout", "20", "frame", "-o", png, "--size", "320x180"}, 60);
+  ProcessResult f = cli({"--json", "--timeout", "20", "frame", "-o", png, "--size", "320x180"}, 60);
   if (f.exit_code == 1 && f.err.find("not available") != std::string::npos) GTEST_SKIP() << f.err;
   ASSERT_EQ(f.exit_code, 0) << f.err;
   json j = parse_json(f);
   EXPECT_EQ(j["width"], 320);
   EXPECT_EQ(j["height"], 180);
   EXPECT_TRUE(j["crc_ok"].get<bool>());
-  std::string bytes = read_file(png);
+  std::string bytes = read_text_file(png);
   ASSERT_GT(bytes.size(), 8u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
   EXPECT_EQ(static_cast<int64_t>(bytes.size()), j["bytes"].get<int64_t>());
   const std::string dir = "/tmp/tunesim-cli-test-frames-" + GetParam();
   std::filesystem::remove_all(dir);
-  RunResult seq = cli({"--json", "--timeout", "20", "frames", "--fps", "10", "--count", "3", "--dir", dir, "--size", "160x90",
+  ProcessResult seq = cli({"--json", "--timeout", "20", "frames", "--fps", "10", "--count", "3", "--dir", dir, "--size", "160x90",
                        "--format", "rgba"},
                       60);
   ASSERT_EQ(seq.exit_code, 0) << seq.err;
   json sj = parse_json(seq);
   EXPECT_EQ(sj["frames"], 3);
   for (const json& fr : sj["files"]) EXPECT_EQ(std::filesystem::file_size(fr["path"].get<std::string>()), 160u * 90u * 4u);
-  RunResult badsize = cli({"frame", "-o", png, "--size", "4000x100"});
+  ProcessResult badsize = cli({"frame", "-o", png, "--size", "4000x100"});
   EXPECT_EQ(badsize.exit_code, 2);
   EXPECT_NE(badsize.err.find("width = 4000 out of range [16, 1920]"), std::string::npos) << badsize.err;
-  RunResult badcam = cli({"frame", "-o", png, "--camera", "drone"});
+  ProcessResult badcam = cli({"frame", "-o", png, "--camera", "drone"});
   EXPECT_EQ(badcam.exit_code, 2);
   EXPECT_NE(badcam.err.find("camera = 'drone'"), std::string::npos);
 }
@@ -431,13 +435,13 @@ TEST_P(CliTest, FramesEveryTicksAreTheSameBytesOnEveryReplay) {
   auto grab = [&](const std::string& name) {
     const std::string dir = "/tmp/tunesim-cli-test-every-ticks-" + GetParam() + "-" + name;
     std::filesystem::remove_all(dir);
-    RunResult r = cli({"--json", "--timeout", "20", "frames", "--every-ticks", "50", "--count", "4", "--dir", dir,
+    ProcessResult r = cli({"--json", "--timeout", "20", "frames", "--every-ticks", "50", "--count", "4", "--dir", dir,
                        "--size", "160x90"},
                       90);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::vector<std::pair<int64_t, std::string>> frames;
     json j = parse_json(r);
-    for (const json& f : j["files"]) frames.emplace_back(f["tick"].get<int64_t>(), read_file(f["path"].get<std::string>()));
+    for (const json& f : j["files"]) frames.emplace_back(f["tick"].get<int64_t>(), read_text_file(f["path"].get<std::string>()));
     return frames;
   };
   const auto live = grab("live");
@@ -455,7 +459,7 @@ TEST_P(CliTest, FramesEveryTicksAreTheSameBytesOnEveryReplay) {
     EXPECT_EQ(second[i].first, live[i].first);
     EXPECT_TRUE(first[i].second == second[i].second) << "frame " << i << " differs between two replays";
   }
-  RunResult bad = cli({"frames", "--every-ticks", "0", "--count", "2", "--dir", "/tmp/tunesim-cli-test-every-bad"});
+  ProcessResult bad = cli({"frames", "--every-ticks", "0", "--count", "2", "--dir", "/tmp/tunesim-cli-test-every-bad"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("every-ticks = 0 out of range [1, 1000000]"), std::string::npos) << bad.err;
 }
@@ -464,17 +468,16 @@ TEST_P(CliTest, FramesEveryTicksAreTheSameBytesOnEveryReplay) {
 // sent after the reset holds again.
 TEST_P(CliTest, ResetPutsHeldInputsToNeutral) {
   start_server(11);
-  RunResult in = cli({"--json", "input", "--brake", "1", "--throttle", "0.4", "--steer", "0.2", "--handbrake", "1"});
+  ProcessResult in = cli({"--json", "input", "--brake", "1", "--throttle", "0.4", "--steer", "0.2", "--handbrake", "1"});
   ASSERT_EQ(in.exit_code, 0) << in.err;
   json held = state();
   EXPECT_DOUBLE_EQ(held["brake"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(held["handbrake"].get<double>(), 1.0);
-  RunResult r = cli({"--json", "reset"});
+  ProcessResult r = cli({"--json", "reset"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const int64_t reset_tick = parse_json(r)["tick"].get<int64_t>();
-  sleep_s(0.2);
-  json after = state();
-  EXPECT_GT(after["tick"].get<int64_t>(), reset_tick);
+  json after;
+  EXPECT_TRUE(eventually([&] { return (after = state())["tick"].get<int64_t>() > reset_tick; }));
   EXPECT_DOUBLE_EQ(after["brake"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(after["throttle"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(after["steer"].get<double>(), 0.0);
@@ -484,7 +487,7 @@ TEST_P(CliTest, ResetPutsHeldInputsToNeutral) {
 
   // SET_TUNING refuses a body that would sit in the road: grounded length 0.30 -> 0.16 m lowers
   // the default body underside from 0.1348 m to 0.1348 - 0.14 = -0.0052 m.
-  RunResult low = cli({"tune", "set", "suspension.grounded_length_m=0.16"});
+  ProcessResult low = cli({"tune", "set", "suspension.grounded_length_m=0.16"});
   EXPECT_NE(low.exit_code, 0);
   EXPECT_NE(low.err.find("the body would sit in the road at rest"), std::string::npos) << low.err;
   EXPECT_NE(low.err.find("raise suspension.grounded_length_m"), std::string::npos) << low.err;

@@ -15,7 +15,7 @@
 
 #include "msgs/channels.hpp"
 #include "msgs/lcm_schema.hpp"
-#include "process.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/test_key.hpp"
 
 namespace tunesim::test {
@@ -77,7 +77,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   bool up = false;
   for (int i = 0; i < 40 && !up; ++i)
     up = run_process({kBin + "/tunesim", "--key-file", tunesim::testing::test_key_file(), "--lcm-url", url(live_port), "--timeout", "0.5", "status"}, 5).exit_code == 0;
-  ASSERT_TRUE(up) << read_file(server_log);
+  ASSERT_TRUE(up) << read_text_file(server_log);
 
   // Record about 1.5 s of the live session, with one input so INPUT / INPUT_ACK are in it too.
   const std::string log_path = "/tmp/tunesim-cli-test-session.lcmlog";
@@ -96,7 +96,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       std::string perr;
       states = 0;
-      for (const LogEvent& e : parse_lcm_log(read_file(log_path), &perr)) {
+      for (const LogEvent& e : parse_lcm_log(read_text_file(log_path), &perr)) {
         if (e.channel != state_channel) continue;
         ++states;
         std::string type, derr;
@@ -115,7 +115,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   logger.stop();
   EXPECT_EQ(server.stop(), 0);
 
-  std::vector<LogEvent> events = parse_lcm_log(read_file(log_path), &err);
+  std::vector<LogEvent> events = parse_lcm_log(read_text_file(log_path), &err);
   ASSERT_TRUE(err.empty()) << err;
   std::map<std::string, int> per_channel;
   int64_t last_tick = -1;
@@ -146,7 +146,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   // The Java classes of the types jar (what lcm-spy loads) decode every recorded message.
   const std::string jar = std::filesystem::path(kBin).parent_path().string() + "/msgs/tunesim-types.jar";
   if (std::filesystem::exists(jar) && std::filesystem::exists("/usr/bin/java")) {
-    RunResult java = run_process({"/usr/bin/java", "-cp", "/usr/share/java/lcm.jar:" + jar,
+    ProcessResult java = run_process({"/usr/bin/java", "-cp", "/usr/share/java/lcm.jar:" + jar,
                                   kSrc + "/tests/integration/cli/DecodeLcmLog.java", log_path, jar},
                                  120);
     ASSERT_EQ(java.exit_code, 0) << java.err;
@@ -170,7 +170,7 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   ASSERT_TRUE(player.start({"/usr/bin/lcm-logplayer", "--lcm-url=" + url(replay_port), log_path},
                            "/tmp/tunesim-cli-test-lcm-logplayer.log", &err))
       << err;
-  RunResult spy = run_process(
+  ProcessResult spy = run_process(
       {kBin + "/tunesim", "--lcm-url", url(replay_port), "--json", "spy", "--once", "--duration", "1.2"}, 10);
   player.stop();
   ASSERT_EQ(spy.exit_code, 0) << spy.err;
@@ -190,7 +190,7 @@ TEST(LcmTools, TypesJarHasEveryMessageForLcmSpy) {
   if (!std::filesystem::exists(jar)) GTEST_SKIP() << jar << " not built (no JDK)";
   if (!std::filesystem::exists("/usr/bin/jar") && !std::filesystem::exists("/usr/bin/unzip"))
     GTEST_SKIP() << "no jar / unzip to list the jar";
-  RunResult r = std::filesystem::exists("/usr/bin/jar") ? run_process({"/usr/bin/jar", "tf", jar}, 30)
+  ProcessResult r = std::filesystem::exists("/usr/bin/jar") ? run_process({"/usr/bin/jar", "tf", jar}, 30)
                                                         : run_process({"/usr/bin/unzip", "-l", jar}, 30);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const auto& [name, st] : msgs::tunesim_schema().structs()) {
@@ -204,18 +204,18 @@ TEST(LcmTools, TypesJarHasEveryMessageForLcmSpy) {
 // jchart2d it prints ~26 lines of them, and a channel's detail view throws NoClassDefFoundError).
 TEST(LcmTools, LcmSpyCommandStartsTheStockSpyWithEveryTypeAndJchart2d) {
   const std::string jar = std::filesystem::path(kBin).parent_path().string() + "/msgs/tunesim-types.jar";
-  RunResult printed = run_process({kBin + "/tunesim", "--lcm-url", url(7852), "lcm-spy", "--print-command"}, 10);
+  ProcessResult printed = run_process({kBin + "/tunesim", "--lcm-url", url(7852), "lcm-spy", "--print-command"}, 10);
   ASSERT_EQ(printed.exit_code, 0) << printed.err;
   EXPECT_NE(printed.out.find("/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:" + jar), std::string::npos)
       << printed.out;
   EXPECT_NE(printed.out.find("lcm.spy.Spy --lcm-url=" + url(7852)), std::string::npos) << printed.out;
 
-  RunResult missing = run_process({kBin + "/tunesim", "lcm-spy", "--types-jar", "/nonexistent/types.jar"}, 10);
+  ProcessResult missing = run_process({kBin + "/tunesim", "lcm-spy", "--types-jar", "/nonexistent/types.jar"}, 10);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("jar '/nonexistent/types.jar' not found: --types-jar"), std::string::npos) << missing.err;
 
   ASSERT_TRUE(std::filesystem::exists("/usr/bin/xvfb-run")) << "scripts/deps.sh installs xvfb";
-  RunResult spy = run_process({"/usr/bin/xvfb-run", "-a", "/usr/bin/timeout", "6", kBin + "/tunesim", "--lcm-url",
+  ProcessResult spy = run_process({"/usr/bin/xvfb-run", "-a", "/usr/bin/timeout", "6", kBin + "/tunesim", "--lcm-url",
                                url(7852), "lcm-spy"},
                               60);
   const std::string all = spy.out + spy.err;

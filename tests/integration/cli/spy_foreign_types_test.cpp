@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <station/weather_t.hpp>
 
-#include "process.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim::test {
 namespace {
@@ -51,7 +51,7 @@ class Publisher {
   std::thread thread_;
 };
 
-RunResult spy(const std::vector<std::string>& extra) {
+ProcessResult spy(const std::vector<std::string>& extra) {
   std::vector<std::string> argv = {kBin + "/tunesim", "--lcm-url", kUrl, "--json", "spy", "--once", "--duration", "1.0",
                                    "--pattern", "STATION/.*", "--channel", "STATION/WEATHER"};
   argv.insert(argv.end(), extra.begin(), extra.end());
@@ -61,7 +61,7 @@ RunResult spy(const std::vector<std::string>& extra) {
 TEST(SpyForeignTypes, DecodesATypeFromItsLcmFile) {
   Publisher pub;
   ASSERT_TRUE(pub.good());
-  RunResult r = spy({"--lcm-types", kLcm});
+  ProcessResult r = spy({"--lcm-types", kLcm});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const nlohmann::json* ch = nullptr;
@@ -83,7 +83,7 @@ TEST(SpyForeignTypes, DecodesATypeFromItsLcmFile) {
 TEST(SpyForeignTypes, WithoutTheFileTheTypeIsUnknown) {
   Publisher pub;
   ASSERT_TRUE(pub.good());
-  RunResult r = spy({});
+  ProcessResult r = spy({});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["channels"].size(), 1u) << r.out;
@@ -92,7 +92,7 @@ TEST(SpyForeignTypes, WithoutTheFileTheTypeIsUnknown) {
 }
 
 TEST(SpyForeignTypes, ABadLcmFileIsAUsageErrorNamingIt) {
-  RunResult missing = spy({"--lcm-types", "/nonexistent/x.lcm"});
+  ProcessResult missing = spy({"--lcm-types", "/nonexistent/x.lcm"});
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("/nonexistent/x.lcm"), std::string::npos) << missing.err;
 }

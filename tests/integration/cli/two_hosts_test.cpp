@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "process.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/test_key.hpp"
 
 namespace tunesim::test {
@@ -75,7 +75,7 @@ class TwoHostsTest : public ::testing::TestWithParam<std::string> {
     std::string err;
     ASSERT_TRUE(server_.start(argv, log_, &err)) << err;
   }
-  RunResult cli_on_client_host(const std::vector<std::string>& args, const std::string& key, double timeout_s = 30) {
+  ProcessResult cli_on_client_host(const std::vector<std::string>& args, const std::string& key, double timeout_s = 30) {
     std::vector<std::string> argv{"/usr/sbin/ip", "netns", "exec", client_ns_, kBin + "/tunesim"};
     for (const auto& a : transport_args(kClientAddress)) argv.push_back(a);
     argv.push_back("--key-file");
@@ -92,33 +92,33 @@ class TwoHostsTest : public ::testing::TestWithParam<std::string> {
 
 TEST_P(TwoHostsTest, ClientOnAnotherHostControlsTheDaemonWithACopyOfTheKey) {
   start_server();
-  RunResult status;
+  ProcessResult status;
   for (int i = 0; i < 20; ++i) {  // the daemon's start and (DDS) discovery
     status = cli_on_client_host({"--json", "--timeout", "1", "status"}, key_copy_);
     if (status.exit_code == 0) break;
   }
-  ASSERT_EQ(status.exit_code, 0) << status.err << "\nserver log:\n" << read_file(log_);
+  ASSERT_EQ(status.exit_code, 0) << status.err << "\nserver log:\n" << read_text_file(log_);
   EXPECT_EQ(json::parse(status.out)["result"]["auth_mode"], "hmac-sha256");
 
-  RunResult input = cli_on_client_host({"--json", "input", "--throttle", "0.3"}, key_copy_);
+  ProcessResult input = cli_on_client_host({"--json", "input", "--throttle", "0.3"}, key_copy_);
   ASSERT_EQ(input.exit_code, 0) << input.err;
   EXPECT_TRUE(json::parse(input.out)["ok"].get<bool>()) << input.out;
 
-  RunResult step = cli_on_client_host({"--json", "step", "25"}, key_copy_);
+  ProcessResult step = cli_on_client_host({"--json", "step", "25"}, key_copy_);
   ASSERT_EQ(step.exit_code, 0) << step.err;
   const json s = json::parse(step.out)["result"];
   EXPECT_EQ(s["to_tick"].get<int64_t>() - s["from_tick"].get<int64_t>(), 25) << step.out;
 
   const std::string png = "/tmp/tunesim-two-hosts-" + GetParam() + ".png";
-  RunResult frame = cli_on_client_host({"--json", "--timeout", "20", "frame", "-o", png, "--size", "160x90"}, key_copy_, 60);
+  ProcessResult frame = cli_on_client_host({"--json", "--timeout", "20", "frame", "-o", png, "--size", "160x90"}, key_copy_, 60);
   ASSERT_EQ(frame.exit_code, 0) << frame.err;
-  EXPECT_EQ(read_file(png).substr(1, 3), "PNG");
+  EXPECT_EQ(read_text_file(png).substr(1, 3), "PNG");
   std::filesystem::remove(png);
 
   // Another installation's key: nothing it sends is accepted, so its request is never answered.
-  RunResult forged = cli_on_client_host({"--timeout", "1", "play"}, other_key_);
+  ProcessResult forged = cli_on_client_host({"--timeout", "1", "play"}, other_key_);
   EXPECT_EQ(forged.exit_code, 3) << "timeout expected; got: " << forged.err;
-  RunResult after = cli_on_client_host({"--json", "status"}, key_copy_);
+  ProcessResult after = cli_on_client_host({"--json", "status"}, key_copy_);
   ASSERT_EQ(after.exit_code, 0) << after.err;
   const json a = json::parse(after.out)["result"];
   EXPECT_EQ(a["paused"].get<int>(), 1) << "still paused by the step: the forged play changed nothing";

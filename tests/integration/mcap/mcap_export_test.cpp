@@ -85,8 +85,8 @@ Read read_cpp(const std::string& path) {
 TEST(McapExport, StateAtTheChosenRateEqualsTheReplayStateAtThoseTicks) {
   const std::string out = temp_path("export_50hz.mcap");
   ::unlink(out.c_str());
-  const auto [code, text] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
-                                        " -o " + out + " --state-rate 50 --json");
+  const auto [code, text] = run_command(split_words(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
+                                        " -o " + out + " --state-rate 50 --json"));
   ASSERT_EQ(code, 0) << text;
   const json summary = json::parse(text);
   // 50 Hz at dt = 1 ms: every 1 / (0.001 * 50) = 20 ticks; ticks 0, 20, ..., 6000 = 6000 / 20 + 1.
@@ -142,8 +142,8 @@ TEST(McapExport, StateAtTheChosenRateEqualsTheReplayStateAtThoseTicks) {
 TEST(McapExport, InputsEventsAndTuningAreThoseOfTheRecording) {
   const std::string out = temp_path("export_channels.mcap");
   ::unlink(out.c_str());
-  const auto [code, text] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
-                                        " -o " + out + " --state-rate 10 2>&1");
+  const auto [code, text] = run_command(split_words(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
+                                        " -o " + out + " --state-rate 10"), true);
   ASSERT_EQ(code, 0) << text;
   const Read r = read_cpp(out);
   const History& h = recording().history;
@@ -207,8 +207,8 @@ TEST(McapExport, InputsEventsAndTuningAreThoseOfTheRecording) {
 TEST(McapExport, PythonMcapReaderSeesSchemasCountsAndValidJson) {
   const std::string out = temp_path("export_py.mcap");
   ::unlink(out.c_str());
-  const auto [code, text] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
-                                        " -o " + out + " --state-rate 100 --json");
+  const auto [code, text] = run_command(split_words(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
+                                        " -o " + out + " --state-rate 100 --json"));
   ASSERT_EQ(code, 0) << text;
   const json summary = json::parse(text);
   const json py = read_with_python(out);
@@ -239,8 +239,8 @@ TEST(McapExport, PythonMcapReaderSeesSchemasCountsAndValidJson) {
 TEST(McapExport, FramesAreFoxgloveCompressedImagesAtTheFrameRate) {
   const std::string out = temp_path("export_frames.mcap");
   ::unlink(out.c_str());
-  const auto [code, text] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
-                                        " -o " + out + " --state-rate 10 --frames --size 160x90 --frame-rate 2 --json");
+  const auto [code, text] = run_command(split_words(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay export " + recording_file() +
+                                        " -o " + out + " --state-rate 10 --frames --size 160x90 --frame-rate 2 --json"));
   ASSERT_EQ(code, 0) << text;
   const json py = read_with_python(out);
   const json& c = py["channels"]["TUNESIM/sim/FRAME"];
@@ -276,18 +276,18 @@ TEST(McapExport, BadInputNamesTheValueAndTheRange) {
       {recording_file() + " -o " + out + " --frames --camera fisheye", "camera = 'fisheye' is not one of chase, orbit, top"},
   };
   for (const Case& c : cases) {
-    const auto [code, text] = run_command(bin + c.args + " 2>&1");
+    const auto [code, text] = run_command(split_words(bin + c.args), true);
     EXPECT_EQ(code, 2) << c.args << ": " << text;
     EXPECT_NE(text.find(c.expected), std::string::npos) << c.args << ": " << text;
     EXPECT_NE(::access(out.c_str(), F_OK), 0) << "nothing written for " << c.args;
   }
   // An existing output is never replaced without --overwrite.
   write_bytes(out, {'k', 'e', 'e', 'p'});
-  const auto [code, text] = run_command(bin + recording_file() + " -o " + out + " 2>&1");
+  const auto [code, text] = run_command(split_words(bin + recording_file() + " -o " + out), true);
   EXPECT_EQ(code, 2) << text;
   EXPECT_NE(text.find("already exists (pass --overwrite"), std::string::npos) << text;
   EXPECT_EQ(read_text(out), "keep");
-  const auto [code2, text2] = run_command(bin + recording_file() + " -o " + out + " --overwrite 2>&1");
+  const auto [code2, text2] = run_command(split_words(bin + recording_file() + " -o " + out + " --overwrite"), true);
   EXPECT_EQ(code2, 0) << text2;
   EXPECT_EQ(read_text(out).substr(0, 8), "\x89MCAP0\r\n");
   ::unlink(out.c_str());

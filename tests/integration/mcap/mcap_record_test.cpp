@@ -20,7 +20,7 @@ using json = nlohmann::json;
 using testing::Endpoint;
 
 std::string cli(const Endpoint& ep) {
-  return std::string(TUNESIM_BIN_DIR) + "/tunesim --lcm-url '" + ep.options().lcm_url + "' --key-file " +
+  return std::string(TUNESIM_BIN_DIR) + "/tunesim --lcm-url " + ep.options().lcm_url + " --key-file " +
          testing::test_key_file() + " ";
 }
 
@@ -36,9 +36,9 @@ TEST(McapRecord, LiveDaemonGivesStateAtItsRateWithSimTimeStamps) {
   const std::string out = temp_path("record_live.mcap");
   ::unlink(out.c_str());
   std::pair<int, std::string> rec;
-  std::thread recorder([&] { rec = run_command(cli(ep) + "record -o " + out + " --duration 2 --json"); });
+  std::thread recorder([&] { rec = run_command(split_words(cli(ep) + "record -o " + out + " --duration 2 --json")); });
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
-  const auto [in_code, in_text] = run_command(cli(ep) + "input --throttle 0.4 --steer 0.1 2>&1");
+  const auto [in_code, in_text] = run_command(split_words(cli(ep) + "input --throttle 0.4 --steer 0.1"), true);
   recorder.join();
   EXPECT_EQ(in_code, 0) << in_text;
   ASSERT_EQ(rec.first, 0) << rec.second;
@@ -92,13 +92,13 @@ TEST(McapRecord, BadOptionsNameTheValueAndTheRange) {
       {"record -o /nonexistent/dir/x.mcap --duration 1", "output = '/nonexistent/dir/x.mcap': cannot create"},
   };
   for (const Case& c : cases) {
-    const auto [code, text] = run_command(cli(ep) + c.args + " 2>&1");
+    const auto [code, text] = run_command(split_words(cli(ep) + c.args), true);
     EXPECT_EQ(code, 2) << c.args << ": " << text;
     EXPECT_NE(text.find(c.expected), std::string::npos) << c.args << ": " << text;
     EXPECT_NE(::access(out.c_str(), F_OK), 0);
   }
   // No daemon: the file is still a valid (empty) MCAP, and the exit status says timeout.
-  const auto [code, text] = run_command(cli(ep) + "record -o " + out + " --duration 0.5 2>&1");
+  const auto [code, text] = run_command(split_words(cli(ep) + "record -o " + out + " --duration 0.5"), true);
   EXPECT_EQ(code, 3) << text;
   EXPECT_NE(text.find("no STATE on TUNESIM/sim/STATE"), std::string::npos) << text;
   const json py = read_with_python(out);

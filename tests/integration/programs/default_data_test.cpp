@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "process.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim::test {
 namespace {
@@ -30,14 +30,17 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
-// Runs argv with dir as the working directory (through sh: the process helper has no cwd).
-RunResult run_in(const fs::path& dir, const std::string& command, double timeout_s = 120) {
-  return run_process({"/bin/sh", "-c", "cd '" + dir.string() + "' && exec " + command}, timeout_s);
+// Runs argv (no shell) with dir as the working directory.
+ProcessResult run_in(const fs::path& dir, const std::vector<std::string>& argv, double timeout_s = 120) {
+  RunOptions o;
+  o.cwd = dir.string();
+  o.timeout = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::duration<double>(timeout_s));
+  return run_process(argv, o);
 }
 
 TEST(DefaultData, DemoDrivesALapFromAnotherDirectory) {
   TempDir tmp;
-  RunResult r = run_in(tmp.path, kBin + "/tunesim-demo --json");
+  ProcessResult r = run_in(tmp.path, {kBin + "/tunesim-demo", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("cannot open"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -46,7 +49,7 @@ TEST(DefaultData, DemoDrivesALapFromAnotherDirectory) {
 
 TEST(DefaultData, EvalFindsItsManoeuvresFromAnotherDirectory) {
   TempDir tmp;
-  RunResult r = run_in(tmp.path, kBin + "/tunesim-eval settle --json");
+  ProcessResult r = run_in(tmp.path, {kBin + "/tunesim-eval", "settle", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NO_THROW((void)nlohmann::json::parse(r.out)) << r.out.substr(0, 400);
 }
@@ -54,7 +57,7 @@ TEST(DefaultData, EvalFindsItsManoeuvresFromAnotherDirectory) {
 #ifdef TUNESIM_TEST_HAVE_BENCH
 TEST(DefaultData, BenchRunsFromAnotherDirectory) {
   TempDir tmp;
-  RunResult r = run_in(tmp.path, kBin + "/tunesim-bench --ticks 1000 --repeats 1 --json");
+  ProcessResult r = run_in(tmp.path, {kBin + "/tunesim-bench", "--ticks", "1000", "--repeats", "1", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("cannot open"), std::string::npos) << r.err;
 }
@@ -69,15 +72,15 @@ TEST(DefaultData, DataNextToTheExecutableComesFirst) {
   fs::copy_file(kBin + "/tunesim-demo", tmp.path / "app" / "tunesim-demo");
   fs::copy_file(kSrc + "/data/tracks/gym.toml", tmp.path / "app" / "data" / "tracks" / "gym.toml");
   fs::copy_file(kSrc + "/data/tunings/default.toml", tmp.path / "app" / "data" / "tunings" / "default.toml");
-  RunResult help = run_in(tmp.path, "./app/tunesim-demo --help", 30);
+  ProcessResult help = run_in(tmp.path, {"./app/tunesim-demo", "--help"}, 30);
   ASSERT_EQ(help.exit_code, 0) << help.err;
   const std::string own = (tmp.path / "app" / "data" / "tracks" / "gym.toml").string();
   EXPECT_NE(help.out.find(own), std::string::npos) << help.out;
-  RunResult r = run_in(tmp.path, "./app/tunesim-demo --json");
+  ProcessResult r = run_in(tmp.path, {"./app/tunesim-demo", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Without its data/ the copy falls back to the source tree's.
   fs::remove_all(tmp.path / "app" / "data");
-  RunResult fallback = run_in(tmp.path, "./app/tunesim-demo --help", 30);
+  ProcessResult fallback = run_in(tmp.path, {"./app/tunesim-demo", "--help"}, 30);
   EXPECT_NE(fallback.out.find(kSrc + "/data/tracks/gym.toml"), std::string::npos) << fallback.out;
 }
 

@@ -1,6 +1,4 @@
 # Runs the offline programs as child processes from other directories; links nothing of them.
-target_sources(${test_target} PRIVATE ${dir}/../cli/process.cpp)
-target_include_directories(${test_target} PRIVATE ${dir}/../cli)
 target_link_libraries(${test_target} PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(${test_target} tunesim-demo tunesim-eval)
 if(TARGET tunesim-bench)

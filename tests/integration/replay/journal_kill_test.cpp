@@ -13,6 +13,7 @@
 
 #include "../server/server_fixture.hpp"
 #include "files_support.hpp"
+#include "tests/support/child_process.hpp"
 #include "sim_server/replay/replay_file.hpp"
 #include "sim_server/replay/world_processors.hpp"
 
@@ -21,15 +22,10 @@ namespace {
 
 using json = nlohmann::json;
 
-std::pair<int, std::string> run(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, out};
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+// Runs argv (no shell); the exit status and stdout.
+std::pair<int, std::string> run(const std::vector<std::string>& argv) {
+  const test::ProcessResult r = test::run_process(argv);
+  return {r.exit_code, r.out};
 }
 
 struct Acked {
@@ -83,7 +79,7 @@ TEST_P(JournalKillTest, AcknowledgedInputsSurviveKillMinus9AndRestartsKeepOldJou
       ++present;
     }
     EXPECT_EQ(present, acked.size());
-    auto [code, out] = run(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + journal + " --json");
+    auto [code, out] = run({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", journal, "--json"});
     EXPECT_EQ(code, 0) << out;
     EXPECT_TRUE(json::parse(out)["ok"].get<bool>()) << out;
     kept.push_back(read_bytes(journal));
@@ -92,7 +88,7 @@ TEST_P(JournalKillTest, AcknowledgedInputsSurviveKillMinus9AndRestartsKeepOldJou
   }
   // Every journal of every round still verifies.
   for (size_t i = 1; i < kept.size(); ++i) {
-    auto [code, out] = run(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + journal + "." + std::to_string(i) + " --json");
+    auto [code, out] = run({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", journal + "." + std::to_string(i), "--json"});
     EXPECT_EQ(code, 0) << out;
   }
 }

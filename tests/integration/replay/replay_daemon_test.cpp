@@ -9,6 +9,7 @@
 
 #include "../server/server_fixture.hpp"
 #include "files_support.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim::testing {
 namespace {
@@ -16,15 +17,10 @@ namespace {
 using R = tunesim::request_t;
 using json = nlohmann::json;
 
-std::pair<int, std::string> run_command(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, out};
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+// Runs argv (no shell); the exit status and stdout.
+std::pair<int, std::string> run_command(const std::vector<std::string>& argv) {
+  const test::ProcessResult r = test::run_process(argv);
+  return {r.exit_code, r.out};
 }
 
 class ReplayDaemonTest : public ServerTest {};
@@ -55,13 +51,13 @@ TEST_P(ReplayDaemonTest, FileFromOneServerVerifiesOfflineAndReplaysInAnother) {
 
   // Offline, in another process.
   const std::string tool = std::string(TUNESIM_BIN_DIR) + "/tunesim-replay";
-  auto [code, out] = run_command(tool + " verify " + path + " --json");
+  auto [code, out] = run_command({tool, "verify", path, "--json"});
   ASSERT_EQ(code, 0) << out;
   const json v = json::parse(out);
   EXPECT_TRUE(v["ok"].get<bool>());
   EXPECT_EQ(v["to_tick"].get<uint64_t>(), 3000u);
   EXPECT_EQ(v["snapshots_compared"].get<uint64_t>(), 31u);
-  auto [bad_code, bad_out] = run_command(tool + " verify " + path + " --json --inject-desync 1234:wheels.fl.spin_rad_per_s");
+  auto [bad_code, bad_out] = run_command({tool, "verify", path, "--json", "--inject-desync", "1234:wheels.fl.spin_rad_per_s"});
   EXPECT_EQ(bad_code, 1) << bad_out;
   const json d = json::parse(bad_out);
   EXPECT_EQ(d["desync"]["first_diverging_tick"].get<uint64_t>(), 1234u);
@@ -115,7 +111,7 @@ class JournalDaemonTest : public ServerTest {};
 
 TEST_P(JournalDaemonTest, KillMinus9LeavesAVerifiableJournal) {
   const std::string server = std::string(TUNESIM_BIN_DIR) + "/tunesim-server";
-  auto [help_code, help] = run_command(server + " --help");
+  auto [help_code, help] = run_command({server, "--help"});
   if (help.find("--journal") == std::string::npos) GTEST_SKIP() << "tunesim-server has no --journal option";
   const std::string journal = "/tmp/tunesim-replay-daemon-journal-" + std::to_string(::getpid()) + ".tsj";
   std::remove(journal.c_str());
@@ -128,7 +124,7 @@ TEST_P(JournalDaemonTest, KillMinus9LeavesAVerifiableJournal) {
   ASSERT_TRUE(c().wait_ack(in.seq));
   ASSERT_TRUE(c().wait_for<tunesim::state_t>(c().states_, [](const auto& s) { return s.tick >= 2500; }, 10000ms));
   ASSERT_EQ(server_->signal_and_wait(SIGKILL, 3000ms), 128 + SIGKILL);
-  auto [code, out] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + journal + " --json");
+  auto [code, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", journal, "--json"});
   ASSERT_EQ(code, 0) << out;
   const json v = json::parse(out);
   EXPECT_TRUE(v["journal"].get<bool>());

@@ -13,21 +13,28 @@
 #include <sstream>
 
 #include "server_fixture.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim::testing {
 namespace {
 
 using R = tunesim::request_t;
 
-std::pair<int, std::string> run_command(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, out};
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+using Argv = std::vector<std::string>;
+using Env = std::vector<std::pair<std::string, std::string>>;
+
+// Runs argv (no shell) with env added; the exit status and stdout + stderr.
+std::pair<int, std::string> run_command(const Argv& argv, const Env& env = {}) {
+  test::RunOptions o;
+  o.merge_stderr = true;
+  o.env = env;
+  const test::ProcessResult r = test::run_process(argv, o);
+  return {r.exit_code, r.out + r.error};
+}
+
+Argv operator+(Argv a, const Argv& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
 }
 
 std::string read_text(const std::string& path) {
@@ -238,12 +245,12 @@ TEST_P(InsecureTest, InsecureAcceptsUntaggedSaysSoAndCannotBeSeqPoisoned) {
   EXPECT_NE(read_text(log).find("--insecure"), std::string::npos) << "no start-up warning in " << log;
 
   if (GetParam() == "lcm") {
-    const std::string cli = std::string(TUNESIM_BIN_DIR) + "/tunesim --lcm-url '" + ep_.options().lcm_url + "' ";
-    auto [code, out] = run_command(cli + "--insecure --json status");
+    const Argv cli = {std::string(TUNESIM_BIN_DIR) + "/tunesim", "--lcm-url", ep_.options().lcm_url};
+    auto [code, out] = run_command(cli + Argv{"--insecure", "--json", "status"});
     EXPECT_EQ(code, 0) << out;
     EXPECT_NE(out.find("\"auth_mode\": \"insecure\""), std::string::npos) << out;
     // A client that expects a tag refuses the insecure server's replies, saying why.
-    auto [code2, out2] = run_command(cli + "--key-file " + test_key_file() + " --timeout 1 status");
+    auto [code2, out2] = run_command(cli + Argv{"--key-file", test_key_file(), "--timeout", "1", "status"});
     EXPECT_NE(code2, 0) << out2;
     EXPECT_NE(out2.find("has no valid authentication tag"), std::string::npos) << out2;
   }
@@ -288,14 +295,14 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
         std::this_thread::sleep_for(10ms);
       }
     });
-    const std::string cli = std::string(TUNESIM_BIN_DIR) + "/tunesim --lcm-url '" + o.lcm_url + "' --key-file " +
-                            test_key_file() + " --timeout 1 ";
-    for (const char* cmd : {"status", "pause", "watch --once"}) {
+    const Argv cli = {std::string(TUNESIM_BIN_DIR) + "/tunesim", "--lcm-url", o.lcm_url, "--key-file", test_key_file(),
+                      "--timeout", "1"};
+    for (const Argv& cmd : {Argv{"status"}, Argv{"pause"}, Argv{"watch", "--once"}}) {
       auto [code, out] = run_command(cli + cmd);
-      EXPECT_NE(code, 0) << cmd << (wrong_key ? " (other key)" : " (untagged)") << ":\n" << out;
+      EXPECT_NE(code, 0) << cmd[0] << (wrong_key ? " (other key)" : " (untagged)") << ":\n" << out;
       EXPECT_NE(out.find("has no valid authentication tag: is the server using another key file? (--key-file)"),
                 std::string::npos)
-          << cmd << ":\n" << out;
+          << cmd[0] << ":\n" << out;
       EXPECT_EQ(out.find("forged"), std::string::npos) << out;
     }
     EXPECT_GT(answered.load(), 0) << "the forged responder never saw a request";
@@ -312,26 +319,24 @@ TEST(ZeroConfig, DaemonCreatesTheKeyAndTheCliFindsIt) {
   char tmpl[] = "/tmp/tunesim-auth-home-XXXXXX";
   ASSERT_NE(mkdtemp(tmpl), nullptr);
   const std::string home = tmpl;
-  const std::string env = "env HOME=" + home + " XDG_CONFIG_HOME=" + home + "/config ";
+  const Env env = {{"HOME", home}, {"XDG_CONFIG_HOME", home + "/config"}};
   const std::string url = transport::lcm_url_for_port(7954);
   const std::string bin = std::string(TUNESIM_BIN_DIR);
   const std::string log = home + "/server.log";
-  // The daemon in the background of a shell; its pid comes back on stdout.
-  auto [rc, pid_text] = run_command(env + bin + "/tunesim-server --render false --paused --lcm-url '" + url +
-                                    "' > " + log + " 2>&1 & echo $!");
-  ASSERT_EQ(rc, 0);
-  const pid_t pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
-  ASSERT_GT(pid, 0);
+  test::ChildProcess daemon;
+  test::SpawnOptions spawn{log, log};
+  spawn.env = env;
+  std::string err;
+  ASSERT_TRUE(daemon.start({bin + "/tunesim-server", "--render", "false", "--paused", "--lcm-url", url}, spawn, &err)) << err;
   int code = -1;
   std::string out;
-  for (int i = 0; i < 20 && code != 0; ++i) std::tie(code, out) = run_command(env + bin + "/tunesim --lcm-url '" + url +
-                                                                              "' --timeout 0.5 --json status");
+  for (int i = 0; i < 20 && code != 0; ++i)
+    std::tie(code, out) = run_command({bin + "/tunesim", "--lcm-url", url, "--timeout", "0.5", "--json", "status"}, env);
   EXPECT_EQ(code, 0) << out << "\nserver log:\n" << read_text(log);
   EXPECT_NE(out.find("\"auth_mode\": \"hmac-sha256\""), std::string::npos) << out;
-  auto [pause_code, pause_out] = run_command(env + bin + "/tunesim --lcm-url '" + url + "' pause");
+  auto [pause_code, pause_out] = run_command({bin + "/tunesim", "--lcm-url", url, "pause"}, env);
   EXPECT_EQ(pause_code, 0) << pause_out;
-  ::kill(pid, SIGTERM);
-  for (int i = 0; i < 100 && ::kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(20ms);
+  daemon.stop(2s);
 
   const std::string key = home + "/config/tunesim/key";
   struct stat st {};
@@ -343,15 +348,15 @@ TEST(ZeroConfig, DaemonCreatesTheKeyAndTheCliFindsIt) {
 
   ::chmod(key.c_str(), 0644);
   auto [bad_code, bad_out] =
-      run_command(bin + "/tunesim-server --render false --key-file " + key + " --lcm-url '" + url + "'");
+      run_command({bin + "/tunesim-server", "--render", "false", "--key-file", key, "--lcm-url", url});
   EXPECT_EQ(bad_code, 1) << bad_out;
   EXPECT_NE(bad_out.find("group or other may read or write it"), std::string::npos) << bad_out;
   EXPECT_NE(bad_out.find("chmod 600"), std::string::npos) << bad_out;
   auto [dir_code, dir_out] =
-      run_command(bin + "/tunesim-server --render false --key-file " + home + " --lcm-url '" + url + "'");
+      run_command({bin + "/tunesim-server", "--render", "false", "--key-file", home, "--lcm-url", url});
   EXPECT_EQ(dir_code, 1) << dir_out;
   EXPECT_NE(dir_out.find("not a regular file"), std::string::npos) << dir_out;
-  auto [none_code, none_out] = run_command(bin + "/tunesim --key-file " + home + "/nothing --lcm-url '" + url + "' status");
+  auto [none_code, none_out] = run_command({bin + "/tunesim", "--key-file", home + "/nothing", "--lcm-url", url, "status"});
   EXPECT_NE(none_code, 0);
   EXPECT_NE(none_out.find("no key file at"), std::string::npos) << none_out;
   std::filesystem::remove_all(home);

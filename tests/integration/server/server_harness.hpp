@@ -32,6 +32,7 @@
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/test_key.hpp"
 
 namespace tunesim::testing {
@@ -80,48 +81,23 @@ class ServerProcess {
       args.push_back("--render");
       args.push_back("false");
     }
-    pid_ = fork();
-    if (pid_ == 0) {
-      FILE* log = std::fopen(log_path.c_str(), "w");
-      if (log) dup2(fileno(log), STDERR_FILENO);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
+    test::SpawnOptions spawn;
+    spawn.stderr_path = log_path;
+    std::string error;
+    if (!child_.start(args, spawn, &error)) std::fprintf(stderr, "ServerProcess: %s\n", error.c_str());
   }
   ~ServerProcess() {
-    if (pid_ > 0 && !exited_) {
-      kill(pid_, SIGKILL);
-      int st;
-      waitpid(pid_, &st, 0);
-    }
+    if (child_.running()) child_.signal_and_wait(SIGKILL, 10s);
   }
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return child_.pid(); }
   // Sends sig, waits up to timeout; returns the exit status or -1 if still running.
   int signal_and_wait(int sig, std::chrono::milliseconds timeout, std::chrono::milliseconds* took = nullptr) {
-    const auto t0 = Clock::now();
-    kill(pid_, sig);
-    while (Clock::now() - t0 < timeout) {
-      int st = 0;
-      if (waitpid(pid_, &st, WNOHANG) == pid_) {
-        exited_ = true;
-        if (took) *took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0);
-        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-      }
-      std::this_thread::sleep_for(5ms);
-    }
-    return -1;
+    return child_.signal_and_wait(sig, timeout, took);
   }
-  bool running() {
-    int st;
-    return waitpid(pid_, &st, WNOHANG) == 0;
-  }
+  bool running() { return child_.running(); }
 
  private:
-  pid_t pid_ = -1;
-  bool exited_ = false;
+  test::ChildProcess child_;
 };
 
 // A client as a user's would be: real bus, collects what the server publishes.

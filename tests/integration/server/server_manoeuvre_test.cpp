@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "server_fixture.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim::testing {
 namespace {
@@ -36,16 +37,11 @@ class ManoeuvreRequestTest : public ServerTest {
 };
 
 nlohmann::json offline_metrics(const std::string& manoeuvre) {
-  const std::string cmd = std::string(TUNESIM_BIN_DIR) + "/tunesim-eval " + manoeuvre + " --json --tuning " +
-                          TUNESIM_SOURCE_DIR + "/data/tunings/default.toml";
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-    EXPECT_EQ(pclose(p), 0) << cmd;
-  }
-  return nlohmann::json::parse(out, nullptr, false);
+  const test::ProcessResult r =
+      test::run_process({std::string(TUNESIM_BIN_DIR) + "/tunesim-eval", manoeuvre, "--json", "--tuning",
+                         std::string(TUNESIM_SOURCE_DIR) + "/data/tunings/default.toml"});
+  EXPECT_EQ(r.exit_code, 0) << "tunesim-eval " << manoeuvre << ": " << r.err << r.error;
+  return nlohmann::json::parse(r.out, nullptr, false);
 }
 
 TEST_P(ManoeuvreRequestTest, RepliesWithTheOfflineMetricsWhileTheLiveTickGoesOn) {

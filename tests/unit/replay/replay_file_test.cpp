@@ -51,7 +51,7 @@ TEST(ReplayFile, SaveLoadSaveGivesIdenticalBytes) {
 
 TEST(ReplayFile, VerifiesInASeparateProcessWithTheTool) {
   const std::string tool = std::string(TUNESIM_BIN_DIR) + "/tunesim-replay";
-  auto [status, out] = run_command(tool + " verify " + short_file() + " --json");
+  auto [status, out] = run_command({tool, "verify", short_file(), "--json"});
   ASSERT_EQ(status, 0) << out;
   const json j = json::parse(out);
   EXPECT_TRUE(j["ok"].get<bool>());
@@ -59,7 +59,7 @@ TEST(ReplayFile, VerifiesInASeparateProcessWithTheTool) {
   EXPECT_EQ(j["snapshots_compared"].get<uint64_t>(), 61u);
   EXPECT_TRUE(j["same_build"].get<bool>());
 
-  auto [s2, out2] = run_command(tool + " verify " + short_file() + " --json --inject-desync 4321:chassis.position_m.y");
+  auto [s2, out2] = run_command({tool, "verify", short_file(), "--json", "--inject-desync", "4321:chassis.position_m.y"});
   EXPECT_EQ(s2, 1) << out2;
   const json d = json::parse(out2);
   EXPECT_FALSE(d["ok"].get<bool>());
@@ -67,21 +67,21 @@ TEST(ReplayFile, VerifiesInASeparateProcessWithTheTool) {
   EXPECT_EQ(d["desync"]["fields"][0]["component"], "chassis");
   EXPECT_EQ(d["desync"]["fields"][0]["field"], "position_m.y");
 
-  auto [s3, out3] = run_command(tool + " verify " + short_file() + " --inject-desync 5:nope.x 2>&1");
+  auto [s3, out3] = run_command({tool, "verify", short_file(), "--inject-desync", "5:nope.x"}, true);
   EXPECT_EQ(s3, 2);
   EXPECT_NE(out3.find("'nope' is not a component"), std::string::npos) << out3;
   // A fault after a tick that is not re-simulated would pass silently: it is an error.
-  auto [s6, out6] = run_command(tool + " verify " + short_file() + " --json --inject-desync 300000:chassis.position_m.y");
+  auto [s6, out6] = run_command({tool, "verify", short_file(), "--json", "--inject-desync", "300000:chassis.position_m.y"});
   EXPECT_EQ(s6, 2) << out6;
   EXPECT_NE(json::parse(out6)["error"].get<std::string>().find("inject-desync tick = 300000 is outside the verified ticks: must be in [1, 6000]"),
             std::string::npos) << out6;
-  auto [s7, out7] = run_command(tool + " verify " + short_file() + " --from 3000 --inject-desync 2999:chassis.position_m.y 2>&1");
+  auto [s7, out7] = run_command({tool, "verify", short_file(), "--from", "3000", "--inject-desync", "2999:chassis.position_m.y"}, true);
   EXPECT_EQ(s7, 2) << out7;
   EXPECT_NE(out7.find("must be in [3001, 6000]"), std::string::npos) << out7;
-  auto [s4, out4] = run_command(tool + " info " + short_file() + " --json");
+  auto [s4, out4] = run_command({tool, "info", short_file(), "--json"});
   EXPECT_EQ(s4, 0);
   EXPECT_EQ(json::parse(out4)["last_tick"].get<uint64_t>(), 6000u);
-  auto [s5, out5] = run_command(tool + " --help");
+  auto [s5, out5] = run_command({tool, "--help"});
   EXPECT_EQ(s5, 0);
   EXPECT_NE(out5.find("verify"), std::string::npos);
 }
@@ -146,7 +146,7 @@ TEST(ReplayFile, CorruptFilesAreRejectedNamingTheOffset) {
   EXPECT_NE(r.error.find("CRC mismatch"), std::string::npos) << r.error;
   EXPECT_EQ(s.replay.mode(), ReplayMode::Live);
   // And the tool exits 2 with the message.
-  auto [status, out] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + corrupt + " 2>&1");
+  auto [status, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", corrupt}, true);
   EXPECT_EQ(status, 2);
   EXPECT_NE(out.find("CRC mismatch"), std::string::npos) << out;
 }
@@ -187,7 +187,7 @@ TEST(Journal, SurvivesKillMinus9OfTheRecordingProcess) {
   EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
   EXPECT_EQ(r.ticks_simulated, loaded.recording.history.last_tick());
   // The other process's journal also verifies with the tool.
-  auto [code, out] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + journal + " --json");
+  auto [code, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", journal, "--json"});
   EXPECT_EQ(code, 0) << out;
 }
 
@@ -289,7 +289,7 @@ TEST(ReplayFile, DifferentBuildWarnsAndStillVerifies) {
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_NE(r.warning.find("different build"), std::string::npos);
   // The tool prints it and still exits 0.
-  auto [code, out] = run_command(std::string(TUNESIM_BIN_DIR) + "/tunesim-replay verify " + other + " 2>&1");
+  auto [code, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", other}, true);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("warning: file written by a different build"), std::string::npos) << out;
   EXPECT_NE(out.find("OK: 6000 ticks"), std::string::npos) << out;

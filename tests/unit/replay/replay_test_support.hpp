@@ -27,6 +27,7 @@
 #include "sim_server/replay/snapshot.hpp"
 #include "sim_server/replay/world_processors.hpp"
 #include "sim_server/tuning/solver.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim::test {
 
@@ -135,16 +136,12 @@ struct Session {
   }
 };
 
-// Runs a command line, returns (exit status, stdout).
-inline std::pair<int, std::string> run_command(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, out};
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+// Runs argv (no shell), returns (exit status, stdout); stdout and stderr together with merge_stderr.
+inline std::pair<int, std::string> run_command(const std::vector<std::string>& argv, bool merge_stderr = false) {
+  RunOptions o;
+  o.merge_stderr = merge_stderr;
+  const ProcessResult r = run_process(argv, o);
+  return {r.exit_code, r.out + r.error};
 }
 
 }  // namespace tunesim::test

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
+#include <vector>
+
+#include "tests/support/child_process.hpp"
 
 namespace {
 
@@ -17,17 +19,17 @@ struct EvalRun {
   std::string out;
 };
 
+// Runs tunesim-eval (no shell) in the source tree with args split at spaces (options and paths
+// without spaces); stdout and stderr together.
 EvalRun eval(const std::string& args) {
-  const std::string cmd = std::string("cd ") + TUNESIM_SOURCE_DIR + " && " + TUNESIM_BIN_DIR + "/tunesim-eval " + args + " 2>&1";
-  EvalRun r;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int st = pclose(p);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  }
-  return r;
+  std::vector<std::string> argv = {std::string(TUNESIM_BIN_DIR) + "/tunesim-eval"};
+  std::istringstream words(args);
+  for (std::string w; words >> w;) argv.push_back(w);
+  tunesim::test::RunOptions o;
+  o.cwd = TUNESIM_SOURCE_DIR;
+  o.merge_stderr = true;
+  const tunesim::test::ProcessResult p = tunesim::test::run_process(argv, o);
+  return {p.exit_code, p.out + p.error};
 }
 
 TEST(EvalTool, TwoTuningsSideBySideWithDifferences) {

@@ -2,7 +2,6 @@
 // --json object alone (designer params in, derived params out), exit status, error messages.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -13,6 +12,7 @@
 #include <sstream>
 
 #include "test_helpers.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim {
 namespace {
@@ -25,23 +25,14 @@ struct RunResult {
   std::string err;
 };
 
+// Runs tunesim-tune (no shell) with args split at spaces: the arguments below are options and
+// paths without spaces.
 RunResult run_tool(const std::string& args) {
-  const std::string err_path = "/tmp/tunesim_tune_test_" + std::to_string(::getpid()) + ".err";
-  const std::string cmd = std::string(TUNESIM_BIN_DIR) + "/tunesim-tune " + args + " 2>" + err_path;
-  RunResult r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path);
-  std::stringstream ss;
-  ss << err.rdbuf();
-  r.err = ss.str();
-  std::remove(err_path.c_str());
-  return r;
+  std::vector<std::string> argv = {std::string(TUNESIM_BIN_DIR) + "/tunesim-tune"};
+  std::istringstream words(args);
+  for (std::string w; words >> w;) argv.push_back(w);
+  const test::ProcessResult p = test::run_process(argv);
+  return {p.exit_code, p.out, p.err + p.error};
 }
 
 std::string tuning(const std::string& name) { return test::source_path("data/tunings/" + name + ".toml"); }
