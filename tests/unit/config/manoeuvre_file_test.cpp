@@ -5,7 +5,7 @@
 
 #include "sim_server/config/manoeuvre_file.hpp"
 #include "sim_server/study/metric_names.hpp"
-#include "study_test_support.hpp"
+#include "tests/unit/study/study_test_support.hpp"
 
 namespace tunesim {
 namespace {

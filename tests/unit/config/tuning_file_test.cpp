@@ -9,7 +9,7 @@
 
 #include "sim_server/config/tuning_file.hpp"
 #include "sim_server/tuning/solver.hpp"
-#include "test_helpers.hpp"
+#include "tests/unit/tuning/test_helpers.hpp"
 
 namespace tunesim {
 namespace {
