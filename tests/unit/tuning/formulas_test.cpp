@@ -1,4 +1,4 @@
-// The solver's formulas, checked against the seed's equations written out independently here.
+// The solver's formulas, checked against values worked by hand from the seed's equations.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,51 +14,100 @@ namespace {
 constexpr double kG = 9.81;
 constexpr double kTol = 1e-9;
 
-void expect_seed_formulas(const DesignerParams& d, double dt) {
+// What the solver must give, worked by hand from the seed's equations (the working is beside
+// each tuning below). Clamped dampers: min(requested, m / dt), m_eff for the suspension and the
+// wheel mass for the tyre contact.
+struct Expected {
+  double rest_m, k_n_per_m, kc_n_per_m;                // rest length, spring, compressed spring
+  double c_n_s_per_m, cc_n_s_per_m, ct_n_s_per_m;      // requested dampers
+  double c_in_force, cc_in_force, ct_in_force;         // after the clamp
+  double m_eff_kg, spin_inertia_kg_m2;
+  double inertia_x, inertia_y, inertia_z;              // kg m^2
+  double half_x_m, half_y_m, half_z_m, steer_rad;
+};
+
+void expect_solved(const DesignerParams& d, double dt, const Expected& e) {
   const SolveResult r = solve(d, dt, false);
   ASSERT_TRUE(r.ok) << (r.errors.empty() ? "" : r.errors[0].message);
-  const auto& s = d.suspension;
-  const double M = d.body.car_mass_kg, mw = d.body.wheel_mass_kg;
-  const double rest = s.max_length_m / (1 - s.min_compression_ratio);
-  const double k = M * kG / (4 * (rest - s.grounded_length_m));
-  const double kc = mw * s.max_collision_speed_m_per_s * s.max_collision_speed_m_per_s /
-                    (s.max_penetration_m * s.max_penetration_m);
-  const double c = s.damping_factor * 2 * std::sqrt(k * M / 4);
-  const double cc = s.compressed_damping_factor * 2 * std::sqrt(kc * M / 4);
-  const double ct = d.tyre.contact_damping_factor * 2 * std::sqrt(d.tyre.contact_stiffness_n_per_m * mw);
-  const double m_eff = (M / 4 * mw) / (M / 4 + mw);
   const auto& p = r.physics;
-  EXPECT_NEAR(p.suspension.rest_length_m, rest, kTol);
-  EXPECT_NEAR(p.suspension.elasticity_n_per_m, k, kTol * k);
-  EXPECT_NEAR(p.suspension.compressed_elasticity_n_per_m, kc, kTol * kc);
-  EXPECT_NEAR(r.derived.requested_damper_n_s_per_m, c, kTol * c);
-  EXPECT_NEAR(r.derived.requested_compressed_damper_n_s_per_m, cc, kTol * cc);
-  EXPECT_NEAR(r.derived.requested_contact_damper_n_s_per_m, ct, kTol * ct);
-  EXPECT_NEAR(p.suspension.damper_n_s_per_m, std::min(c, m_eff / dt), kTol * c);
-  EXPECT_NEAR(p.suspension.compressed_damper_n_s_per_m, std::min(cc, m_eff / dt), kTol * cc);
-  EXPECT_NEAR(p.tyre.contact_damper_n_s_per_m, std::min(ct, mw / dt), kTol * ct + kTol);
-  EXPECT_NEAR(r.derived.suspension_reduced_mass_kg, m_eff, kTol);
+  EXPECT_NEAR(p.suspension.rest_length_m, e.rest_m, kTol);
+  EXPECT_NEAR(p.suspension.elasticity_n_per_m, e.k_n_per_m, kTol * e.k_n_per_m);
+  EXPECT_NEAR(p.suspension.compressed_elasticity_n_per_m, e.kc_n_per_m, kTol * e.kc_n_per_m);
+  EXPECT_NEAR(r.derived.requested_damper_n_s_per_m, e.c_n_s_per_m, kTol * e.c_n_s_per_m);
+  EXPECT_NEAR(r.derived.requested_compressed_damper_n_s_per_m, e.cc_n_s_per_m, kTol * e.cc_n_s_per_m);
+  EXPECT_NEAR(r.derived.requested_contact_damper_n_s_per_m, e.ct_n_s_per_m, kTol * e.ct_n_s_per_m);
+  EXPECT_NEAR(p.suspension.damper_n_s_per_m, e.c_in_force, kTol * e.c_in_force);
+  EXPECT_NEAR(p.suspension.compressed_damper_n_s_per_m, e.cc_in_force, kTol * e.cc_in_force);
+  EXPECT_NEAR(p.tyre.contact_damper_n_s_per_m, e.ct_in_force, kTol * e.ct_in_force + kTol);
+  EXPECT_NEAR(r.derived.suspension_reduced_mass_kg, e.m_eff_kg, kTol);
   // Static equilibrium: the spring carries a quarter of the car at the grounded length.
   EXPECT_NEAR(p.suspension.elasticity_n_per_m * (p.suspension.rest_length_m - p.suspension.grounded_length_m),
-              M * kG / 4, 1e-6);
-  EXPECT_NEAR(p.tyre.spin_inertia_kg_m2, 0.5 * mw * d.tyre.radius_m * d.tyre.radius_m, kTol);
-  const double L = d.body.body_length_m, W = d.body.body_width_m, H = d.body.body_height_m;
-  EXPECT_NEAR(p.body.inertia_kg_m2.x(), M / 12 * (W * W + H * H), 1e-9 * M);
-  EXPECT_NEAR(p.body.inertia_kg_m2.y(), M / 12 * (L * L + H * H), 1e-9 * M);
-  EXPECT_NEAR(p.body.inertia_kg_m2.z(), M / 12 * (L * L + W * W), 1e-9 * M);
-  EXPECT_DOUBLE_EQ(p.body.half_extents_m.x(), L / 2);
-  EXPECT_DOUBLE_EQ(p.body.half_extents_m.y(), W / 2);
-  EXPECT_DOUBLE_EQ(p.body.half_extents_m.z(), H / 2);
-  EXPECT_DOUBLE_EQ(p.drivetrain.max_steer_angle_rad, d.drivetrain.max_steer_angle_deg * kPi / 180);
+              d.body.car_mass_kg * kG / 4, 1e-6);
+  EXPECT_NEAR(p.tyre.spin_inertia_kg_m2, e.spin_inertia_kg_m2, kTol);
+  const double M = d.body.car_mass_kg;
+  EXPECT_NEAR(p.body.inertia_kg_m2.x(), e.inertia_x, 1e-9 * M);
+  EXPECT_NEAR(p.body.inertia_kg_m2.y(), e.inertia_y, 1e-9 * M);
+  EXPECT_NEAR(p.body.inertia_kg_m2.z(), e.inertia_z, 1e-9 * M);
+  EXPECT_DOUBLE_EQ(p.body.half_extents_m.x(), e.half_x_m);
+  EXPECT_DOUBLE_EQ(p.body.half_extents_m.y(), e.half_y_m);
+  EXPECT_DOUBLE_EQ(p.body.half_extents_m.z(), e.half_z_m);
+  EXPECT_DOUBLE_EQ(p.drivetrain.max_steer_angle_rad, e.steer_rad);
   EXPECT_DOUBLE_EQ(p.gravity_m_per_s2, kG);
   EXPECT_DOUBLE_EQ(p.tick_dt_s, dt);
 }
 
-TEST(TuningFormulas, DefaultTuningMatchesSeedFormulas) { expect_seed_formulas(default_designer_params(), 0.001); }
+// The defaults (parameter table): M = 1200 kg, m_w = 10 kg; max length 0.40 m, min compression
+// ratio 0.2, grounded 0.30 m; damping 0.5, compressed damping 0.8; 5 m/s into 0.05 m; contact
+// 200,000 N/m with factor 0.3; radius 0.35 m; body 4.2 x 1.8 x 0.7 m; steer 35 deg; dt 1 ms.
+//   rest = 0.40 / (1 - 0.2) = 0.5 m
+//   k    = M g / (4 (rest - grounded)) = 1200 * 9.81 / (4 * 0.2) = 11,772 / 0.8 = 14,715 N/m
+//   kc   = m_w v^2 / p^2 = 10 * 25 / 0.0025 = 100,000 N/m
+//   c    = 0.5 * 2 sqrt(k M / 4) = sqrt(14,715 * 300) = sqrt(4,414,500) = 2,101.0712 N s/m
+//          (2,101^2 = 4,414,201; the 299 left over adds 299 / 4,202 = 0.0712)
+//   cc   = 0.8 * 2 sqrt(kc M / 4) = 1.6 sqrt(3e7) = 1.6 * 5,477.2256 = 8,763.5609 N s/m
+//   ct   = 0.3 * 2 sqrt(200,000 * 10) = 0.6 sqrt(2e6) = 0.6 * 1,414.2136 = 848.5281 N s/m
+//   m_eff = (M/4) m_w / (M/4 + m_w) = 3,000 / 310 = 9.6774 kg; m_eff / dt = 9,677.42 N s/m,
+//          above c and cc (no clamp); m_w / dt = 10,000 N s/m above ct
+//   spin  = m_w r^2 / 2 = 10 * 0.1225 / 2 = 0.6125 kg m^2
+//   I     = M/12 (b^2 + c^2) = 100 * (1.8^2 + 0.7^2, 4.2^2 + 0.7^2, 4.2^2 + 1.8^2)
+//         = 100 * (3.73, 18.13, 20.88) = 373, 1813, 2088 kg m^2
+//   steer = 35 pi / 180 = 0.610865238 rad
+TEST(TuningFormulas, DefaultTuningMatchesHandWorkedValues) {
+  expect_solved(default_designer_params(), 0.001,
+                {0.5, 14715.0, 1e5, 2101.071155387175, 8763.560920082658, 848.5281374238571, 2101.071155387175,
+                 8763.560920082658, 848.5281374238571, 3000.0 / 310.0, 0.6125, 373.0, 1813.0, 2088.0, 2.1, 0.9, 0.35,
+                 0.6108652381980153});
+}
 
-TEST(TuningFormulas, VariantTuningMatchesSeedFormulas) { expect_seed_formulas(test::variant_params(), 0.001); }
+// The variant (test_helpers.hpp): M = 1500 kg, m_w = 15 kg; max length 0.45 m, ratio 0.25,
+// grounded 0.33 m; damping 0.6, compressed 0.7; 6 m/s into 0.04 m; contact 250,000 N/m with
+// factor 0.4; radius 0.33 m; body 4.5 x 1.9 x 0.9 m; steer 30 deg.
+//   rest = 0.45 / 0.75 = 0.6 m
+//   k    = 1500 * 9.81 / (4 * 0.27) = 14,715 / 1.08 = 13,625 N/m
+//   kc   = 15 * 36 / 0.0016 = 337,500 N/m
+//   c    = 0.6 * 2 sqrt(13,625 * 375) = 1.2 sqrt(5,109,375) = 1.2 * 2,260.3927 = 2,712.4712 N s/m
+//   cc   = 0.7 * 2 sqrt(337,500 * 375) = 1.4 sqrt(126,562,500) = 1.4 * 11,250 = 15,750 N s/m
+//   ct   = 0.4 * 2 sqrt(250,000 * 15) = 0.8 sqrt(3,750,000) = 0.8 * 1,936.4917 = 1,549.1933 N s/m
+//   m_eff = 375 * 15 / 390 = 14.4231 kg; at dt = 1 ms m_eff / dt = 14,423.08 N s/m: cc is clamped
+//          to it, c is not; m_w / dt = 15,000 > ct. At dt = 2 ms: 7,211.54 (cc clamped), 7,500 > ct.
+//   spin  = 15 * 0.33^2 / 2 = 15 * 0.1089 / 2 = 0.81675 kg m^2
+//   I     = 125 * (3.61 + 0.81, 20.25 + 0.81, 20.25 + 3.61) = 552.5, 2632.5, 2982.5 kg m^2
+//   steer = 30 pi / 180 = pi / 6 = 0.523598776 rad
+constexpr double kVariantMeff = 375.0 * 15.0 / 390.0;
 
-TEST(TuningFormulas, OtherTickDtMatchesSeedFormulas) { expect_seed_formulas(test::variant_params(), 0.002); }
+TEST(TuningFormulas, VariantTuningMatchesHandWorkedValues) {
+  expect_solved(test::variant_params(), 0.001,
+                {0.6, 13625.0, 337500.0, 2712.471198003768, 15750.0, 1549.193338482967, 2712.471198003768,
+                 kVariantMeff / 0.001, 1549.193338482967, kVariantMeff, 0.81675, 552.5, 2632.5, 2982.5, 2.25, 0.95,
+                 0.45, 0.5235987755982988});
+}
+
+TEST(TuningFormulas, OtherTickDtMatchesHandWorkedValues) {
+  expect_solved(test::variant_params(), 0.002,
+                {0.6, 13625.0, 337500.0, 2712.471198003768, 15750.0, 1549.193338482967, 2712.471198003768,
+                 kVariantMeff / 0.002, 1549.193338482967, kVariantMeff, 0.81675, 552.5, 2632.5, 2982.5, 2.25, 0.95,
+                 0.45, 0.5235987755982988});
+}
 
 TEST(TuningFormulas, DefaultsAreTheDocumentedOnes) {
   const DesignerParams d = default_designer_params();
@@ -68,7 +117,7 @@ TEST(TuningFormulas, DefaultsAreTheDocumentedOnes) {
   EXPECT_NEAR(r.physics.suspension.rest_length_m, 0.5, 1e-12);
   EXPECT_NEAR(r.physics.suspension.elasticity_n_per_m, 14715.0, 1e-9);
   EXPECT_NEAR(r.physics.suspension.compressed_elasticity_n_per_m, 1e5, 1e-6);
-  EXPECT_NEAR(r.physics.suspension.damper_n_s_per_m, 0.5 * 2 * std::sqrt(14715.0 * 300.0), 1e-9);
+  EXPECT_NEAR(r.physics.suspension.damper_n_s_per_m, 2101.071155387175, 1e-9);  // sqrt(14,715 * 300), above
   EXPECT_EQ(r.physics.drivetrain.gear_count, 5);
   EXPECT_EQ(r.physics.drivetrain.torque_point_count, 7);
   EXPECT_DOUBLE_EQ(r.physics.drivetrain.torque_curve_nm[3], 320.0);

@@ -66,12 +66,13 @@ TEST(QuarterCarModes, EigenvaluesSolveTheCharacteristicEquation) {
 
 TEST(QuarterCarModes, RideModeMatchesTheSprungMassOnSeriesSprings) {
   // Body on the suspension spring in series with the tyre: f ~ sqrt(k kt / (k + kt) / (M/4)) / 2 pi;
-  // damping factor d gives a body damping ratio near d (exact on rigid ground).
+  // damping factor d gives a body damping ratio near d (exact on rigid ground). Defaults, by hand:
+  // k = 14,715 N/m (formulas_test.cpp), kt = 200,000 N/m, so k kt / (k + kt) = 2.943e9 / 214,715
+  // = 13,706.54 N/m; / (1200 / 4 = 300 kg) = 45.6885 s^-2; sqrt = 6.7593 rad/s; / 2 pi = 1.0758 Hz.
   const DesignerParams d = default_designer_params();
   const SolveResult r = solve(d);
   ASSERT_TRUE(r.ok);
-  const double k = r.physics.suspension.elasticity_n_per_m, kt = d.tyre.contact_stiffness_n_per_m;
-  const double f = std::sqrt(k * kt / (k + kt) / (d.body.car_mass_kg / 4)) / (2 * kPi);
+  const double f = 1.0757799422480985;
   EXPECT_NEAR(r.stability.ride_frequency_hz, f, 0.05 * f);
   EXPECT_NEAR(r.stability.ride_damping_ratio, d.suspension.damping_factor, 0.06);
   EXPECT_EQ(r.stability.effective.normal.modes.front().label, "body");

@@ -131,6 +131,34 @@ void check_formulas(const json& j) {
   EXPECT_LT(out["ride_frequency_hz"].get<double>(), 5.0);
 }
 
+// default.toml holds the parameter table's defaults; the numbers worked by hand from them (the
+// working is in formulas_test.cpp, DefaultTuningMatchesHandWorkedValues): rest 0.4 / 0.8 = 0.5 m;
+// k = 1200 * 9.81 / (4 * 0.2) = 14,715 N/m; kc = 10 * 5^2 / 0.05^2 = 100,000 N/m;
+// c = 0.5 * 2 sqrt(14,715 * 300) = 2,101.0712 N s/m; cc = 1.6 sqrt(3e7) = 8,763.5609 N s/m;
+// ct = 0.6 sqrt(2e6) = 848.5281 N s/m; m_eff = 3,000 / 310 = 9.6774 kg, m_eff / dt = 9,677.42 N s/m.
+// Outside the travel both dampers act: 2,101.07 + 8,763.56 = 10,864.63 N s/m > 9,677.42, so that
+// clamp binds; the compressed quarter car's spring is 14,715 + 100,000 = 114,715 N/m. Mounts at
+// x = 2.6 / 2 = 1.3 m, y = -1.6 / 2 = -0.8 m on the rear right.
+void expect_default_numbers(const json& j) {
+  const json& out = j.at("derived");
+  expect_rel(out["rest_length_m"], 0.5, "rest_length_m");
+  expect_rel(out["elasticity_n_per_m"], 14715.0, "elasticity_n_per_m");
+  expect_rel(out["compressed_elasticity_n_per_m"], 100000.0, "compressed_elasticity_n_per_m");
+  expect_rel(out["requested_damper_n_s_per_m"], 2101.071155387175, "requested_damper_n_s_per_m");
+  expect_rel(out["requested_compressed_damper_n_s_per_m"], 8763.560920082658, "requested_compressed_damper");
+  expect_rel(out["requested_contact_damper_n_s_per_m"], 848.5281374238571, "requested_contact_damper");
+  expect_rel(out["suspension_reduced_mass_kg"], 3000.0 / 310.0, "suspension_reduced_mass_kg");
+  expect_rel(out["damper_n_s_per_m"], 2101.071155387175, "damper_n_s_per_m (no clamp)");
+  expect_rel(out["mount_positions_m"][0][0], 1.3, "mount x");
+  expect_rel(out["mount_positions_m"][3][1], -0.8, "mount y");
+  const json& clamps = j.at("damper_clamps");
+  ASSERT_EQ(clamps.size(), 4u);
+  expect_rel(clamps[3]["requested_n_s_per_m"], 2101.071155387175 + 8763.560920082658, "outside sum");
+  EXPECT_TRUE(clamps[3]["binds"].get<bool>());
+  expect_rel(clamps[3]["effective_n_s_per_m"], 3000.0 / 310.0 / 0.001, "outside clamped");
+  expect_rel(j["stability"]["effective"]["compressed"]["quarter_car"]["spring_n_per_m"], 114715.0, "compressed spring");
+}
+
 TEST(TunesimTuneTool, JsonOfShippedTuningsSatisfiesEveryFormula) {
   for (const char* name : {"default", "soft", "stiff", "light_wheels"}) {
     const RunResult r = run_tool("--json " + tuning(name));
@@ -141,6 +169,7 @@ TEST(TunesimTuneTool, JsonOfShippedTuningsSatisfiesEveryFormula) {
     EXPECT_TRUE(j["errors"].empty());
     SCOPED_TRACE(name);
     check_formulas(j);
+    if (std::string(name) == "default") expect_default_numbers(j);
   }
 }
 
