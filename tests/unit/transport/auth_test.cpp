@@ -245,22 +245,21 @@ TEST(AuthCounter, StrictlyIncreasingFromTheRealtimeClock) {
   EXPECT_LT(last - realtime_ns(), 1'000'000'000LL);
 }
 
+// LCM's in-process provider (memq://): what the signing bus publishes is dispatched by the same
+// LCM instance to its own subscription, bytes as sent, with no socket involved.
 TEST(SigningBus, PublishedBytesVerifyWithFreshCountersOverRealLcm) {
   std::string err;
-  const std::string url = lcm_url_for_port(7691);
-  LcmBus receiver(url, &err);
+  SigningBus sender(std::make_unique<LcmBus>("memq://", &err), key_of(5), true);
   ASSERT_EQ(err, "");
   std::mutex m;
   std::condition_variable cv;
   std::vector<std::vector<uint8_t>> got;
-  receiver.subscribe("AUTH_UNIT", [&](const ReceivedMessage& msg) {
+  sender.subscribe("AUTH_UNIT", [&](const ReceivedMessage& msg) {  // the inner bus's raw bytes
     std::lock_guard<std::mutex> lock(m);
     got.emplace_back(msg.data, msg.data + msg.size);
     cv.notify_all();
   });
-  ASSERT_EQ(receiver.start(), "");
-  SigningBus sender(std::make_unique<LcmBus>(url, &err), key_of(5), true);
-  ASSERT_EQ(err, "");
+  ASSERT_EQ(sender.start(), "");
   const std::vector<uint8_t> bytes = sample_input();
   for (int i = 0; i < 2; ++i) ASSERT_EQ(sender.publish("AUTH_UNIT", bytes.data(), bytes.size()), "");
   std::unique_lock<std::mutex> lock(m);
@@ -271,7 +270,8 @@ TEST(SigningBus, PublishedBytesVerifyWithFreshCountersOverRealLcm) {
   EXPECT_EQ(auth.verify(got[1].data(), got[1].size(), &c1), AuthCheck::Ok);
   EXPECT_GT(c1, c0);  // a resend of the same bytes gets a new counter
   EXPECT_EQ(auth.verify(bytes.data(), bytes.size()), AuthCheck::MissingTag);  // caller's copy untouched
-  receiver.stop();
+  lock.unlock();
+  sender.stop();
 }
 
 TEST(LcmSourceFilter, UrlsAndAddresses) {

@@ -76,11 +76,16 @@ TEST_P(BusTest, ExactSubscriptionDeliversTheBytesOfItsChannelOnly) {
   ASSERT_GE(box.size(), 1u);
   pub->publish("TUNESIM/t0/OTHER", bytes.data(), bytes.size());
   pub->publish("TUNESIM/t0/REPLY_X", bytes.data(), bytes.size());
-  std::this_thread::sleep_for(300ms);
+  // Delivery marker: a REPLY sent after them. Once it is here, so is anything sent before it
+  // (LCM: one socket, in order; DDS: the other topics have no reader here at all).
+  const std::vector<uint8_t> marker = {77};
+  publish_until(*pub, box, "TUNESIM/t0/REPLY", marker, box.size() + 1);
   std::lock_guard<std::mutex> lock(box.m);
+  ASSERT_FALSE(box.got.empty());
+  EXPECT_EQ(box.got.back().second, marker);
   for (auto& [ch, b] : box.got) {
     EXPECT_EQ(ch, "TUNESIM/t0/REPLY");
-    EXPECT_EQ(b, bytes);
+    EXPECT_TRUE(b == bytes || b == marker);
   }
 }
 
@@ -97,7 +102,19 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
   for (const char* ch : {"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST", "TUNESIM/other/STATE",
                          "XTUNESIM/p1/STATE"})
     pub->publish(ch, bytes.data(), bytes.size());
-  std::this_thread::sleep_for(500ms);
+  // Delivery marker: a matching channel published after the others (see the exact test).
+  const std::vector<uint8_t> marker(3000, 0x6b);
+  auto marker_seen = [&] {
+    std::lock_guard<std::mutex> lock(box.m);
+    for (auto& [ch, b] : box.got)
+      if (ch == "TUNESIM/p1/MARK") return true;
+    return false;
+  };
+  for (int i = 0; i < 50 && !marker_seen(); ++i) {
+    ASSERT_EQ(pub->publish("TUNESIM/p1/MARK", marker.data(), marker.size()), "");
+    box.wait_count(box.size() + 1, 100ms);
+  }
+  ASSERT_TRUE(marker_seen());
   std::set<std::string> seen;
   {
     std::lock_guard<std::mutex> lock(box.m);
@@ -120,15 +137,18 @@ TEST_P(BusTest, UnsubscribeStopsDeliveryAndStopIsPrompt) {
   ASSERT_TRUE(pub && sub);
   Inbox box;
   const int id = sub->subscribe("TUNESIM/u2/INPUT", box.handler());
+  Inbox marks;  // a channel that stays subscribed
+  ASSERT_GE(sub->subscribe("TUNESIM/u2/MARK", marks.handler()), 0);
   ASSERT_EQ(sub->start(), "");
   const std::vector<uint8_t> bytes = {42};
   publish_until(*pub, box, "TUNESIM/u2/INPUT", bytes, 1);
   ASSERT_GE(box.size(), 1u);
-  std::this_thread::sleep_for(200ms);
   sub->unsubscribe(id);
   const size_t n = box.size();
   for (int i = 0; i < 5; ++i) pub->publish("TUNESIM/u2/INPUT", bytes.data(), bytes.size());
-  std::this_thread::sleep_for(300ms);
+  // Delivery marker on the channel still subscribed, sent after the five (see the exact test).
+  publish_until(*pub, marks, "TUNESIM/u2/MARK", bytes, 1);
+  ASSERT_GE(marks.size(), 1u);
   EXPECT_EQ(box.size(), n);
   const auto t0 = std::chrono::steady_clock::now();
   sub->stop();
@@ -144,22 +164,31 @@ TEST_P(BusTest, ManyMessagesArriveInOrder) {
   ASSERT_EQ(sub->start(), "");
   const std::vector<uint8_t> hello = {0};
   publish_until(*pub, box, "TUNESIM/m3/INPUT_ACK", hello, 1);
-  std::this_thread::sleep_for(200ms);
   const size_t base = box.size();
   for (uint32_t i = 0; i < 2000; ++i) {
     std::vector<uint8_t> b = {uint8_t(i >> 24), uint8_t(i >> 16), uint8_t(i >> 8), uint8_t(i)};
     pub->publish("TUNESIM/m3/INPUT_ACK", b.data(), b.size());
-    if (i % 100 == 99) std::this_thread::sleep_for(2ms);
+    if (i % 100 == 99) std::this_thread::sleep_for(2ms);  // pacing: the receive buffer, not a wait
   }
-  ASSERT_TRUE(box.wait_count(base + 2000, 5000ms)) << "got " << box.size() - base;
+  auto numbered = [&] {  // the 4-byte messages since base
+    size_t n = 0;
+    for (size_t k = base; k < box.got.size(); ++k) n += box.got[k].second.size() == 4;
+    return n;
+  };
+  {
+    std::unique_lock<std::mutex> lock(box.m);
+    ASSERT_TRUE(box.cv.wait_for(lock, 5000ms, [&] { return numbered() >= 2000; })) << "got " << numbered();
+  }
   std::lock_guard<std::mutex> lock(box.m);
   uint32_t expect = 0;
   for (size_t k = base; k < box.got.size(); ++k) {
     const auto& b = box.got[k].second;
+    if (b.size() == 1) continue;  // a late copy of a resent hello
     ASSERT_EQ(b.size(), 4u);
     const uint32_t v = (uint32_t(b[0]) << 24) | (uint32_t(b[1]) << 16) | (uint32_t(b[2]) << 8) | b[3];
     EXPECT_EQ(v, expect++);
   }
+  EXPECT_EQ(expect, 2000u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, BusTest, ::testing::Values("lcm", "dds"),
@@ -176,7 +205,7 @@ TEST(DdsBus, LateJoinerGetsTheLastStatusAndTuning) {
   ASSERT_EQ(publish_message(*pub, "TUNESIM/late/STATUS", s), "");
   const std::vector<uint8_t> tuning = {9, 9, 9};
   ASSERT_EQ(pub->publish("TUNESIM/late/TUNING", tuning.data(), tuning.size()), "");
-  std::this_thread::sleep_for(300ms);
+  // Late by construction: the writers hold these samples once publish has returned.
   auto late = make("dds", 5);
   Inbox status_box, tuning_box;
   late->subscribe("TUNESIM/late/STATUS", status_box.handler());
