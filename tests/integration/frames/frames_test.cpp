@@ -33,18 +33,16 @@ class FramesTest : public ::testing::Test {
   }
   // Pauses and steps to a settled tick; returns the STATE of that tick.
   tunesim::state_t PauseAt(int64_t steps) {
-    auto p = client_->request(tunesim::request_t::PAUSE);
+    auto p = client_->request(cli::RequestKind::Pause);
     EXPECT_TRUE(p && p->ok);
-    auto s = client_->request(tunesim::request_t::STEP, steps);
+    auto s = client_->request(cli::RequestKind::Step, steps);
     EXPECT_TRUE(s && s->ok);
+    // The STEP's reply comes once its last tick has run and carries that tick; a paused server
+    // publishes the STATE of it (at the latest with its once-a-second repeat).
     std::optional<tunesim::state_t> last;
-    for (int i = 0; i < 50; ++i) {  // the STATE after the last step, once ticks stop moving
-      std::this_thread::sleep_for(50ms);
-      auto st = client_->latest_state();
-      if (st && last && st->tick == last->tick && st->paused) break;
-      last = st;
-    }
-    EXPECT_TRUE(last.has_value());
+    if (s && s->ok) last = client_->state_at(s->tick);
+    EXPECT_TRUE(last.has_value()) << "no STATE of tick " << (s ? s->tick : -1);
+    EXPECT_TRUE(last && last->paused);
     return last.value_or(tunesim::state_t{});
   }
   DecodedImage Decode(const FetchedFrame& f) {
@@ -239,7 +237,7 @@ TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStream) {
   const int64_t tick0 = first->tick;
   int frames = 0, failed = 0;
   while (Clock::now() - t0 < 4s) {
-    auto f = client_->fetch(FrameClient::chase(), 3000ms, 500ms);
+    auto f = client_->fetch(FrameClient::chase(), 3000ms);
     if (f && f->frame.ok)
       ++frames;
     else
