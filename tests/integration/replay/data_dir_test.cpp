@@ -160,7 +160,10 @@ TEST_P(DataDirTest, NamesOutsideTheDirectoryLinksAndExistingFilesAreRefusedAndTh
   auto first = File(R::SAVE, "run.tsr");
   ASSERT_TRUE(first.ok) << first.error;
   const std::string first_bytes = read_bytes(data + "/run.tsr");
-  std::this_thread::sleep_for(300ms);  // the history grows: a second save differs
+  // The history grows: once 100 more ticks have run, a second save would differ.
+  ASSERT_TRUE(c().wait_for<tunesim::state_t>(
+      c().states_, [&](const tunesim::state_t& s) { return s.tick > first.tick + 100; }, 5000ms))
+      << "the server stopped ticking";
   auto again = File(R::SAVE, "run.tsr");
   EXPECT_FALSE(again.ok);
   EXPECT_NE(again.error.find("already exists in the data directory " + data + " (set overwrite to replace it)"),

@@ -324,7 +324,8 @@ TEST(ZeroConfig, DaemonCreatesTheKeyAndTheCliFindsIt) {
   const std::string bin = std::string(TUNESIM_BIN_DIR);
   const std::string log = home + "/server.log";
   test::ChildProcess daemon;
-  test::SpawnOptions spawn{log, log};
+  test::SpawnOptions spawn;
+  spawn.stdout_path = spawn.stderr_path = log;
   spawn.env = env;
   std::string err;
   ASSERT_TRUE(daemon.start({bin + "/tunesim-server", "--render", "false", "--paused", "--lcm-url", url}, spawn, &err)) << err;

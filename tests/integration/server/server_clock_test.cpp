@@ -57,7 +57,10 @@ TEST_P(ServerTest, PauseStopsTicksButInputEventsArePreprocessed) {
   EXPECT_TRUE(ack->ok) << ack->error;
   EXPECT_EQ(ack->applied_tick, t + 1);  // pre-processed now, applied by the next tick
 
-  std::this_thread::sleep_for(300ms);
+  // A STATE published after the ack (the paused server's repeat) still shows tick t.
+  auto repeated = NextState();
+  ASSERT_TRUE(repeated) << "no STATE from the paused server";
+  EXPECT_EQ(repeated->tick, t) << "a tick ran while paused";
   for (const auto& s : c().snapshot(c().states_)) EXPECT_LE(s.tick, t) << "a tick ran while paused";
   auto status = Simple(R::GET_STATUS);
   EXPECT_EQ(status.tick, t);
@@ -82,7 +85,9 @@ TEST_P(ServerTest, StepAdvancesExactlyNTicks) {
   EXPECT_EQ(stepped.tick, t + 37);
   auto j = nlohmann::json::parse(stepped.payload_json);
   EXPECT_EQ(j["count"].get<int64_t>(), 37);
-  std::this_thread::sleep_for(200ms);
+  auto repeated = NextState();  // published after the STEP's reply: no tick ran on since
+  ASSERT_TRUE(repeated);
+  EXPECT_EQ(repeated->tick, t + 37);
   EXPECT_EQ(Simple(R::GET_STATUS).tick, t + 37);
   auto last = StateAt(t + 37);
   ASSERT_TRUE(last);
@@ -110,7 +115,9 @@ TEST_P(ServerTest, RepeatedRequestIdsAreNotReapplied) {
     EXPECT_EQ(repeat.tick, first.tick);
     EXPECT_EQ(repeat.payload_json, first.payload_json);
   }
-  std::this_thread::sleep_for(100ms);
+  auto repeated = NextState();  // published after the repeats were answered
+  ASSERT_TRUE(repeated);
+  EXPECT_EQ(repeated->tick, first.tick);
   EXPECT_EQ(Simple(R::GET_STATUS).tick, first.tick);
   // A new id does step.
   step.request_id = 999;

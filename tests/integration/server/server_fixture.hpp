@@ -42,6 +42,12 @@ class ServerTest : public ::testing::TestWithParam<std::string> {
     return c().wait_for<tunesim::state_t>(c().states_, [&](const tunesim::state_t& s) { return s.tick == tick; },
                                           timeout);
   }
+  // The first STATE that arrives after this call (a paused server repeats its STATE once a
+  // second): proof that the server went on publishing since, and what it says now.
+  std::optional<tunesim::state_t> NextState(std::chrono::milliseconds timeout = 3000ms) {
+    const size_t seen = c().count(c().states_);
+    return c().wait_for<tunesim::state_t>(c().states_, [](const tunesim::state_t&) { return true; }, timeout, seen);
+  }
   std::optional<tunesim::state_t> LatestState() {
     auto v = c().snapshot(c().states_);
     if (v.empty()) return std::nullopt;

@@ -146,8 +146,7 @@ TEST(NetworkExposure, DefaultTransportDropsDatagramsFromOtherHosts) {
   // A STEP of one tick through the real CLI (from this host, after everything sent before it):
   // its reply comes when every STEP queued before it has run, with the tick reached.
   auto tick_after_one_more_step = [&]() -> int64_t {
-    Argv step = cli;
-    step.insert(step.end(), {"--timeout", "5", "step", "1"});
+    const Argv step = {bin + "/tunesim", "--lcm-url", url, "--key-file", key, "--timeout", "5", "--json", "step", "1"};
     auto [code, out] = run(ns.in_a(step));
     auto j = nlohmann::json::parse(out, nullptr, false);
     if (code == 0 && j.is_object() && j.contains("tick")) return j["tick"].get<int64_t>();
