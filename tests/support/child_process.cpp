@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -81,36 +82,44 @@ ProcessResult run_process(const std::vector<std::string>& argv, const RunOptions
     r.error = exec_error(argv, EINVAL);
     return r;
   }
-  int out_pipe[2], err_pipe[2] = {-1, -1}, in_pipe[2], report[2];
+  // stdin: the given bytes through a pipe, else /dev/null (as a program started from a daemon).
+  const bool feed = !o.stdin_data.empty();
+  int out_pipe[2], err_pipe[2] = {-1, -1}, in_pipe[2] = {-1, -1}, report[2];
   if (pipe2(out_pipe, O_CLOEXEC) != 0 || (!o.merge_stderr && pipe2(err_pipe, O_CLOEXEC) != 0) ||
-      pipe2(in_pipe, O_CLOEXEC) != 0 || pipe2(report, O_CLOEXEC) != 0) {
+      (feed && pipe2(in_pipe, O_CLOEXEC) != 0) || pipe2(report, O_CLOEXEC) != 0) {
     r.error = std::string("pipe: ") + std::strerror(errno);
     return r;
   }
   const pid_t pid = fork();
   if (pid == 0) {
-    dup2(in_pipe[0], STDIN_FILENO);
+    const int in_fd = feed ? in_pipe[0] : open("/dev/null", O_RDONLY);
+    if (in_fd >= 0) dup2(in_fd, STDIN_FILENO);
     dup2(out_pipe[1], STDOUT_FILENO);
     dup2(o.merge_stderr ? out_pipe[1] : err_pipe[1], STDERR_FILENO);
     exec_child(argv, o.cwd, o.env, report[1]);
   }
   close(out_pipe[1]);
   if (err_pipe[1] >= 0) close(err_pipe[1]);
-  close(in_pipe[0]);
+  if (feed) close(in_pipe[0]);
   close(report[1]);
   if (pid < 0) {
     r.error = std::string("fork: ") + std::strerror(errno);
     close(out_pipe[0]);
     if (err_pipe[0] >= 0) close(err_pipe[0]);
-    close(in_pipe[1]);
+    if (feed) close(in_pipe[1]);
     close(report[0]);
     return r;
   }
   if (const int e = read_exec_errno(report[0])) r.error = exec_error(argv, e);
 
   // stdin on its own thread, so a child that writes before reading cannot deadlock with us.
-  std::thread feeder([fd = in_pipe[1], data = o.stdin_data] {
-    signal(SIGPIPE, SIG_IGN);
+  std::thread feeder([feed, fd = in_pipe[1], data = o.stdin_data] {
+    if (!feed) return;
+    // A child that exits without reading gives EPIPE here, not a SIGPIPE for the whole process.
+    sigset_t pipe_signal;
+    sigemptyset(&pipe_signal);
+    sigaddset(&pipe_signal, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &pipe_signal, nullptr);
     size_t done = 0;
     while (done < data.size()) {
       const ssize_t n = write(fd, data.data() + done, data.size() - done);
