@@ -89,6 +89,9 @@ class FrameClient {
     o.dds_domain = 60 + ep.index;
     o.key_file = testing::test_key_file();
     o.client_id = client_id;
+    // First resend after 1 s, as this harness did before: a frame can take that long to render
+    // on a loaded machine, and every resend of a frame request takes a slot of the frame queue.
+    o.retry_interval_s = 1.0;
     std::string err = cli::finish_common_options(o);
     if (err.empty()) client_ = cli::Client::connect(o, &err);
     if (!client_) {
