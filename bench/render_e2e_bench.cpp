@@ -34,6 +34,7 @@
 #include "bench/proc_threads.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "tests/support/child_process.hpp"
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
@@ -95,32 +96,23 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   pid_t child = -1;
+  tunesim::test::ChildProcess server_process;
   if (!no_spawn) {
     if (key_file.empty()) key_file = tunesim::bench::bench_key_file();
     std::vector<std::string> args = {server, "--transport", transport_name, "--key-file", key_file};
     if (transport_name == "lcm") args.insert(args.end(), {"--lcm-url", lcm_url});
     else args.insert(args.end(), {"--dds-domain", std::to_string(dds_domain)});
     for (auto& a : server_args) args.push_back(a);
-    child = fork();
-    if (child == 0) {
-      // Its own session, as a daemon runs (tunesim-server --daemon does the same): the scheduler
-      // groups CPU time per session (autogroup), and this bench's PNG decoding is not the daemon's.
-      if (own_session) setsid();
-      if (FILE* log = std::fopen("/tmp/tunesim-render-e2e-bench-server.log", "w")) dup2(fileno(log), STDERR_FILENO);
-      std::vector<char*> v;
-      for (auto& a : args) v.push_back(a.data());
-      v.push_back(nullptr);
-      execv(v[0], v.data());
-      _exit(127);
-    }
+    // Its own session, as a daemon runs (tunesim-server --daemon does the same): the scheduler
+    // groups CPU time per session (autogroup), and this bench's PNG decoding is not the daemon's.
+    tunesim::test::SpawnOptions spawn;
+    spawn.new_session = own_session;
+    spawn.stderr_path = "/tmp/tunesim-render-e2e-bench-server.log";
+    std::string spawn_error;
+    if (server_process.start(args, spawn, &spawn_error)) child = server_process.pid();
+    else std::cerr << "error: " << spawn_error << "\n";
   }
-  auto cleanup = [&] {
-    if (child > 0) {
-      kill(child, SIGTERM);
-      int st = 0;
-      waitpid(child, &st, 0);
-    }
-  };
+  auto cleanup = [&] { server_process.stop(std::chrono::seconds(30)); };  // SIGTERM; SIGKILL if it hangs
 
   tunesim::transport::TransportOptions to;
   to.transport = transport_name;

@@ -38,6 +38,7 @@
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
+#include "tests/support/child_process.hpp"
 
 using namespace tunesim;
 using namespace std::chrono_literals;
@@ -107,27 +108,16 @@ class Child {
       args.push_back("--rt-priority");
       args.push_back(std::to_string(s.server_rt_priority));
     }
-    pid_ = fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
+    std::string error;
+    if (!child_.start(args, test::SpawnOptions{}, &error)) std::fprintf(stderr, "tunesim-server-bench: %s\n", error.c_str());
   }
-  ~Child() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    int st;
-    waitpid(pid_, &st, 0);
-  }
+  ~Child() { child_.stop(std::chrono::seconds(30)); }  // SIGTERM; SIGKILL if it hangs
 
  private:
-  pid_t pid_ = -1;
+  test::ChildProcess child_;
 
  public:
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return child_.pid(); }
 };
 
 // VmRSS of pid in MiB from /proc/PID/status, or -1.
