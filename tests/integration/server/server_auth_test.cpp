@@ -98,7 +98,7 @@ class AuthTest : public ServerTest {
 };
 
 TEST_P(AuthTest, UntaggedWrongKeyTamperedAndReplayedControlChangesNothing) {
-  Start(15, {"--paused"});
+  Start(26, {"--paused"});
   auto raw = RawBus();
   ASSERT_TRUE(raw);
   std::this_thread::sleep_for(300ms);  // DDS discovery of the raw writer

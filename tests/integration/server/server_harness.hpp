@@ -42,7 +42,7 @@ using namespace std::chrono_literals;
 
 struct Endpoint {
   std::string transport;  // "lcm" or "dds"
-  int index = 0;          // distinct per test: LCM port 7700 + index, DDS domain 10 + index
+  int index = 0;          // distinct per test (ctest -j runs them at once): LCM port 7700 + index, DDS domain 10 + index
   int lcm_port() const { return 7700 + index; }
   int dds_domain() const { return 10 + index; }
   transport::TransportOptions options() const {

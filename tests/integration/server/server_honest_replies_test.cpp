@@ -15,7 +15,7 @@ using nlohmann::json;
 class HonestRepliesTest : public ServerTest {};
 
 TEST_P(HonestRepliesTest, RevertPausedStateAndRefusalsWhileReplaying) {
-  Start(200, {"--paused"});  // index outside the [0, 17] of the older tests: LCM port 7900, DDS domain 210
+  Start(27, {"--paused"});  // LCM port 7727, DDS domain 37 (frames tests use 7900 + index)
   ASSERT_TRUE(Step(300).ok);
 
   // Revert while paused: stays paused, says so, and the STATE at tick 100 comes once at once
@@ -89,7 +89,7 @@ TEST_P(HonestRepliesTest, RevertPausedStateAndRefusalsWhileReplaying) {
 
 TEST_P(HonestRepliesTest, MaxModeHistoryStaysWithinItsBudgetAndTheKeptRangeReplays) {
   // STATE once per 1000 ticks: in max mode a higher rate would flood the test client.
-  Start(201, {"--mode", "max", "--history-budget-mb", "8", "--state-rate-hz", "1"});
+  Start(28, {"--mode", "max", "--history-budget-mb", "8", "--state-rate-hz", "1"});
   // ~250k recorded ticks fill 8 MiB; poll until the oldest ticks were dropped.
   json st;
   const auto deadline = std::chrono::steady_clock::now() + 90s;

@@ -34,7 +34,7 @@ TEST_P(LifecycleTest, SigtermExitsCleanlyWithinOneSecond) {
 // the exit used to wait for Mesa's exit handlers, 1.4 s to over a minute at load 16.
 TEST_P(LifecycleTest, SigtermExitsPromptlyWithTheRendererRunning) {
   ep_.transport = GetParam();
-  ep_.index = 202;  // LCM port 7902, DDS domain 212
+  ep_.index = 29;  // LCM port 7729, DDS domain 39 (frames tests use 7900 + index)
   const std::string log = "/tmp/tunesim-server-test-" + ep_.transport + "-202.log";
   server_ = std::make_unique<ServerProcess>(ep_, std::vector<std::string>{"--render", "true"}, log);
   client_ = std::make_unique<TestClient>(ep_);

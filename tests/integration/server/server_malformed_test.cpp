@@ -218,7 +218,7 @@ class MalformedTest : public ServerTest {
 };
 
 TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
-  Start(15);
+  Start(24);
   const Bytes crash = crash_request(false);
   EXPECT_EQ(crash.size(), 80u) << "the fields before request_t.text are no longer those of the report";
   const Bytes crash_whole = crash_request(true);
@@ -286,7 +286,7 @@ TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
 // The kept fuzz inputs that do decode (the harnesses also fuzz validation) are sent as they are:
 // they are answered or rejected, never fatal.
 TEST_P(MalformedTest, WellFormedFuzzInputsAreHandled) {
-  Start(16);
+  Start(25);
   ASSERT_TRUE(Simple(tunesim::request_t::PAUSE).ok);
   size_t n = 0;
   for (const Bytes& b : kept_fuzz_inputs())

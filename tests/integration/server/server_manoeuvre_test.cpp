@@ -45,7 +45,7 @@ nlohmann::json offline_metrics(const std::string& manoeuvre) {
 }
 
 TEST_P(ManoeuvreRequestTest, RepliesWithTheOfflineMetricsWhileTheLiveTickGoesOn) {
-  Start(17);
+  Start(18);
   ASSERT_TRUE(c().wait_for<tunesim::state_t>(c().states_, [](const tunesim::state_t&) { return true; }, 3000ms));
   const auto t0 = std::chrono::steady_clock::now();
   const int64_t tick0 = LatestState()->tick;
@@ -73,13 +73,13 @@ TEST_P(ManoeuvreRequestTest, RepliesWithTheOfflineMetricsWhileTheLiveTickGoesOn)
 }
 
 TEST_P(ManoeuvreRequestTest, TheLiveSimulationIsNotDisturbed) {
-  Start(17, {"--paused"});
+  Start(19, {"--paused"});
   ASSERT_TRUE(Step(1000).ok);
   const Bytes undisturbed = StateBytesAt(1000);
   client_.reset();
   server_.reset();
 
-  Start(17, {"--paused"});
+  Start(20, {"--paused"});
   ASSERT_TRUE(Step(500).ok);
   const tunesim::reply_t rep = RunManoeuvre("settle");
   ASSERT_TRUE(rep.ok) << rep.error;
@@ -93,7 +93,7 @@ TEST_P(ManoeuvreRequestTest, TheLiveSimulationIsNotDisturbed) {
 }
 
 TEST_P(ManoeuvreRequestTest, BadNamesAreRefusedNamingTheField) {
-  Start(17, {"--paused"});
+  Start(21, {"--paused"});
   tunesim::reply_t rep = RunManoeuvre("../../etc/passwd");
   EXPECT_FALSE(rep.ok);
   EXPECT_NE(rep.error.find("request_t.text = \"../../etc/passwd\" is not a manoeuvre name"), std::string::npos) << rep.error;

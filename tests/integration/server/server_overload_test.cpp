@@ -26,7 +26,7 @@ double rss_mib(pid_t pid) {
 class OverloadTest : public ServerTest {};
 
 TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl) {
-  Start(15);
+  Start(22);
   const std::string flood_prefix = "flood-" + std::to_string(::getpid()) + "-";
   std::mutex m;
   std::map<int64_t, int64_t> good_sent, good_acked;  // seq -> monotonic ns
@@ -141,7 +141,7 @@ std::string write_pin_track() {
 
 TEST_P(OverloadTest, ACarPinnedAgainstABlockerReportsStartAndEndNotEveryTick) {
   const std::string track = write_pin_track();
-  Start(16, {"--track", track});
+  Start(23, {"--track", track});
   auto in = c().make_input();
   in.value_mask = tunesim::input_t::THROTTLE;
   in.throttle = 0.6;
