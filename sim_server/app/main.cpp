@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     j["snapshot_interval_ticks"] = options.snapshot_interval_ticks;
     j["history_budget_mb"] = options.history_budget_mb;
     j["rt_priority"] = options.rt_priority;
+    j["sim_slice_us"] = options.sim_slice_us;
     j["key_file"] = options.key_file;
     j["insecure"] = options.insecure;
     j["allow_remote"] = options.transport.allow_remote;

@@ -19,6 +19,7 @@
 #include "server_build_info.hpp"
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/app/state_message.hpp"
+#include "sim_server/app/thread_slice.hpp"
 #include "sim_server/config/track_file.hpp"
 #include "sim_server/core/world_step.hpp"
 #include "sim_server/transport/bus_factory.hpp"
@@ -112,7 +113,13 @@ std::string Server::start() {
   if (auto e = bus_->start(); !e.empty()) return e;
   publish_tuning();
   sim_stop_ = false;
-  sim_thread_ = std::thread([this] { loop_->run(sim_stop_); });
+  sim_thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), "tunesim-sim");  // for top -H and benchmarks
+    if (options_.rt_priority == 0 && options_.sim_slice_us > 0)
+      if (auto e = set_this_thread_slice_ns(int64_t{options_.sim_slice_us} * 1000); !e.empty())
+        log_warn("sim-slice-us = " + std::to_string(options_.sim_slice_us) + " not applied: " + e);
+    loop_->run(sim_stop_);
+  });
   if (options_.rt_priority > 0) {
     sched_param sp{};
     sp.sched_priority = options_.rt_priority;

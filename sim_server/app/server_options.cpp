@@ -107,6 +107,11 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
                  "real-time (SCHED_FIFO) priority of the sim thread, [0, 99]; 0 = normal scheduling. Needs "
                  "CAP_SYS_NICE; keeps tick lateness low when other processes load the machine")
       ->capture_default_str();
+  app.add_option("--sim-slice-us", o.sim_slice_us,
+                 "scheduler slice of the sim thread under normal scheduling, 0 or [100, 100000] us; 0 = the kernel's "
+                 "default. A short slice lets the waking sim thread preempt other processes' busy threads at once "
+                 "(same CPU share, no privilege needed)")
+      ->capture_default_str();
   app.add_flag("--json", o.print_json, "print the effective settings as one JSON line at start");
   try {
     app.parse(argc, argv);
@@ -163,6 +168,8 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
                      " out of range [1, 60000]");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     errors.push_back("rt-priority = " + std::to_string(o.rt_priority) + " out of range [0, 99]");
+  if (o.sim_slice_us != 0 && (o.sim_slice_us < 100 || o.sim_slice_us > 100000))
+    errors.push_back("sim-slice-us = " + std::to_string(o.sim_slice_us) + " out of range: 0 or [100, 100000]");
   LogLevel level;
   if (!parse_log_level(o.log_level, level))
     errors.push_back("log-level = '" + o.log_level + "' is not one of: debug, info, warn, error, off");
