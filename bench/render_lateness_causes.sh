@@ -33,13 +33,14 @@ png=$(grep -l tunesim-png /proc/$server/task/*/comm | head -1 | cut -d/ -f5)
 echo "server $server, sim thread $sim ($(cat /proc/$server/task/$sim/comm)), PNG thread $png"
 for t in /proc/$server/task/*; do printf '  %s %-16s policy %s\n' "${t##*/}" "$(cat "$t/comm")" "$(awk '{print $41}' "$t/stat")"; done
 record() {  # $1 = label
-  perf record -q -a -e sched:sched_switch,sched:sched_waking -o "$out/$1.sched.data" -- sleep "$secs" 2>/dev/null &
+  perf record -q -m 4096 -a -e sched:sched_switch,sched:sched_waking -o "$out/$1.sched.data" -- sleep "$secs" 2>/dev/null &
   local a=$!
-  perf record -q -e raw_syscalls:sys_enter,raw_syscalls:sys_exit,exceptions:page_fault_user -p "$server" \
+  perf record -q -m 4096 -e raw_syscalls:sys_enter,raw_syscalls:sys_exit,exceptions:page_fault_user -p "$server" \
     -o "$out/$1.sys.data" -- sleep "$secs" 2>/dev/null &
   local b=$!
   wait $a $b || true
-  perf script -i "$out/$1.sched.data" -F comm,tid,cpu,time,event,trace >"$out/$1.sched.txt" 2>/dev/null
+  perf script -i "$out/$1.sched.data" -F comm,tid,cpu,time,event,trace >"$out/$1.sched.txt" 2>"$out/$1.sched.err"
+  grep -i lost "$out/$1.sched.err" || true
   perf script -i "$out/$1.sys.data" -F comm,tid,cpu,time,event,trace >"$out/$1.sys.txt" 2>/dev/null
   echo "== $1 (load $(cut -d' ' -f1-3 /proc/loadavg))"
   python3 bench/sim_thread_holders.py --sim-tid "$sim" --sched "$out/$1.sched.txt" --syscalls "$out/$1.sys.txt"

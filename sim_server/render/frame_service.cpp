@@ -53,6 +53,11 @@ struct FrameService::Impl {
     std::function<void(FrameResult)> done;
   };
   static constexpr size_t kMaxEncoding = 2;
+  // RGBA buffers that the encoder is done with, drawn into again by the render thread: a frame
+  // then allocates nothing large (a fresh 640x360 buffer is 0.9 MB: above malloc's mmap
+  // threshold, it cost an mmap, ~225 page faults and a munmap per frame). At most kMaxSpare kept.
+  static constexpr size_t kMaxSpare = kMaxEncoding + 1;
+  std::vector<std::vector<uint8_t>> spare_rgba;  // guarded by mutex
 
   FrameServiceOptions options;
   SceneGeometry geometry;
@@ -95,7 +100,12 @@ void FrameService::Impl::run_encoder() {
       encoding.pop_front();
       encode_cv.notify_all();
     }
-    Renderer::encode_frame(e.result, e.format, options.renderer.png);
+    std::vector<uint8_t> spare;
+    Renderer::encode_frame(e.result, e.format, options.renderer.png, &spare);
+    if (spare.capacity() > 0) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (spare_rgba.size() < kMaxSpare) spare_rgba.push_back(std::move(spare));
+    }
     if (e.done) e.done(std::move(e.result));
   }
 }
@@ -137,7 +147,15 @@ void FrameService::Impl::run(std::promise<std::string> ready) {
         r.error = "renderer unavailable: " + error;
         if (job.done) job.done(std::move(r));
       } else if (options.pipeline_encode && job.params.format == FrameFormat::Png) {
-        FrameResult r = renderer.render_pixels(job.world, job.overlay, job.params);
+        std::vector<uint8_t> buffer;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!spare_rgba.empty()) {
+            buffer = std::move(spare_rgba.back());
+            spare_rgba.pop_back();
+          }
+        }
+        FrameResult r = renderer.render_pixels(job.world, job.overlay, job.params, std::move(buffer));
         if (r.ok) {
           hand_to_encoder(Encoding{std::move(r), job.params.format, std::move(job.done)});
         } else if (job.done) {

@@ -3,6 +3,7 @@
 #include <png.h>
 #include <zlib.h>
 
+#include <cstdlib>
 #include <cstring>
 
 namespace tunesim {
@@ -40,6 +41,33 @@ void on_error(png_structp png, png_const_charp msg) {
 }
 void on_warning(png_structp, png_const_charp) {}
 
+// libpng's and zlib's working memory for one encode (zlib's deflate state alone is ~260 KB at
+// level 1, in five blocks of up to 64 KB, allocated and freed for every frame) comes from a
+// block per thread that every encode on that thread reuses: no allocation, no page faults and
+// no trimming of the heap per frame. Its pages are touched once, when it is created (vector's
+// zero fill). Anything that does not fit goes to malloc.
+struct EncodeArena {
+  static constexpr size_t kBytes = 512 * 1024;
+  std::vector<uint8_t> block = std::vector<uint8_t>(kBytes);
+  size_t used = 0;
+  bool owns(const void* p) const { return p >= block.data() && p < block.data() + block.size(); }
+};
+png_voidp arena_malloc(png_structp png, png_alloc_size_t n) {
+  auto* a = static_cast<EncodeArena*>(png_get_mem_ptr(png));
+  const size_t need = (static_cast<size_t>(n) + 15) & ~size_t{15};  // malloc's 16-byte alignment
+  if (a && need <= a->block.size() - a->used) {
+    void* p = a->block.data() + a->used;
+    a->used += need;
+    return p;
+  }
+  return std::malloc(n);
+}
+void arena_free(png_structp png, png_voidp p) {
+  auto* a = static_cast<EncodeArena*>(png_get_mem_ptr(png));
+  if (a && a->owns(p)) return;  // the whole block is reused by the next encode
+  std::free(p);
+}
+
 int filter_flags(PngFilter f) {
   switch (f) {
     case PngFilter::None: return PNG_FILTER_NONE;
@@ -57,7 +85,10 @@ std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, cons
                                 std::string* error) {
   std::vector<uint8_t> out;
   ErrorText err;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
+  thread_local EncodeArena arena;
+  arena.used = 0;  // the previous encode on this thread has destroyed its png struct
+  png_structp png =
+      png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning, &arena, arena_malloc, arena_free);
   if (!png) {
     if (error) *error = "png_create_write_struct failed";
     return {};

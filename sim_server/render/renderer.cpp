@@ -52,7 +52,6 @@ struct Renderer::Gpu {
   int frame_w = 0, frame_h = 0;
   float line_width_max = 1;
   std::vector<uint8_t> readback;  // bottom-to-top rows from glReadPixels
-  std::vector<uint8_t> rgba;      // top-to-bottom rows, HUD drawn on it
 
   const GlApi& gl() const { return context.gl(); }
 };
@@ -306,7 +305,8 @@ void draw_lines(const GlApi& gl, const GpuMesh& mesh, const std::vector<LineVert
 
 }  // namespace
 
-FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& overlay, const FrameParams& params) {
+FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& overlay, const FrameParams& params,
+                                    std::vector<uint8_t> buffer) {
   const auto t0 = std::chrono::steady_clock::now();
   FrameResult r;
   r.tick = world.tick;
@@ -459,7 +459,7 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
     r.error = gl_error_text(e) + " while rendering";
     return r;
   }
-  std::vector<uint8_t>& rgba = g.rgba;  // reused across frames (no page faults per frame)
+  std::vector<uint8_t>& rgba = buffer;  // the caller's buffer, reused across frames: no page faults per frame
   rgba.resize(row_bytes * h);
   for (int y = 0; y < h; ++y)
     std::memcpy(rgba.data() + static_cast<size_t>(y) * row_bytes,
@@ -479,17 +479,19 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   r.width = w;
   r.height = h;
   r.format = FrameFormat::RawRgba;
-  r.bytes = rgba;
+  r.bytes = std::move(rgba);
   r.ok = true;
   r.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
-void Renderer::encode_frame(FrameResult& r, FrameFormat format, const PngEncodeOptions& png) {
+void Renderer::encode_frame(FrameResult& r, FrameFormat format, const PngEncodeOptions& png,
+                            std::vector<uint8_t>* spare_rgba) {
   if (!r.ok || format == FrameFormat::RawRgba || r.format != FrameFormat::RawRgba) return;
   const auto t0 = std::chrono::steady_clock::now();
   std::string e;
   std::vector<uint8_t> bytes = encode_png(r.bytes.data(), r.width, r.height, png, &e);
+  if (spare_rgba) spare_rgba->swap(r.bytes);
   if (bytes.empty()) {
     r.ok = false;
     r.error = e;
@@ -502,9 +504,10 @@ void Renderer::encode_frame(FrameResult& r, FrameFormat format, const PngEncodeO
 }
 
 FrameResult Renderer::render(const World& world, const FrameOverlay& overlay, const FrameParams& params) {
-  FrameResult r = render_pixels(world, overlay, params);
+  FrameResult r = render_pixels(world, overlay, params, std::move(spare_rgba_));
   const auto t0 = std::chrono::steady_clock::now();
-  encode_frame(r, params.format, options_.png);
+  spare_rgba_.clear();
+  encode_frame(r, params.format, options_.png, &spare_rgba_);
   if (options_.profile_phases)
     phases_.encode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sim_server/render/frame_service.hpp"
 #include "sim_server/render/gl_context.hpp"
@@ -58,10 +59,16 @@ class Renderer {
   FrameResult render(const World& world, const FrameOverlay& overlay, const FrameParams& params);
   // The drawing half of render(): bytes are RGBA rows with the HUD (format RawRgba) whatever
   // params.format says; encode_frame() finishes it, possibly on another thread.
-  FrameResult render_pixels(const World& world, const FrameOverlay& overlay, const FrameParams& params);
+  // buffer: where the pixels go (its capacity is reused: a buffer that held a frame of this size
+  // needs no allocation and no page faults); it becomes the result's bytes.
+  FrameResult render_pixels(const World& world, const FrameOverlay& overlay, const FrameParams& params,
+                            std::vector<uint8_t> buffer = {});
   // Encodes a render_pixels() result as format (PNG); adds the time to render_ms. On failure
   // r.ok is false and r.error says why.
-  static void encode_frame(FrameResult& r, FrameFormat format, const PngEncodeOptions& png);
+  // spare_rgba, if given, receives the RGBA buffer that the PNG bytes replaced (for the next
+  // render_pixels()).
+  static void encode_frame(FrameResult& r, FrameFormat format, const PngEncodeOptions& png,
+                           std::vector<uint8_t>* spare_rgba = nullptr);
   const RendererOptions& options() const { return options_; }
 
  private:
@@ -71,6 +78,7 @@ class Renderer {
   std::unique_ptr<SceneGeometry> scene_;
   std::string init_error_ = "renderer not initialised";
   RenderPhaseTimes phases_;
+  std::vector<uint8_t> spare_rgba_;  // render(): the last frame's RGBA buffer, drawn into next
 };
 
 }  // namespace tunesim

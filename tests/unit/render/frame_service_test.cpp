@@ -2,7 +2,10 @@
 // refuses instead of blocking, clean errors when OSMesa is unavailable.
 #include "sim_server/render/frame_service.hpp"
 
+#include <sys/resource.h>
+
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -13,6 +16,8 @@
 
 #include "render_fixture.hpp"
 #include "sim_server/render/frame_service_options.hpp"
+#include "sim_server/render/renderer.hpp"
+#include "sim_server/render/scene_geometry.hpp"
 
 namespace tunesim {
 namespace {
@@ -75,6 +80,74 @@ TEST(FrameService, TheWorldIsCopiedAtRequestTime) {
   ASSERT_TRUE(c.results[0].ok && c.results[1].ok);
   EXPECT_EQ(c.results[0].bytes, c.results[1].bytes);
   EXPECT_EQ(c.results[0].tick, 400u);
+}
+
+// The render thread draws into RGBA buffers that the encoder hands back, and PNG encoding reuses
+// its memory: a reused buffer (bigger or smaller than the frame, with an older frame's pixels in
+// it) must give the same bytes as a fresh renderer, and once warm a frame must not fault in fresh
+// pages (a new 640x360 buffer per frame was ~225 minor page faults, zlib's state ~65 more).
+TEST(FrameService, ReusedBuffersGiveTheSameBytesAndNoFreshPagesPerFrame) {
+  const Track track = test::load_gym();
+  const World w = test::driven_world(track, 400);
+  FrameParams small;
+  small.width = 320;
+  small.height = 180;
+  FrameParams big;
+  big.width = 1280;
+  big.height = 720;
+  const FrameParams normal;  // 640x360
+  Renderer fresh;
+  ASSERT_EQ(fresh.init(), "");
+  fresh.set_scene(build_scene_geometry(track));
+  const FrameResult expected = fresh.render(w, {}, normal);
+  ASSERT_TRUE(expected.ok) << expected.error;
+
+  FrameService service(track);
+  ASSERT_EQ(service.start(), "");
+  Collector c;
+  const std::vector<FrameParams> order = {normal, big, normal, small, normal, normal};
+  for (size_t i = 0; i < order.size(); ++i) {
+    service.request(w, {}, order[i], c.callback());
+    ASSERT_TRUE(c.wait(i + 1));  // one at a time: each frame gets a buffer the previous one used
+  }
+  for (size_t i = 0; i < order.size(); ++i) {
+    ASSERT_TRUE(c.results[i].ok) << i << ": " << c.results[i].error;
+    const DecodedImage img = decode_png(c.results[i].bytes.data(), c.results[i].bytes.size());
+    ASSERT_TRUE(img.ok) << img.error;
+    EXPECT_EQ(img.width, order[i].width);
+    EXPECT_EQ(img.height, order[i].height);
+    if (order[i].width == normal.width) EXPECT_EQ(c.results[i].bytes, expected.bytes) << "frame " << i;
+  }
+
+  // Warm: 20 more 640x360 frames, two in flight as a streaming client asks for them, each
+  // compared and dropped at once (as the daemon publishes and drops them).
+  const int frames = 20;
+  std::mutex m;
+  std::condition_variable cv;
+  int done = 0, same = 0;
+  auto check = [&](FrameResult r) {
+    std::lock_guard<std::mutex> lock(m);
+    ++done;
+    same += r.ok && r.bytes == expected.bytes;
+    cv.notify_all();
+  };
+  rusage before{}, after{};
+  getrusage(RUSAGE_SELF, &before);
+  for (int asked = 0; asked < frames; ++asked) {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return asked - done < 2; }));
+    lock.unlock();
+    service.request(w, {}, normal, check);
+  }
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return done == frames; }));
+  }
+  getrusage(RUSAGE_SELF, &after);
+  const double faults_per_frame = static_cast<double>(after.ru_minflt - before.ru_minflt) / frames;
+  std::printf("minor page faults per warm 640x360 frame: %.1f\n", faults_per_frame);
+  EXPECT_EQ(same, frames);
+  EXPECT_LT(faults_per_frame, 40);
 }
 
 TEST(FrameService, AFullQueueRefusesWithoutBlockingAndEveryRequestGetsOneReply) {
