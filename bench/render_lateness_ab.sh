@@ -5,6 +5,8 @@
 # client, NEW_BIN_DIR/tunesim-render-e2e-bench. Prints each run (with the share of late ticks in the
 # bench's no-frames phase just before: what the machine's load alone costs) and the medians of the
 # run-wide share of ticks later than 0.5 ms.
+# A_ARGS / B_ARGS (environment): extra server arguments for each side, e.g. the same binary with
+# and without the sim thread's short slice: A_ARGS="--sim-slice-us 0" bench/render_lateness_ab.sh build/bin
 # Run it inside a private network namespace when other LCM traffic is around.
 # Usage: bench/render_lateness_ab.sh BASE_BIN_DIR [NEW_BIN_DIR (build/bin)] [ROUNDS (3)] [SECONDS (15)] [FPS (30)]
 set -euo pipefail
@@ -19,9 +21,12 @@ declare -A late fps_got idle_late
 for r in $(seq "$rounds"); do
   for v in A B; do
     dir=$base
-    [ "$v" = B ] && dir=$new
+    extra=${A_ARGS:-}
+    [ "$v" = B ] && dir=$new && extra=${B_ARGS:-}
+    server_args=()
+    for a in $extra; do server_args+=("--server-arg=$a"); done
     out=$("$new/tunesim-render-e2e-bench" --server "$dir/tunesim-server" --size 640x360 --idle-seconds 5 \
-      --seconds "$seconds" --fps "$fps" --json)
+      --seconds "$seconds" --fps "$fps" --json "${server_args[@]}")
     l=$(field "['results'][0]['tick_lateness_run_fraction_over_0_5ms']*100" <<<"$out")
     f=$(field "['results'][0]['fps']" <<<"$out")
     i=$(field "['idle']['tick_lateness_run_fraction_over_0_5ms']*100" <<<"$out")
