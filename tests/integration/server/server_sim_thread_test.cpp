@@ -1,6 +1,7 @@
-// The daemon's sim thread: named tunesim-sim, and under normal scheduling it asks the kernel for
-// a 0.1 ms slice (--sim-slice-us, app/thread_slice.hpp) so that it preempts other processes'
-// busy threads when it wakes; 0 leaves the kernel's default; out of range exits with status 2.
+// The daemon's sim thread: named tunesim-sim; with --sim-slice-us 100 it asks the kernel for a
+// 0.1 ms slice under normal scheduling (app/thread_slice.hpp) so that it preempts other
+// processes' busy threads when it wakes; by default (0) it keeps the kernel's slice; out of
+// range exits with status 2.
 #include <dirent.h>
 #include <sys/syscall.h>
 
@@ -57,16 +58,16 @@ bool kernel_keeps_slices() {
   return got == 200000;
 }
 
-TEST_P(SimThreadTest, AsksForAShortSliceByDefault) {
-  Start(18);
+TEST_P(SimThreadTest, AsksForTheSliceItIsGiven) {
+  Start(18, {"--sim-slice-us", "100"});
   const pid_t sim = thread_named(server_->pid(), "tunesim-sim");
   ASSERT_GT(sim, 0) << "no thread named tunesim-sim";
   if (!kernel_keeps_slices()) GTEST_SKIP() << "this kernel has no per-task slices (before Linux 6.12)";
   EXPECT_EQ(slice_ns(server_->pid(), sim), 100000);
 }
 
-TEST_P(SimThreadTest, ZeroKeepsTheKernelDefault) {
-  Start(19, {"--sim-slice-us", "0"});
+TEST_P(SimThreadTest, ByDefaultItKeepsTheKernelsSlice) {
+  Start(19);
   const pid_t sim = thread_named(server_->pid(), "tunesim-sim");
   ASSERT_GT(sim, 0);
   const int64_t s = slice_ns(server_->pid(), sim);
