@@ -54,8 +54,9 @@ struct FrameService::Impl {
   };
   static constexpr size_t kMaxEncoding = 2;
   // RGBA buffers that the encoder is done with, drawn into again by the render thread: a frame
-  // then allocates nothing large (a fresh 640x360 buffer is 0.9 MB: above malloc's mmap
-  // threshold, it cost an mmap, ~225 page faults and a munmap per frame). At most kMaxSpare kept.
+  // then allocates nothing large (a fresh 640x360 buffer is 0.9 MB, above malloc's initial mmap
+  // threshold: an mmap, up to 225 page faults and a munmap per frame whenever malloc does not
+  // keep it). At most kMaxSpare kept.
   static constexpr size_t kMaxSpare = kMaxEncoding + 1;
   std::vector<std::vector<uint8_t>> spare_rgba;  // guarded by mutex
 
