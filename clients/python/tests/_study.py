@@ -36,7 +36,9 @@ def run_study(study: Path, *args: str, env: dict[str, str] | None = None, timeou
 def stored_trials(out: Path, name: str) -> list[Any]:
     import optuna
 
-    study = optuna.load_study(study_name=name, storage=f"sqlite:///{out / 'study.db'}")
+    from tunesim.study.storage import open_storage
+
+    study = optuna.load_study(study_name=name, storage=open_storage(out, writer=False))
     return sorted(study.get_trials(deepcopy=False), key=lambda t: t.number)
 
 

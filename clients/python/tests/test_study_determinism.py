@@ -53,15 +53,11 @@ def test_batch_results_do_not_depend_on_the_number_of_workers(tmp_path: Path) ->
 
 
 def _complete(out: Path) -> int:
-    import sqlite3
-
-    db = out / "study.db"
-    if not db.exists():
+    if not (out / "study.journal").exists():
         return 0
     try:
-        with sqlite3.connect(db, timeout=5) as c:
-            return c.execute("select count(*) from trials where state = 'COMPLETE'").fetchone()[0]
-    except sqlite3.OperationalError:
+        return sum(t.state.name == "COMPLETE" for t in stored_trials(out, "det"))
+    except KeyError:  # the driver has not created the study yet
         return 0
 
 

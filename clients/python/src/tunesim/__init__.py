@@ -1,5 +1,5 @@
-"""tunesim: the vehicle simulation in-process (Sim, evaluate, evaluate_many, parameters) and the
-tools built on it. The C++ core is the project's own sim path, bound with nanobind."""
+"""tunesim: the vehicle simulation in-process (Sim, evaluate, evaluate_many, evaluate_variants,
+parameters) and the tools built on it. The C++ core is the project's own sim path, bound with nanobind."""
 
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ from typing import Any
 
 from . import _core
 from ._tuning import DATA_DIR
-from .evaluate import evaluate, evaluate_many, metric_names
+from .evaluate import evaluate, evaluate_many, evaluate_variants, metric_names
 from .client import Client  # the daemon over LCM (pure Python)
 from .sim import STATE_DTYPE, Sim, Snapshot
 
-__all__ = ["Client", "DATA_DIR", "STATE_DTYPE", "Sim", "Snapshot", "evaluate", "evaluate_many", "metric_names", "parameters",
-           "parameter", "tuning_report", "tuning_toml"]
+__all__ = ["Client", "DATA_DIR", "STATE_DTYPE", "Sim", "Snapshot", "evaluate", "evaluate_many", "evaluate_variants",
+           "metric_names", "parameters", "parameter", "tuning_report", "tuning_toml"]
 
 
 def parameters() -> list[dict[str, Any]]:

@@ -68,6 +68,39 @@ def evaluate_many(pairs: Iterable[Union[tuple[ManoeuvreLike, TuningLike], Sequen
     return results
 
 
+def evaluate_variants(manoeuvres: Sequence[ManoeuvreLike], variants: Iterable[Optional[Mapping[str, Any]]],
+                      baseline: TuningLike = None, telemetry_rate_hz: Optional[float] = None, *, dt_s: float = 0.001,
+                      force: bool = False, threads: int = 1, errors: str = "raise") -> list[list[dict[str, Any]]]:
+    """Evaluates every manoeuvre for every variant of one baseline tuning, in one call with the
+    GIL released. A variant is a dict of designer keys (``{"suspension.damping_factor": 0.7}``, or
+    ``suspension__damping_factor``; None or {} is the baseline itself) applied on top of the
+    baseline, as keyword arguments are in evaluate(). The baseline (None, a file, a shipped name, a
+    dict or "key=value" strings, as everywhere) is resolved once for all variants. Returns
+    ``results[i][j]``, variant i on manoeuvre j, each as evaluate() returns it; bit-identical to
+    ``evaluate(manoeuvres[j], baseline, **variants[i])`` and independent of threads.
+    errors="raise" raises ValueError at the first failure (naming the variant and the manoeuvre);
+    errors="return" puts ``{"error": message}`` in its place instead."""
+    if errors not in ("raise", "return"):
+        raise ValueError(f"errors = {errors!r} is not allowed: must be 'raise' or 'return'")
+    if threads < 1:
+        raise ValueError(f"threads = {threads} is not allowed: must be >= 1")
+    names = [os.fspath(m) for m in manoeuvres]
+    file, base = split_tuning(baseline)
+    rows = []
+    for variant in variants:
+        _, extra = split_tuning(None, variant)
+        rows.append(base + extra)
+    jobs = [(m, file, assignments, float(dt_s), bool(force)) for assignments in rows for m in names]
+    flat = _core.evaluate_batch(jobs, manoeuvre_dir(), _rate(telemetry_rate_hz), int(threads)) if jobs else []
+    results = [flat[i * len(names):(i + 1) * len(names)] for i in range(len(rows))]
+    if errors == "raise":
+        for i, row in enumerate(results):
+            for m, r in zip(names, row):
+                if "error" in r:
+                    raise ValueError(f"variant {i}, manoeuvre {m}: {r['error']}")
+    return results
+
+
 def metric_names() -> dict[str, str]:
     """Every metric a manoeuvre file may ask for, with what it measures."""
     return dict(_core.metric_names())

@@ -24,7 +24,7 @@ def _args(argv: Optional[list[str]]) -> argparse.Namespace:
     p.add_argument("--batch", type=int, help="trials asked, run and told together (default: the study's, else 4)")
     p.add_argument("--workers", type=int, help="embedded cluster: worker processes (default: one per core)")
     p.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:PORT, instead of the embedded cluster")
-    p.add_argument("--per-task", type=int, default=1, help="trials per Dask task (default 1)")
+    p.add_argument("--per-task", type=int, help="trials per Dask task (default: the batch spread evenly over the workers)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots and the telemetry runs")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress line")
@@ -111,7 +111,7 @@ def _run(a: argparse.Namespace, spec: Any) -> int:
             progress.finish()
     result = write_outputs(spec, study, out, not a.no_plots)
     best = result["best"]
-    summary = {"study": spec.name, "out": str(out), "storage": driver.storage_url(out),
+    summary = {"study": spec.name, "out": str(out), "storage": str(driver.storage_path(out)),
                "trials": len(study.get_trials(deepcopy=False)),
                "complete": sum(1 for t in study.get_trials(deepcopy=False) if t.state.name == "COMPLETE"),
                "failed": sum(1 for t in study.get_trials(deepcopy=False) if t.state.name == "FAIL"),

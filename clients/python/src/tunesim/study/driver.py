@@ -3,8 +3,8 @@
 Determinism: the sampler is re-created for every batch with a seed derived from the study's seed
 and the number of trials already in the storage, and tells happen in trial-number order after the
 whole batch is back, so what the sampler sees never depends on the number of workers or the order
-in which they finish. Storage is SQLite in the output folder (`optuna-dashboard
-sqlite:///OUT/study.db` opens it). Each result is written to its trial (user attribute "result")
+in which they finish. Storage is Optuna's journal file in the output folder (storage.py;
+`optuna-dashboard OUT/study.journal` opens it). Each result is written to its trial (user attribute "result")
 the moment it arrives, so a driver killed with -9 loses only trials still running on workers:
 a resumed study tells the trials whose results were kept, and runs the others again (the
 interrupted trial is marked failed, "interrupted", and its parameters are enqueued)."""
@@ -21,12 +21,13 @@ from typing import Any, Optional
 from .errors import StudyError
 from .spec import Study
 
-STORAGE_FILE = "study.db"
 INTERRUPTED = "interrupted"
 
 
-def storage_url(out: Path) -> str:
-    return f"sqlite:///{(out / STORAGE_FILE).resolve()}"
+def storage_path(out: Path) -> Path:
+    from .storage import location
+
+    return location(out)
 
 
 def fingerprint(spec: Study) -> str:
@@ -64,9 +65,11 @@ def distributions(spec: Study) -> dict[str, Any]:
 def open_study(spec: Study, out: Path) -> Any:
     import optuna
 
+    from .storage import open_storage
+
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     out.mkdir(parents=True, exist_ok=True)
-    study = optuna.create_study(study_name=spec.name, storage=storage_url(out), load_if_exists=True,
+    study = optuna.create_study(study_name=spec.name, storage=open_storage(out), load_if_exists=True,
                                 directions=[o.direction for o in spec.objectives],
                                 sampler=make_sampler(spec, spec.seed))
     stored = study.user_attrs.get("fingerprint")
@@ -101,7 +104,7 @@ def _set(study: Any, number: int, key: str, value: Any) -> None:
 
 def tell(study: Any, spec: Study, number: int, result: dict[str, Any]) -> None:
     """Tells Optuna a result (already stored on the trial as "result"): values, or FAIL with the
-    reason. Few storage writes: each is a SQLite commit."""
+    reason. Few storage writes: each is a journal append (with SQLite, a commit)."""
     import optuna
 
     metrics = result.get("metrics", {})
@@ -146,9 +149,20 @@ def batch_seed(seed: int, trials_in_storage: int) -> int:
     return (seed * 1_000_003 + trials_in_storage) % (2**32)
 
 
-def run(spec: Study, out: Path, executor: Any, *, per_task: int = 1,
+def group_size(per_task: Optional[int], batch_size: int, workers: int) -> int:
+    """Trials per Dask task: as given, else the batch spread evenly over the workers (one task per
+    worker and batch: Dask's cost per task, a few ms of CPU in the driver and the worker, is paid
+    once per worker instead of once per trial). The grouping never changes a result."""
+    if per_task is not None:
+        return per_task
+    return max(1, math.ceil(batch_size / max(1, workers)))
+
+
+def run(spec: Study, out: Path, executor: Any, *, per_task: Optional[int] = None,
         progress: Optional[Callable[[Any, dict[str, Any]], None]] = None) -> Any:
     """Runs the study to spec.trials counted trials (resuming what the storage holds)."""
+    from .storage import sync
+
     study = open_study(spec, out)
     recover(study, spec)
     dists = distributions(spec)
@@ -160,7 +174,8 @@ def run(spec: Study, out: Path, executor: Any, *, per_task: int = 1,
         study.sampler = make_sampler(spec, batch_seed(spec.seed, len(trials)))
         asked = [study.ask(dists) for _ in range(min(spec.batch, remaining))]
         jobs = [(t.number, dict(t.params)) for t in asked]
-        groups = [jobs[i:i + per_task] for i in range(0, len(jobs), per_task)]
+        size = group_size(per_task, len(jobs), executor.workers)
+        groups = [jobs[i:i + size] for i in range(0, len(jobs), size)]
         results: dict[int, dict[str, Any]] = {}
         for r in executor.run(spec.manoeuvres, spec.baseline, groups):
             _set(study, r["number"], "result", r)  # kept if the driver dies now
@@ -169,4 +184,5 @@ def run(spec: Study, out: Path, executor: Any, *, per_task: int = 1,
                 progress(study, r)
         for number in sorted(results):
             tell(study, spec, number, results[number])
+        sync(out)
     return study

@@ -1,8 +1,18 @@
 """Dask execution of trial groups: an embedded LocalCluster (one single-threaded worker process
 per core) or an existing scheduler (`--scheduler tcp://HOST:PORT`, workers started with
-`dask worker` elsewhere). A group whose worker died is submitted once more; a second death, or
-any other exception in the task, comes back as the failure's reason. Results arrive in
-completion order; the driver puts them back in trial order."""
+`dask worker` elsewhere). A group whose worker died is submitted once more, one trial per task,
+so that a second death takes only the trial that caused it; a second death, or any other
+exception in the task, comes back as the failure's reason. Results arrive in completion order;
+the driver puts them back in trial order.
+
+Dask's background work costs CPU in the driver (the embedded scheduler and the client share its
+event loop) and in every worker, for the whole run whether tasks run or not. Measured on the
+2-core machine with two idle workers (load average 25): 20 ms per second in the driver and 32 ms
+in the workers with Dask's defaults, 7 and 8 with QUIET below: next to a 136 ms lap evaluation
+per worker that is the difference between ~10 % and ~2 % overhead. What QUIET turns off serves
+interactive use (the statistical profiler sampling every 10 ms, event-loop health ticks every
+20 ms, the system monitor, work stealing and the memory manager, which have nothing to do with
+one-task-per-worker trials and no data held between tasks)."""
 
 from __future__ import annotations
 
@@ -15,6 +25,11 @@ from .errors import StudyError
 from .trial import run_trials
 
 CONNECT_TIMEOUT_S = 10
+
+QUIET = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+         "distributed.admin.system-monitor.interval": "5s", "distributed.admin.system-monitor.disk": False,
+         "distributed.scheduler.work-stealing": False, "distributed.worker.memory.monitor-interval": "1s",
+         "distributed.scheduler.active-memory-manager.start": False}
 
 
 class Executor:
@@ -32,8 +47,10 @@ class Executor:
         # once itself, so "retried once" holds on an embedded cluster and a remote one alike.
         # worker-saturation 1.0: a single-threaded worker holds one task at a time, so a death takes
         # only the trial that caused it.
+        # QUIET applies to the embedded cluster's scheduler and workers (a LocalCluster's nannies
+        # hand the driver's config to their workers) and to the client's side of a remote one.
         dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                         "distributed.scheduler.worker-saturation": 1.0})
+                         "distributed.scheduler.worker-saturation": 1.0, **QUIET})
         if self.scheduler:
             if not self.scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
                 raise StudyError(f"--scheduler {self.scheduler!r} is not allowed: must be an address such as tcp://HOST:8786")
@@ -61,7 +78,8 @@ class Executor:
     def run(self, manoeuvres: list[str], baseline: Optional[str], groups: list[list[tuple[int, dict[str, float]]]],
             on_result: Callable[[dict[str, Any]], None] | None = None) -> Iterator[dict[str, Any]]:
         """Yields one result per trial of every group (trial.run_trials's dicts), a failed group as
-        {"number", "error", "worker"} per trial. Each group is one Dask task."""
+        {"number", "error", "worker"} per trial. Each group is one Dask task (its retry, one task
+        per trial)."""
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
@@ -78,9 +96,10 @@ class Executor:
                 results = f.result()
             except KilledWorker as e:
                 if attempt < 2:
-                    again = self.client.submit(run_trials, manoeuvres, baseline, group, pure=False)
-                    attempts[again.key] = (attempt + 1, group)
-                    pending.add(again)
+                    for single in ([trial] for trial in group):
+                        again = self.client.submit(run_trials, manoeuvres, baseline, single, pure=False)
+                        attempts[again.key] = (attempt + 1, single)
+                        pending.add(again)
                     continue
                 results = [{"number": n, "params": p, "error": f"the worker died twice running it ({e})",
                             "worker": "", "metrics": {}, "seconds": 0.0, "simulated_s": 0.0} for n, p in group]

@@ -7,6 +7,7 @@ from typing import Any, Optional
 
 from .outputs import complete, feasible, info
 from .spec import Study
+from .storage import dashboard_command, location
 
 
 def _fmt(v: Any) -> str:
@@ -53,6 +54,6 @@ def write(spec: Study, study: Any, best: Optional[Any], baseline: Optional[dict[
         lines.append("")
     lines += ["## Plots", ""]
     lines += [f"![{p}]({p})" for p in plots]
-    lines += ["", "All trials: [trials.csv](trials.csv); Optuna storage: `study.db` "
-              "(`optuna-dashboard sqlite:///study.db`)."]
+    stored = Path(location(path.parent).name)
+    lines += ["", f"All trials: [trials.csv](trials.csv); Optuna storage: `{stored}` (`{dashboard_command(stored)}`)."]
     path.write_text("\n".join(lines) + "\n")

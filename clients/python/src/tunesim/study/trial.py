@@ -1,7 +1,7 @@
-"""What a Dask worker runs: the study's manoeuvres for a group of trials' parameters, in one
-evaluate_many call (the GIL is released; the metrics are tunesim-eval's, bit-identical on any
-worker). Plain functions and data only, so the task pickles small and any `dask worker` with the
-tunesim package installed can run it.
+"""What a Dask worker runs: the study's manoeuvres for a group of trials' parameters, one
+tunesim.evaluate_variants call per trial (its parameters over the study's baseline; the GIL is
+released; the metrics are tunesim-eval's, bit-identical on any worker). Plain functions and data
+only, so the task pickles small and any `dask worker` with the tunesim package installed can run it.
 
 Fault injection for the tests (a worker that dies mid-trial): TUNESIM_STUDY_DIE_ON_TRIAL =
 "NUMBER:TIMES:COUNT_FILE[,...]" makes the worker process kill itself with SIGKILL when it starts
@@ -51,9 +51,7 @@ def run_trials(manoeuvres: list[str], baseline: Optional[str], trials: list[tupl
     """For each (number, params): {"number", "metrics": {"bump.max_compression_fraction": ...,
     "stability....": ...}, "error": None or the reason, "worker", "seconds" (wall), "cpu_s" (the worker process's CPU
     time), "simulated_s"}."""
-    from tunesim import _core, tuning_report
-    from tunesim._tuning import manoeuvre_dir
-    from tunesim.evaluate import _job
+    from tunesim import evaluate_variants, tuning_report
 
     worker = _worker_name()
     out = []
@@ -64,8 +62,7 @@ def run_trials(manoeuvres: list[str], baseline: Optional[str], trials: list[tupl
                                   "simulated_s": 0.0}
         try:
             result["metrics"].update(flatten_report(tuning_report(baseline, **_kwargs(params))))
-            jobs = [_job(m, baseline, params, 0.001, False) for m in manoeuvres]
-            for m, r in zip(manoeuvres, _core.evaluate_batch(jobs, manoeuvre_dir(), 0.0, 1)):
+            for m, r in zip(manoeuvres, evaluate_variants(manoeuvres, [params], baseline, errors="return")[0]):
                 if "error" in r:
                     raise ValueError(r["error"])
                 name = manoeuvre_name(m)
