@@ -6,7 +6,7 @@
   trial that had finished and completes the rest.
 - A worker killed mid-trial: the trial runs again once (attempts 2) and completes with the same
   metrics as an undisturbed run; killed twice, it is marked failed with the reason and the study
-  goes on."""
+  goes on, while the trial that shared its task completes in a task of its own."""
 
 from __future__ import annotations
 
@@ -114,5 +114,9 @@ def test_worker_dying_mid_trial_is_retried_once_then_failed(tmp_path: Path) -> N
     # Trial 5's worker died twice: failed, with the reason; the study went on to 8 counted trials.
     assert trials[5].state.name == "FAIL"
     assert "the worker died twice running it" in trials[5].user_attrs["fail_reason"]
+    # Trial 4 shared trial 5's task (batch 4 over 2 workers: tasks of 2): it died with it once,
+    # then ran in a task of its own and completed, as undisturbed.
+    assert trials[4].state.name == "COMPLETE" and info(trials[4])["attempts"] == 2
+    assert info(trials[4])["metrics"] == info(calm_trials[4])["metrics"]
     assert sum(t.state.name in ("COMPLETE", "FAIL") for t in trials.values()) == 8
     assert (tmp_path / "count5").stat().st_size == 2
