@@ -13,7 +13,10 @@ Figures (printed, not asserted):
   scheduler and client) and of the worker processes beyond the evaluations themselves (Dask's
   worker loop, heartbeats, (de)serialisation), over the evaluations' CPU seconds. Everything from
   opening (creating) the study to the last tell counts; the cluster's start-up, the workers'
-  first import of tunesim and the driver's import of Optuna, once per process, do not.
+  first import of tunesim and the driver's import of Optuna, once per process, do not;
+- Dask's background CPU with nothing to run (ms per wall second, driver + workers, measured for
+  a few seconds after the run) and the share of the run's overhead it would explain: it is paid
+  per wall second, so on a loaded machine, where trials take longer, it is most of the overhead.
 With --repeats N the 1- and 2-worker runs alternate N times and the medians are printed last."""
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Optional
+
+IDLE_S = 3.0
 
 STUDY = """
 name = "bench"
@@ -81,13 +86,23 @@ def study_path(workers: int, trials: int, batch: int, per_task: Optional[int], s
             study = driver.run(s, Path(tmp) / "out", ex, per_task=per_task)
             wall, driver_cpu = time.perf_counter() - t0, _cpu_s() - driver_before
             workers_cpu = sum(ex.client.run(_cpu_s).values()) - workers_before
+            # Dask's background work with nothing to run (heartbeats, periodic checks), after the
+            # run: a cost per wall second, so it weighs more per trial the slower a loaded machine
+            # runs the trials. A rough figure (a few seconds; its own CPU readings cost a little).
+            idle_t0, idle_driver, idle_workers = time.perf_counter(), _cpu_s(), sum(ex.client.run(_cpu_s).values())
+            time.sleep(IDLE_S)
+            idle_s = time.perf_counter() - idle_t0
+            idle_driver = (_cpu_s() - idle_driver) / idle_s
+            idle_workers = (sum(ex.client.run(_cpu_s).values()) - idle_workers) / idle_s
         done = [t for t in study.get_trials(deepcopy=False) if t.state.name == "COMPLETE"]
     evaluation_cpu = sum(t.user_attrs["result"]["cpu_s"] for t in done)
     return {"rate": len(done) / wall, "wall_s": wall, "evaluation_cpu_s": evaluation_cpu / len(done),
             "overhead": (driver_cpu + workers_cpu - evaluation_cpu) / evaluation_cpu,
             "driver_share": driver_cpu / evaluation_cpu,
             "worker_share": (workers_cpu - evaluation_cpu) / evaluation_cpu,
-            "driver_ms_per_trial": driver_cpu / len(done) * 1000, "per_cpu_s": len(done) / evaluation_cpu}
+            "driver_ms_per_trial": driver_cpu / len(done) * 1000, "per_cpu_s": len(done) / evaluation_cpu,
+            "idle_driver_ms_per_s": idle_driver * 1000, "idle_workers_ms_per_s": idle_workers * 1000,
+            "idle_share": (idle_driver + idle_workers) * wall / evaluation_cpu}
 
 
 def report(label: str, r: dict[str, float], workers: int) -> str:
@@ -95,7 +110,9 @@ def report(label: str, r: dict[str, float], workers: int) -> str:
             f"{r['per_cpu_s']:.2f} laps per CPU second of evaluation ({r['evaluation_cpu_s'] * 1000:.0f} ms CPU each); "
             f"overhead {r['overhead'] * 100:.1f} % of the evaluation CPU time (driver: Optuna + storage + scheduler "
             f"{r['driver_share'] * 100:.1f} %, {r['driver_ms_per_trial']:.1f} ms per trial; workers beyond the "
-            f"evaluations {r['worker_share'] * 100:.1f} %)")
+            f"evaluations {r['worker_share'] * 100:.1f} %; Dask's background with nothing to run: "
+            f"{r['idle_driver_ms_per_s']:.1f} + {r['idle_workers_ms_per_s']:.1f} ms CPU per wall second in the driver + "
+            f"workers, about {r['idle_share'] * 100:.1f} % over this run's {r['wall_s']:.1f} s)")
 
 
 def main() -> int:
