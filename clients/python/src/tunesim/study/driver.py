@@ -4,8 +4,9 @@ Determinism: the sampler is re-created for every batch with a seed derived from 
 and the number of trials already in the storage, and tells happen in trial-number order after the
 whole batch is back, so what the sampler sees never depends on the number of workers or the order
 in which they finish. Storage is Optuna's journal file in the output folder (storage.py;
-`optuna-dashboard OUT/study.journal` opens it). Each result is written to its trial (user attribute "result")
-the moment it arrives, so a driver killed with -9 loses only trials still running on workers:
+`optuna-dashboard OUT/study.journal` opens it). Each result is written to its trial (user
+attribute "result") the moment it arrives, so a driver killed with -9 loses only trials still
+running on workers:
 a resumed study tells the trials whose results were kept, and runs the others again (the
 interrupted trial is marked failed, "interrupted", and its parameters are enqueued)."""
 

@@ -8,8 +8,9 @@ the driver puts them back in trial order.
 Dask's background work costs CPU in the driver (the embedded scheduler and the client share its
 event loop) and in every worker, for the whole run whether tasks run or not. Measured on the
 2-core machine with two idle workers (load average 25): 20 ms per second in the driver and 32 ms
-in the workers with Dask's defaults, 7 and 8 with QUIET below: next to a 136 ms lap evaluation
-per worker that is the difference between ~10 % and ~2 % overhead. What QUIET turns off serves
+in the workers with Dask's defaults, 7 and 8 with QUIET below; against two busy workers' 2000 ms
+of evaluation per second that is 2.6 % against 0.8 % overhead, several times more when a loaded
+machine stretches the run's wall time. What QUIET turns off serves
 interactive use (the statistical profiler sampling every 10 ms, event-loop health ticks every
 20 ms, the system monitor, work stealing and the memory manager, which have nothing to do with
 one-task-per-worker trials and no data held between tasks)."""
@@ -46,7 +47,7 @@ class Executor:
         # A task whose worker dies is not rescheduled by the scheduler: the driver resubmits it
         # once itself, so "retried once" holds on an embedded cluster and a remote one alike.
         # worker-saturation 1.0: a single-threaded worker holds one task at a time, so a death takes
-        # only the trial that caused it.
+        # only the trials of that task.
         # QUIET applies to the embedded cluster's scheduler and workers (a LocalCluster's nannies
         # hand the driver's config to their workers) and to the client's side of a remote one.
         dask.config.set({"distributed.scheduler.allowed-failures": 0,

@@ -14,6 +14,7 @@ on a busy disk that was 5-40 ms of wall time per operation, five operations per 
 driver while workers wait between batches. JournalFile skips that fsync and the driver calls
 sync() once per batch instead, so a crash of the machine (not of the driver) may lose at most the
 batch in progress.
+
 The file lock is flock(2) on `study.journal.lock`: the kernel releases it when the process dies,
 so a killed driver never leaves a stale lock for the next run to wait out (Optuna's default
 symlink lock does, for its grace period)."""
