@@ -98,7 +98,7 @@ void Server::reply_busy(const tunesim::request_t& r, const std::string& why) {
   rep.error = why;
   rep.payload_json = "{}";
   rep.tick = static_cast<int64_t>(status_.tick());
-  publish("REPLY", rep);
+  publish(channels::kReply, rep);
 }
 
 }  // namespace tunesim::app

@@ -73,7 +73,7 @@ int32_t Server::frame_queue_depth() const {
 
 void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   auto publish = [this](const tunesim::frame_t& f) {
-    this->publish("FRAME", f);
+    this->publish(channels::kFrame, f);
   };
   if (auto e = validate_frame_request(r); !e.empty()) {
     ++stats_.rejected;
@@ -92,7 +92,7 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   }
   auto publish_frame = [this, publish](const tunesim::frame_t& f) {
     if (!frames_->publisher) return publish(f);
-    if (auto e = transport::publish_message(*frames_->publisher, channel("FRAME"), f); !e.empty()) log_warn(e);
+    if (auto e = transport::publish_message(*frames_->publisher, channel(channels::kFrame), f); !e.empty()) log_warn(e);
   };
   loop_->post([this, r, params, publish_frame](SimLoop& loop) {
     FrameOverlay overlay;

@@ -39,7 +39,7 @@ Server::Server(ServerOptions options) : options_(std::move(options)) {}
 
 Server::~Server() { shutdown(); }
 
-std::string Server::channel(const char* name) const { return channels::name(options_.instance, name); }
+std::string Server::channel(std::string_view name) const { return channels::name(options_.instance, name); }
 
 std::string Server::init() {
   if (auto errors = validate_server_options(options_); !errors.empty()) {
@@ -84,11 +84,11 @@ std::string Server::init() {
   init_manoeuvres();
 
   auto ok = [](int id) { return id >= 0; };
-  const int input_sub = bus_->subscribe(channel("INPUT"), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); });
+  const int input_sub = bus_->subscribe(channel(channels::kInput), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); });
   const int request_sub =
-      bus_->subscribe(channel("REQUEST"), [this](const transport::ReceivedMessage& m) { on_request_bytes(m); });
+      bus_->subscribe(channel(channels::kRequest), [this](const transport::ReceivedMessage& m) { on_request_bytes(m); });
   if (!ok(input_sub) || !ok(request_sub) ||
-      !ok(bus_->subscribe(channel("FRAME_REQUEST"),
+      !ok(bus_->subscribe(channel(channels::kFrameRequest),
                           [this](const transport::ReceivedMessage& m) { on_frame_request_bytes(m); })))
     return "transport: cannot subscribe to the server's channels";
   // What waits in the transport for the bus thread is bounded in count (so in age) per channel.
@@ -154,7 +154,7 @@ void Server::reply(const tunesim::request_t& r, bool ok, const std::string& erro
   replies_.complete(rep);
   ++stats_.requests_handled;
   if (!ok) log_debug("request " + std::to_string(r.request_id) + " from '" + r.client_id + "' failed: " + error);
-  publish("REPLY", rep);
+  publish(channels::kReply, rep);
 }
 
 void Server::reply_error(const tunesim::request_t& r, const std::string& error) {
@@ -174,7 +174,7 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
   ack.ok = ok;
   ack.applied_tick = tick;
   ack.error = error;
-  publish("INPUT_ACK", ack);
+  publish(channels::kInputAck, ack);
 }
 
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
@@ -219,7 +219,7 @@ void Server::on_input_bytes(const transport::ReceivedMessage& m) {
   // Lengths (decode), then values, then authentication; only then any state (seq, clients).
   std::string err = validate_client_id("input_t", in.client_id);
   if (err.empty()) err = validate_input(in);
-  if (!authentic(m, "INPUT", in.client_id)) return;
+  if (!authentic(m, channels::kInput, in.client_id)) return;
   if (err.empty()) {
     stats_.saw_client(in.client_id);
     if (in.seq >= 0) {
@@ -257,7 +257,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
   // Lengths (decode), then values, then authentication; only then any state (cache, clients).
   const std::string id_error = validate_client_id("request_t", r.client_id);
   const std::string value_error = id_error.empty() ? validate_request(r) : "";
-  if (!authentic(m, "REQUEST", r.client_id)) return;
+  if (!authentic(m, channels::kRequest, r.client_id)) return;
   if (const std::string& e = id_error; !e.empty()) {
     ++stats_.rejected;
     r.client_id = r.client_id.substr(0, kMaxClientIdChars);
@@ -274,7 +274,7 @@ void Server::on_request_bytes(const transport::ReceivedMessage& m) {
     case ReplyCache::Lookup::Done:
       ++stats_.requests_repeated;
       ++stats_.requests_handled;
-      publish("REPLY", cached);
+      publish(channels::kReply, cached);
       return;
     case ReplyCache::Lookup::New:
       break;
@@ -297,7 +297,7 @@ void Server::on_frame_request_bytes(const transport::ReceivedMessage& m) {
     stats_.reasons.add("malformed.FRAME_REQUEST");
     return;
   }
-  if (!authentic(m, "FRAME_REQUEST", r.client_id)) return;
+  if (!authentic(m, channels::kFrameRequest, r.client_id)) return;
   if (validate_client_id("frame_request_t", r.client_id).empty()) stats_.saw_client(r.client_id);
   handle_frame_request(r);
 }
@@ -310,7 +310,7 @@ void Server::publish_state(const SimLoop& loop) {
   extras.replay_mode = replay_mode_on_sim_thread();
   extras.tuning_revision = tuning_.applied_revision();
   fill_state(loop, extras, s);
-  publish("STATE", s);
+  publish(channels::kState, s);
   last_state_tick_ = loop.world().tick;
   force_state_ = false;
 }
@@ -335,7 +335,7 @@ void Server::publish_events(tunesim::events_t&& ev) {
   auto out = event_budget_.offer(std::move(ev), transport::monotonic_ns());
   if (auto n = event_budget_.take_dropped(); n > 0) stats_.drop("events_over_budget", n);
   if (!out) return;
-  publish("EVENTS", *out);
+  publish(channels::kEvents, *out);
 }
 
 void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickReport& report) {
@@ -367,12 +367,12 @@ void Server::on_update(const SimLoop& loop) {
   if (force_state_) publish_state(loop);
   if (event_budget_.held() > 0)
     if (auto held = event_budget_.flush(transport::monotonic_ns()))
-      publish("EVENTS", *held);
+      publish(channels::kEvents, *held);
   status_.note_update(tick, replay_mode_on_sim_thread());
 }
 
 void Server::publish_tuning() {
-  publish("TUNING", tuning_.message());
+  publish(channels::kTuning, tuning_.message());
 }
 
 // ---------------------------------------------------------------- STATUS
@@ -405,7 +405,7 @@ void Server::run_status_loop(const std::atomic<bool>& stop) {
     if (now >= next) {
       next += 1000000000LL;
       if (now > next) next = now + 1000000000LL;
-      publish("STATUS", collect_status());
+      publish(channels::kStatus, collect_status());
       if (bus_->kind() == "lcm") publish_tuning();  // LCM has no late-joiner durability
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

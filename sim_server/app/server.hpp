@@ -13,6 +13,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include <tunesim/request_t.hpp>
 #include <tunesim/status_t.hpp>
 
+#include "msgs/channels.hpp"
 #include "sim_server/app/event_budget.hpp"
 #include "sim_server/app/input_admission.hpp"
 #include "sim_server/app/reply_cache.hpp"
@@ -72,10 +74,11 @@ class Server final : public TickPublisher {
   SimLoop& loop() { return *loop_; }
   transport::Bus& bus() { return *bus_; }
   ServerStats& stats() { return stats_; }
-  std::string channel(const char* name) const;
+  // "TUNESIM/<instance>/<name>"; name is one of msgs/channels.hpp's constants.
+  std::string channel(std::string_view name) const;
   // Publishes msg on this instance's channel `name` (any thread); a failure is logged, never fatal.
   template <typename Msg>
-  void publish(const char* name, const Msg& msg) {
+  void publish(std::string_view name, const Msg& msg) {
     if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) log_publish_error(e);
   }
   // Replies (any thread): publishes, caches, counts.
@@ -167,7 +170,7 @@ class Server final : public TickPublisher {
   std::string init_auth();
   // True when m carries a valid tag and a fresh counter for (kind, client_id), or --insecure;
   // else counts the reason, logs at most once per sender per second, and returns false.
-  bool authentic(const transport::ReceivedMessage& m, const char* kind, const std::string& client_id);
+  bool authentic(const transport::ReceivedMessage& m, std::string_view kind, const std::string& client_id);
   std::unique_ptr<transport::MessageAuth> auth_;
   transport::ReplayWindow replay_window_;
   transport::PerKeyRateLimit auth_log_limit_;

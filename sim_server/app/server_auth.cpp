@@ -23,7 +23,7 @@ std::string Server::init_auth() {
   return "";
 }
 
-bool Server::authentic(const transport::ReceivedMessage& m, const char* kind, const std::string& client_id) {
+bool Server::authentic(const transport::ReceivedMessage& m, std::string_view kind, const std::string& client_id) {
   if (!auth_) return true;
   int64_t counter = 0;
   transport::AuthCheck check = auth_->verify(m.data, m.size, &counter);

@@ -1,12 +1,14 @@
 #include "sim_server/transport/dds_qos.hpp"
 
+#include "msgs/channels.hpp"
+
 namespace tunesim::transport {
 
 DdsQosClass dds_qos_class_for_channel(std::string_view channel) {
   const size_t slash = channel.rfind('/');
   const std::string_view last = slash == std::string_view::npos ? channel : channel.substr(slash + 1);
-  if (last == "STATE") return DdsQosClass::BestEffort;
-  if (last == "STATUS" || last == "TUNING") return DdsQosClass::Latched;
+  if (last == channels::kState) return DdsQosClass::BestEffort;
+  if (last == channels::kStatus || last == channels::kTuning) return DdsQosClass::Latched;
   return DdsQosClass::Reliable;
 }
 
