@@ -28,7 +28,6 @@
 namespace tunesim::app {
 
 namespace {
-constexpr size_t kMaxTrackedClients = 100000;  // input sequence state kept per client id
 constexpr int kInputTransportQueue = 1024;     // ~2 ms of bus-thread work: older arrivals are dropped
 constexpr int kRequestTransportQueue = 256;
 
@@ -69,7 +68,7 @@ std::string Server::init() {
 
   World world = make_world(*track_, tuning_.initial_physics());
   loop_ = std::make_unique<SimLoop>(std::move(world), *track_, clock_);
-  init_admission();
+  init_intake();
   loop_->add_publisher(this);
   loop_->set_run_mode(run_mode_from(options_.mode), options_.factor);
   if (options_.start_paused) loop_->pause();
@@ -84,12 +83,14 @@ std::string Server::init() {
   init_manoeuvres();
 
   auto ok = [](int id) { return id >= 0; };
-  const int input_sub = bus_->subscribe(channel(channels::kInput), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); });
+  Intake& intake = *intake_;
+  const int input_sub =
+      bus_->subscribe(channel(channels::kInput), [&intake](const transport::ReceivedMessage& m) { intake.on_input(m); });
   const int request_sub =
-      bus_->subscribe(channel(channels::kRequest), [this](const transport::ReceivedMessage& m) { on_request_bytes(m); });
+      bus_->subscribe(channel(channels::kRequest), [&intake](const transport::ReceivedMessage& m) { intake.on_request(m); });
   if (!ok(input_sub) || !ok(request_sub) ||
       !ok(bus_->subscribe(channel(channels::kFrameRequest),
-                          [this](const transport::ReceivedMessage& m) { on_frame_request_bytes(m); })))
+                          [&intake](const transport::ReceivedMessage& m) { intake.on_frame_request(m); })))
     return "transport: cannot subscribe to the server's channels";
   // What waits in the transport for the bus thread is bounded in count (so in age) per channel.
   bus_->set_queue_capacity(input_sub, kInputTransportQueue);
@@ -99,7 +100,7 @@ std::string Server::init() {
   id.transport = bus_->kind();
   id.endpoint = bus_->endpoint();
   id.build = TUNESIM_BUILD_FINGERPRINT_TEXT;
-  id.auth_mode = auth_ ? "hmac-sha256" : "insecure";
+  id.auth_mode = intake_->authenticated() ? "hmac-sha256" : "insecure";
   id.state_rate_hz = static_cast<int32_t>(std::lround(1.0 / (loop_->world().params.tick_dt_s * state_every_)));
   id.start_ns = start_ns_;
   status_.set_identity(std::move(id));
@@ -203,103 +204,6 @@ void Server::answer_awaiting(uint64_t tick) {
   std::vector<std::function<void(uint64_t)>> ready;
   ready.swap(awaiting_tick_);
   for (auto& f : ready) f(tick);
-}
-
-// ---------------------------------------------------------------- INPUT
-
-void Server::on_input_bytes(const transport::ReceivedMessage& m) {
-  ++stats_.messages_received;
-  tunesim::input_t in;
-  if (!decode_input(m.data, m.size, in)) {
-    ++stats_.malformed;
-    stats_.reasons.add("malformed.INPUT");
-    log_debug("malformed INPUT (" + std::to_string(m.size) + " bytes) ignored");
-    return;
-  }
-  // Lengths (decode), then values, then authentication; only then any state (seq, clients).
-  std::string err = validate_client_id("input_t", in.client_id);
-  if (err.empty()) err = validate_input(in);
-  if (!authentic(m, channels::kInput, in.client_id)) return;
-  if (err.empty()) {
-    stats_.saw_client(in.client_id);
-    if (in.seq >= 0) {
-      auto it = last_input_seq_.find(in.client_id);
-      if (it != last_input_seq_.end() && in.seq <= it->second) {
-        err = "input_t.seq = " + std::to_string(in.seq) + " must be greater than the last seq " +
-              std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)";
-      } else {
-        if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.drop("seq_gap.INPUT", in.seq - it->second - 1);
-        if (it == last_input_seq_.end() && last_input_seq_.size() >= kMaxTrackedClients) last_input_seq_.clear();
-        last_input_seq_[in.client_id] = in.seq;
-      }
-    }
-  }
-  if (!err.empty()) {
-    ++stats_.rejected;
-    log_debug("rejected INPUT: " + err);
-    publish_ack(in.client_id, in.seq, false, -1, err);
-    return;
-  }
-  admit_input(std::move(in), m.receive_time_ns);
-}
-
-// ---------------------------------------------------------------- REQUEST
-
-void Server::on_request_bytes(const transport::ReceivedMessage& m) {
-  ++stats_.messages_received;
-  tunesim::request_t r;
-  if (!decode_request(m.data, m.size, r)) {
-    ++stats_.malformed;
-    stats_.reasons.add("malformed.REQUEST");
-    log_debug("malformed REQUEST (" + std::to_string(m.size) + " bytes) ignored");
-    return;
-  }
-  // Lengths (decode), then values, then authentication; only then any state (cache, clients).
-  const std::string id_error = validate_client_id("request_t", r.client_id);
-  const std::string value_error = id_error.empty() ? validate_request(r) : "";
-  if (!authentic(m, channels::kRequest, r.client_id)) return;
-  if (const std::string& e = id_error; !e.empty()) {
-    ++stats_.rejected;
-    r.client_id = r.client_id.substr(0, kMaxClientIdChars);
-    reply_error(r, e);
-    return;
-  }
-  stats_.saw_client(r.client_id);
-  if (!admit_request(m, r)) return;
-  tunesim::reply_t cached;
-  switch (replies_.begin(r.client_id, r.request_id, &cached)) {
-    case ReplyCache::Lookup::Pending:
-      ++stats_.requests_repeated;
-      return;
-    case ReplyCache::Lookup::Done:
-      ++stats_.requests_repeated;
-      ++stats_.requests_handled;
-      publish(channels::kReply, cached);
-      return;
-    case ReplyCache::Lookup::New:
-      break;
-  }
-  if (const std::string& e = value_error; !e.empty()) {
-    ++stats_.rejected;
-    reply_error(r, e);
-    return;
-  }
-  handle_request(r);
-}
-
-// ---------------------------------------------------------------- FRAME_REQUEST
-
-void Server::on_frame_request_bytes(const transport::ReceivedMessage& m) {
-  ++stats_.messages_received;
-  tunesim::frame_request_t r;
-  if (!decode_frame_request(m.data, m.size, r)) {
-    ++stats_.malformed;
-    stats_.reasons.add("malformed.FRAME_REQUEST");
-    return;
-  }
-  if (!authentic(m, channels::kFrameRequest, r.client_id)) return;
-  if (validate_client_id("frame_request_t", r.client_id).empty()) stats_.saw_client(r.client_id);
-  handle_frame_request(r);
 }
 
 // ---------------------------------------------------------------- sim thread publishing

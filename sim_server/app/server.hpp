@@ -4,7 +4,8 @@
 // the sim thread runs SimLoop::run() and publishes STATE / EVENTS / acks (TickPublisher);
 // the main thread publishes STATUS (1 Hz; taken on the sim thread, StatusReporter) and waits for
 // shutdown. Request handling by kind: requests.cpp (clock, car, tuning, status), replay_requests.cpp,
-// frame_requests.cpp, manoeuvre_requests.cpp; admission: admitted_inputs.cpp; auth: server_auth.cpp.
+// frame_requests.cpp, manoeuvre_requests.cpp; intake (decode, validate, authenticate, admit):
+// intake.cpp; admitted inputs on the sim thread: admitted_inputs.cpp; the key: server_auth.cpp.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -27,6 +28,7 @@
 #include "msgs/channels.hpp"
 #include "sim_server/app/event_budget.hpp"
 #include "sim_server/app/input_admission.hpp"
+#include "sim_server/app/intake.hpp"
 #include "sim_server/app/reply_cache.hpp"
 #include "sim_server/app/server_options.hpp"
 #include "sim_server/app/server_stats.hpp"
@@ -96,9 +98,6 @@ class Server final : public TickPublisher {
   void publish_events(tunesim::events_t&& ev);  // sim thread, within the EVENTS budget
 
  private:
-  void on_input_bytes(const transport::ReceivedMessage& m);
-  void on_request_bytes(const transport::ReceivedMessage& m);
-  void on_frame_request_bytes(const transport::ReceivedMessage& m);
   void handle_request(const tunesim::request_t& r);        // requests.cpp
   void handle_tuning_request(const tunesim::request_t& r); // requests.cpp
   void handle_step(const tunesim::request_t& r);           // requests.cpp
@@ -114,13 +113,11 @@ class Server final : public TickPublisher {
   void refuse_while_replaying(const tunesim::request_t& r);
   bool replaying_now() const { return status_.replaying(); }
   void publish_ack(const std::string& client_id, int64_t seq, bool ok, int64_t tick, const std::string& error);
-  // admitted_inputs.cpp: after decode + validation + authentication
-  void init_admission();
-  void admit_input(tunesim::input_t&& in, int64_t receive_ns);         // bus thread
+  // admitted_inputs.cpp: the intake's outlet, and its admitted inputs on the sim thread
+  void init_intake();
+  void post_drain();                                                   // bus thread
   void drain_admitted_inputs(SimLoop& loop);                           // sim thread
   void apply_input(SimLoop& loop, const tunesim::input_t& in);         // sim thread
-  bool admit_request(const transport::ReceivedMessage& m, const tunesim::request_t& r);  // false: answered busy / dropped
-  void reply_busy(const tunesim::request_t& r, const std::string& why);
 
   ServerOptions options_;
   int state_every_ = 10;
@@ -157,23 +154,14 @@ class Server final : public TickPublisher {
   void sync_journal_before_acks();
   int32_t frame_queue_depth() const;
 
-  // transport thread only
-  std::map<std::string, int64_t> last_input_seq_;
-  // admitted_inputs.cpp
-  std::unique_ptr<InputAdmission> admission_;
-  std::unique_ptr<ClientBuckets> request_buckets_;
-  std::unique_ptr<ClientBuckets> busy_reply_buckets_;
+  // INPUT / REQUEST / FRAME_REQUEST from the bus thread (intake.hpp); admitted_inputs.cpp
+  std::unique_ptr<Intake> intake_;
   std::atomic<bool> drain_posted_{false};
   std::vector<InputAdmission::Item> admitted_;  // sim thread scratch
 
-  // Authentication (server_auth.cpp): key loaded by init_auth(); null with --insecure.
+  // Authentication (server_auth.cpp): loads or creates the key and gives it to the intake
+  // (none with --insecure).
   std::string init_auth();
-  // True when m carries a valid tag and a fresh counter for (kind, client_id), or --insecure;
-  // else counts the reason, logs at most once per sender per second, and returns false.
-  bool authentic(const transport::ReceivedMessage& m, std::string_view kind, const std::string& client_id);
-  std::unique_ptr<transport::MessageAuth> auth_;
-  transport::ReplayWindow replay_window_;
-  transport::PerKeyRateLimit auth_log_limit_;
 
   // sim thread only
   struct PendingStep {

@@ -1,5 +1,5 @@
-// Authentication of control messages (INPUT, REQUEST, FRAME_REQUEST): the key, the tag and
-// replay checks, and what a rejection counts and logs. The crypto lives in transport/auth.
+// The key that authenticates control messages (INPUT, REQUEST, FRAME_REQUEST) and signs what the
+// daemon publishes. The checks are the intake's (intake.cpp); the crypto lives in transport/auth.
 #include "sim_server/app/log.hpp"
 #include "sim_server/app/server.hpp"
 
@@ -17,27 +17,10 @@ std::string Server::init_auth() {
   auto key = transport::load_key_file(options_.key_file, true, &err, &created);
   if (!key) return err;
   if (created) log_info("created authentication key " + options_.key_file + " (mode 0600; copy it to other hosts' clients)");
-  auth_ = std::make_unique<transport::MessageAuth>(*key);
+  intake_->set_auth(std::make_unique<transport::MessageAuth>(*key));
   options_.transport.sign_key = *key;
   options_.transport.sign_ordered = false;  // clients check tags, not counter order
   return "";
-}
-
-bool Server::authentic(const transport::ReceivedMessage& m, std::string_view kind, const std::string& client_id) {
-  if (!auth_) return true;
-  int64_t counter = 0;
-  transport::AuthCheck check = auth_->verify(m.data, m.size, &counter);
-  // The counter is recorded only for a valid tag: a forger cannot advance anyone's window.
-  if (check == transport::AuthCheck::Ok)
-    check = replay_window_.accept(std::string(kind) + "/" + client_id, counter, transport::realtime_ns());
-  if (check == transport::AuthCheck::Ok) return true;
-  ++stats_.rejected;
-  stats_.reasons.add(transport::auth_reason(check));
-  const std::string sender = client_id.substr(0, 64);
-  if (auth_log_limit_.allow(sender, m.receive_time_ns))
-    log_warn(std::string(kind) + " from '" + sender + "' rejected: " + transport::auth_explanation(check) +
-             " (at most one line per sender per second)");
-  return false;
 }
 
 }  // namespace tunesim::app
