@@ -36,17 +36,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto setup_or = load_manoeuvre_setup(manoeuvre, dir);
-  if (auto* e = std::get_if<std::string>(&setup_or)) {
-    std::cerr << "error: " << *e << "\n";
-    return 2;
-  }
-  const ManoeuvreSetup& s = std::get<ManoeuvreSetup>(setup_or);
-  auto designer = load_tuning_file(tuning);
-  if (auto* e = std::get_if<TuningFileError>(&designer)) {
+  if (auto* e = setup_or.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  const SolveResult solved = solve(std::get<DesignerParams>(designer));
+  const ManoeuvreSetup& s = *setup_or;
+  auto designer = load_tuning_file(tuning);
+  if (auto* e = designer.if_error()) {
+    std::cerr << "error: " << e->message << "\n";
+    return 2;
+  }
+  const SolveResult solved = solve(*designer);
   if (!solved.ok) {
     std::cerr << "error: " << tuning << " does not solve\n";
     return 2;

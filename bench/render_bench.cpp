@@ -77,17 +77,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto track_or = load_track_file(track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) {
+  if (auto* e = track_or.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  const Track track = std::get<Track>(std::move(track_or));
+  const Track track = std::move(*track_or);
   auto tuning_or = load_tuning_file(tuning_path);
-  if (auto* e = std::get_if<TuningFileError>(&tuning_or)) {
+  if (auto* e = tuning_or.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  SolveResult solved = solve(std::get<DesignerParams>(tuning_or));
+  SolveResult solved = solve(*tuning_or);
   if (!solved.ok) {
     std::cerr << "error: tuning " << tuning_path << " does not solve\n";
     return 2;

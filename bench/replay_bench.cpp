@@ -107,8 +107,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto setup_or = load_sim_setup(track_path, tuning_path);
-  if (auto* e = std::get_if<std::string>(&setup_or)) { std::cerr << "error: " << *e << "\n"; return 2; }
-  const SimSetup& setup = std::get<SimSetup>(setup_or);
+  if (auto* e = setup_or.if_error()) { std::cerr << "error: " << e->message << "\n"; return 2; }
+  const SimSetup& setup = *setup_or;
   const Track& track = setup.track;
   const SolveResult& solved = setup.solved;
   SnapshotRegistry registry;
@@ -171,9 +171,9 @@ int main(int argc, char** argv) {
   {
     const auto t0 = WallClock::now();
     auto lr = read_recording(file, registry);
-    if (auto* e = std::get_if<ReplayFileError>(&lr)) { std::cerr << "error: " << e->message << "\n"; return 2; }
+    if (auto* e = lr.if_error()) { std::cerr << "error: " << e->message << "\n"; return 2; }
     const double load_s = seconds_since(t0);
-    const auto& rec = std::get<LoadedRecording>(lr).recording;
+    const auto& rec = lr->recording;
     const auto t1 = WallClock::now();
     const double c1 = cpu_seconds();
     const VerifyResult r = verify_recording(registry, track, rec, {});
@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     j["verify_load_s"] = load_s;
     j["verify_s"] = verify_s;
     j["verify_real_time_factor"] = double(r.ticks_simulated) * solved.physics.tick_dt_s / (verify_s + load_s);
-    j["file_bytes"] = std::get<LoadedRecording>(lr).file_bytes;
+    j["file_bytes"] = lr->file_bytes;
     j["ten_minutes_memory_bytes"] = ten.memory_bytes;
     j["ten_minutes_keyframes"] = ten.keyframe_count;
 

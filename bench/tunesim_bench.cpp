@@ -86,8 +86,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto setup_or = load_sim_setup(track_path, tuning_path);
-  if (auto* e = std::get_if<std::string>(&setup_or)) { std::cerr << "error: " << *e << "\n"; return 2; }
-  const SimSetup& setup = std::get<SimSetup>(setup_or);
+  if (auto* e = setup_or.if_error()) { std::cerr << "error: " << e->message << "\n"; return 2; }
+  const SimSetup& setup = *setup_or;
   const Track& track = setup.track;
   const SolveResult& solved = setup.solved;
 

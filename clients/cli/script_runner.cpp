@@ -217,8 +217,8 @@ class Runner {
     if (!track_ || loaded_track_path_ != track_path_) {
       std::string path = resolve_data_path(track_path_, opts_.script_dir);
       auto loaded = load_track_file(path);
-      if (auto* e = std::get_if<TrackFileError>(&loaded)) return fail(step, "track: " + e->message, kExitFailed);
-      track_ = std::make_unique<Track>(std::get<Track>(std::move(loaded)));
+      if (auto* e = loaded.if_error()) return fail(step, "track: " + e->message, kExitFailed);
+      track_ = std::make_unique<Track>(std::move(*loaded));
       follower_ = std::make_unique<PathFollower>(*track_);
       loaded_track_path_ = track_path_;
     }

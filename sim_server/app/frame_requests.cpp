@@ -75,9 +75,9 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   auto publish = [this](const tunesim::frame_t& f) {
     this->publish(channels::kFrame, f);
   };
-  if (auto e = validate_frame_request(r); !e.empty()) {
+  if (auto checked = validate_frame_request(r); !checked) {
     ++stats_.rejected;
-    publish(frame_error(r, e));
+    publish(frame_error(r, checked.error().message));
     return;
   }
   if (!frames_ || !frames_->service) {

@@ -36,33 +36,33 @@ void Intake::on_input(const transport::ReceivedMessage& m) {
     return;
   }
   // Lengths (decode), then values, then authentication; only then any state (seq, clients).
-  std::string err = validate_client_id("input_t", in.client_id);
-  if (err.empty()) err = validate_input(in);
+  Result<void> checked = validate_client_id("input_t", in.client_id);
+  if (checked) checked = validate_input(in);
   if (!authentic(m, channels::kInput, in.client_id)) return;
-  if (err.empty()) {
+  if (checked) {
     stats_.saw_client(in.client_id);
-    err = check_sequence(in);
+    checked = check_sequence(in);
   }
-  if (!err.empty()) {
+  if (!checked) {
     ++stats_.rejected;
-    log_debug("rejected INPUT: " + err);
-    out_.reject_input(in, err);
+    log_debug("rejected INPUT: " + checked.error().message);
+    out_.reject_input(in, checked.error().message);
     return;
   }
   if (admission_.offer(std::move(in), m.receive_time_ns, transport::monotonic_ns()) == InputAdmission::Offer::Queued)
     out_.inputs_queued();
 }
 
-std::string Intake::check_sequence(const tunesim::input_t& in) {
-  if (in.seq < 0) return "";  // unsequenced
+Result<void> Intake::check_sequence(const tunesim::input_t& in) {
+  if (in.seq < 0) return {};  // unsequenced
   auto it = last_input_seq_.find(in.client_id);
   if (it != last_input_seq_.end() && in.seq <= it->second)
-    return "input_t.seq = " + std::to_string(in.seq) + " must be greater than the last seq " +
-           std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)";
+    return error("input_t.seq = " + std::to_string(in.seq) + " must be greater than the last seq " +
+                 std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)");
   if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.drop("seq_gap.INPUT", in.seq - it->second - 1);
   if (it == last_input_seq_.end() && last_input_seq_.size() >= kMaxTrackedClients) last_input_seq_.clear();
   last_input_seq_[in.client_id] = in.seq;
-  return "";
+  return {};
 }
 
 // ---------------------------------------------------------------- REQUEST
@@ -77,8 +77,8 @@ void Intake::on_request(const transport::ReceivedMessage& m) {
     return;
   }
   // Lengths (decode), then values, then authentication; only then any state (cache, clients).
-  const std::string id_error = validate_client_id("request_t", r.client_id);
-  const std::string value_error = id_error.empty() ? validate_request(r) : "";
+  const std::string id_error = validate_client_id("request_t", r.client_id).message();
+  const std::string value_error = id_error.empty() ? validate_request(r).message() : "";
   if (!authentic(m, channels::kRequest, r.client_id)) return;
   if (const std::string& e = id_error; !e.empty()) {
     ++stats_.rejected;
@@ -155,7 +155,7 @@ void Intake::on_frame_request(const transport::ReceivedMessage& m) {
     return;
   }
   if (!authentic(m, channels::kFrameRequest, r.client_id)) return;
-  if (validate_client_id("frame_request_t", r.client_id).empty()) stats_.saw_client(r.client_id);
+  if (validate_client_id("frame_request_t", r.client_id)) stats_.saw_client(r.client_id);
   out_.handle_frame_request(r);
 }
 

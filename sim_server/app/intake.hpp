@@ -23,6 +23,7 @@
 #include "sim_server/app/server_stats.hpp"
 #include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::app {
 
@@ -58,8 +59,8 @@ class Intake {
   // True when m carries a valid tag and a fresh counter for (kind, client_id), or --insecure;
   // else counts the reason, logs at most once per sender per second, and returns false.
   bool authentic(const transport::ReceivedMessage& m, std::string_view kind, const std::string& client_id);
-  // Empty when in.seq is new for its client (and records it), else the error for the ack.
-  std::string check_sequence(const tunesim::input_t& in);
+  // Ok when in.seq is new for its client (and records it), else the error for the ack.
+  Result<void> check_sequence(const tunesim::input_t& in);
   // False when r is answered "server busy" (or dropped silently over the busy-answer rate).
   bool admit_request(const transport::ReceivedMessage& m, const tunesim::request_t& r);
   void reply_busy(const tunesim::request_t& r, const std::string& why);

@@ -80,13 +80,13 @@ void Server::handle_manoeuvre_request(const tunesim::request_t& r) {
     auto world = std::make_shared<World>(loop.world());  // the copy the run starts from
     const bool queued = manoeuvres_->submit([this, r, world] {
       auto setup = load_manoeuvre_setup(r.text, default_data_path("manoeuvres"));
-      if (auto* e = std::get_if<std::string>(&setup)) {
+      if (auto* e = setup.if_error()) {
         stats_.reasons.add("rejected.RUN_MANOEUVRE");
         ++stats_.rejected;
-        reply_error(r, "RUN_MANOEUVRE: " + *e);
+        reply_error(r, "RUN_MANOEUVRE: " + e->message);
         return;
       }
-      const ManoeuvreSetup& s = std::get<ManoeuvreSetup>(setup);
+      const ManoeuvreSetup& s = *setup;
       const RunResult run = run_manoeuvre(s.manoeuvre, s.track, world->params, &manoeuvres_->cancel);
       if (!run.error.empty()) {
         stats_.reasons.add("rejected.RUN_MANOEUVRE");

@@ -1,7 +1,7 @@
 #pragma once
 // Boundary checks of what clients send: decoding that never throws or over-allocates, and
 // validation whose errors name the message field, the value and the allowed range
-// (e.g. "input_t.throttle = 1.5 out of range [0, 1]"). Empty string = valid.
+// (e.g. "input_t.throttle = 1.5 out of range [0, 1]"): Result<void>, ok or the Error.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -9,6 +9,8 @@
 #include <tunesim/frame_request_t.hpp>
 #include <tunesim/input_t.hpp>
 #include <tunesim/request_t.hpp>
+
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::app {
 
@@ -22,13 +24,13 @@ bool decode_input(const uint8_t* data, size_t size, tunesim::input_t& out);
 bool decode_request(const uint8_t* data, size_t size, tunesim::request_t& out);
 bool decode_frame_request(const uint8_t* data, size_t size, tunesim::frame_request_t& out);
 
-std::string validate_client_id(const std::string& message, const std::string& client_id);
+Result<void> validate_client_id(const std::string& message, const std::string& client_id);
 // Values are checked only where value_mask selects them; events always.
-std::string validate_input(const tunesim::input_t& in);
+Result<void> validate_input(const tunesim::input_t& in);
 // Kind and the arguments that kind reads.
-std::string validate_request(const tunesim::request_t& r);
+Result<void> validate_request(const tunesim::request_t& r);
 const char* request_kind_name(int32_t kind);  // "PAUSE", ..., or "UNKNOWN"
 // Sizes, camera, format, finite camera vectors (render/frame_service.hpp ranges).
-std::string validate_frame_request(const tunesim::frame_request_t& r);
+Result<void> validate_frame_request(const tunesim::frame_request_t& r);
 
 }  // namespace tunesim::app

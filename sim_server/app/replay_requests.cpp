@@ -278,8 +278,8 @@ void Server::handle_load(const tunesim::request_t& r) {
     if (!file.error.empty()) return fail(file.error);
     auto parsed = parse_recording(file.bytes, r.text, replay_->registry);
     file.bytes = std::vector<uint8_t>{};
-    if (auto* e = std::get_if<ReplayFileError>(&parsed)) return fail(e->message);
-    auto loaded = std::make_shared<LoadedRecording>(std::move(std::get<LoadedRecording>(parsed)));
+    if (auto* e = parsed.if_error()) return fail(e->message);
+    auto loaded = std::make_shared<LoadedRecording>(std::move(*parsed));
     if (auto e = check_loaded_physics(loaded->recording, replay_->registry, options_.dt_s); !e.empty())
       return fail(r.text + ": " + e);
     loop_->post([this, r, loaded](SimLoop& loop) {

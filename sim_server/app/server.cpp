@@ -60,8 +60,8 @@ std::string Server::init() {
     track_text_ = text.str();
   }
   auto track = load_track_file(options_.track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track)) return e->message;
-  track_ = std::make_unique<Track>(std::move(std::get<Track>(track)));
+  if (auto* e = track.if_error()) return e->message;
+  track_ = std::make_unique<Track>(std::move(*track));
 
   if (auto e = tuning_.load_initial(options_.tuning_path, options_.tuning_path_given, options_.dt_s); !e.empty())
     return e;

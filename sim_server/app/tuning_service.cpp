@@ -40,8 +40,8 @@ std::string TuningService::load_initial(const std::string& path, bool path_given
   std::ifstream probe(path);
   if (probe.good()) {
     auto r = load_tuning_file(path);
-    if (auto* e = std::get_if<TuningFileError>(&r)) return e->message;
-    designer = std::get<DesignerParams>(r);
+    if (auto* e = r.if_error()) return e->message;
+    designer = *r;
     source = path;
   } else if (path_given) {
     return "tuning = '" + path + "': cannot open the file";
@@ -88,12 +88,12 @@ TuningChange TuningService::accept(DesignerParams designer, const std::string& s
 
 TuningChange TuningService::accept_toml(const std::string& text, const std::string& source) {
   auto r = parse_tuning_toml(text, "request_t.text");
-  if (auto* e = std::get_if<TuningFileError>(&r)) {
+  if (auto* e = r.if_error()) {
     TuningChange c;
     c.error = e->message;
     return c;
   }
-  return accept(std::get<DesignerParams>(r), source);
+  return accept(*r, source);
 }
 
 TuningChange TuningService::accept_assignments(const std::string& text, const std::string& source) {

@@ -95,11 +95,10 @@ bool valid_track_name(const std::string& s) {
 
 bool is_manoeuvre_name(const std::string& name) { return valid_track_name(name); }
 
-std::variant<Manoeuvre, ManoeuvreFileError> parse_manoeuvre_toml(const std::string& text, const std::string& origin,
+Result<Manoeuvre> parse_manoeuvre_toml(const std::string& text, const std::string& origin,
                                                                  const std::string& base_dir) {
-  std::string syntax_error;
-  std::optional<toml::table> document = parse_toml_document(text, origin, syntax_error);
-  if (!document) return ManoeuvreFileError{syntax_error};
+  Result<toml::table> document = parse_toml_document(text, origin);
+  if (!document) return document.error();
   const toml::table& root = *document;
   Reader r{origin, {}};
   Manoeuvre m;
@@ -204,33 +203,33 @@ std::variant<Manoeuvre, ManoeuvreFileError> parse_manoeuvre_toml(const std::stri
   } else {
     r.fail(metrics, "metrics must be a list of metric names");
   }
-  if (!r.error.empty()) return ManoeuvreFileError{r.error};
+  if (!r.error.empty()) return error(r.error);
   if (m.name.empty()) m.name = std::filesystem::path(origin).stem().string();
   return m;
 }
 
-std::variant<Manoeuvre, ManoeuvreFileError> load_manoeuvre_file(const std::string& path) {
+Result<Manoeuvre> load_manoeuvre_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return ManoeuvreFileError{path + ": cannot open manoeuvre file"};
+  if (!in) return error(path + ": cannot open manoeuvre file");
   // Refuse an oversized file before reading it.
   std::error_code ec;
   const uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size > (1u << 20)) return ManoeuvreFileError{path + ": " + std::to_string(size) + " bytes: allowed at most 1048576"};
+  if (!ec && size > (1u << 20)) return error(path + ": " + std::to_string(size) + " bytes: allowed at most 1048576");
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  if (text.size() > 1 << 20) return ManoeuvreFileError{path + ": " + std::to_string(text.size()) + " bytes: allowed at most 1048576"};
+  if (text.size() > 1 << 20) return error(path + ": " + std::to_string(text.size()) + " bytes: allowed at most 1048576");
   return parse_manoeuvre_toml(text, path, std::filesystem::path(path).parent_path().string());
 }
 
-std::variant<std::string, ManoeuvreFileError> resolve_manoeuvre(const std::string& name_or_path, const std::string& manoeuvre_dir) {
+Result<std::string> resolve_manoeuvre(const std::string& name_or_path, const std::string& manoeuvre_dir) {
   std::error_code ec;
   if (name_or_path.find('/') != std::string::npos || name_or_path.find(".toml") != std::string::npos) {
     if (std::filesystem::is_regular_file(name_or_path, ec)) return name_or_path;
-    return ManoeuvreFileError{name_or_path + ": no such manoeuvre file"};
+    return error(name_or_path + ": no such manoeuvre file");
   }
   if (!is_manoeuvre_name(name_or_path))
-    return ManoeuvreFileError{"manoeuvre \"" + name_or_path + "\" is not allowed: a name of 1..64 characters of [A-Za-z0-9_-] (a file NAME.toml in " + manoeuvre_dir + ") or a path"};
+    return error("manoeuvre \"" + name_or_path + "\" is not allowed: a name of 1..64 characters of [A-Za-z0-9_-] (a file NAME.toml in " + manoeuvre_dir + ") or a path");
   const std::string path = (std::filesystem::path(manoeuvre_dir) / (name_or_path + ".toml")).string();
   if (!std::filesystem::is_regular_file(path, ec)) {
     std::string names;
@@ -239,7 +238,7 @@ std::variant<std::string, ManoeuvreFileError> resolve_manoeuvre(const std::strin
       if (e.path().extension() == ".toml") found.push_back(e.path().stem().string());
     std::sort(found.begin(), found.end());
     for (const auto& f : found) names += (names.empty() ? "" : ", ") + f;
-    return ManoeuvreFileError{"manoeuvre \"" + name_or_path + "\" is not in " + manoeuvre_dir + " (known: " + names + ")"};
+    return error("manoeuvre \"" + name_or_path + "\" is not in " + manoeuvre_dir + " (known: " + names + ")");
   }
   return path;
 }

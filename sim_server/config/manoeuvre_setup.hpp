@@ -1,10 +1,10 @@
 #pragma once
 // A manoeuvre ready to run: the file (a name in manoeuvre_dir or a path) and the track it names.
 #include <string>
-#include <variant>
 
 #include "sim_server/physics/track.hpp"
 #include "sim_server/study/manoeuvre.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -14,7 +14,6 @@ struct ManoeuvreSetup {
 };
 
 // The error names the file, line, key, value and range (or the track file's error).
-std::variant<ManoeuvreSetup, std::string> load_manoeuvre_setup(const std::string& name_or_path,
-                                                                const std::string& manoeuvre_dir);
+Result<ManoeuvreSetup> load_manoeuvre_setup(const std::string& name_or_path, const std::string& manoeuvre_dir);
 
 }  // namespace tunesim

@@ -5,15 +5,14 @@
 
 namespace tunesim {
 
-std::variant<SimSetup, std::string> load_sim_setup(const std::string& track_path, const std::string& tuning_path,
-                                                    double dt_s, bool force) {
+Result<SimSetup> load_sim_setup(const std::string& track_path, const std::string& tuning_path, double dt_s, bool force) {
   auto track_or = load_track_file(track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) return e->message;
+  if (!track_or) return track_or.error();
   auto designer_or = load_tuning_file(tuning_path);
-  if (auto* e = std::get_if<TuningFileError>(&designer_or)) return e->message;
-  SolveResult solved = solve(std::get<DesignerParams>(designer_or), dt_s, force);
-  if (!solved.ok) return solved.errors.empty() ? std::string("tuning refused") : solved.errors[0].message;
-  return SimSetup{std::get<Track>(std::move(track_or)), std::move(solved)};
+  if (!designer_or) return designer_or.error();
+  SolveResult solved = solve(*designer_or, dt_s, force);
+  if (!solved.ok) return error(solved.errors.empty() ? std::string("tuning refused") : solved.errors[0].message);
+  return SimSetup{std::move(*track_or), std::move(solved)};
 }
 
 }  // namespace tunesim

@@ -4,14 +4,13 @@
 
 namespace tunesim {
 
-std::optional<toml::table> parse_toml_document(const std::string& text, const std::string& origin, std::string& error) {
+Result<toml::table> parse_toml_document(const std::string& text, const std::string& origin) {
   try {
     return toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     std::ostringstream o;
     o << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    error = o.str();
-    return std::nullopt;
+    return error(o.str());
   }
 }
 

@@ -44,10 +44,9 @@ struct Reader {
 
 }  // namespace
 
-std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, const std::string& origin) {
-  std::string syntax_error;
-  std::optional<toml::table> document = parse_toml_document(text, origin, syntax_error);
-  if (!document) return TrackFileError{syntax_error};
+Result<Track> parse_track_toml(const std::string& text, const std::string& origin) {
+  Result<toml::table> document = parse_toml_document(text, origin);
+  if (!document) return document.error();
   const toml::table& root = *document;
   Reader r{origin, {}};
   TrackDescription d;
@@ -126,13 +125,13 @@ std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, co
     d.walls.push_back(wall);
   });
   if (!d.flat_plane && d.segments.empty()) r.fail("a loop needs at least one [[segment]]");
-  if (!r.error.empty()) return TrackFileError{r.error};
+  if (!r.error.empty()) return error(r.error);
   Track track(std::move(d));
   if (track.is_loop() && (track.closure_error_m() > 1e-3 || std::abs(track.closure_heading_error_rad()) > 1e-3)) {
     std::ostringstream o;
     o << origin << ": the loop does not close: its end misses the start by " << track.closure_error_m()
       << " m and " << track.closure_heading_error_rad() << " rad (allowed 0.001)";
-    return TrackFileError{o.str()};
+    return error(o.str());
   }
   // The road and the embankment on the inside of each arc must stay clear of its centre, or the
   // world's cross-sections would cross there (the surface would fold).
@@ -151,15 +150,15 @@ std::variant<Track, TrackFileError> parse_track_toml(const std::string& text, co
       o << origin << ": segment[" << i << "].radius_m = " << seg.radius_m
         << " is outside the allowed range [" << need << ", 10000]: the road (half_width_m + shoulder_width_m)"
         << " and the inside embankment (bank, ground_z_m, embankment_slope) need " << need << " m";
-      return TrackFileError{o.str()};
+      return error(o.str());
     }
   }
   return track;
 }
 
-std::variant<Track, TrackFileError> load_track_file(const std::string& path) {
+Result<Track> load_track_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return TrackFileError{path + ": cannot open track file"};
+  if (!in) return error(path + ": cannot open track file");
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_track_toml(ss.str(), path);

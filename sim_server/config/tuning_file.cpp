@@ -99,16 +99,15 @@ std::string section_keys(const std::string& section) {
   return keys;
 }
 
-TuningFileError make_error(std::vector<std::string> problems) {
-  TuningFileError e;
-  e.problems = std::move(problems);
-  for (const auto& p : e.problems) append_item(e.message, p, "\n");
-  return e;
+Error make_error(const std::vector<std::string>& problems) {
+  std::string message;
+  for (const auto& p : problems) append_item(message, p, "\n");
+  return error(std::move(message));
 }
 
 }  // namespace
 
-std::variant<DesignerParams, TuningFileError> parse_tuning_toml(const std::string& text, const std::string& origin) {
+Result<DesignerParams> parse_tuning_toml(const std::string& text, const std::string& origin) {
   toml::table root;
 #if TOML_EXCEPTIONS
   try {
@@ -161,7 +160,7 @@ std::variant<DesignerParams, TuningFileError> parse_tuning_toml(const std::strin
   return params;
 }
 
-std::variant<DesignerParams, TuningFileError> load_tuning_file(const std::string& path) {
+Result<DesignerParams> load_tuning_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error({path + ": cannot open tuning file"});
   std::ostringstream text;

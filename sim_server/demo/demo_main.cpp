@@ -28,17 +28,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto track_or = load_track_file(track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) {
+  if (auto* e = track_or.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  const Track& track = std::get<Track>(track_or);
+  const Track& track = *track_or;
   auto designer_or = load_tuning_file(tuning_path);
-  if (auto* e = std::get_if<TuningFileError>(&designer_or)) {
+  if (auto* e = designer_or.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  const SolveResult solved = solve(std::get<DesignerParams>(designer_or), dt_s, force);
+  const SolveResult solved = solve(*designer_or, dt_s, force);
   if (!solved.ok) {
     for (const auto& e : solved.errors) std::cerr << "error: " << e.message << "\n";
     return 2;

@@ -254,17 +254,17 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
 
 // ------------------------------------------------------------------ read
 
-std::variant<LoadedRecording, ReplayFileError> read_recording(const std::string& path, const SnapshotRegistry& registry) {
+Result<LoadedRecording> read_recording(const std::string& path, const SnapshotRegistry& registry) {
   // Only regular files, read by their size: a FIFO, device or /dev/zero must not stall the
   // sim thread or exhaust memory.
   constexpr uint64_t kMaxFileBytes = 16ull << 30;
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return ReplayFileError{path + ": cannot open: " + std::strerror(errno)};
-  if (!S_ISREG(st.st_mode)) return ReplayFileError{path + ": not a regular file"};
+  if (::stat(path.c_str(), &st) != 0) return error(path + ": cannot open: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) return error(path + ": not a regular file");
   if (static_cast<uint64_t>(st.st_size) > kMaxFileBytes)
-    return ReplayFileError{path + ": " + std::to_string(st.st_size) + " bytes is larger than the 16 GiB limit"};
+    return error(path + ": " + std::to_string(st.st_size) + " bytes is larger than the 16 GiB limit");
   std::ifstream f(path, std::ios::binary);
-  if (!f) return ReplayFileError{path + ": cannot open: " + std::strerror(errno)};
+  if (!f) return error(path + ": cannot open: " + std::strerror(errno));
   std::vector<uint8_t> bytes(static_cast<size_t>(st.st_size));
   f.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   bytes.resize(static_cast<size_t>(f.gcount()));
@@ -455,9 +455,9 @@ ChunkReader chunk_reader(uint32_t type) {
 
 }  // namespace
 
-std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
+Result<LoadedRecording> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
                                                                const SnapshotRegistry& registry) {
-  auto fail = [&](const std::string& m) { return ReplayFileError{origin + ": " + m}; };
+  auto fail = [&](const std::string& m) { return error(origin + ": " + m); };
   LoadedRecording out;
   out.file_bytes = bytes.size();
   const RecordingHeader& h = out.recording.header;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim_server/replay/recording.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -64,11 +65,9 @@ struct LoadedRecording {
   std::vector<std::string> warnings;  // different build, journal tail ignored, ...
   uint64_t file_bytes = 0;
 };
-struct ReplayFileError {
-  std::string message;  // names the file, the offset and what is wrong
-};
-std::variant<LoadedRecording, ReplayFileError> read_recording(const std::string& path, const SnapshotRegistry& registry);
-std::variant<LoadedRecording, ReplayFileError> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
-                                                               const SnapshotRegistry& registry);
+// The error names the file, the offset and what is wrong.
+Result<LoadedRecording> read_recording(const std::string& path, const SnapshotRegistry& registry);
+Result<LoadedRecording> parse_recording(const std::vector<uint8_t>& bytes, const std::string& origin,
+                                        const SnapshotRegistry& registry);
 
 }  // namespace tunesim

@@ -433,8 +433,8 @@ ReplayOutcome ReplaySystem::load(const std::string& path) {
   Impl& m = *impl_;
   if (path.empty()) return m.error("load.path: empty");
   auto loaded = read_recording(path, m.reg);
-  if (auto* e = std::get_if<ReplayFileError>(&loaded)) return m.error("load: " + e->message);
-  return adopt(std::move(std::get<LoadedRecording>(loaded)), path);
+  if (auto* e = loaded.if_error()) return m.error("load: " + e->message);
+  return adopt(std::move(*loaded), path);
 }
 
 ReplayOutcome ReplaySystem::adopt(LoadedRecording lr, const std::string& path) {

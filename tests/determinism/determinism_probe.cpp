@@ -157,8 +157,8 @@ DriveResult golden_drive(const std::string& track_path) {
   std::ifstream f(track_path, std::ios::binary);
   const std::string track_toml((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   auto track_or = parse_track_toml(track_toml, track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) return {e->message, {}, {}};
-  const Track& track = std::get<Track>(track_or);
+  if (auto* e = track_or.if_error()) return {e->message, {}, {}};
+  const Track& track = *track_or;
 
   DesignerParams designer = default_designer_params();
   auto params = solved(designer, out.error);
@@ -224,8 +224,8 @@ DriveResult golden_drive(const std::string& track_path) {
 
   if (auto o = replay.serialize(out.recording); !o.ok()) return {o.error, {}, {}};
   auto parsed = parse_recording(out.recording, "golden drive", registry);
-  if (auto* e = std::get_if<ReplayFileError>(&parsed)) return {e->message, {}, {}};
-  const auto& crcs = std::get<LoadedRecording>(parsed).recording.history.snapshot_crcs();
+  if (auto* e = parsed.if_error()) return {e->message, {}, {}};
+  const auto& crcs = parsed->recording.history.snapshot_crcs();
   out.body = report_body(loop.world().tick, state_hash(registry, loop.world()), crcs, hits.hits);
   return out;
 }
@@ -255,17 +255,17 @@ int verify_file(const std::string& path) {
   SnapshotRegistry registry;
   register_world_processors(registry);
   auto loaded = read_recording(path, registry);
-  if (auto* e = std::get_if<ReplayFileError>(&loaded)) {
+  if (auto* e = loaded.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  const Recording& rec = std::get<LoadedRecording>(loaded).recording;
+  const Recording& rec = loaded->recording;
   auto track_or = parse_track_toml(rec.header.track_toml, path + " (track '" + rec.header.track_name + "')");
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) {
+  if (auto* e = track_or.if_error()) {
     std::cerr << "error: " << e->message << "\n";
     return 2;
   }
-  const Track& track = std::get<Track>(track_or);
+  const Track& track = *track_or;
   const VerifyResult r = verify_recording(registry, track, rec, {});
   if (!r.error.empty()) {
     std::cerr << "error: " << r.error << "\n";

@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   frame_request_t r;
   if (!decode_frame_request(data, size, r)) return 0;
   (void)validate_client_id("frame_request_t", r.client_id);
-  if (!validate_frame_request(r).empty()) return 0;
+  if (!validate_frame_request(r)) return 0;
   const FrameParams params = frame_params_from(r);
   (void)validate_frame_params(params);
   return 0;

@@ -8,8 +8,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace tunesim::app;
   tunesim::input_t in;
   if (!decode_input(data, size, in)) return 0;
-  std::string err = validate_client_id("input_t", in.client_id);
-  if (err.empty()) err = validate_input(in);
-  if (err.empty() && (in.events.size() > static_cast<size_t>(tunesim::input_t::MAX_EVENTS) || in.seq < 0)) __builtin_trap();
+  tunesim::Result<void> checked = validate_client_id("input_t", in.client_id);
+  if (checked) checked = validate_input(in);
+  if (checked && (in.events.size() > static_cast<size_t>(tunesim::input_t::MAX_EVENTS) || in.seq < 0)) __builtin_trap();
   return 0;
 }

@@ -17,8 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }();
   const std::vector<uint8_t> bytes(data, data + size);
   auto loaded = parse_recording(bytes, "fuzz.tsr", registry);
-  if (!std::holds_alternative<LoadedRecording>(loaded)) return 0;
-  const History& h = std::get<LoadedRecording>(loaded).recording.history;
+  if (!loaded.ok()) return 0;
+  const History& h = loaded->recording.history;
   if (!h.active() || h.last_tick() <= h.first_tick()) return 0;
   History::Cursor c = h.cursor_at(h.first_tick() + 1);
   TickInputs in;

@@ -8,9 +8,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace tunesim::app;
   tunesim::request_t r;
   if (!decode_request(data, size, r)) return 0;
-  if (!validate_client_id("request_t", r.client_id).empty()) return 0;
-  const std::string err = validate_request(r);
+  if (!validate_client_id("request_t", r.client_id)) return 0;
+  const tunesim::Result<void> checked = validate_request(r);
   (void)request_kind_name(r.kind);
-  if (err.empty() && r.kind == tunesim::request_t::STEP && (r.count < 1 || r.count > tunesim::request_t::MAX_STEP_COUNT)) __builtin_trap();
+  if (checked && r.kind == tunesim::request_t::STEP && (r.count < 1 || r.count > tunesim::request_t::MAX_STEP_COUNT)) __builtin_trap();
   return 0;
 }

@@ -11,8 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace tunesim;
   const std::string text(reinterpret_cast<const char*>(data), size);
   auto parsed = parse_tuning_toml(text, "fuzz.toml");
-  if (!std::holds_alternative<DesignerParams>(parsed)) return 0;
-  const std::string again = tuning_to_toml(std::get<DesignerParams>(parsed));
-  if (!std::holds_alternative<DesignerParams>(parse_tuning_toml(again, "again.toml"))) std::abort();
+  if (!parsed.ok()) return 0;
+  const std::string again = tuning_to_toml(*parsed);
+  if (!parse_tuning_toml(again, "again.toml").ok()) std::abort();
   return 0;
 }

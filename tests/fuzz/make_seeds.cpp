@@ -178,11 +178,11 @@ int recordings(const fs::path& source_dir) {
   const std::string track_toml((std::istreambuf_iterator<char>(tf)), std::istreambuf_iterator<char>());
   auto track = parse_track_toml(track_toml, track_path);
   auto designer = load_tuning_file((source_dir / "data/tunings/default.toml").string());
-  if (!std::holds_alternative<Track>(track) || !std::holds_alternative<DesignerParams>(designer)) {
+  if (!track.ok() || !designer.ok()) {
     std::cerr << "fuzz_make_seeds: data/tracks/flat.toml or data/tunings/default.toml does not load\n";
     return 1;
   }
-  const SolveResult solved = solve(std::get<DesignerParams>(designer));
+  const SolveResult solved = solve(*designer);
   if (!solved.ok) return 1;
   SnapshotRegistry registry;
   register_world_processors(registry);
@@ -192,7 +192,7 @@ int recordings(const fs::path& source_dir) {
   fs::remove(saved);
   {
     ManualClock clock;
-    SimLoop loop(make_world(std::get<Track>(track), solved.physics), std::get<Track>(track), clock);
+    SimLoop loop(make_world(*track, solved.physics), *track, clock);
     ReplayConfig cfg;
     cfg.snapshot_interval_ticks = 50;  // a few snapshot CRCs, one keyframe: small, fast seeds
     cfg.journal_path = journal.string();

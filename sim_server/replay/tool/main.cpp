@@ -115,8 +115,8 @@ int main(int argc, char** argv) {
   SnapshotRegistry registry;
   register_world_processors(registry);
   auto loaded = read_recording(path, registry);
-  if (auto* e = std::get_if<ReplayFileError>(&loaded)) return fail(as_json, e->message);
-  const auto& lr = std::get<LoadedRecording>(loaded);
+  if (auto* e = loaded.if_error()) return fail(as_json, e->message);
+  const auto& lr = *loaded;
   json out = header_json(lr, path);
   if (!as_json)
     for (const auto& w : lr.warnings) std::cerr << "warning: " << w << "\n";
@@ -147,8 +147,8 @@ int main(int argc, char** argv) {
     opt.fault = std::get<FaultInjection>(f);
   }
   auto track_or = parse_track_toml(lr.recording.header.track_toml, path + " (track '" + lr.recording.header.track_name + "')");
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) return fail(as_json, e->message);
-  const Track& track = std::get<Track>(track_or);
+  if (auto* e = track_or.if_error()) return fail(as_json, e->message);
+  const Track& track = *track_or;
 
   const auto t0 = std::chrono::steady_clock::now();
   const VerifyResult r = verify_recording(registry, track, lr.recording, opt);

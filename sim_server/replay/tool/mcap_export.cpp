@@ -124,15 +124,15 @@ int run_export(const ExportOptions& o) {
   SnapshotRegistry registry;
   register_world_processors(registry);
   auto loaded = read_recording(o.input, registry);
-  if (auto* e = std::get_if<ReplayFileError>(&loaded)) return fail(o.json, e->message);
-  const LoadedRecording& lr = std::get<LoadedRecording>(loaded);
+  if (auto* e = loaded.if_error()) return fail(o.json, e->message);
+  const LoadedRecording& lr = *loaded;
   for (const auto& w : lr.warnings) std::cerr << "warning: " << w << "\n";
   const Recording& rec = lr.recording;
   const History& h = rec.history;
   if (!h.active()) return fail(o.json, o.input + ": history is empty");
   auto track_or = parse_track_toml(rec.header.track_toml, o.input + " (track '" + rec.header.track_name + "')");
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) return fail(o.json, e->message);
-  const Track& track = std::get<Track>(track_or);
+  if (auto* e = track_or.if_error()) return fail(o.json, e->message);
+  const Track& track = *track_or;
   const double dt = rec.header.tick_dt_s;
 
   // The world lives in a SimLoop (never run) so STATE is built by the daemon's own fill_state.

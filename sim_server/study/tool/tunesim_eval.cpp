@@ -61,20 +61,20 @@ int main(int argc, char** argv) {
   if (tunings.empty()) tunings.push_back(default_data_path("tunings/default.toml"));
 
   auto setup_or = load_manoeuvre_setup(manoeuvre_arg, manoeuvre_dir);
-  if (auto* e = std::get_if<std::string>(&setup_or)) {
-    std::cerr << "error: " << *e << "\n";
+  if (auto* e = setup_or.if_error()) {
+    std::cerr << "error: " << e->message << "\n";
     return kExitInvalid;
   }
-  const ManoeuvreSetup& setup = std::get<ManoeuvreSetup>(setup_or);
+  const ManoeuvreSetup& setup = *setup_or;
 
   std::vector<PhysicsParams> physics;
   for (const std::string& file : tunings) {
     auto designer_or = load_tuning_file(file);
-    if (auto* e = std::get_if<TuningFileError>(&designer_or)) {
+    if (auto* e = designer_or.if_error()) {
       std::cerr << "error: " << e->message << "\n";
       return kExitInvalid;
     }
-    DesignerParams designer = std::get<DesignerParams>(designer_or);
+    DesignerParams designer = *designer_or;
     for (const std::string& a : assignments) {
       if (const std::string e = set_parameter_assignment(designer, a); !e.empty()) {
         std::cerr << "error: --set " << a << ": " << e << "\n";

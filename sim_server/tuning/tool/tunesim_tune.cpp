@@ -191,11 +191,11 @@ const char* verdict(const SolveResult& r, const BodyClearance& c) {
 std::optional<LapLimitUse> drive_standard_lap(const std::string& track_path, const PhysicsParams& physics,
                                               std::string& error) {
   auto track_or = load_track_file(track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track_or)) {
+  if (auto* e = track_or.if_error()) {
     error = e->message;
     return std::nullopt;
   }
-  const LapSummary s = drive_lap(std::get<Track>(track_or), physics, kLapMaxTimeS);
+  const LapSummary s = drive_lap(*track_or, physics, kLapMaxTimeS);
   LapLimitUse lap;
   lap.completed = s.completed;
   lap.lap_time_s = s.lap_time_s;
@@ -297,15 +297,21 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   auto loaded = load_tuning_file(file);
-  if (auto* err = std::get_if<TuningFileError>(&loaded)) {
+  if (auto* err = loaded.if_error()) {
     if (json_output) {
-      nlohmann::json out{{"ok", false}, {"errors", err->problems}};
+      nlohmann::json errors = nlohmann::json::array();  // one problem per line of the message
+      for (size_t at = 0; at <= err->message.size();) {
+        const size_t end = std::min(err->message.find('\n', at), err->message.size());
+        errors.push_back(err->message.substr(at, end - at));
+        at = end + 1;
+      }
+      nlohmann::json out{{"ok", false}, {"errors", errors}};
       std::cout << out.dump(2) << "\n";
     }
     std::cerr << err->message << "\n";
     return kExitInvalid;
   }
-  DesignerParams designer = std::get<DesignerParams>(loaded);
+  DesignerParams designer = *loaded;
   for (const auto& a : assignments) {
     const std::string error = set_parameter_assignment(designer, a);
     if (!error.empty()) {

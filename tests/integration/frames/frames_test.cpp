@@ -85,10 +85,10 @@ TEST_F(FramesTest, ChaseFrameShowsTheCarAtTheTickItReports) {
 
   // The empty scene at the same camera, rendered here by the same renderer on the same track.
   auto track = load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml");
-  ASSERT_TRUE(std::holds_alternative<Track>(track));
+  ASSERT_TRUE(track.ok());
   Renderer renderer;
   ASSERT_EQ(renderer.init(), "");
-  renderer.set_scene(build_scene_geometry(std::get<Track>(track)));
+  renderer.set_scene(build_scene_geometry(*track));
   const World car_world = world_from_state(state);
   FrameParams chase;
   chase.hud = false;

@@ -52,8 +52,8 @@ const std::string& recording_file() {
 const Recording& recording() {
   static const LoadedRecording loaded = [] {
     auto r = read_recording(recording_file(), Env::get().registry);
-    if (!std::holds_alternative<LoadedRecording>(r)) throw std::runtime_error("recording does not load");
-    return std::get<LoadedRecording>(std::move(r));
+    if (!r.ok()) throw std::runtime_error("recording does not load");
+    return std::move(*r);
   }();
   return loaded.recording;
 }

@@ -73,8 +73,8 @@ TEST_P(JournalKillTest, AcknowledgedInputsSurviveKillMinus9AndRestartsKeepOldJou
     ASSERT_GT(acked.size(), 20u);
 
     auto lr = read_recording(journal, reg);
-    ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr)) << std::get<ReplayFileError>(lr).message;
-    const History& h = std::get<LoadedRecording>(lr).recording.history;
+    ASSERT_TRUE(lr.ok()) << lr.error().message;
+    const History& h = lr->recording.history;
     EXPECT_GE(h.last_tick(), static_cast<uint64_t>(acked.back().tick)) << "the last acknowledged tick is in the journal";
     size_t present = 0;
     for (const auto& a : acked) {

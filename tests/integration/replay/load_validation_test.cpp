@@ -39,8 +39,8 @@ class LoadValidationTest : public ServerTest {
 // file stays self-consistent). Read afresh: a Recording is move-only.
 Recording edited(const std::string& path, const SnapshotRegistry& reg, void (*edit)(World&)) {
   auto lr = read_recording(path, reg);
-  EXPECT_TRUE(std::holds_alternative<LoadedRecording>(lr));
-  Recording out = std::move(std::get<LoadedRecording>(lr).recording);
+  EXPECT_TRUE(lr.ok());
+  Recording out = std::move(lr->recording);
   const uint64_t first = out.history.first_tick();
   World w{};
   EXPECT_EQ(restore_snapshot(reg, *out.keyframes.find(first), w), "");

@@ -15,7 +15,7 @@ namespace tunesim::app {
 namespace {
 
 struct LoopFixture {
-  Track track = std::get<Track>(load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml"));
+  Track track = *load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml");
   ManualClock clock;
   SimLoop loop{make_world(track, solve(DesignerParams{}).physics), track, clock};
   LoopFixture() { loop.set_run_mode(RunMode::AsFastAsPossible); }

@@ -64,8 +64,8 @@ TEST(Track, GymCircuitClosesAndHasBankedTurnBumpsAndBlockers) {
 
 TEST(Track, LoaderNamesTheKeyAndRangeOfBadValues) {
   auto r = parse_track_toml("[[segment]]\nkind = \"arc\"\nturn = \"left\"\nradius_m = 50\nangle_deg = 360\nbank_deg = 80\n", "bad.toml");
-  ASSERT_TRUE(std::holds_alternative<TrackFileError>(r));
-  const std::string msg = std::get<TrackFileError>(r).message;
+  ASSERT_FALSE(r.ok());
+  const std::string msg = r.error().message;
   EXPECT_NE(msg.find("segment[0].bank_deg"), std::string::npos) << msg;
   EXPECT_NE(msg.find("80"), std::string::npos) << msg;
   EXPECT_NE(msg.find("[0, 45]"), std::string::npos) << msg;
@@ -73,11 +73,11 @@ TEST(Track, LoaderNamesTheKeyAndRangeOfBadValues) {
 
 TEST(Track, LoaderRejectsUnknownKeysAndOpenLoops) {
   auto typo = parse_track_toml("[[segment]]\nkind = \"straight\"\nlenght_m = 10\n", "typo.toml");
-  ASSERT_TRUE(std::holds_alternative<TrackFileError>(typo));
-  EXPECT_NE(std::get<TrackFileError>(typo).message.find("lenght_m"), std::string::npos);
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().message.find("lenght_m"), std::string::npos);
   auto open = parse_track_toml("[[segment]]\nkind = \"straight\"\nlength_m = 10\n", "open.toml");
-  ASSERT_TRUE(std::holds_alternative<TrackFileError>(open));
-  EXPECT_NE(std::get<TrackFileError>(open).message.find("does not close"), std::string::npos);
+  ASSERT_FALSE(open.ok());
+  EXPECT_NE(open.error().message.find("does not close"), std::string::npos);
 }
 
 }  // namespace

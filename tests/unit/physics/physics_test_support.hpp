@@ -22,11 +22,11 @@ inline PhysicsParams default_physics() { return solved(default_designer_params()
 
 inline Track load_track(const std::string& name) {
   auto t = load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/" + name);
-  if (auto* e = std::get_if<TrackFileError>(&t)) {
+  if (auto* e = t.if_error()) {
     ADD_FAILURE() << e->message;
     return Track::flat_ground();
   }
-  return std::get<Track>(std::move(t));
+  return std::move(*t);
 }
 
 // FNV-1a over every field of every world component, in for_each_field order.

@@ -127,8 +127,8 @@ TEST(TrackGround, LoaderReadsGroundKeysAndNamesBadOnes) {
   auto ok = parse_track_toml("shoulder_width_m = 1.5\nground_z_m = -0.5\nembankment_slope = 1.0\n"
                              "[[segment]]\nkind = \"arc\"\nturn = \"left\"\nradius_m = 40\nangle_deg = 360\n",
                              "ok.toml");
-  ASSERT_TRUE(std::holds_alternative<Track>(ok)) << std::get<TrackFileError>(ok).message;
-  const Track& t = std::get<Track>(ok);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  const Track& t = *ok;
   EXPECT_DOUBLE_EQ(t.road_half_width_m(), 7.5);
   // Edge at z 0 above ground -0.5: a 0.5 m fill at slope 1, so 0.5 m past the edge it is ground.
   // Centre (0, 40); the inside edge is at r = 40 - 7.5 = 32.5, i.e. y = 7.5 below the centre.
@@ -136,8 +136,8 @@ TEST(TrackGround, LoaderReadsGroundKeysAndNamesBadOnes) {
   EXPECT_NEAR(t.height_m(0, 7.5 + 1.0), -0.5, 1e-12);
   EXPECT_NEAR(t.height_m(0, 7.5 - 1.0), 0.0, 1e-12);  // on the road
   auto bad = parse_track_toml("embankment_slope = 5\n[[segment]]\nkind = \"arc\"\nturn = \"left\"\nradius_m = 40\nangle_deg = 360\n", "bad.toml");
-  ASSERT_TRUE(std::holds_alternative<TrackFileError>(bad));
-  const std::string msg = std::get<TrackFileError>(bad).message;
+  ASSERT_FALSE(bad.ok());
+  const std::string msg = bad.error().message;
   EXPECT_NE(msg.find("embankment_slope"), std::string::npos) << msg;
   EXPECT_NE(msg.find("[0.1, 2]"), std::string::npos) << msg;
 }
@@ -146,8 +146,8 @@ TEST(TrackGround, LoaderRefusesAnArcTooTightForItsInsideEmbankment) {
   // Bank 40 degrees: the inside edge sinks 8 sin 40 = 5.14 m, its cut is 10.3 m wide at slope
   // 0.5, so the inside needs 8 cos 40 + 10.3 + 1 = 17.4 m of radius; 12 m folds at the centre.
   auto r = parse_track_toml("[[segment]]\nkind = \"arc\"\nturn = \"left\"\nradius_m = 12\nangle_deg = 360\nbank_deg = 40\n", "tight.toml");
-  ASSERT_TRUE(std::holds_alternative<TrackFileError>(r));
-  const std::string msg = std::get<TrackFileError>(r).message;
+  ASSERT_FALSE(r.ok());
+  const std::string msg = r.error().message;
   EXPECT_NE(msg.find("segment[0].radius_m"), std::string::npos) << msg;
   EXPECT_NE(msg.find("17.4"), std::string::npos) << msg;
 }

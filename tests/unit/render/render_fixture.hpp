@@ -18,14 +18,14 @@ namespace tunesim::test {
 
 inline Track load_gym() {
   auto t = load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml");
-  if (auto* e = std::get_if<TrackFileError>(&t)) ADD_FAILURE() << e->message;
-  return std::get<Track>(std::move(t));
+  if (auto* e = t.if_error()) ADD_FAILURE() << e->message;
+  return std::move(*t);
 }
 
 inline PhysicsParams default_physics() {
   auto d = load_tuning_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tunings/default.toml");
-  if (auto* e = std::get_if<TuningFileError>(&d)) ADD_FAILURE() << e->message;
-  SolveResult s = solve(std::get<DesignerParams>(d));
+  if (auto* e = d.if_error()) ADD_FAILURE() << e->message;
+  SolveResult s = solve(*d);
   EXPECT_TRUE(s.ok);
   return s.physics;
 }

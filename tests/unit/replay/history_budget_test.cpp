@@ -50,8 +50,8 @@ TEST(HistoryBudget, LongRecordingStaysWithinTheBudgetAndTheKeptRangeReplays) {
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(s.replay.serialize(bytes).ok());
   auto lr = parse_recording(bytes, "kept.tsr", Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr)) << std::get<ReplayFileError>(lr).message;
-  const Recording& rec = std::get<LoadedRecording>(lr).recording;
+  ASSERT_TRUE(lr.ok()) << lr.error().message;
+  const Recording& rec = lr->recording;
   EXPECT_EQ(rec.history.first_tick(), info.first_tick);
   EXPECT_EQ(rec.history.last_tick(), kTicks);
   VerifyOptions opt;

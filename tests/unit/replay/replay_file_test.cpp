@@ -34,17 +34,17 @@ const std::string& short_file() {
 
 std::string load_error(const std::vector<uint8_t>& bytes) {
   auto r = parse_recording(bytes, "test.tsr", Env::get().registry);
-  return std::holds_alternative<ReplayFileError>(r) ? std::get<ReplayFileError>(r).message : std::string();
+  return !r.ok() ? r.error().message : std::string();
 }
 
 TEST(ReplayFile, SaveLoadSaveGivesIdenticalBytes) {
   const auto original = read_bytes(short_file());
   auto lr = read_recording(short_file(), Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr));
-  EXPECT_TRUE(std::get<LoadedRecording>(lr).warnings.empty());
+  ASSERT_TRUE(lr.ok());
+  EXPECT_TRUE(lr->warnings.empty());
   const std::string again = temp_path("again.tsr");
   uint64_t bytes = 0;
-  ASSERT_EQ(write_recording(again, std::get<LoadedRecording>(lr).recording, &bytes), "");
+  ASSERT_EQ(write_recording(again, lr->recording, &bytes), "");
   EXPECT_EQ(bytes, original.size());
   EXPECT_EQ(read_bytes(again), original);
 }
@@ -136,8 +136,8 @@ TEST(ReplayFile, CorruptFilesAreRejectedNamingTheOffset) {
   EXPECT_NE(load_error(unknown2).find("offset 12: first chunk is ZZZZ, expected HEAD"), std::string::npos);
   // Missing file.
   auto missing = read_recording(temp_path("does_not_exist.tsr"), Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<ReplayFileError>(missing));
-  EXPECT_NE(std::get<ReplayFileError>(missing).message.find("cannot open"), std::string::npos);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("cannot open"), std::string::npos);
   // The server rejects it too, and stays usable.
   const std::string corrupt = temp_path("corrupt.tsr");
   write_bytes(corrupt, flipped);
@@ -178,8 +178,8 @@ TEST(Journal, SurvivesKillMinus9OfTheRecordingProcess) {
   ASSERT_GT(st.st_size, 200000);
 
   auto lr = read_recording(journal, Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr)) << std::get<ReplayFileError>(lr).message;
-  const auto& loaded = std::get<LoadedRecording>(lr);
+  ASSERT_TRUE(lr.ok()) << lr.error().message;
+  const auto& loaded = *lr;
   EXPECT_TRUE(loaded.recording.header.journal);
   EXPECT_GT(loaded.recording.history.last_tick(), 1000u);
   EXPECT_FALSE(loaded.warnings.empty());  // no END chunk
@@ -205,16 +205,16 @@ TEST(Journal, TakeoverAndClearAreReflectedInTheJournal) {
   s.drive(700);
   s.replay.flush_journal();
   auto lr = read_recording(journal, Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr)) << std::get<ReplayFileError>(lr).message;
-  const auto& rec = std::get<LoadedRecording>(lr).recording;
+  ASSERT_TRUE(lr.ok()) << lr.error().message;
+  const auto& rec = lr->recording;
   EXPECT_EQ(rec.history.last_tick(), 2200u);
   EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, rec, {}).ok());
   // A partial chunk at the end of a journal (a torn write) is ignored with a warning.
   auto bytes = read_bytes(journal);
   bytes.insert(bytes.end(), {'T', 'I', 'C', 'K', 200, 0, 0, 0, 1, 2});
   auto torn = parse_recording(bytes, "torn.tsj", Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(torn));
-  EXPECT_NE(std::get<LoadedRecording>(torn).warnings[0].find("partial chunk"), std::string::npos);
+  ASSERT_TRUE(torn.ok());
+  EXPECT_NE(torn->warnings[0].find("partial chunk"), std::string::npos);
 }
 
 }  // namespace
@@ -249,16 +249,16 @@ TEST(ReplayFile, CorruptPayloadsWithValidCrcsNeverCrash) {
     b[pos] ^= uint8_t(1u << ((x >> 8) % 8));
     fix_chunk_crcs(b);
     auto r = parse_recording(b, "fuzz.tsr", Env::get().registry);
-    if (std::holds_alternative<ReplayFileError>(r)) {
+    if (!r.ok()) {
       ++rejected;
-      EXPECT_NE(std::get<ReplayFileError>(r).message.find("offset "), std::string::npos)
-          << std::get<ReplayFileError>(r).message;
+      EXPECT_NE(r.error().message.find("offset "), std::string::npos)
+          << r.error().message;
       continue;
     }
     ++loaded;
     VerifyOptions opt;
-    opt.to_tick = std::min<uint64_t>(std::get<LoadedRecording>(r).recording.history.last_tick(), 300);
-    (void)verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(r).recording, opt);
+    opt.to_tick = std::min<uint64_t>(r->recording.history.last_tick(), 300);
+    (void)verify_recording(Env::get().registry, Env::get().track, r->recording, opt);
   }
   EXPECT_GT(rejected, 20);  // flips inside state images load (they are just other values)
   EXPECT_EQ(rejected + loaded, 400);
@@ -272,17 +272,17 @@ namespace {
 
 TEST(ReplayFile, DifferentBuildWarnsAndStillVerifies) {
   auto lr = read_recording(short_file(), Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr));
-  Recording& rec = std::get<LoadedRecording>(lr).recording;
+  ASSERT_TRUE(lr.ok());
+  Recording& rec = lr->recording;
   rec.header.build_fingerprint = "Clang 99.0; Debug -O0; rev 000000000000";
   const std::string other = temp_path("other_build.tsr");
   ASSERT_EQ(write_recording(other, rec, nullptr), "");
   auto again = read_recording(other, Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(again));
-  const auto& warnings = std::get<LoadedRecording>(again).warnings;
+  ASSERT_TRUE(again.ok());
+  const auto& warnings = again->warnings;
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("different build: 'Clang 99.0; Debug -O0; rev 000000000000'"), std::string::npos) << warnings[0];
-  EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(again).recording, {}).ok());
+  EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, again->recording, {}).ok());
   // The server loads it with the warning in its outcome.
   Session s;
   const ReplayOutcome r = s.replay.load(other);

@@ -76,8 +76,8 @@ TEST_F(RecordedSession, ReplayFromAMiddleSnapshotMatchesEveryCrc) {
 
 TEST_F(RecordedSession, OfflineVerifyMatchesEveryCrc) {
   auto lr = read_recording(file, Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr));
-  const auto r = verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(lr).recording, {});
+  ASSERT_TRUE(lr.ok());
+  const auto r = verify_recording(Env::get().registry, Env::get().track, lr->recording, {});
   EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
   EXPECT_EQ(r.ticks_simulated, kTicks);
   EXPECT_EQ(r.snapshots_compared, kTicks / 100 + 1);
@@ -122,10 +122,10 @@ TEST_P(InjectedDesync, LiveReplayReportsExactTickComponentAndField) {
 TEST_P(InjectedDesync, OfflineVerifyReportsExactTickComponentAndField) {
   const DesyncCase c = GetParam();
   auto lr = read_recording(file, Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr));
+  ASSERT_TRUE(lr.ok());
   VerifyOptions opt;
   opt.fault = FaultInjection{c.tick, c.component, c.field};
-  const auto r = verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(lr).recording, opt);
+  const auto r = verify_recording(Env::get().registry, Env::get().track, lr->recording, opt);
   ASSERT_TRUE(r.desync.has_value());
   EXPECT_EQ(r.desync->first_diverging_tick, c.tick);
   ASSERT_EQ(r.desync->fields.size(), 1u) << r.desync->summary();
@@ -217,8 +217,8 @@ TEST_F(RecordedSession, TakeoverCutsTheFutureAndContinuesRecording) {
   const std::string f2 = temp_path("takeover.tsr");
   ASSERT_TRUE(s->replay.save(f2).ok());
   auto lr = read_recording(f2, Env::get().registry);
-  ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr));
-  const auto r = verify_recording(Env::get().registry, Env::get().track, std::get<LoadedRecording>(lr).recording, {});
+  ASSERT_TRUE(lr.ok());
+  const auto r = verify_recording(Env::get().registry, Env::get().track, lr->recording, {});
   EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
   EXPECT_EQ(r.ticks_simulated, 28050u);
   // takeover only while replaying

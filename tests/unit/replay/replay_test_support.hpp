@@ -50,8 +50,8 @@ inline std::string temp_path(const std::string& name) {
 inline PhysicsParams default_physics() {
   const std::string path = std::string(TUNESIM_SOURCE_DIR) + "/data/tunings/default.toml";
   auto designer = load_tuning_file(path);
-  if (!std::holds_alternative<DesignerParams>(designer)) throw std::runtime_error(path + " does not load");
-  const SolveResult solved = solve(std::get<DesignerParams>(designer));
+  if (!designer.ok()) throw std::runtime_error(path + " does not load");
+  const SolveResult solved = solve(*designer);
   if (!solved.ok) throw std::runtime_error(path + " does not solve");
   return solved.physics;
 }
@@ -59,7 +59,7 @@ inline PhysicsParams default_physics() {
 struct Env {
   std::string track_path = std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml";
   std::string track_toml = read_text(track_path);
-  Track track = std::get<Track>(parse_track_toml(track_toml, track_path));
+  Track track = *parse_track_toml(track_toml, track_path);
   PhysicsParams params = default_physics();
   SnapshotRegistry registry;
   Env() { register_world_processors(registry); }

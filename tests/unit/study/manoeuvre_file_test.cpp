@@ -19,7 +19,7 @@ duration_s = 1.0
 
 std::string error_of(const std::string& text) {
   auto r = parse_manoeuvre_toml(text, "m.toml", std::string(TUNESIM_SOURCE_DIR) + "/data/manoeuvres");
-  if (auto* e = std::get_if<ManoeuvreFileError>(&r)) return e->message;
+  if (auto* e = r.if_error()) return e->message;
   return "";
 }
 
@@ -29,8 +29,8 @@ TEST(ManoeuvreFile, EveryShippedManoeuvreLoadsWithItsTrack) {
     if (e.path().extension() != ".toml") continue;
     ++n;
     auto s = load_manoeuvre_setup(e.path().string(), testing::manoeuvre_dir());
-    ASSERT_TRUE(std::holds_alternative<ManoeuvreSetup>(s)) << std::get<std::string>(s);
-    EXPECT_EQ(std::get<ManoeuvreSetup>(s).manoeuvre.name, e.path().stem().string());
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    EXPECT_EQ(s->manoeuvre.name, e.path().stem().string());
   }
   EXPECT_EQ(n, 7);
 }
@@ -75,11 +75,11 @@ TEST(ManoeuvreFile, EachMistakeIsNamed) {
 
 TEST(ManoeuvreFile, UnknownNameListsTheKnownOnes) {
   auto r = resolve_manoeuvre("sttle", testing::manoeuvre_dir());
-  ASSERT_TRUE(std::holds_alternative<ManoeuvreFileError>(r));
-  EXPECT_NE(std::get<ManoeuvreFileError>(r).message.find("(known: banked_hairpin, braking, bump, lap, launch, settle, step_steer)"),
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("(known: banked_hairpin, braking, bump, lap, launch, settle, step_steer)"),
             std::string::npos)
-      << std::get<ManoeuvreFileError>(r).message;
-  EXPECT_TRUE(std::holds_alternative<ManoeuvreFileError>(resolve_manoeuvre("a b", testing::manoeuvre_dir())));
+      << r.error().message;
+  EXPECT_FALSE(resolve_manoeuvre("a b", testing::manoeuvre_dir()).ok());
 }
 
 TEST(ManoeuvreFile, AStartTheTrackCannotGiveIsARunError) {

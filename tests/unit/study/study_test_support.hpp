@@ -16,11 +16,11 @@ inline std::string manoeuvre_dir() { return std::string(TUNESIM_SOURCE_DIR) + "/
 
 inline ManoeuvreSetup shipped(const std::string& name) {
   auto s = load_manoeuvre_setup(name, manoeuvre_dir());
-  if (auto* e = std::get_if<std::string>(&s)) {
-    ADD_FAILURE() << *e;
+  if (auto* e = s.if_error()) {
+    ADD_FAILURE() << e->message;
     std::abort();
   }
-  return std::move(std::get<ManoeuvreSetup>(s));
+  return std::move(*s);
 }
 
 inline PhysicsParams default_physics() { return solve(default_designer_params()).physics; }

@@ -23,9 +23,9 @@ std::string joined(const std::vector<ValidationError>& errors) {
 
 PhysicsParams solved(const std::string& file, double dt) {
   auto r = load_tuning_file(test::source_path("data/tunings/" + file));
-  EXPECT_TRUE(std::holds_alternative<DesignerParams>(r)) << file;
-  if (!std::holds_alternative<DesignerParams>(r)) return {};
-  const SolveResult s = solve(std::get<DesignerParams>(r), dt, true);  // forced: the unstable example too
+  EXPECT_TRUE(r.ok()) << file;
+  if (!r.ok()) return {};
+  const SolveResult s = solve(*r, dt, true);  // forced: the unstable example too
   return s.physics;
 }
 
@@ -64,18 +64,18 @@ TEST(PhysicsValidation, DamageIsNamedWithFieldValueAndRange) {
 
 TEST(TuningFileNumbers, AnIntegerADoubleCannotHoldIsAnErrorNamingKeyAndValue) {
   auto r = parse_tuning_toml("[suspension]\ndamping_factor = 9007199254740993\n", "big.toml");
-  ASSERT_TRUE(std::holds_alternative<TuningFileError>(r)) << "accepted (and read as what?)";
-  const std::string msg = std::get<TuningFileError>(r).message;
+  ASSERT_FALSE(r.ok()) << "accepted (and read as what?)";
+  const std::string msg = r.error().message;
   EXPECT_NE(msg.find("big.toml:2: suspension.damping_factor = 9007199254740993 is an integer that a double cannot hold "
                      "exactly"),
             std::string::npos)
       << msg;
   // 2^53 itself is exact: read as that number (and then refused by the range check, not as 0).
   auto exact = parse_tuning_toml("[suspension]\ndamping_factor = 9007199254740992\n", "exact.toml");
-  if (auto* e = std::get_if<TuningFileError>(&exact)) EXPECT_NE(e->message.find("9007199254740992"), std::string::npos) << e->message;
+  if (auto* e = exact.if_error()) EXPECT_NE(e->message.find("9007199254740992"), std::string::npos) << e->message;
   auto one = parse_tuning_toml("[suspension]\ndamping_factor = 1\n", "one.toml");
-  ASSERT_TRUE(std::holds_alternative<DesignerParams>(one)) << std::get<TuningFileError>(one).message;
-  EXPECT_EQ(std::get<DesignerParams>(one).suspension.damping_factor, 1.0);
+  ASSERT_TRUE(one.ok()) << one.error().message;
+  EXPECT_EQ(one->suspension.damping_factor, 1.0);
 }
 
 }  // namespace

@@ -16,16 +16,16 @@ namespace {
 
 DesignerParams parse_ok(const std::string& text) {
   auto r = parse_tuning_toml(text, "test.toml");
-  if (auto* e = std::get_if<TuningFileError>(&r)) {
+  if (auto* e = r.if_error()) {
     ADD_FAILURE() << e->message;
     return {};
   }
-  return std::get<DesignerParams>(r);
+  return *r;
 }
 
 std::string parse_error(const std::string& text) {
   auto r = parse_tuning_toml(text, "test.toml");
-  if (auto* e = std::get_if<TuningFileError>(&r)) return e->message;
+  if (auto* e = r.if_error()) return e->message;
   ADD_FAILURE() << "accepted:\n" << text;
   return "";
 }
@@ -56,8 +56,8 @@ TEST(TuningFile, SaveAndLoadThroughAFile) {
   ASSERT_EQ(save_tuning_file(path.string(), p), "");
   auto loaded = load_tuning_file(path.string());
   std::filesystem::remove(path);
-  ASSERT_TRUE(std::holds_alternative<DesignerParams>(loaded));
-  EXPECT_EQ(std::get<DesignerParams>(loaded), p);
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_EQ(*loaded, p);
 }
 
 TEST(TuningFile, MissingKeysTakeDefaultsAndIntegersAreNumbers) {
@@ -114,32 +114,32 @@ TEST(TuningFile, SyntaxErrorNamesFileAndLine) {
 
 TEST(TuningFile, MissingFileIsAnError) {
   auto r = load_tuning_file("/nonexistent/tuning.toml");
-  ASSERT_TRUE(std::holds_alternative<TuningFileError>(r));
-  EXPECT_EQ(std::get<TuningFileError>(r).message, "/nonexistent/tuning.toml: cannot open tuning file");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "/nonexistent/tuning.toml: cannot open tuning file");
 }
 
 TEST(TuningFile, ShippedTuningsLoadAndSolve) {
   auto def = load_tuning_file(test::source_path("data/tunings/default.toml"));
-  ASSERT_TRUE(std::holds_alternative<DesignerParams>(def)) << std::get<TuningFileError>(def).message;
-  EXPECT_EQ(std::get<DesignerParams>(def), default_designer_params());
+  ASSERT_TRUE(def.ok()) << def.error().message;
+  EXPECT_EQ(*def, default_designer_params());
   for (const char* name : {"default", "soft", "stiff", "light_wheels"}) {
     auto r = load_tuning_file(test::source_path(std::string("data/tunings/") + name + ".toml"));
-    ASSERT_TRUE(std::holds_alternative<DesignerParams>(r)) << name << ": " << std::get<TuningFileError>(r).message;
-    const SolveResult s = solve(std::get<DesignerParams>(r));
+    ASSERT_TRUE(r.ok()) << name << ": " << r.error().message;
+    const SolveResult s = solve(*r);
     EXPECT_TRUE(s.ok) << name;
     EXPECT_TRUE(s.stability.effective.stable) << name;
   }
   // The variants really differ: the stiff car rides higher in frequency than the soft one.
-  const auto soft = solve(std::get<DesignerParams>(load_tuning_file(test::source_path("data/tunings/soft.toml"))));
-  const auto stiff = solve(std::get<DesignerParams>(load_tuning_file(test::source_path("data/tunings/stiff.toml"))));
+  const auto soft = solve(*load_tuning_file(test::source_path("data/tunings/soft.toml")));
+  const auto stiff = solve(*load_tuning_file(test::source_path("data/tunings/stiff.toml")));
   EXPECT_GT(stiff.stability.ride_frequency_hz, 1.5 * soft.stability.ride_frequency_hz);
   auto light = load_tuning_file(test::source_path("data/tunings/light_wheels.toml"));
-  const SolveResult l = solve(std::get<DesignerParams>(light));
+  const SolveResult l = solve(*light);
   EXPECT_TRUE(l.clamps[0].binds);
 
   auto unstable = load_tuning_file(test::source_path("data/tunings/unstable_example.toml"));
-  ASSERT_TRUE(std::holds_alternative<DesignerParams>(unstable));  // valid, but not stable
-  const SolveResult u = solve(std::get<DesignerParams>(unstable));
+  ASSERT_TRUE(unstable.ok());  // valid, but not stable
+  const SolveResult u = solve(*unstable);
   EXPECT_FALSE(u.ok);
   EXPECT_FALSE(u.stability.effective.stable);
 }

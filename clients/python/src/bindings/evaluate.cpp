@@ -41,7 +41,7 @@ Telemetry resample(const Trace& trace, const PhysicsParams& params, double rate_
 class SetupCache {
  public:
   explicit SetupCache(std::string dir) : dir_(std::move(dir)) {}
-  const std::variant<ManoeuvreSetup, std::string>& get(const std::string& name) {
+  const Result<ManoeuvreSetup>& get(const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = cache_.find(name);
     if (it == cache_.end()) it = cache_.emplace(name, load_manoeuvre_setup(name, dir_)).first;
@@ -51,17 +51,17 @@ class SetupCache {
  private:
   std::string dir_;
   std::mutex mutex_;
-  std::map<std::string, std::variant<ManoeuvreSetup, std::string>> cache_;
+  std::map<std::string, Result<ManoeuvreSetup>> cache_;
 };
 
 EvalResult evaluate_one(const EvalJob& job, SetupCache& setups, double rate_hz) {
   EvalResult out;
   const auto& setup_or = setups.get(job.manoeuvre);
-  if (auto* e = std::get_if<std::string>(&setup_or)) {
-    out.error = *e;
+  if (auto* e = setup_or.if_error()) {
+    out.error = e->message;
     return out;
   }
-  const ManoeuvreSetup& setup = std::get<ManoeuvreSetup>(setup_or);
+  const ManoeuvreSetup& setup = *setup_or;
   out.manoeuvre = setup.manoeuvre.name;
   const ResolvedTuning tuning = resolve_tuning(job.tuning);
   if (!tuning.error.empty()) {

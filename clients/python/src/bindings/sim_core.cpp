@@ -89,8 +89,8 @@ void write_world(const World& w, StateWriter& s) {
 
 Track load_track(const std::string& path) {
   auto t = load_track_file(path);
-  if (auto* e = std::get_if<TrackFileError>(&t)) throw std::invalid_argument(e->message);
-  return std::move(std::get<Track>(t));
+  if (auto* e = t.if_error()) throw std::invalid_argument(e->message);
+  return std::move(*t);
 }
 
 const PhysicsParams& solved_or_throw(const ResolvedTuning& t) {

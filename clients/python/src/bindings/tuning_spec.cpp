@@ -19,11 +19,11 @@ ResolvedTuning resolve_tuning(const TuningSpec& spec) {
   out.designer = default_designer_params();
   if (!spec.file.empty()) {
     auto r = load_tuning_file(spec.file);
-    if (auto* e = std::get_if<TuningFileError>(&r)) {
+    if (auto* e = r.if_error()) {
       out.error = e->message;
       return out;
     }
-    out.designer = std::get<DesignerParams>(r);
+    out.designer = *r;
   }
   // The file loader's messages name the file already; the rest are prefixed with their origin.
   const std::string origin = (spec.file.empty() ? std::string("tuning") : spec.file) + ": ";
