@@ -129,6 +129,23 @@ if(TUNESIM_PROBE_ONLY)
   add_subdirectory(tests/determinism)
 endif()
 
+# cmake --install build --prefix P: the programs in P/bin, the shipped data/ in P/share/tunesim/data,
+# where an installed program finds its defaults (sim_server/config/data_path.hpp: <bin>/../share/tunesim/data).
+set(TUNESIM_INSTALLED_PROGRAMS "")
+foreach(_program tunesim-server tunesim tunesim-tune tunesim-eval tunesim-replay tunesim-demo)
+  if(TARGET ${_program})
+    list(APPEND TUNESIM_INSTALLED_PROGRAMS ${_program})
+  endif()
+endforeach()
+if(TUNESIM_BENCH AND TARGET tunesim-bench)
+  get_property(_bench_targets DIRECTORY bench PROPERTY BUILDSYSTEM_TARGETS)
+  list(APPEND TUNESIM_INSTALLED_PROGRAMS ${_bench_targets})
+endif()
+if(TUNESIM_INSTALLED_PROGRAMS)
+  install(TARGETS ${TUNESIM_INSTALLED_PROGRAMS} RUNTIME DESTINATION bin COMPONENT programs)
+  install(DIRECTORY ${CMAKE_SOURCE_DIR}/data/ DESTINATION share/tunesim/data COMPONENT programs)
+endif()
+
 if(TUNESIM_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
