@@ -73,11 +73,11 @@ int32_t Server::frame_queue_depth() const {
 
 void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   auto publish = [this](const tunesim::frame_t& f) {
-    this->publish("FRAME", f);
+    this->publish(channels::kFrame, f);
   };
-  if (auto e = validate_frame_request(r); !e.empty()) {
+  if (auto checked = validate_frame_request(r); !checked) {
     ++stats_.rejected;
-    publish(frame_error(r, e));
+    publish(frame_error(r, checked.error().message));
     return;
   }
   if (!frames_ || !frames_->service) {
@@ -92,7 +92,7 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
   }
   auto publish_frame = [this, publish](const tunesim::frame_t& f) {
     if (!frames_->publisher) return publish(f);
-    if (auto e = transport::publish_message(*frames_->publisher, channel("FRAME"), f); !e.empty()) log_warn(e);
+    if (auto e = transport::publish_message(*frames_->publisher, channel(channels::kFrame), f); !e.empty()) log_warn(e);
   };
   loop_->post([this, r, params, publish_frame](SimLoop& loop) {
     FrameOverlay overlay;

@@ -29,7 +29,6 @@
 namespace tunesim::app {
 
 namespace {
-constexpr size_t kMaxTrackedClients = 100000;  // input sequence state kept per client id
 constexpr int kInputTransportQueue = 1024;     // ~2 ms of bus-thread work: older arrivals are dropped
 constexpr int kRequestTransportQueue = 256;
 
@@ -40,7 +39,7 @@ Server::Server(ServerOptions options) : options_(std::move(options)) {}
 
 Server::~Server() { shutdown(); }
 
-std::string Server::channel(const char* name) const { return channels::name(options_.instance, name); }
+std::string Server::channel(std::string_view name) const { return channels::name(options_.instance, name); }
 
 std::string Server::init() {
   if (auto errors = validate_server_options(options_); !errors.empty()) {
@@ -62,15 +61,15 @@ std::string Server::init() {
     track_text_ = text.str();
   }
   auto track = load_track_file(options_.track_path);
-  if (auto* e = std::get_if<TrackFileError>(&track)) return e->message;
-  track_ = std::make_unique<Track>(std::move(std::get<Track>(track)));
+  if (auto* e = track.if_error()) return e->message;
+  track_ = std::make_unique<Track>(std::move(*track));
 
   if (auto e = tuning_.load_initial(options_.tuning_path, options_.tuning_path_given, options_.dt_s); !e.empty())
     return e;
 
   World world = make_world(*track_, tuning_.initial_physics());
   loop_ = std::make_unique<SimLoop>(std::move(world), *track_, clock_);
-  init_admission();
+  init_intake();
   loop_->add_publisher(this);
   loop_->set_run_mode(run_mode_from(options_.mode), options_.factor);
   if (options_.start_paused) loop_->pause();
@@ -85,12 +84,14 @@ std::string Server::init() {
   init_manoeuvres();
 
   auto ok = [](int id) { return id >= 0; };
-  const int input_sub = bus_->subscribe(channel("INPUT"), [this](const transport::ReceivedMessage& m) { on_input_bytes(m); });
+  Intake& intake = *intake_;
+  const int input_sub =
+      bus_->subscribe(channel(channels::kInput), [&intake](const transport::ReceivedMessage& m) { intake.on_input(m); });
   const int request_sub =
-      bus_->subscribe(channel("REQUEST"), [this](const transport::ReceivedMessage& m) { on_request_bytes(m); });
+      bus_->subscribe(channel(channels::kRequest), [&intake](const transport::ReceivedMessage& m) { intake.on_request(m); });
   if (!ok(input_sub) || !ok(request_sub) ||
-      !ok(bus_->subscribe(channel("FRAME_REQUEST"),
-                          [this](const transport::ReceivedMessage& m) { on_frame_request_bytes(m); })))
+      !ok(bus_->subscribe(channel(channels::kFrameRequest),
+                          [&intake](const transport::ReceivedMessage& m) { intake.on_frame_request(m); })))
     return "transport: cannot subscribe to the server's channels";
   // What waits in the transport for the bus thread is bounded in count (so in age) per channel.
   bus_->set_queue_capacity(input_sub, kInputTransportQueue);
@@ -100,7 +101,7 @@ std::string Server::init() {
   id.transport = bus_->kind();
   id.endpoint = bus_->endpoint();
   id.build = TUNESIM_BUILD_FINGERPRINT_TEXT;
-  id.auth_mode = auth_ ? "hmac-sha256" : "insecure";
+  id.auth_mode = intake_->authenticated() ? "hmac-sha256" : "insecure";
   id.state_rate_hz = static_cast<int32_t>(std::lround(1.0 / (loop_->world().params.tick_dt_s * state_every_)));
   id.start_ns = start_ns_;
   status_.set_identity(std::move(id));
@@ -161,7 +162,7 @@ void Server::reply(const tunesim::request_t& r, bool ok, const std::string& erro
   replies_.complete(rep);
   ++stats_.requests_handled;
   if (!ok) log_debug("request " + std::to_string(r.request_id) + " from '" + r.client_id + "' failed: " + error);
-  publish("REPLY", rep);
+  publish(channels::kReply, rep);
 }
 
 void Server::reply_error(const tunesim::request_t& r, const std::string& error) {
@@ -181,7 +182,7 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
   ack.ok = ok;
   ack.applied_tick = tick;
   ack.error = error;
-  publish("INPUT_ACK", ack);
+  publish(channels::kInputAck, ack);
 }
 
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
@@ -212,103 +213,6 @@ void Server::answer_awaiting(uint64_t tick) {
   for (auto& f : ready) f(tick);
 }
 
-// ---------------------------------------------------------------- INPUT
-
-void Server::on_input_bytes(const transport::ReceivedMessage& m) {
-  ++stats_.messages_received;
-  tunesim::input_t in;
-  if (!decode_input(m.data, m.size, in)) {
-    ++stats_.malformed;
-    stats_.reasons.add("malformed.INPUT");
-    log_debug("malformed INPUT (" + std::to_string(m.size) + " bytes) ignored");
-    return;
-  }
-  // Lengths (decode), then values, then authentication; only then any state (seq, clients).
-  std::string err = validate_client_id("input_t", in.client_id);
-  if (err.empty()) err = validate_input(in);
-  if (!authentic(m, "INPUT", in.client_id)) return;
-  if (err.empty()) {
-    stats_.saw_client(in.client_id);
-    if (in.seq >= 0) {
-      auto it = last_input_seq_.find(in.client_id);
-      if (it != last_input_seq_.end() && in.seq <= it->second) {
-        err = "input_t.seq = " + std::to_string(in.seq) + " must be greater than the last seq " +
-              std::to_string(it->second) + " of client '" + in.client_id + "' (repeat or reordered)";
-      } else {
-        if (it != last_input_seq_.end() && in.seq > it->second + 1) stats_.drop("seq_gap.INPUT", in.seq - it->second - 1);
-        if (it == last_input_seq_.end() && last_input_seq_.size() >= kMaxTrackedClients) last_input_seq_.clear();
-        last_input_seq_[in.client_id] = in.seq;
-      }
-    }
-  }
-  if (!err.empty()) {
-    ++stats_.rejected;
-    log_debug("rejected INPUT: " + err);
-    publish_ack(in.client_id, in.seq, false, -1, err);
-    return;
-  }
-  admit_input(std::move(in), m.receive_time_ns);
-}
-
-// ---------------------------------------------------------------- REQUEST
-
-void Server::on_request_bytes(const transport::ReceivedMessage& m) {
-  ++stats_.messages_received;
-  tunesim::request_t r;
-  if (!decode_request(m.data, m.size, r)) {
-    ++stats_.malformed;
-    stats_.reasons.add("malformed.REQUEST");
-    log_debug("malformed REQUEST (" + std::to_string(m.size) + " bytes) ignored");
-    return;
-  }
-  // Lengths (decode), then values, then authentication; only then any state (cache, clients).
-  const std::string id_error = validate_client_id("request_t", r.client_id);
-  const std::string value_error = id_error.empty() ? validate_request(r) : "";
-  if (!authentic(m, "REQUEST", r.client_id)) return;
-  if (const std::string& e = id_error; !e.empty()) {
-    ++stats_.rejected;
-    r.client_id = r.client_id.substr(0, kMaxClientIdChars);
-    reply_error(r, e);
-    return;
-  }
-  stats_.saw_client(r.client_id);
-  if (!admit_request(m, r)) return;
-  tunesim::reply_t cached;
-  switch (replies_.begin(r.client_id, r.request_id, &cached)) {
-    case ReplyCache::Lookup::Pending:
-      ++stats_.requests_repeated;
-      return;
-    case ReplyCache::Lookup::Done:
-      ++stats_.requests_repeated;
-      ++stats_.requests_handled;
-      publish("REPLY", cached);
-      return;
-    case ReplyCache::Lookup::New:
-      break;
-  }
-  if (const std::string& e = value_error; !e.empty()) {
-    ++stats_.rejected;
-    reply_error(r, e);
-    return;
-  }
-  handle_request(r);
-}
-
-// ---------------------------------------------------------------- FRAME_REQUEST
-
-void Server::on_frame_request_bytes(const transport::ReceivedMessage& m) {
-  ++stats_.messages_received;
-  tunesim::frame_request_t r;
-  if (!decode_frame_request(m.data, m.size, r)) {
-    ++stats_.malformed;
-    stats_.reasons.add("malformed.FRAME_REQUEST");
-    return;
-  }
-  if (!authentic(m, "FRAME_REQUEST", r.client_id)) return;
-  if (validate_client_id("frame_request_t", r.client_id).empty()) stats_.saw_client(r.client_id);
-  handle_frame_request(r);
-}
-
 // ---------------------------------------------------------------- sim thread publishing
 
 void Server::publish_state(const SimLoop& loop) {
@@ -317,7 +221,7 @@ void Server::publish_state(const SimLoop& loop) {
   extras.replay_mode = replay_mode_on_sim_thread();
   extras.tuning_revision = tuning_.applied_revision();
   fill_state(loop, extras, s);
-  publish("STATE", s);
+  publish(channels::kState, s);
   last_state_tick_ = loop.world().tick;
   force_state_ = false;
 }
@@ -342,7 +246,7 @@ void Server::publish_events(tunesim::events_t&& ev) {
   auto out = event_budget_.offer(std::move(ev), transport::monotonic_ns());
   if (auto n = event_budget_.take_dropped(); n > 0) stats_.drop("events_over_budget", n);
   if (!out) return;
-  publish("EVENTS", *out);
+  publish(channels::kEvents, *out);
 }
 
 void Server::on_tick(const SimLoop& loop, const TickInputs& applied, const TickReport& report) {
@@ -374,12 +278,12 @@ void Server::on_update(const SimLoop& loop) {
   if (force_state_) publish_state(loop);
   if (event_budget_.held() > 0)
     if (auto held = event_budget_.flush(transport::monotonic_ns()))
-      publish("EVENTS", *held);
+      publish(channels::kEvents, *held);
   status_.note_update(tick, replay_mode_on_sim_thread());
 }
 
 void Server::publish_tuning() {
-  publish("TUNING", tuning_.message());
+  publish(channels::kTuning, tuning_.message());
 }
 
 // ---------------------------------------------------------------- STATUS
@@ -412,7 +316,7 @@ void Server::run_status_loop(const std::atomic<bool>& stop) {
     if (now >= next) {
       next += 1000000000LL;
       if (now > next) next = now + 1000000000LL;
-      publish("STATUS", collect_status());
+      publish(channels::kStatus, collect_status());
       if (bus_->kind() == "lcm") publish_tuning();  // LCM has no late-joiner durability
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
