@@ -7,11 +7,11 @@
 #include <chrono>
 #include <filesystem>
 #include <string>
-#include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "process.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/test_key.hpp"
 
 namespace tunesim::test {
@@ -34,13 +34,16 @@ class Install : public ::testing::Test {
   static std::string data(const std::string& relative) {
     return (prefix_ / "share" / "tunesim" / "data" / relative).string();
   }
-  // Runs command (a shell command line) with / as the working directory.
-  static RunResult run_from_root(const std::string& command, double timeout_s = 120) {
-    return run_process({"/bin/sh", "-c", "cd / && exec " + command}, timeout_s);
+  // Runs argv (no shell) with / as the working directory.
+  static ProcessResult run_from_root(const std::vector<std::string>& argv, double timeout_s = 120) {
+    RunOptions o;
+    o.cwd = "/";
+    o.timeout = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::duration<double>(timeout_s));
+    return run_process(argv, o);
   }
 
   static inline fs::path prefix_;
-  static inline RunResult install_;
+  static inline ProcessResult install_;
 };
 
 TEST_F(Install, PutsProgramsInBinAndDataInShare) {
@@ -56,31 +59,31 @@ TEST_F(Install, PutsProgramsInBinAndDataInShare) {
 }
 
 TEST_F(Install, EvalRunsSettleFromRootWithTheInstalledManoeuvres) {
-  const RunResult help = run_from_root(bin("tunesim-eval") + " --help", 30);
+  const ProcessResult help = run_from_root({bin("tunesim-eval"), "--help"}, 30);
   ASSERT_EQ(help.exit_code, 0) << help.err;
   EXPECT_NE(help.out.find("--manoeuvre-dir TEXT=" + data("manoeuvres")), std::string::npos) << help.out;
-  const RunResult r = run_from_root(bin("tunesim-eval") + " settle --json");
+  const ProcessResult r = run_from_root({bin("tunesim-eval"), "settle", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("cannot open"), std::string::npos) << r.err;
   EXPECT_NO_THROW((void)nlohmann::json::parse(r.out)) << r.out.substr(0, 400);
 }
 
 TEST_F(Install, DemoDrivesALapFromRootWithTheInstalledTrack) {
-  const RunResult help = run_from_root(bin("tunesim-demo") + " --help", 30);
+  const ProcessResult help = run_from_root({bin("tunesim-demo"), "--help"}, 30);
   ASSERT_EQ(help.exit_code, 0) << help.err;
   EXPECT_NE(help.out.find("--track TEXT=" + data("tracks/gym.toml")), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("--tuning TEXT=" + data("tunings/default.toml")), std::string::npos) << help.out;
-  const RunResult r = run_from_root(bin("tunesim-demo") + " --json");
+  const ProcessResult r = run_from_root({bin("tunesim-demo"), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["lap_completed"], true) << r.out.substr(0, 400);
 }
 
 #ifdef TUNESIM_TEST_HAVE_BENCH
 TEST_F(Install, BenchRunsFromRootWithTheInstalledTrack) {
-  const RunResult help = run_from_root(bin("tunesim-bench") + " --help", 30);
+  const ProcessResult help = run_from_root({bin("tunesim-bench"), "--help"}, 30);
   ASSERT_EQ(help.exit_code, 0) << help.err;
   EXPECT_NE(help.out.find("--track TEXT=" + data("tracks/gym.toml")), std::string::npos) << help.out;
-  const RunResult r = run_from_root(bin("tunesim-bench") + " --ticks 1000 --repeats 1 --json");
+  const ProcessResult r = run_from_root({bin("tunesim-bench"), "--ticks", "1000", "--repeats", "1", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
 }
 #endif
@@ -88,20 +91,19 @@ TEST_F(Install, BenchRunsFromRootWithTheInstalledTrack) {
 TEST_F(Install, ServerStartsFromRootWithTheInstalledTrackAndTuning) {
   const std::string log = (prefix_ / "server.log").string();
   ChildProcess server;
+  SpawnOptions spawn;
+  spawn.stdout_path = log;
+  spawn.stderr_path = log;
+  spawn.cwd = "/";
   std::string error;
-  ASSERT_TRUE(server.start({"/bin/sh", "-c",
-                            "cd / && exec " + bin("tunesim-server") + " --json --render false --instance install_test" +
-                                " --key-file " + tunesim::testing::test_key_file() +
-                                " --lcm-url 'udpm://239.255.76.67:7893?ttl=0' --data-dir " + (prefix_ / "dd").string()},
-                           log, &error))
+  ASSERT_TRUE(server.start({bin("tunesim-server"), "--json", "--render", "false", "--instance", "install_test", "--key-file",
+                            tunesim::testing::test_key_file(), "--lcm-url", "udpm://239.255.76.67:7893?ttl=0",
+                            "--data-dir", (prefix_ / "dd").string()},
+                           spawn, &error))
       << error;
   // Started = its "started:" log line; at most 20 s on a loaded machine.
-  bool started = false;
-  for (int i = 0; i < 400 && !started && server.running(); ++i) {
-    started = read_file(log).find("started: instance 'install_test'") != std::string::npos;
-    if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  const std::string text = read_file(log);
+  const bool started = server.wait_for_output("started: instance 'install_test'", std::chrono::milliseconds(20000));
+  const std::string text = read_text_file(log);
   ASSERT_TRUE(started) << text;
   EXPECT_EQ(server.stop(), 0) << text;
   const auto settings = nlohmann::json::parse(text.substr(0, text.find('\n')));
