@@ -9,13 +9,35 @@ namespace tunesim {
 PathFollower::PathFollower(const Track& track, DriverSettings settings)
     : track_(track), settings_(settings) {}
 
-double PathFollower::target_speed_at(double u_m) const {
+double PathFollower::target_speed_at(double u_m) const { return corner_speed(track_.curvature_bank(u_m)); }
+
+double PathFollower::corner_speed(const CurvatureBank& c) const {
   // Cornering speed from the curvature; a banked surface adds g tan(bank) of lateral capacity.
-  const CentrelineSample c = track_.centreline(u_m);
   const double k = std::abs(c.curvature_per_m);
   if (k < 1e-9) return settings_.max_speed_m_per_s;
   const double a = settings_.max_lateral_accel_m_per_s2 + 9.81 * det::tan(std::abs(c.bank_rad));
   return std::min(settings_.max_speed_m_per_s, std::sqrt(a / k));
+}
+
+double PathFollower::speed_limit_ahead(double u_m, double speed_m_per_s) const {
+  // Slowest speed needed ahead, reachable with the braking deceleration a: the least of
+  // sqrt(v_corner(u + d)^2 + 2 a d) over d = 0, 2, 4 ... m up to the braking distance + 10 m.
+  const double a = settings_.braking_decel_m_per_s2;
+  double target_speed = settings_.max_speed_m_per_s;
+  const double horizon = speed_m_per_s * speed_m_per_s / (2 * a) + 10.0;
+  // With a >= 0 that term does not decrease with d (every rounding is monotonic), so along a
+  // stretch of equal curvature and bank only its first sample can lower the target: the others
+  // are skipped, which gives the same bits as evaluating them all, at a fraction of the cost.
+  CurvatureBank last{std::nan(""), std::nan("")};
+  const bool skip_equal = a >= 0;
+  for (double d = 0; d <= horizon; d += 2.0) {
+    const CurvatureBank c = track_.curvature_bank(u_m + d);
+    if (skip_equal && c.curvature_per_m == last.curvature_per_m && std::abs(c.bank_rad) == std::abs(last.bank_rad)) continue;
+    last = c;
+    const double v_corner = corner_speed(c);
+    target_speed = std::min(target_speed, std::sqrt(v_corner * v_corner + 2 * a * d));
+  }
+  return target_speed;
 }
 
 InputValues PathFollower::drive(const DriverObservation& obs) {
@@ -47,13 +69,7 @@ InputValues PathFollower::drive(const DriverObservation& obs) {
   const double steer_angle = det::atan(settings_.wheelbase_m * curvature);
   in.steer = std::clamp(steer_angle / settings_.max_steer_angle_rad, -1.0, 1.0);
 
-  // Slowest speed needed ahead, reachable with the braking deceleration.
-  double target_speed = settings_.max_speed_m_per_s;
-  const double horizon = speed * speed / (2 * settings_.braking_decel_m_per_s2) + 10.0;
-  for (double d = 0; d <= horizon; d += 2.0) {
-    const double v_corner = target_speed_at(u_m_ + d);
-    target_speed = std::min(target_speed, std::sqrt(v_corner * v_corner + 2 * settings_.braking_decel_m_per_s2 * d));
-  }
+  const double target_speed = speed_limit_ahead(u_m_, speed);
   const double err = target_speed - speed;
   in.throttle = std::clamp(settings_.speed_gain * err, 0.0, 1.0);
   in.brake = std::clamp(-settings_.speed_gain * err, 0.0, 1.0);

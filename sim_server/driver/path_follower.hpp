@@ -34,8 +34,13 @@ class PathFollower {
   double progress_m() const { return progress_m_; }   // distance driven along the centreline
   bool lap_completed() const { return progress_m_ >= track_.length_m(); }
   double target_speed_at(double u_m) const;
+  // The speed the driver aims for at u_m when driving at speed_m_per_s: the slowest corner
+  // ahead within braking distance, plus what braking at braking_decel_m_per_s2 gains before it.
+  double speed_limit_ahead(double u_m, double speed_m_per_s) const;
 
  private:
+  double corner_speed(const CurvatureBank& c) const;  // target_speed_at from u's curvature and bank
+
   const Track& track_;
   DriverSettings settings_;
   double u_m_ = 0;          // last centreline parameter (warm start)

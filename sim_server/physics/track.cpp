@@ -152,6 +152,19 @@ CentrelineSample Track::centreline(double u_m) const {
   return centreline_frame(u_m, cos_h, sin_h, segment, s_in_segment);
 }
 
+CurvatureBank Track::curvature_bank(double u_m) const {
+  // The same steps as centreline_frame, so the same bits.
+  CurvatureBank c;
+  if (desc_.flat_plane) return c;
+  const double u = wrap_u(u_m);
+  const int i = segment_index(u);
+  const TrackSegment& seg = desc_.segments[i];
+  if (seg.kind == TrackSegment::Kind::Arc) c.curvature_per_m = seg.turn_sign / seg.radius_m;
+  double dbank;
+  c.bank_rad = bank_at(i, u - frames_[i].u_start_m, &dbank);
+  return c;
+}
+
 CentrelineSample Track::centreline_frame(double u_m, double& cos_h, double& sin_h, int& segment,
                                          double& s_in_segment, bool with_bank) const {
   CentrelineSample c;

@@ -85,6 +85,12 @@ struct CentrelineSample {
   double bank_rad = 0;        // signed bank phi(u)
 };
 
+// The part of a CentrelineSample that needs no trigonometry.
+struct CurvatureBank {
+  double curvature_per_m = 0;  // signed, + = turning left
+  double bank_rad = 0;         // signed bank phi(u)
+};
+
 // Which piece of the world a closest point lies on.
 enum class SurfacePiece : uint8_t { Road = 0, Embankment = 1, Ground = 2 };
 
@@ -135,6 +141,9 @@ class Track {
   double ground_z_m() const { return desc_.ground_z_m; }
 
   CentrelineSample centreline(double u_m) const;
+  // centreline(u)'s curvature and bank, bit for bit, without its position and heading (which
+  // cost a sine and a cosine on arcs): for callers that sample the road ahead many times a tick.
+  CurvatureBank curvature_bank(double u_m) const;
   SurfaceSample surface(double u_m, double v_m) const;
   // Wraps u into [0, length) on loops; identity on planes.
   double wrap_u(double u_m) const;
