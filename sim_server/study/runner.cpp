@@ -27,9 +27,6 @@ InputValues scheduled_inputs(const std::vector<InputKey>& keys, double t_s) {
   return held;
 }
 
-namespace {
-
-// Where the run starts: the pose, speed and yaw rate the manoeuvre asks for, or an error.
 std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& speed) {
   const ManoeuvreStart& s = m.start;
   double heading = 0, curvature = 0;
@@ -65,10 +62,19 @@ std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& 
   return "";
 }
 
-}  // namespace
+DriverSettings follower_settings(const Manoeuvre& m, const PhysicsParams& params, double start_speed_m_per_s) {
+  DriverSettings settings;
+  settings.max_steer_angle_rad = params.drivetrain.max_steer_angle_rad;
+  settings.wheelbase_m = params.body.mount_m[0].x() - params.body.mount_m[2].x();
+  if (m.driver.target_speed_m_per_s >= 0) settings.max_speed_m_per_s = m.driver.target_speed_m_per_s;
+  else if (start_speed_m_per_s > 0) settings.max_speed_m_per_s = start_speed_m_per_s;
+  settings.max_lateral_accel_m_per_s2 = m.driver.max_lateral_accel_m_per_s2;
+  settings.speed_gain = m.driver.speed_gain;
+  return settings;
+}
 
 RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
-                        const std::atomic<bool>* cancel) {
+                        const std::atomic<bool>* cancel, std::vector<InputValues>* inputs) {
   RunResult out;
   World w = make_world(track, params);
   double start_speed = 0;
@@ -76,16 +82,7 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
   if (!out.error.empty()) return out;
 
   std::optional<PathFollower> follower;
-  if (m.driver.mode == DriverMode::PathFollower) {
-    DriverSettings settings;
-    settings.max_steer_angle_rad = params.drivetrain.max_steer_angle_rad;
-    settings.wheelbase_m = params.body.mount_m[0].x() - params.body.mount_m[2].x();
-    if (m.driver.target_speed_m_per_s >= 0) settings.max_speed_m_per_s = m.driver.target_speed_m_per_s;
-    else if (start_speed > 0) settings.max_speed_m_per_s = start_speed;
-    settings.max_lateral_accel_m_per_s2 = m.driver.max_lateral_accel_m_per_s2;
-    settings.speed_gain = m.driver.speed_gain;
-    follower.emplace(track, settings);
-  }
+  if (m.driver.mode == DriverMode::PathFollower) follower.emplace(track, follower_settings(m, params, start_speed));
   const double hold_speed = m.driver.target_speed_m_per_s >= 0 ? m.driver.target_speed_m_per_s : start_speed;
 
   Trace& tr = out.trace;
@@ -115,6 +112,7 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
     }
     const Vec3 p0 = w.car.chassis.position_m;
     const double vz0 = w.car.chassis.velocity_m_per_s.z();
+    if (inputs) inputs->push_back(in.values);
     step_world(w, track, in, report);
 
     TraceSample s;

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <string>
 
+#include "sim_server/core/world.hpp"
+#include "sim_server/driver/path_follower.hpp"
 #include "sim_server/physics/car_params.hpp"
 #include "sim_server/physics/track.hpp"
 #include "sim_server/study/manoeuvre.hpp"
@@ -22,7 +24,16 @@ struct RunResult {
   Trace trace;
 };
 // cancel (may be null) is polled every 1024 ticks: set, the run stops with error "cancelled".
+// inputs (may be null) receives each tick's input values, in tick order (for benchmarks that
+// replay a run's ticks without its driver).
 RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
-                        const std::atomic<bool>* cancel = nullptr);
+                        const std::atomic<bool>* cancel = nullptr, std::vector<InputValues>* inputs = nullptr);
+
+// Puts w's car where manoeuvre m starts (pose, speed, yaw rate); start_speed_m_per_s receives
+// the speed. Empty on success, else the error run_manoeuvre reports.
+std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& start_speed_m_per_s);
+
+// The path follower's settings for manoeuvre m (its target speed, or the start speed).
+DriverSettings follower_settings(const Manoeuvre& m, const PhysicsParams& params, double start_speed_m_per_s);
 
 }  // namespace tunesim
