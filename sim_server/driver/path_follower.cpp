@@ -27,11 +27,16 @@ double PathFollower::speed_limit_ahead(double u_m, double speed_m_per_s) const {
   const double horizon = speed_m_per_s * speed_m_per_s / (2 * a) + 10.0;
   // With a >= 0 that term does not decrease with d (every rounding is monotonic), so along a
   // stretch of equal curvature and bank only its first sample can lower the target: the others
-  // are skipped, which gives the same bits as evaluating them all, at a fraction of the cost.
-  CurvatureBank last{std::nan(""), std::nan("")};
+  // are skipped (Track::curvature_bank says how far the stretch goes), which gives the same bits
+  // as evaluating them all, at a fraction of the cost.
   const bool skip_equal = a >= 0;
+  CurvatureBank last{std::nan(""), std::nan("")};
+  double same_until_d = -1;  // samples before it equal the last one evaluated
   for (double d = 0; d <= horizon; d += 2.0) {
-    const CurvatureBank c = track_.curvature_bank(u_m + d);
+    if (skip_equal && d < same_until_d) continue;
+    double same_for_m = 0;
+    const CurvatureBank c = track_.curvature_bank(u_m + d, &same_for_m);
+    same_until_d = d + same_for_m;
     if (skip_equal && c.curvature_per_m == last.curvature_per_m && std::abs(c.bank_rad) == std::abs(last.bank_rad)) continue;
     last = c;
     const double v_corner = corner_speed(c);

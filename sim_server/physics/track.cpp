@@ -152,16 +152,34 @@ CentrelineSample Track::centreline(double u_m) const {
   return centreline_frame(u_m, cos_h, sin_h, segment, s_in_segment);
 }
 
-CurvatureBank Track::curvature_bank(double u_m) const {
+CurvatureBank Track::curvature_bank(double u_m, double* same_for_m) const {
   // The same steps as centreline_frame, so the same bits.
   CurvatureBank c;
-  if (desc_.flat_plane) return c;
+  if (desc_.flat_plane) {
+    if (same_for_m) *same_for_m = 1e300;
+    return c;
+  }
   const double u = wrap_u(u_m);
   const int i = segment_index(u);
   const TrackSegment& seg = desc_.segments[i];
+  const double s = u - frames_[i].u_start_m;
   if (seg.kind == TrackSegment::Kind::Arc) c.curvature_per_m = seg.turn_sign / seg.radius_m;
   double dbank;
-  c.bank_rad = bank_at(i, u - frames_[i].u_start_m, &dbank);
+  c.bank_rad = bank_at(i, s, &dbank);
+  if (same_for_m) {
+    // The curvature holds to the segment's end; a bank only between its two transitions, where
+    // both smoothsteps are at 1 (bank_at's ramp is exactly 1 there). The 1 um margin covers the
+    // rounding of u + d by callers (~1e-13 m here).
+    const double end_s = i + 1 < static_cast<int>(frames_.size()) ? frames_[i + 1].u_start_m - frames_[i].u_start_m
+                                                                     : length_m_ - frames_[i].u_start_m;
+    double same_to_s = end_s;
+    if (seg.kind == TrackSegment::Kind::Arc && seg.bank_rad != 0) {
+      const double t = std::max(seg.bank_transition_m, 1e-6);
+      same_to_s = s >= 1.000001 * t ? seg.length_m - 1.000001 * t : s;
+      same_to_s = std::min(same_to_s, end_s);
+    }
+    *same_for_m = std::max(0.0, same_to_s - 1e-6 - s);
+  }
   return c;
 }
 

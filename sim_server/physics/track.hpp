@@ -143,7 +143,10 @@ class Track {
   CentrelineSample centreline(double u_m) const;
   // centreline(u)'s curvature and bank, bit for bit, without its position and heading (which
   // cost a sine and a cosine on arcs): for callers that sample the road ahead many times a tick.
-  CurvatureBank curvature_bank(double u_m) const;
+  // same_for_m (may be null) receives a length over which they do not change: every u' in
+  // [u_m, u_m + same_for_m) gives the same values (conservative: 0 in bank transitions, 1 um
+  // short of the stretch's end; infinite on planes).
+  CurvatureBank curvature_bank(double u_m, double* same_for_m = nullptr) const;
   SurfaceSample surface(double u_m, double v_m) const;
   // Wraps u into [0, length) on loops; identity on planes.
   double wrap_u(double u_m) const;

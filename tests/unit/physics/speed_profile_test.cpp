@@ -1,6 +1,7 @@
 // The path follower's speed profile skips samples that cannot lower its target (equal curvature
 // and bank further ahead) and reads curvature and bank without the centreline's trigonometry.
-// Both are speed-ups only: the results must be the bits of the plain definition,
+// curvature_bank also says how far ahead its values hold, so whole stretches are skipped.
+// All are speed-ups only: the results must be the bits of the plain definition,
 //   target(u, v) = min(v_max, min over d = 0, 2, 4 ... <= v^2 / (2 a) + 10 of sqrt(v_c(u + d)^2 + 2 a d)),
 //   v_c(u) = min(v_max, sqrt((a_lat + g tan|bank(u)|) / |k(u)|)), v_max where |k| < 1e-9,
 // evaluated here at every sample from Track::centreline, as the follower did before.
@@ -47,6 +48,27 @@ TEST(SpeedProfile, CurvatureAndBankAreTheCentrelinesBits) {
   }
   EXPECT_EQ(differing, 0);
   EXPECT_GT(banked, 100);  // the hairpin's bank, transitions included, was sampled
+}
+
+TEST(SpeedProfile, StretchesOfEqualCurvatureAndBankHold) {
+  // Every u' in [u, u + same_for_m) gives u's values; the stretches are long on straights and on
+  // the full bank (the hairpin: 188.5 m with 30 m transitions), empty inside the transitions.
+  const Track track = testing::load_track("gym.toml");
+  int broken = 0, long_stretches = 0, empty = 0;
+  for (double u = -20; u < track.length_m() + 60; u += 0.71) {
+    double same_for_m = -1;
+    const CurvatureBank c = track.curvature_bank(u, &same_for_m);
+    ASSERT_GE(same_for_m, 0);
+    long_stretches += same_for_m > 50;
+    empty += same_for_m == 0;
+    for (double f : {0.0, 0.25, 0.5, 0.9, 0.999999, 1.0 - 1e-12}) {
+      const CurvatureBank o = track.curvature_bank(u + f * same_for_m);
+      broken += !same_bits(o.curvature_per_m, c.curvature_per_m) || !same_bits(o.bank_rad, c.bank_rad);
+    }
+  }
+  EXPECT_EQ(broken, 0);
+  EXPECT_GT(long_stretches, 200);
+  EXPECT_GT(empty, 50);  // 2 x 30 m of transitions sampled every 0.71 m
 }
 
 TEST(SpeedProfile, SkippingGivesThePlainDefinitionsBits) {
