@@ -90,7 +90,9 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
   tr.start_height_m = w.car.chassis.position_m.z();
   tr.start_speed_m_per_s = start_speed;
   const uint64_t max_ticks = static_cast<uint64_t>(std::ceil(m.stop.duration_s / params.tick_dt_s - 1e-9));
-  tr.samples.reserve(max_ticks);
+  // Up to 65 s at 1 kHz reserved (11 MB); longer runs grow. Reserving a 300 s limit in full
+  // (53 MB) would take fresh pages from the kernel on every run instead of reusing the heap.
+  tr.samples.reserve(std::min<uint64_t>(max_ticks, uint64_t{1} << 16));
   TickInputs in;
   TickReport report;
   double distance = 0;
