@@ -20,9 +20,14 @@ idlc_generate(TARGET tunesim_dds_types FILES ${TUNESIM_TYPES_IDL})
 set_target_properties(tunesim_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(tunesim_transport STATIC ${_srcs} ${_types_table})
+add_library(tunesim_transport STATIC ${_srcs} ${_types_table} ${CMAKE_CURRENT_SOURCE_DIR}/dds_type_guard.c)
+# dds_type_guard.c replaces two libddsc functions for libddsc itself (Cyclone 0.10 crashes on
+# foreign type objects otherwise): the executable must export them so that they interpose.
+target_link_options(tunesim_transport INTERFACE
+  "LINKER:--export-dynamic-symbol=ddsi_xt_validate" "LINKER:--export-dynamic-symbol=ddsi_type_unref_locked"
+  "LINKER:--export-dynamic-symbol=ddsi_xt_type_init_impl" "LINKER:--export-dynamic-symbol=ddsi_xt_type_fini")
 get_filename_component(_repo_root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 target_include_directories(tunesim_transport PUBLIC ${_repo_root})
 target_link_libraries(tunesim_transport
   PUBLIC PkgConfig::LCM Threads::Threads tunesim_msgs_schema
-  PRIVATE tunesim_dds_envelope tunesim_dds_types CycloneDDS::ddsc OpenSSL::Crypto)
+  PRIVATE tunesim_dds_envelope tunesim_dds_types CycloneDDS::ddsc OpenSSL::Crypto ${CMAKE_DL_LIBS})

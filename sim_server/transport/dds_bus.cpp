@@ -6,6 +6,7 @@
 
 #include "sim_server/transport/dds_config.hpp"
 #include "sim_server/transport/dds_sample_codec.hpp"
+#include "sim_server/transport/dds_type_guard.h"
 #include "tunesim_envelope.h"
 
 namespace tunesim::transport {
@@ -47,6 +48,12 @@ DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_a
   };
   if (domain_id < 0 || domain_id > kMaxDdsDomain) {
     fail("dds: domain = " + std::to_string(domain_id) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]");
+    return;
+  }
+  if (!tunesim_dds_type_guard_active()) {
+    // Without it any participant on the domain can crash this process (dds_type_guard.h).
+    fail("dds: the guard against foreign type objects (dds_type_guard.c) does not interpose libddsc's "
+         "ddsi_xt_validate; link with tunesim_transport's export options");
     return;
   }
   const char* uri = std::getenv("CYCLONEDDS_URI");

@@ -14,3 +14,10 @@ endif()
 add_test(NAME dds_python_subscriber
   COMMAND ${CMAKE_CURRENT_LIST_DIR}/python_subscriber_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(dds_python_subscriber PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# A DDS participant in a second process with a foreign type (XTypes kinds Cyclone 0.10 lacks) on
+# the daemon's topics: the daemon survives it and keeps ticking and serving a DDS client
+# (sim_server/transport/dds_type_guard.h). Needs the venv; skipped (77) without it.
+add_test(NAME dds_hostile_type
+  COMMAND ${CMAKE_CURRENT_LIST_DIR}/hostile_type_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(dds_hostile_type PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
