@@ -213,6 +213,8 @@ void Server::sync_journal_before_acks() {
   if (replay_ && replay_->system) replay_->system->flush_journal();
 }
 
+bool Server::journal_open() const { return replay_ && replay_->system && replay_->system->journal_open(); }
+
 namespace {
 // A SAVE / LOAD that changed nothing: counted as rejected under its reason, answered with error.
 void refuse_file_request(Server& server, const tunesim::request_t& r, const std::string& reason,

@@ -180,7 +180,9 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
   // One list for everything the next tick applies, answered by that tick, or while paused at
   // the end of this update (with tick + 1): at most one callback of each kind is armed, so a
-  // long pause with inputs streaming in holds nothing but this list.
+  // long pause with inputs streaming in holds nothing but this list. With an open journal an
+  // input is acknowledged only once in it, so while paused its ack waits for the tick (STEP or
+  // PLAY) that applies and journals it: an ack promises what kill -9 cannot take back.
   awaiting_tick_.push_back(std::move(fn));
   if (!tick_callback_armed_) {
     tick_callback_armed_ = true;
@@ -194,7 +196,7 @@ void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
     end_callback_armed_ = true;
     at_end_of_update([this](const SimLoop& l) {
       end_callback_armed_ = false;
-      if (l.paused() && l.steps_pending() == 0) answer_awaiting(l.world().tick + 1);
+      if (l.paused() && l.steps_pending() == 0 && !journal_open()) answer_awaiting(l.world().tick + 1);
     });
   }
 }

@@ -152,6 +152,8 @@ class Server final : public TickPublisher {
   void sync_tuning_in_force(const SimLoop& loop, const std::string& source);
   // Sim thread: the ticks recorded so far go to the journal file before their inputs are acked.
   void sync_journal_before_acks();
+  // Sim thread: a --journal file is open, so an ack waits for the tick that journals its input.
+  bool journal_open() const;
   int32_t frame_queue_depth() const;
 
   // transport thread only

@@ -76,7 +76,8 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
       ->capture_default_str();
   app.add_option("--journal", o.journal_path,
                  "while recording, append history to this crash-safe journal; an input is acknowledged only once "
-                 "its tick is written to the file (kill -9 loses no acknowledged input). An existing FILE is never "
+                 "its tick is written to the file (kill -9 loses no acknowledged input; while paused: after the next "
+                 "STEP or PLAY). An existing FILE is never "
                  "truncated: it is moved aside to FILE.1 (or the first free FILE.N) at start. After a crash "
                  "`tunesim-replay verify FILE` reads it");
   app.add_option("--journal-fsync", o.journal_fsync,

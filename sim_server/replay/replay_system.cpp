@@ -255,6 +255,7 @@ ReplaySystem::~ReplaySystem() { impl_->journal_flush(); }
 
 ReplayMode ReplaySystem::mode() const { return impl_->mode; }
 bool ReplaySystem::recording_enabled() const { return impl_->recording_enabled; }
+bool ReplaySystem::journal_open() const { return impl_->journal.is_open(); }
 const std::optional<DesyncReport>& ReplaySystem::last_desync() const { return impl_->desync; }
 void ReplaySystem::set_desync_callback(std::function<void(const DesyncReport&)> cb) { impl_->on_desync = std::move(cb); }
 void ReplaySystem::flush_journal() { impl_->journal_flush(); }

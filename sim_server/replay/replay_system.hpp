@@ -83,6 +83,7 @@ class ReplaySystem final : public TickHook {
   HistoryInfo history_info() const;
   ReplayMode mode() const;
   bool recording_enabled() const;
+  bool journal_open() const;  // a --journal file is being written (what is acked must be in it)
   const std::optional<DesyncReport>& last_desync() const;
   // Called (sim thread) when a replay detects a desync; the loop is paused and the replay stops.
   void set_desync_callback(std::function<void(const DesyncReport&)> callback);

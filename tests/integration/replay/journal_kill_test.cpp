@@ -97,6 +97,54 @@ TEST_P(JournalKillTest, AcknowledgedInputsSurviveKillMinus9AndRestartsKeepOldJou
   }
 }
 
+// While paused nothing ticks, so nothing new reaches the journal: an input acknowledged then
+// would be a promise that kill -9 breaks. Phase 1: pause, send 5 inputs, collect every ack that
+// arrives within 500 ms, kill -9: each of those acks must name a tick that is in the journal
+// with that input's throttle (before the fix 5 acks arrived for tick paused_tick + 1, which was
+// never journaled). Phase 2 (a new daemon): pause, send 5 inputs, STEP 1: all 5 are then
+// acknowledged for the stepped tick, and after kill -9 the journal holds that tick with the
+// last input's throttle (inputs of one client applied at one tick: the last one wins).
+TEST_P(JournalKillTest, InputsAckedWhilePausedAreInTheJournal) {
+  TempDir sandbox;
+  SnapshotRegistry reg;
+  register_world_processors(reg);
+  for (int phase = 1; phase <= 2; ++phase) {
+    SCOPED_TRACE("phase " + std::to_string(phase));
+    const std::string journal = sandbox / ("paused" + std::to_string(phase) + ".tsj");
+    Start(264, {"--journal", journal, "--data-dir", sandbox / "data"});
+    ASSERT_TRUE(Request(c().make_request(tunesim::request_t::PAUSE)).ok);
+    std::vector<tunesim::input_t> sent;
+    for (int i = 0; i < 5; ++i) {
+      auto in = c().make_input();
+      in.value_mask = tunesim::input_t::THROTTLE;
+      in.throttle = 0.1 * (i + 1);
+      c().send_input(in);
+      sent.push_back(in);
+    }
+    if (phase == 2) ASSERT_TRUE(Step(1).ok);
+    std::vector<Acked> acked;
+    for (const auto& in : sent) {
+      auto ack = c().wait_ack(in.seq, phase == 1 ? 500ms : 3000ms);
+      if (!ack) continue;
+      ASSERT_TRUE(ack->ok) << ack->error;
+      acked.push_back({in.seq, in.throttle, ack->applied_tick});
+    }
+    if (phase == 2) ASSERT_EQ(acked.size(), sent.size()) << "after STEP every input is acknowledged";
+    ASSERT_EQ(server_->signal_and_wait(SIGKILL, 3000ms), 128 + SIGKILL);
+
+    auto lr = read_recording(journal, reg);
+    ASSERT_TRUE(std::holds_alternative<LoadedRecording>(lr)) << std::get<ReplayFileError>(lr).message;
+    const History& h = std::get<LoadedRecording>(lr).recording.history;
+    for (const auto& a : acked) {
+      ASSERT_LE(static_cast<uint64_t>(a.tick), h.last_tick()) << "seq " << a.seq << " acked for tick " << a.tick
+                                                              << " but the journal ends at " << h.last_tick();
+    }
+    if (!acked.empty()) EXPECT_EQ(h.values_at(static_cast<uint64_t>(acked.back().tick)).throttle, sent.back().throttle);
+    client_.reset();
+    server_.reset();
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Lcm, JournalKillTest, ::testing::Values("lcm"), TransportName);
 
 }  // namespace
