@@ -3,6 +3,8 @@
 #include <pthread.h>
 #include <sched.h>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstring>
 
 #include <fstream>
@@ -161,7 +163,16 @@ void Server::reply_error(const tunesim::request_t& r, const std::string& error) 
   reply(r, false, error, static_cast<int64_t>(status_.tick()), "{}");
 }
 
-void Server::log_publish_error(const std::string& e) { log_warn(e); }
+void Server::publish_failed(const char* name, const std::string& e) {
+  stats_.drop(std::string("publish_failed.") + name);
+  // Logging is not simulation state: the monotonic clock only paces the warnings.
+  static std::atomic<int64_t> last_log_ns{INT64_MIN / 2};
+  const int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::steady_clock::now().time_since_epoch()).count();
+  int64_t last = last_log_ns.load();
+  if (now_ns - last >= 1000000000 && last_log_ns.compare_exchange_strong(last, now_ns))
+    log_warn(e + " (publish failures are counted in STATUS as publish_failed.<CHANNEL>)");
+}
 
 void Server::reply_ok(const tunesim::request_t& r, int64_t tick, const std::string& payload) {
   reply(r, true, "", tick, payload);

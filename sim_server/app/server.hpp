@@ -76,7 +76,7 @@ class Server final : public TickPublisher {
   // Publishes msg on this instance's channel `name` (any thread); a failure is logged, never fatal.
   template <typename Msg>
   void publish(const char* name, const Msg& msg) {
-    if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) log_publish_error(e);
+    if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) publish_failed(name, e);
   }
   // Replies (any thread): publishes, caches, counts.
   void reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick, const std::string& payload);
@@ -102,7 +102,9 @@ class Server final : public TickPublisher {
   void answer_finished_steps(const SimLoop& loop);         // requests.cpp, end of every update
   void publish_state(const SimLoop& loop);
   void publish_tuning();
-  void log_publish_error(const std::string& e);
+  // A message not sent (e.g. a DDS writer's history full): counted as publish_failed.NAME,
+  // logged at most once per second.
+  void publish_failed(const char* name, const std::string& e);
   // Sim thread: a STATUS report as of this update (StatusReporter::take).
   void take_status(const SimLoop& loop, bool close_window);
   // Status thread: closes the 1 Hz window on the sim thread and returns its report.

@@ -18,12 +18,23 @@ std::string dds_error(const char* what, dds_return_t rc) {
   return std::string("dds: ") + what + " failed: " + dds_strretcode(rc);
 }
 
+std::string write_error(const std::string& channel, dds_return_t rc) {
+  // The writers never block (make_qos): a timeout is a full history, not a slow call.
+  if (rc == DDS_RETCODE_TIMEOUT)
+    return std::string(kDdsWriterFullError) + " on '" + channel +
+           "': sample dropped (a reliable reader is not acknowledging)";
+  return dds_error(("write on '" + channel + "'").c_str(), rc);
+}
+
 dds_qos_t* make_qos(DdsQosClass c) {
   dds_qos_t* q = dds_create_qos();
   switch (c) {
     case DdsQosClass::Reliable:
-      // A writer blocks at most this long for a slow reader (the sim thread publishes acks).
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(50));
+      // A writer never waits: when a reliable reader stops acknowledging (slow, stopped, or gone
+      // until its lease ends) and the writer's history is full, dds_write fails at once with
+      // DDS_RETCODE_TIMEOUT and the sample is dropped (counted by the caller). A blocking time
+      // would stall the publishing thread (the sim thread publishes acks) for each write.
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, 0);
       dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
@@ -33,7 +44,7 @@ dds_qos_t* make_qos(DdsQosClass c) {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
     case DdsQosClass::Latched:
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(50));
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, 0);  // never waits, as above
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);  // per channel (the key)
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
@@ -129,7 +140,7 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
   const bool ok = dds_sample_from_lcm(*type, static_cast<const uint8_t*>(data), size, sample, nullptr);
   if (ok) {
     const dds_return_t rc = dds_write(writer, sample);
-    if (rc != DDS_RETCODE_OK) *error = dds_error(("write on '" + channel + "'").c_str(), rc);
+    if (rc != DDS_RETCODE_OK) *error = write_error(channel, rc);
   }
   dds_free_sample_contents(*type, sample);
   dds_free(sample);
@@ -162,7 +173,7 @@ std::string DdsBus::publish(std::string_view channel, const void* data, size_t s
   e.payload._buffer = static_cast<uint8_t*>(const_cast<void*>(data));
   e.payload._release = false;
   const dds_return_t rc = dds_write(writer, &e);
-  if (rc != DDS_RETCODE_OK) return dds_error(("write on '" + ch + "'").c_str(), rc);
+  if (rc != DDS_RETCODE_OK) return write_error(ch, rc);
   return "";
 }
 

@@ -25,6 +25,9 @@
 
 namespace tunesim::transport {
 
+// publish() errors start with this when a reliable writer's history was full (never waits).
+inline constexpr const char* kDdsWriterFullError = "dds: writer history full";
+
 class DdsBus final : public Bus {
  public:
   // domain_id in [0, 230]. Empty *error on success; the bus is unusable otherwise.
