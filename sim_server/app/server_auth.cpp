@@ -18,6 +18,8 @@ std::string Server::init_auth() {
   if (!key) return err;
   if (created) log_info("created authentication key " + options_.key_file + " (mode 0600; copy it to other hosts' clients)");
   auth_ = std::make_unique<transport::MessageAuth>(*key);
+  // The replay window is in memory: what was captured before this start must not pass it now.
+  replay_window_.set_start_ns(transport::realtime_ns());
   options_.transport.sign_key = *key;
   options_.transport.sign_ordered = false;  // clients check tags, not counter order
   return "";

@@ -175,6 +175,7 @@ const char* auth_reason(AuthCheck c) {
     case AuthCheck::BadTag: return "auth.bad_tag";
     case AuthCheck::Replayed: return "auth.replayed";
     case AuthCheck::OutOfWindow: return "auth.out_of_window";
+    case AuthCheck::BeforeStart: return "auth.before_start";
   }
   return "auth.bad_tag";
 }
@@ -186,6 +187,9 @@ const char* auth_explanation(AuthCheck c) {
     case AuthCheck::BadTag: return "wrong authentication tag (sender uses another key file, or the bytes were changed)";
     case AuthCheck::Replayed: return "auth_counter not greater than the last one accepted from this sender (replayed)";
     case AuthCheck::OutOfWindow: return "auth_counter more than 30 s away from this host's clock (replayed, or clocks differ)";
+    case AuthCheck::BeforeStart:
+      return "auth_counter older than this daemon's start (captured before a restart and replayed, or the sender's "
+             "clock is behind this host's)";
   }
   return "";
 }
@@ -261,9 +265,12 @@ int64_t AuthCounter::next() {
   return want;
 }
 
+void ReplayWindow::set_start_ns(int64_t start_ns) { start_ns_.store(start_ns); }
+
 AuthCheck ReplayWindow::accept(std::string_view sender, int64_t counter, int64_t now_ns) {
   // Compare as differences of values that are both near now: no overflow for any counter.
   if (counter < now_ns - window_ns_ || counter > now_ns + window_ns_) return AuthCheck::OutOfWindow;
+  if (counter <= start_ns_.load()) return AuthCheck::BeforeStart;
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = last_.find(sender);
   if (it != last_.end()) {

@@ -37,8 +37,9 @@ std::string default_key_path();
 std::optional<AuthKey> load_key_file(const std::string& path, bool create_if_missing, std::string* error,
                                      bool* created = nullptr);
 
-enum class AuthCheck { Ok, MissingTag, BadTag, Replayed, OutOfWindow };
-// "auth.missing_tag", "auth.bad_tag", "auth.replayed", "auth.out_of_window" ("" for Ok).
+enum class AuthCheck { Ok, MissingTag, BadTag, Replayed, OutOfWindow, BeforeStart };
+// "auth.missing_tag", "auth.bad_tag", "auth.replayed", "auth.out_of_window",
+// "auth.before_start" ("" for Ok).
 const char* auth_reason(AuthCheck c);
 // One sentence for logs and client errors.
 const char* auth_explanation(AuthCheck c);
@@ -78,15 +79,22 @@ class AuthCounter {
 // Per-sender replay protection: accepts a counter within ±window of now and greater than the
 // last one accepted from that sender. At most max_senders are remembered; entries older than
 // the window are forgotten first (the window rejects their counters anyway). Thread-safe.
+// The last counters live in memory, so a restarted receiver has forgotten them: with a start
+// time set, every counter at or before it is refused too. Senders stamp their clock at sending,
+// so nothing sent after the start is lost, and a message captured before a restart can never
+// be accepted after it (a sender whose clock is behind ours by d is refused for the first d).
 class ReplayWindow {
  public:
   explicit ReplayWindow(int64_t window_ns = kAuthWindowNs, size_t max_senders = 100000)
       : window_ns_(window_ns), max_senders_(max_senders) {}
-  // Ok (and records the counter), Replayed or OutOfWindow (nothing recorded).
+  // Counters <= start_ns are BeforeStart from now on (the receiver's start, realtime_ns()).
+  void set_start_ns(int64_t start_ns);
+  // Ok (and records the counter), Replayed, OutOfWindow or BeforeStart (nothing recorded).
   AuthCheck accept(std::string_view sender, int64_t counter, int64_t now_ns);
   size_t size() const;
 
  private:
+  std::atomic<int64_t> start_ns_{INT64_MIN};
   int64_t window_ns_;
   size_t max_senders_;
   mutable std::mutex mutex_;

@@ -197,6 +197,47 @@ TEST_P(AuthTest, UntaggedWrongKeyTamperedAndReplayedControlChangesNothing) {
   EXPECT_GE(status->dropped_messages, 0);             // a seq gap to INT64_MAX must not wrap it
 }
 
+// The replay window lives in the daemon's memory. A correctly signed STEP is captured and
+// accepted; the daemon is stopped and started again on the same key; the captured bytes, sent
+// again seconds later (well inside the ±30 s window), must change nothing: the paused tick
+// stays where it is, and STATUS counts the copies as auth.before_start. Before the fix the new
+// daemon had no memory of the counter and stepped 5 ticks again.
+TEST_P(AuthTest, MessageCapturedBeforeARestartIsRefusedAfterIt) {
+  Start(42, {"--paused"});
+  auto raw = RawBus();
+  ASSERT_TRUE(raw);
+  std::this_thread::sleep_for(300ms);  // DDS discovery of the raw writer
+  auto step = c().make_request(R::STEP);
+  step.count = 5;
+  const auto captured = signed_bytes(step, test_key());
+  raw->publish(c().channel(channels::kRequest), captured.data(), captured.size());
+  ASSERT_TRUE(c().wait_for<tunesim::reply_t>(
+      c().replies_, [&](const auto& r) { return r.request_id == step.request_id && r.ok; }, 3000ms))
+      << "the captured STEP was not accepted the first time";
+
+  raw.reset();
+  client_.reset();
+  server_.reset();  // SIGTERM, waits for the exit
+  Start(42, {"--paused"});
+  raw = RawBus();
+  ASSERT_TRUE(raw);
+  std::this_thread::sleep_for(300ms);
+  const auto before = PausedState();
+  ASSERT_TRUE(before);
+  Send(*raw, channels::kRequest, captured);
+  std::this_thread::sleep_for(300ms);
+  const auto after = PausedState();
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->tick, before->tick) << "the STEP captured before the restart ran again";
+  auto status = c().status();
+  ASSERT_TRUE(status);
+  EXPECT_GE(reason(*status, "auth.before_start"), 1);
+  // A client of the new daemon is not affected.
+  ASSERT_TRUE(Step(1).ok);
+  auto stepped = StateAt(before->tick + 1);
+  EXPECT_TRUE(stepped);
+}
+
 INSTANTIATE_TEST_SUITE_P(Transports, AuthTest, ::testing::Values("lcm", "dds"), TransportName);
 
 // Without authentication the same spoofed, invalid input (victim's id, seq = INT64_MAX) is

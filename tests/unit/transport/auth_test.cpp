@@ -232,6 +232,21 @@ TEST(ReplayWindow, AcceptsOnlyIncreasingCountersNearNow) {
   EXPECT_EQ(w.accept("c", later, later), AuthCheck::Replayed);  // recent entries are kept
 }
 
+// A restarted receiver has forgotten every last counter; its start time refuses what was
+// stamped before it, even a counter that is new to this window and inside ±30 s.
+TEST(ReplayWindow, RefusesCountersStampedBeforeItsStart) {
+  ReplayWindow w;
+  const int64_t start = 1'800'000'000'000'000'000LL;
+  w.set_start_ns(start);
+  const int64_t now = start + 2'000'000'000LL;  // 2 s after the start
+  EXPECT_EQ(w.accept("a", start - 1'000'000'000LL, now), AuthCheck::BeforeStart);  // 1 s before it
+  EXPECT_EQ(w.accept("a", start, now), AuthCheck::BeforeStart);
+  EXPECT_EQ(w.accept("a", start + 1, now), AuthCheck::Ok);  // nothing recorded by the refusals
+  EXPECT_EQ(w.accept("b", start - 20'000'000'000LL, now), AuthCheck::BeforeStart);
+  EXPECT_EQ(w.accept("b", now - 1, now), AuthCheck::Ok);
+  EXPECT_STREQ(auth_reason(AuthCheck::BeforeStart), "auth.before_start");
+}
+
 TEST(AuthCounter, StrictlyIncreasingFromTheRealtimeClock) {
   AuthCounter c;
   const int64_t t0 = realtime_ns();
