@@ -105,7 +105,7 @@ foreach(dir
   if(dir STREQUAL "bench" AND NOT TUNESIM_BENCH)
     continue()
   endif()
-  if(TUNESIM_FUZZ AND NOT dir MATCHES "^(msgs|sim_server/(core|physics|tuning|config|replay)|clients/cli)$")
+  if(TUNESIM_FUZZ AND NOT dir MATCHES "^(msgs|sim_server/(core|physics|tuning|config|replay|transport)|clients/cli)$")
     continue()
   endif()
   if(TUNESIM_PROBE_ONLY AND NOT dir MATCHES "^sim_server/(core|physics|tuning|config|driver|replay)$")

@@ -22,7 +22,8 @@ set(_harness_libs
   tuning_toml tunesim_config
   track_toml tunesim_config
   manoeuvre_toml tunesim_config
-  script tunesim_cli_core)
+  script tunesim_cli_core
+  dds_sample_codec tunesim_transport)
 set(TUNESIM_FUZZ_HARNESSES "" CACHE INTERNAL "")
 set(_all "")
 while(_harness_libs)

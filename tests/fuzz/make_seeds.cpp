@@ -3,7 +3,9 @@
 // requests of every kind and frame requests, and a short replay file and journal recorded from a
 // real SimLoop. Generated at build time so the seeds follow the schemas and the snapshot layout.
 //   fuzz_make_seeds OUT_DIR SOURCE_DIR   -> OUT_DIR/<harness>/<name>
+#include <algorithm>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -172,6 +174,24 @@ std::vector<uint8_t> read_bytes(const fs::path& p) {
 // 160 ticks with a few inputs, events and a retune, saved as a replay file and as a journal.
 // On the flat track: the header's track is built on every execution, and the gym circuit's
 // 0.25 m edge sampling made that 6 ms per input (track TOML has its own harness).
+// The DDS sample codec's inputs: a mode byte, then (mode >= 0x80) 8 mutation bytes, then the
+// LCM bytes of a message (fuzz_dds_sample_codec.cpp). Every message seed, in both modes.
+void dds_sample_codec() {
+  std::vector<fs::path> seeds;
+  for (const auto& e : fs::directory_iterator(g_out / "messages")) seeds.push_back(e.path());
+  std::sort(seeds.begin(), seeds.end());
+  for (const auto& p : seeds) {
+    std::ifstream f(p, std::ios::binary);
+    const std::vector<uint8_t> lcm((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::vector<uint8_t> plain{0x00};
+    plain.insert(plain.end(), lcm.begin(), lcm.end());
+    write("dds_sample_codec", p.filename().string(), plain);
+    std::vector<uint8_t> mutated{0x80, 0x01, 0xff, 0x7f, 0x00, 0x03, 0x9c, 0x65, 0x01};
+    mutated.insert(mutated.end(), lcm.begin(), lcm.end());
+    write("dds_sample_codec", p.filename().string() + "_mutated", mutated);
+  }
+}
+
 int recordings(const fs::path& source_dir) {
   const std::string track_path = (source_dir / "data/tracks/flat.toml").string();
   std::ifstream tf(track_path);
@@ -237,5 +257,6 @@ int main(int argc, char** argv) {
   g_out = argv[1];
   fs::create_directories(g_out);
   messages();
+  dds_sample_codec();
   return recordings(argv[2]);
 }
