@@ -19,22 +19,23 @@ std::string dds_error(const char* what, dds_return_t rc) {
 }
 
 std::string write_error(const std::string& channel, dds_return_t rc) {
-  // The writers never block (make_qos): a timeout is a full history, not a slow call.
+  // A timeout is a full history: at once, or after the channel's blocking time (make_qos).
   if (rc == DDS_RETCODE_TIMEOUT)
     return std::string(kDdsWriterFullError) + " on '" + channel +
            "': sample dropped (a reliable reader is not acknowledging)";
   return dds_error(("write on '" + channel + "'").c_str(), rc);
 }
 
-dds_qos_t* make_qos(DdsQosClass c) {
+// blocking_ns: how long a reliable writer waits for a full history (dds_writer_max_blocking_ns).
+dds_qos_t* make_qos(DdsQosClass c, int64_t blocking_ns = DDS_MSECS(50)) {
   dds_qos_t* q = dds_create_qos();
   switch (c) {
     case DdsQosClass::Reliable:
-      // A writer never waits: when a reliable reader stops acknowledging (slow, stopped, or gone
-      // until its lease ends) and the writer's history is full, dds_write fails at once with
-      // DDS_RETCODE_TIMEOUT and the sample is dropped (counted by the caller). A blocking time
-      // would stall the publishing thread (the sim thread publishes acks) for each write.
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, 0);
+      // When a reliable reader stops acknowledging (slow, stopped, or gone until its lease ends)
+      // and the writer's history is full, dds_write waits up to blocking_ns, then fails with
+      // DDS_RETCODE_TIMEOUT and the sample is dropped (counted by the caller). The daemon's
+      // channels use 0: a wait would stall the publishing thread (the sim thread publishes acks).
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, blocking_ns);
       dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
@@ -44,7 +45,7 @@ dds_qos_t* make_qos(DdsQosClass c) {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
     case DdsQosClass::Latched:
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, 0);  // never waits, as above
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, blocking_ns);  // as above
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);  // per channel (the key)
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
@@ -128,7 +129,7 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
     TypedChannel* tc = typed_channel(channel);
     if (tc == nullptr) return false;
     if (tc->writer == 0) {
-      dds_qos_t* q = make_qos(dds_qos_class_for_channel(channel));
+      dds_qos_t* q = make_qos(dds_qos_class_for_channel(channel), dds_writer_max_blocking_ns(channel));
       tc->writer = dds_create_writer(participant_, tc->topic, q, nullptr);
       dds_delete_qos(q);
     }

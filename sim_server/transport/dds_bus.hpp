@@ -25,7 +25,8 @@
 
 namespace tunesim::transport {
 
-// publish() errors start with this when a reliable writer's history was full (never waits).
+// publish() errors start with this when a reliable writer's history was full
+// (dds_writer_max_blocking_ns: at once for the daemon's channels).
 inline constexpr const char* kDdsWriterFullError = "dds: writer history full";
 
 class DdsBus final : public Bus {
