@@ -44,6 +44,8 @@ class Intake {
   Intake(ServerStats& stats, ReplyCache& replies, Outlet outlet);
   // Authentication key (null: --insecure, every message is accepted unsigned).
   void set_auth(std::unique_ptr<transport::MessageAuth> auth) { auth_ = std::move(auth); }
+  // Counters stamped before this time (the daemon's start) are refused: the window is in memory.
+  void set_replay_window_start_ns(int64_t start_ns) { replay_window_.set_start_ns(start_ns); }
   bool authenticated() const { return auth_ != nullptr; }
 
   // Bus thread: one received message of the channel.

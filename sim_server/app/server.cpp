@@ -3,6 +3,8 @@
 #include <pthread.h>
 #include <sched.h>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstring>
 
 #include <fstream>
@@ -169,7 +171,16 @@ void Server::reply_error(const tunesim::request_t& r, const std::string& error) 
   reply(r, false, error, static_cast<int64_t>(status_.tick()), "{}");
 }
 
-void Server::log_publish_error(const std::string& e) { log_warn(e); }
+void Server::publish_failed(std::string_view name, const std::string& e) {
+  stats_.drop("publish_failed." + std::string(name));
+  // Logging is not simulation state: the monotonic clock only paces the warnings.
+  static std::atomic<int64_t> last_log_ns{INT64_MIN / 2};
+  const int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::steady_clock::now().time_since_epoch()).count();
+  int64_t last = last_log_ns.load();
+  if (now_ns - last >= 1000000000 && last_log_ns.compare_exchange_strong(last, now_ns))
+    log_warn(e + " (publish failures are counted in STATUS as publish_failed.<CHANNEL>)");
+}
 
 void Server::reply_ok(const tunesim::request_t& r, int64_t tick, const std::string& payload) {
   reply(r, true, "", tick, payload);
@@ -188,7 +199,9 @@ void Server::publish_ack(const std::string& client_id, int64_t seq, bool ok, int
 void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
   // One list for everything the next tick applies, answered by that tick, or while paused at
   // the end of this update (with tick + 1): at most one callback of each kind is armed, so a
-  // long pause with inputs streaming in holds nothing but this list.
+  // long pause with inputs streaming in holds nothing but this list. With an open journal an
+  // input is acknowledged only once in it, so while paused its ack waits for the tick (STEP or
+  // PLAY) that applies and journals it: an ack promises what kill -9 cannot take back.
   awaiting_tick_.push_back(std::move(fn));
   if (!tick_callback_armed_) {
     tick_callback_armed_ = true;
@@ -202,7 +215,7 @@ void Server::when_applied(SimLoop& loop, std::function<void(uint64_t)> fn) {
     end_callback_armed_ = true;
     at_end_of_update([this](const SimLoop& l) {
       end_callback_armed_ = false;
-      if (l.paused() && l.steps_pending() == 0) answer_awaiting(l.world().tick + 1);
+      if (l.paused() && l.steps_pending() == 0 && !journal_open()) answer_awaiting(l.world().tick + 1);
     });
   }
 }

@@ -81,7 +81,7 @@ class Server final : public TickPublisher {
   // Publishes msg on this instance's channel `name` (any thread); a failure is logged, never fatal.
   template <typename Msg>
   void publish(std::string_view name, const Msg& msg) {
-    if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) log_publish_error(e);
+    if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) publish_failed(name, e);
   }
   // Replies (any thread): publishes, caches, counts.
   void reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick, const std::string& payload);
@@ -104,7 +104,9 @@ class Server final : public TickPublisher {
   void answer_finished_steps(const SimLoop& loop);         // requests.cpp, end of every update
   void publish_state(const SimLoop& loop);
   void publish_tuning();
-  void log_publish_error(const std::string& e);
+  // A message not sent (e.g. a DDS writer's history full): counted as publish_failed.NAME,
+  // logged at most once per second.
+  void publish_failed(std::string_view name, const std::string& e);
   // Sim thread: a STATUS report as of this update (StatusReporter::take).
   void take_status(const SimLoop& loop, bool close_window);
   // Status thread: closes the 1 Hz window on the sim thread and returns its report.
@@ -152,6 +154,8 @@ class Server final : public TickPublisher {
   void sync_tuning_in_force(const SimLoop& loop, const std::string& source);
   // Sim thread: the ticks recorded so far go to the journal file before their inputs are acked.
   void sync_journal_before_acks();
+  // Sim thread: a --journal file is open, so an ack waits for the tick that journals its input.
+  bool journal_open() const;
   int32_t frame_queue_depth() const;
 
   // INPUT / REQUEST / FRAME_REQUEST from the bus thread (intake.hpp); admitted_inputs.cpp

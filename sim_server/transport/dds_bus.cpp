@@ -6,6 +6,7 @@
 
 #include "sim_server/transport/dds_config.hpp"
 #include "sim_server/transport/dds_sample_codec.hpp"
+#include "sim_server/transport/dds_type_guard.h"
 #include "tunesim_envelope.h"
 
 namespace tunesim::transport {
@@ -17,12 +18,24 @@ std::string dds_error(const char* what, dds_return_t rc) {
   return std::string("dds: ") + what + " failed: " + dds_strretcode(rc);
 }
 
-dds_qos_t* make_qos(DdsQosClass c) {
+std::string write_error(const std::string& channel, dds_return_t rc) {
+  // A timeout is a full history: at once, or after the channel's blocking time (make_qos).
+  if (rc == DDS_RETCODE_TIMEOUT)
+    return std::string(kDdsWriterFullError) + " on '" + channel +
+           "': sample dropped (a reliable reader is not acknowledging)";
+  return dds_error(("write on '" + channel + "'").c_str(), rc);
+}
+
+// blocking_ns: how long a reliable writer waits for a full history (dds_writer_max_blocking_ns).
+dds_qos_t* make_qos(DdsQosClass c, int64_t blocking_ns = DDS_MSECS(50)) {
   dds_qos_t* q = dds_create_qos();
   switch (c) {
     case DdsQosClass::Reliable:
-      // A writer blocks at most this long for a slow reader (the sim thread publishes acks).
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(50));
+      // When a reliable reader stops acknowledging (slow, stopped, or gone until its lease ends)
+      // and the writer's history is full, dds_write waits up to blocking_ns, then fails with
+      // DDS_RETCODE_TIMEOUT and the sample is dropped (counted by the caller). The daemon's
+      // channels use 0: a wait would stall the publishing thread (the sim thread publishes acks).
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, blocking_ns);
       dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
@@ -32,7 +45,7 @@ dds_qos_t* make_qos(DdsQosClass c) {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       break;
     case DdsQosClass::Latched:
-      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(50));
+      dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, blocking_ns);  // as above
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);  // per channel (the key)
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       break;
@@ -47,6 +60,12 @@ DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_a
   };
   if (domain_id < 0 || domain_id > kMaxDdsDomain) {
     fail("dds: domain = " + std::to_string(domain_id) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]");
+    return;
+  }
+  if (!tunesim_dds_type_guard_active()) {
+    // Without it any participant on the domain can crash this process (dds_type_guard.h).
+    fail("dds: the guard against foreign type objects (dds_type_guard.c) does not interpose libddsc's "
+         "ddsi_xt_validate; link with tunesim_transport's export options");
     return;
   }
   const char* uri = std::getenv("CYCLONEDDS_URI");
@@ -110,7 +129,7 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
     TypedChannel* tc = typed_channel(channel);
     if (tc == nullptr) return false;
     if (tc->writer == 0) {
-      dds_qos_t* q = make_qos(dds_qos_class_for_channel(channel));
+      dds_qos_t* q = make_qos(dds_qos_class_for_channel(channel), dds_writer_max_blocking_ns(channel));
       tc->writer = dds_create_writer(participant_, tc->topic, q, nullptr);
       dds_delete_qos(q);
     }
@@ -122,7 +141,7 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
   const bool ok = dds_sample_from_lcm(*type, static_cast<const uint8_t*>(data), size, sample, nullptr);
   if (ok) {
     const dds_return_t rc = dds_write(writer, sample);
-    if (rc != DDS_RETCODE_OK) *error = dds_error(("write on '" + channel + "'").c_str(), rc);
+    if (rc != DDS_RETCODE_OK) *error = write_error(channel, rc);
   }
   dds_free_sample_contents(*type, sample);
   dds_free(sample);
@@ -155,7 +174,7 @@ std::string DdsBus::publish(std::string_view channel, const void* data, size_t s
   e.payload._buffer = static_cast<uint8_t*>(const_cast<void*>(data));
   e.payload._release = false;
   const dds_return_t rc = dds_write(writer, &e);
-  if (rc != DDS_RETCODE_OK) return dds_error(("write on '" + ch + "'").c_str(), rc);
+  if (rc != DDS_RETCODE_OK) return write_error(ch, rc);
   return "";
 }
 
