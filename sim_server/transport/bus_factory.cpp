@@ -29,7 +29,13 @@ std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
   if (err.empty()) {
     std::unique_ptr<Bus> bus;
     if (o.transport == "lcm")
-      bus = std::make_unique<LcmBus>(o.lcm_url, &err, o.allow_remote);
+    {
+      LcmBusOptions lcm;
+      lcm.allow_remote = o.allow_remote;
+      lcm.batched_channels = o.lcm_batched_channels;
+      lcm.on_drop = o.on_transport_drop;
+      bus = std::make_unique<LcmBus>(o.lcm_url, &err, std::move(lcm));
+    }
     else
       bus = std::make_unique<DdsBus>(o.dds_domain, &err, o.dds_interface);
     if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);

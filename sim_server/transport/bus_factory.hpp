@@ -1,9 +1,12 @@
 #pragma once
 // Creates the Bus a server or client asked for on its command line (--transport lcm|dds,
 // --lcm-url, --dds-domain, --dds-interface).
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
@@ -18,6 +21,10 @@ struct TransportOptions {
   std::optional<AuthKey> sign_key;  // set: every published message is signed (SigningBus)
   bool sign_ordered = true;       // clients: counters leave in order (see SigningBus)
   bool allow_remote = false;      // LCM: accept datagrams from other hosts (see LcmBus)
+  // LCM: channels read by the batched, per-source rate-limited reader (LcmBusOptions) and where
+  // its drops are counted; ignored by DDS.
+  std::vector<std::string> lcm_batched_channels;
+  std::function<void(const std::string& reason, int64_t n)> on_transport_drop;
 };
 
 // Empty when valid; otherwise names the field, the value and the allowed values.

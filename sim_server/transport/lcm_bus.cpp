@@ -1,5 +1,7 @@
 #include "sim_server/transport/lcm_bus.hpp"
 
+#include "sim_server/transport/lcm_channel_filter.hpp"
+#include "sim_server/transport/lcm_control_reader.hpp"
 #include "sim_server/transport/lcm_source_filter.hpp"
 
 #include <lcm/lcm.h>
@@ -45,6 +47,8 @@ std::string default_lcm_url() { return lcm_url_for_port(7667); }
 struct LcmBus::Subscription {
   Handler handler;
   lcm_subscription_t* lcm_sub = nullptr;
+  std::string exact_channel;  // empty: a pattern subscription
+  int reader_id = -1;         // > 0: on the batched reader
   std::atomic<bool> active{true};
 };
 
@@ -100,30 +104,91 @@ int open_receive_socket_as_batch(lcm_t* lcm) {
 }  // namespace
 
 LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote)
-    : url_(url.empty() ? default_lcm_url() : url) {
+    : LcmBus(url, error, LcmBusOptions{allow_remote, {}, 4000, 1000, {}}) {}
+
+namespace {
+// LCM does not expose its receive socket (lcm_get_fileno gives the notification pipe of its
+// read thread), so the socket is found as the one AF_INET UDP socket bound to the URL's port
+// that appeared while LCM opened it. Bus constructions in this process are serialised so two
+// buses on one port cannot take each other's socket.
+std::mutex& socket_discovery_mutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
+LcmBus::LcmBus(const std::string& url, std::string* error, LcmBusOptions options)
+    : url_(url.empty() ? default_lcm_url() : url), options_(std::move(options)) {
+  std::lock_guard<std::mutex> discovery(socket_discovery_mutex());
   lcm_ = lcm_create(url_.c_str());
   if (lcm_ == nullptr) {
     if (error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
     return;
   }
+  const int port = udpm_url_port(url_);
+  const auto before = port >= 0 ? udp_sockets_bound_to(port) : std::vector<std::pair<int, ino_t>>{};
   // The udpm provider opens its receive socket on first use: make it exist now (its thread a
   // batch thread), then filter it.
   const bool opened = open_receive_socket_as_batch(lcm_) >= 0;
-  const int port = udpm_url_port(url_);
-  if (allow_remote || port < 0) return;
+  if (port < 0) return;
+  int found = 0;
+  for (const auto& [fd, inode] : udp_sockets_bound_to(port)) {
+    bool old = false;
+    for (const auto& b : before) old = old || b.second == inode;
+    if (!old) {
+      recv_fd_ = fd;
+      ++found;
+    }
+  }
+  if (found != 1) recv_fd_ = -1;
+  if (!options_.allow_remote) local_addresses_ = local_ipv4_addresses();
   std::string err = !opened ? "lcm: cannot open the receive socket" : "";
-  if (err.empty()) err = restrict_lcm_to_local_sources(port);
+  if (err.empty() && recv_fd_ >= 0) {
+    std::lock_guard<std::mutex> lock(filter_mutex_);
+    refresh_channel_filter();
+  } else if (err.empty() && !options_.allow_remote) {
+    err = restrict_lcm_to_local_sources(port);  // every socket on the port: no channel filter
+  }
+  if (err.empty() && !options_.batched_channels.empty() && udpm_url_group(url_) != 0) {
+    LcmControlReaderOptions r;
+    r.group_address = udpm_url_group(url_);
+    r.port = port;
+    r.local_sources_only = !options_.allow_remote;
+    r.channels = options_.batched_channels;
+    r.source_rate_hz = options_.batched_source_rate_hz;
+    r.source_burst = options_.batched_source_burst;
+    r.on_drop = options_.on_drop;
+    std::string reader_err;
+    reader_ = std::make_unique<LcmControlReader>(std::move(r), &reader_err);
+    if (!reader_err.empty()) err = reader_err;
+  }
   if (!err.empty()) {
+    reader_.reset();
     lcm_destroy(lcm_);
     lcm_ = nullptr;
     if (error)
-      *error = "lcm: cannot restrict '" + url_ + "' to datagrams from this host (" + err +
-               "); pass --allow-remote to accept other hosts";
+      *error = options_.allow_remote ? "lcm: " + err
+                                     : "lcm: cannot restrict '" + url_ + "' to datagrams from this host (" + err +
+                                           "); pass --allow-remote to accept other hosts";
   }
+}
+
+void LcmBus::refresh_channel_filter() {
+  if (recv_fd_ < 0) return;
+  LcmFilterSpec spec;
+  spec.local_sources_only = !options_.allow_remote;
+  spec.local_addresses = local_addresses_;
+  spec.mode = pattern_subscriptions_ > 0 ? LcmFilterSpec::Mode::kAcceptAll : LcmFilterSpec::Mode::kKeepChannels;
+  for (const auto& [channel, count] : exact_channels_)
+    if (count > 0) spec.channels.push_back(channel);
+  if (attach_lcm_filter(recv_fd_, spec).empty()) return;
+  spec.mode = LcmFilterSpec::Mode::kAcceptAll;  // e.g. a channel name LCM itself would refuse
+  attach_lcm_filter(recv_fd_, spec);
 }
 
 LcmBus::~LcmBus() {
   stop();
+  reader_.reset();
   if (lcm_) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [id, sub] : subs_)
@@ -146,10 +211,26 @@ std::string LcmBus::publish(std::string_view channel, const void* data, size_t s
 }
 
 SubscriptionId LcmBus::subscribe(const std::string& channel, Handler handler) {
-  return subscribe_pattern(regex_escape(channel), std::move(handler));
+  if (!lcm_) return -1;
+  if (reader_ && reader_->handles(channel)) {
+    const int reader_id = reader_->subscribe(channel, std::move(handler));
+    if (reader_id < 0) return -1;
+    auto sub = std::make_unique<Subscription>();
+    sub->reader_id = reader_id;
+    sub->exact_channel = channel;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const SubscriptionId id = next_id_++;
+    subs_[id] = std::move(sub);
+    return id;
+  }
+  return add_lcm_subscription(regex_escape(channel), std::move(handler), channel);
 }
 
 SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler handler) {
+  return add_lcm_subscription(pattern, std::move(handler), "");
+}
+
+SubscriptionId LcmBus::add_lcm_subscription(const std::string& pattern, Handler handler, const std::string& exact_channel) {
   if (!lcm_) return -1;
   try {
     std::regex check(pattern);
@@ -158,9 +239,26 @@ SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler han
   }
   auto sub = std::make_unique<Subscription>();
   sub->handler = std::move(handler);
+  sub->exact_channel = exact_channel;
+  {  // the kernel filter lets the channel through before LCM dispatches it
+    std::lock_guard<std::mutex> lock(filter_mutex_);
+    if (exact_channel.empty())
+      ++pattern_subscriptions_;
+    else
+      ++exact_channels_[exact_channel];
+    refresh_channel_filter();
+  }
   // Not under mutex_: LCM holds its own handler lock while dispatching, and a handler may subscribe.
   sub->lcm_sub = lcm_subscribe(lcm_, pattern.c_str(), &on_lcm_message, sub.get());
-  if (!sub->lcm_sub) return -1;
+  if (!sub->lcm_sub) {
+    std::lock_guard<std::mutex> lock(filter_mutex_);
+    if (exact_channel.empty())
+      --pattern_subscriptions_;
+    else
+      --exact_channels_[exact_channel];
+    refresh_channel_filter();
+    return -1;
+  }
   // LCM's default per-subscription queue (30 messages) drops bursts, e.g. 1 kHz STATE + acks.
   lcm_subscription_set_queue_capacity(sub->lcm_sub, kLcmSubscriptionQueueCapacity);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -171,15 +269,30 @@ SubscriptionId LcmBus::subscribe_pattern(const std::string& pattern, Handler han
 
 void LcmBus::unsubscribe(SubscriptionId id) {
   lcm_subscription_t* lcm_sub = nullptr;
+  int reader_id = -1;
+  std::string exact_channel;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = subs_.find(id);
-    if (it == subs_.end()) return;
+    if (it == subs_.end() || !it->second->active) return;
     it->second->active = false;
     lcm_sub = it->second->lcm_sub;
     it->second->lcm_sub = nullptr;
+    reader_id = it->second->reader_id;
+    exact_channel = it->second->exact_channel;
   }
-  if (lcm_sub) lcm_unsubscribe(lcm_, lcm_sub);
+  if (reader_id > 0) {
+    reader_->unsubscribe(reader_id);
+    return;
+  }
+  if (!lcm_sub) return;
+  lcm_unsubscribe(lcm_, lcm_sub);
+  std::lock_guard<std::mutex> lock(filter_mutex_);
+  if (exact_channel.empty())
+    --pattern_subscriptions_;
+  else if (--exact_channels_[exact_channel] <= 0)
+    exact_channels_.erase(exact_channel);
+  refresh_channel_filter();
 }
 
 void LcmBus::set_queue_capacity(SubscriptionId id, int messages) {
@@ -198,11 +311,13 @@ std::string LcmBus::start() {
   if (thread_.joinable()) return "";
   stop_ = false;
   thread_ = std::thread([this] { run(); });
+  if (reader_) reader_->start();
   return "";
 }
 
 void LcmBus::stop() {
   stop_ = true;
+  if (reader_) reader_->stop();
   if (thread_.joinable()) thread_.join();
 }
 

@@ -2,11 +2,13 @@
 // Bus over LCM (UDP multicast). The default URL is host-local (ttl=0) with a 4 MB receive
 // buffer, which must not exceed net.core.rmem_max (see default_lcm_url()).
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "sim_server/transport/bus.hpp"
 
@@ -25,11 +27,31 @@ std::string default_lcm_url();
 // lcm_publish with the checks and error text every LCM bus gives (LcmBus, LcmPublisher).
 std::string lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size);
 
+class LcmControlReader;
+
+struct LcmBusOptions {
+  // Unless set, a udpm URL receives only datagrams whose source is an address of this host
+  // (lcm_source_filter.hpp).
+  bool allow_remote = false;
+  // udpm: exact channels read by a batched reader with a per-source rate limit beside LCM's
+  // own receive (lcm_control_reader.hpp; the daemon's INPUT, REQUEST, FRAME_REQUEST). Their
+  // handlers run on that reader's thread, the others' on the bus thread: two handlers may run
+  // at once only when one is on such a channel and the other is not.
+  std::vector<std::string> batched_channels;
+  double batched_source_rate_hz = 4000;  // per sender (address, port), before decode
+  double batched_source_burst = 1000;
+  std::function<void(const std::string& reason, int64_t n)> on_drop;  // the reader's drops
+};
+
+// On udpm URLs the receive socket carries a kernel channel filter (lcm_channel_filter.hpp)
+// that mirrors the subscriptions: while every subscription is an exact channel, only short
+// messages on those channels and fragments are queued (a client never queues an INPUT flood);
+// a pattern subscription (spy, record) lets everything through.
 class LcmBus final : public Bus {
  public:
-  // Empty *error on success; the bus is unusable otherwise. Unless allow_remote, a udpm URL
-  // receives only datagrams whose source is an address of this host (lcm_source_filter.hpp).
+  // Empty *error on success; the bus is unusable otherwise.
   LcmBus(const std::string& url, std::string* error, bool allow_remote = false);
+  LcmBus(const std::string& url, std::string* error, LcmBusOptions options);
   ~LcmBus() override;
   std::string publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
@@ -45,8 +67,17 @@ class LcmBus final : public Bus {
 
  private:
   void run();
+  SubscriptionId add_lcm_subscription(const std::string& pattern, Handler handler, const std::string& exact_channel);
+  void refresh_channel_filter();  // under filter_mutex_
 
   std::string url_;
+  LcmBusOptions options_;
+  int recv_fd_ = -1;  // LCM's receive socket, found after it opened (-1: not found, no channel filter)
+  std::vector<uint32_t> local_addresses_;
+  std::mutex filter_mutex_;
+  std::map<std::string, int> exact_channels_;  // subscriptions per exact channel
+  int pattern_subscriptions_ = 0;
+  std::unique_ptr<LcmControlReader> reader_;
   lcm_t* lcm_ = nullptr;
   std::mutex mutex_;
   std::map<SubscriptionId, std::unique_ptr<Subscription>> subs_;  // kept until destruction

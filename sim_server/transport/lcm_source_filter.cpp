@@ -45,6 +45,15 @@ int udpm_url_port(const std::string& url) {
   return static_cast<int>(port);
 }
 
+uint32_t udpm_url_group(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0) return 0;
+  const size_t end = url.find_first_of(":?", 7);
+  const std::string host = url.substr(7, end == std::string::npos ? std::string::npos : end - 7);
+  in_addr a{};
+  if (inet_pton(AF_INET, host.c_str(), &a) != 1) return 0;
+  return ntohl(a.s_addr);
+}
+
 bool udpm_url_leaves_host(const std::string& url) {
   if (url.rfind("udpm://", 0) != 0) return false;
   const std::string ttl = url_query_value(url, "ttl");

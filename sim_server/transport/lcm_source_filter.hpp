@@ -14,6 +14,8 @@ namespace tunesim::transport {
 
 // Port of a udpm:// URL (default 7667); -1 for other providers or an unparsable port.
 int udpm_url_port(const std::string& url);
+// Group address of a udpm:// URL in host byte order; 0 for other providers or a bad address.
+uint32_t udpm_url_group(const std::string& url);
 // 1 for udpm:// URLs whose ttl parameter is > 0 (they send beyond this host), else 0.
 bool udpm_url_leaves_host(const std::string& url);
 

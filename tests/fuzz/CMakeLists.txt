@@ -13,6 +13,10 @@ add_library(tunesim_fuzz_boundary STATIC
 target_include_directories(tunesim_fuzz_boundary PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(tunesim_fuzz_boundary PUBLIC tunesim_msgs tunesim_core tunesim_tuning)
 
+# The LCM datagram header parser of the daemon's batched control reader, compiled in directly.
+add_library(tunesim_fuzz_lcm_datagram STATIC ${CMAKE_SOURCE_DIR}/sim_server/transport/lcm_datagram.cpp)
+target_include_directories(tunesim_fuzz_lcm_datagram PUBLIC ${CMAKE_SOURCE_DIR})
+
 set(_harness_libs
   messages tunesim_msgs
   input_handling tunesim_fuzz_boundary
@@ -22,7 +26,8 @@ set(_harness_libs
   tuning_toml tunesim_config
   track_toml tunesim_config
   manoeuvre_toml tunesim_config
-  script tunesim_cli_core)
+  script tunesim_cli_core
+  lcm_datagram tunesim_fuzz_lcm_datagram)
 set(TUNESIM_FUZZ_HARNESSES "" CACHE INTERNAL "")
 set(_all "")
 while(_harness_libs)

@@ -1,0 +1,45 @@
+#pragma once
+// Kernel-side channel filters for LCM's UDP multicast sockets. One multicast group carries every
+// channel, so every socket on it receives every datagram: a client's socket receives an INPUT
+// flood it never reads, and its acks drown in it. A classic BPF socket filter (SO_ATTACH_FILTER,
+// no privilege needed) runs before the kernel queues a datagram and can match the channel name
+// of an LCM short message (the bytes after its 8-byte header; lcm_datagram.hpp), so a socket
+// keeps only what its owner reads. For UDP sockets the filter sees the datagram from its UDP
+// header: LCM's bytes start at offset 8, the IPv4 source at SKF_NET_OFF + 12.
+#include <linux/filter.h>
+#include <sys/types.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tunesim::transport {
+
+struct LcmFilterSpec {
+  // Accept only IPv4 sources in 127.0.0.0/8, 0.0.0.0 or local_addresses (lcm_source_filter.hpp).
+  bool local_sources_only = false;
+  std::vector<uint32_t> local_addresses;  // host byte order, at most 200
+  enum class Mode {
+    kAcceptAll,     // channels ignored
+    kKeepChannels,  // short messages on `channels` (none: nothing at all), fragments as below
+    kDropChannels,  // everything but short messages on `channels`
+  } mode = Mode::kAcceptAll;
+  std::vector<std::string> channels;  // exact names, 1..63 chars
+  // kKeepChannels: every fragment (a later fragment does not name its channel), or only
+  // fragment 0 of a message on `channels` (a reader that refuses fragmented messages but counts
+  // them).
+  bool keep_all_fragments = true;
+};
+
+// The program; empty when the spec is invalid (a channel of 0 or > 63 chars, too many
+// addresses, or a program longer than BPF_MAXINSNS).
+std::vector<sock_filter> build_lcm_filter(const LcmFilterSpec& spec);
+// Replaces fd's socket filter; empty on success, else why not.
+std::string attach_lcm_filter(int fd, const LcmFilterSpec& spec);
+
+// AF_INET UDP sockets of this process bound to port: (fd, inode) pairs. The inode names a
+// socket for its whole life, so two listings taken around the creation of one socket tell
+// which socket is new even if an fd number was reused in between.
+std::vector<std::pair<int, ino_t>> udp_sockets_bound_to(int port);
+
+}  // namespace tunesim::transport
