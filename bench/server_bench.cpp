@@ -35,6 +35,7 @@
 
 #include "msgs/channels.hpp"
 #include "bench/bench_key.hpp"
+#include "bench/proc_threads.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
@@ -435,6 +436,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     std::lock_guard<std::mutex> lock(m);
     flood_start_ns = transport::monotonic_ns();
   }
+  const auto threads_at_start = bench::sample_threads(server.pid());
   const int64_t flood_deadline = flood_start_ns + static_cast<int64_t>(s.flood_seconds * 1e9);
   for (int k = 0; k < s.flooders; ++k) {
     flooders.emplace_back([&, k] {
@@ -461,6 +463,12 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     std::lock_guard<std::mutex> lock(m);
     flood_end_ns = transport::monotonic_ns();
   }
+  // The daemon's threads while the flood ran: CPU and run-queue wait per second of wall time.
+  nlohmann::ordered_json server_threads = nlohmann::ordered_json::array();
+  for (const auto& t : bench::thread_rates(threads_at_start, bench::sample_threads(server.pid()),
+                                           static_cast<double>(flood_end_ns - flood_start_ns) / 1e9))
+    if (t.cpu_ms_per_s >= 1)
+      server_threads.push_back({{"name", t.name}, {"cpu_ms_per_s", t.cpu_ms_per_s}, {"wait_ms_per_s", t.wait_ms_per_s}});
   std::this_thread::sleep_for(1000ms);
   const double rss_after = rss_mib(server.pid());
   good_stop = true;
@@ -533,6 +541,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
   for (int32_t i = 0; i < after.reason_count; ++i) reasons[after.reasons[i]] = after.reason_counts[i];
   out["dropped_by_reason"] = reasons;
+  out["server_threads_during_flood"] = server_threads;
   return out;
 }
 

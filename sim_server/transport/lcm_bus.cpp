@@ -104,7 +104,7 @@ int open_receive_socket_as_batch(lcm_t* lcm) {
 }  // namespace
 
 LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote)
-    : LcmBus(url, error, LcmBusOptions{allow_remote, {}, 4000, 1000, {}}) {}
+    : LcmBus(url, error, LcmBusOptions{allow_remote, {}, 4000, 200, {}}) {}
 
 namespace {
 // LCM does not expose its receive socket (lcm_get_fileno gives the notification pipe of its

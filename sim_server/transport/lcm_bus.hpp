@@ -39,7 +39,7 @@ struct LcmBusOptions {
   // at once only when one is on such a channel and the other is not.
   std::vector<std::string> batched_channels;
   double batched_source_rate_hz = 4000;  // per sender (address, port), before decode
-  double batched_source_burst = 1000;
+  double batched_source_burst = 200;
   std::function<void(const std::string& reason, int64_t n)> on_drop;  // the reader's drops
 };
 

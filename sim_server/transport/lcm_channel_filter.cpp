@@ -68,6 +68,14 @@ std::vector<sock_filter> build_lcm_filter(const LcmFilterSpec& spec) {
   std::vector<sock_filter> prog;
   for (const auto& c : spec.channels)
     if (c.empty() || c.size() > kLcmMaxChannelChars) return {};
+  if (spec.blocked_sources.size() > kMaxBlockedSources) return {};
+  for (const auto& [addr, port] : spec.blocked_sources) {  // source address and UDP source port
+    prog.push_back(stmt(BPF_LD | BPF_W | BPF_ABS, static_cast<uint32_t>(SKF_NET_OFF + 12)));
+    prog.push_back(jump(BPF_JMP | BPF_JEQ | BPF_K, addr, 0, 3));
+    prog.push_back(stmt(BPF_LD | BPF_H | BPF_ABS, 0));
+    prog.push_back(jump(BPF_JMP | BPF_JEQ | BPF_K, port, 0, 1));
+    prog.push_back(stmt(BPF_RET | BPF_K, 0));
+  }
   if (spec.local_sources_only) {
     // The source check of lcm_source_filter.cpp, falling through to the channel part on success.
     std::vector<uint32_t> addrs = spec.local_addresses;

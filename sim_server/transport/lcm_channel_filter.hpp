@@ -15,7 +15,11 @@
 
 namespace tunesim::transport {
 
+constexpr size_t kMaxBlockedSources = 64;
+
 struct LcmFilterSpec {
+  // Dropped first, whatever they carry: senders (IPv4 address, UDP port; host byte order).
+  std::vector<std::pair<uint32_t, uint16_t>> blocked_sources;  // at most kMaxBlockedSources
   // Accept only IPv4 sources in 127.0.0.0/8, 0.0.0.0 or local_addresses (lcm_source_filter.hpp).
   bool local_sources_only = false;
   std::vector<uint32_t> local_addresses;  // host byte order, at most 200

@@ -8,11 +8,13 @@
 #include <errno.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <iterator>
 #include <cstring>
 
 namespace tunesim::transport {
@@ -48,13 +50,8 @@ std::string LcmControlReader::open_socket() {
   fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) return sys_error("socket");
   // The filter first, so nothing else is ever queued on this socket.
-  LcmFilterSpec spec;
-  spec.local_sources_only = options_.local_sources_only;
-  if (spec.local_sources_only) spec.local_addresses = local_ipv4_addresses();
-  spec.mode = LcmFilterSpec::Mode::kKeepChannels;
-  spec.channels = options_.channels;
-  spec.keep_all_fragments = false;
-  if (auto e = attach_lcm_filter(fd_, spec); !e.empty()) return e;
+  if (options_.local_sources_only) local_addresses_ = local_ipv4_addresses();
+  if (auto e = attach_lcm_filter(fd_, filter_spec()); !e.empty()) return e;
   const int one = 1;
   if (setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0) return sys_error("SO_REUSEADDR");
   if (setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) != 0) return sys_error("SO_TIMESTAMPNS");
@@ -71,6 +68,18 @@ std::string LcmControlReader::open_socket() {
   mreq.imr_interface.s_addr = htonl(INADDR_ANY);
   if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) return sys_error("IP_ADD_MEMBERSHIP");
   return "";
+}
+
+LcmFilterSpec LcmControlReader::filter_spec() const {
+  LcmFilterSpec spec;
+  spec.local_sources_only = options_.local_sources_only;
+  spec.local_addresses = local_addresses_;
+  spec.mode = LcmFilterSpec::Mode::kKeepChannels;
+  spec.channels = options_.channels;
+  spec.keep_all_fragments = false;
+  for (const auto& [source, until] : blocked_)
+    spec.blocked_sources.emplace_back(static_cast<uint32_t>(source >> 16), static_cast<uint16_t>(source & 0xffff));
+  return spec;
 }
 
 LcmControlReader::~LcmControlReader() {
@@ -130,6 +139,7 @@ bool LcmControlReader::admit(uint64_t source, int64_t now_ns) {
 }
 
 void LcmControlReader::run() {
+  pthread_setname_np(pthread_self(), "lcm-control");  // for per-thread CPU figures (top -H, benches)
   std::vector<uint8_t> buffers(kBatch * kSlotBytes);
   std::vector<mmsghdr> msgs(kBatch);
   std::vector<iovec> iovs(kBatch);
@@ -146,8 +156,14 @@ void LcmControlReader::run() {
     too_large_reason.push_back("too_large." + channel_reason_suffix(c));
   }
   while (!stop_.load(std::memory_order_relaxed)) {
+    if (!blocked_.empty()) {  // blocks that have run out (also while nothing else arrives)
+      const int64_t now = monotonic_ns();
+      const size_t before = blocked_.size();
+      for (auto it = blocked_.begin(); it != blocked_.end();) it = it->second <= now ? blocked_.erase(it) : std::next(it);
+      if (blocked_.size() != before) attach_lcm_filter(fd_, filter_spec());
+    }
     pollfd p{fd_, POLLIN, 0};
-    if (poll(&p, 1, 50) <= 0) continue;
+    if (poll(&p, 1, blocked_.empty() ? 50 : 10) <= 0) continue;
     for (unsigned i = 0; i < kBatch; ++i) {
       iovs[i] = iovec{buffers.data() + i * kSlotBytes, kSlotBytes};
       msgs[i] = mmsghdr{};
@@ -165,6 +181,7 @@ void LcmControlReader::run() {
     const int64_t now_mono = monotonic_ns(), now_real = realtime_ns();
     // A full batch: more datagrams wait, the reader is behind and senders compete for it.
     const bool behind = static_cast<unsigned>(n) == kBatch;
+    bool filter_changed = false;
     const std::shared_ptr<const std::vector<Sub>> subs = [&] {
       std::lock_guard<std::mutex> lock(mutex_);
       return subs_;
@@ -189,6 +206,11 @@ void LcmControlReader::run() {
       const uint64_t source = (uint64_t{ntohl(src.sin_addr.s_addr)} << 16) | ntohs(src.sin_port);
       if (behind && !admit(source, now_mono)) {
         ++rate_limited[ch];
+        if (options_.block_s > 0 && blocked_.size() < kMaxBlockedSources &&
+            blocked_.emplace(source, now_mono + static_cast<int64_t>(options_.block_s * 1e9)).second) {
+          filter_changed = true;
+          sources_blocked_.fetch_add(1, std::memory_order_relaxed);
+        }
         continue;
       }
       int64_t received_ns = now_mono;  // the kernel's stamp moved onto CLOCK_MONOTONIC
@@ -207,6 +229,7 @@ void LcmControlReader::run() {
       for (const Sub& s : *subs)
         if (s.channel == msg.channel) s.handler(msg);
     }
+    if (filter_changed) attach_lcm_filter(fd_, filter_spec());  // cannot fail: the same program with <= 64 senders more
     if (!options_.on_drop) continue;
     for (size_t c = 0; c < nch; ++c) {
       if (rate_limited[c] > 0) options_.on_drop(rate_limited_reason[c], rate_limited[c]);

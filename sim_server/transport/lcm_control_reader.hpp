@@ -8,6 +8,11 @@
 // datagrams wait): then each sender gets its rate and the rest of a flooder's datagrams cost a
 // map lookup; while the reader keeps up nothing is dropped here (the daemon's per-client limits
 // after authentication still apply).
+// A sender found over its bucket while the reader is behind is also blocked in the kernel for
+// block_s: the socket filter is re-attached with its (address, port), so its datagrams no
+// longer queue in front of everyone else's (the kernel drops at a full socket whatever the
+// sender, so a reader that falls behind would otherwise lose a well-behaved sender's share
+// too). At most kMaxBlockedSources at once; its own later datagrams show as seq gaps.
 //
 // Why: LCM 1.3 reads one datagram per select + recvmsg in its read thread, then a pipe
 // notification, a regex match and another select in lcm_handle per message; same-host flooders
@@ -30,6 +35,7 @@
 #include <vector>
 
 #include "sim_server/transport/bus.hpp"
+#include "sim_server/transport/lcm_channel_filter.hpp"
 
 namespace tunesim::transport {
 
@@ -40,8 +46,9 @@ struct LcmControlReaderOptions {
   bool local_sources_only = true;
   std::vector<std::string> channels;  // exact names; datagrams on others never reach the socket
   double source_rate_hz = 4000;       // per (address, port); > 0
-  double source_burst = 1000;         // >= 1
+  double source_burst = 200;          // >= 1
   size_t max_sources = 1024;          // tracked buckets; the least recently seen is evicted
+  double block_s = 0.1;               // kernel block of a sender over its bucket; 0: none
   std::function<void(const std::string& reason, int64_t n)> on_drop;  // any thread; may be empty
 };
 
@@ -65,6 +72,7 @@ class LcmControlReader {
   // Counters for benches and tests (relaxed, any thread).
   int64_t datagrams_read() const { return datagrams_read_.load(std::memory_order_relaxed); }
   int64_t batches_read() const { return batches_read_.load(std::memory_order_relaxed); }
+  int64_t sources_blocked() const { return sources_blocked_.load(std::memory_order_relaxed); }
 
  private:
   struct Bucket {
@@ -77,6 +85,8 @@ class LcmControlReader {
     Handler handler;
   };
   std::string open_socket();  // empty on success
+  LcmFilterSpec filter_spec() const;  // channels, sources, and the senders in blocked_
+  void attach_filter();       // the channel filter with the blocked senders of blocked_
   void run();
   bool admit(uint64_t source, int64_t now_ns);
 
@@ -86,9 +96,11 @@ class LcmControlReader {
   std::shared_ptr<const std::vector<Sub>> subs_ = std::make_shared<std::vector<Sub>>();
   int next_id_ = 1;
   std::map<uint64_t, Bucket> buckets_;  // reader thread only
+  std::map<uint64_t, int64_t> blocked_;  // sender -> unblock time (ns), reader thread only
+  std::vector<uint32_t> local_addresses_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
-  std::atomic<int64_t> datagrams_read_{0}, batches_read_{0};
+  std::atomic<int64_t> datagrams_read_{0}, batches_read_{0}, sources_blocked_{0};
 };
 
 // "TUNESIM/sim/INPUT" -> "INPUT" (the reason suffix the daemon's counters use).

@@ -9,6 +9,7 @@
 #include <lcm/lcm.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -311,6 +312,7 @@ TEST(LcmControlReader, RateLimitsEachSenderWhileBehindSoAnotherSenderGetsThrough
   o.channels = {"T/IN"};
   o.source_rate_hz = 50;
   o.source_burst = 10;
+  o.block_s = 0;  // the bucket alone (the kernel block: the next test)
   o.on_drop = drops.fn();
   std::string err;
   LcmControlReader reader(o, &err);
@@ -349,6 +351,64 @@ TEST(LcmControlReader, RateLimitsEachSenderWhileBehindSoAnotherSenderGetsThrough
   EXPECT_LE(per_sender[f], 10 + 63 + static_cast<int>(50 * elapsed_s) + 1);
   EXPECT_EQ(per_sender[f] + drops.get("source_rate_limited.IN"), 640);  // each one delivered or counted
   EXPECT_EQ(reader.datagrams_read(), 645);
+}
+
+// A sender found over its bucket while the reader is behind is then dropped in the kernel
+// (its datagrams never queue, the socket's drop count rises by each of them) for block_s, while
+// another sender's datagrams still arrive; after block_s it is received again.
+TEST(LcmControlReader, BlocksASenderOverItsBucketInTheKernelForAWhile) {
+  const int port = 7935;
+  Drops drops;
+  LcmControlReaderOptions o;
+  o.group_address = kGroup;
+  o.port = port;
+  o.recv_buf_bytes = 2 * 1024 * 1024;
+  o.channels = {"T/IN"};
+  o.source_rate_hz = 50;
+  o.source_burst = 10;
+  o.block_s = 0.5;
+  o.on_drop = drops.fn();
+  std::string err;
+  LcmControlReader reader(o, &err);
+  ASSERT_EQ(err, "");
+  struct stat st {};
+  ASSERT_EQ(fstat(reader.fd(), &st), 0);
+  std::mutex m;
+  std::map<uint8_t, int> per_sender;
+  reader.subscribe("T/IN", [&](const ReceivedMessage& msg) {
+    std::lock_guard<std::mutex> lock(m);
+    ++per_sender[msg.data[0]];
+  });
+  auto count = [&](uint8_t who) {
+    std::lock_guard<std::mutex> lock(m);
+    return per_sender[who];
+  };
+  lcm_t* flooder = lcm_create(lcm_url_for_port(port).c_str());
+  lcm_t* polite = lcm_create(lcm_url_for_port(port).c_str());
+  const uint8_t f = 1, p = 2;
+  for (int i = 0; i < 640; ++i) lcm_publish(flooder, "T/IN", &f, 1);
+  reader.start();
+  for (int i = 0; i < 100 && reader.datagrams_read() < 640; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(reader.datagrams_read(), 640);
+  EXPECT_EQ(reader.sources_blocked(), 1);
+  const int64_t drops0 = kernel_drops(st.st_ino);
+  const int f0 = count(f);
+  const int64_t t_block = monotonic_ns();
+  for (int i = 0; i < 100; ++i) lcm_publish(flooder, "T/IN", &f, 1);
+  for (int i = 0; i < 3; ++i) lcm_publish(polite, "T/IN", &p, 1);
+  std::this_thread::sleep_for(100ms);
+  if (monotonic_ns() - t_block < 400'000'000) {  // still inside the block (a loaded host may stall us)
+    EXPECT_EQ(kernel_drops(st.st_ino) - drops0, 100);
+    EXPECT_EQ(count(f), f0);
+  }
+  EXPECT_EQ(count(p), 3);
+  std::this_thread::sleep_for(600ms);  // the block has run out
+  for (int i = 0; i < 5; ++i) lcm_publish(flooder, "T/IN", &f, 1);
+  for (int i = 0; i < 100 && count(f) < f0 + 5; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(count(f), f0 + 5);
+  reader.stop();
+  lcm_destroy(flooder);
+  lcm_destroy(polite);
 }
 
 TEST(LcmBusBatched, RoutesItsBatchedChannelsToTheReaderAndTheRestToLcm) {
