@@ -22,6 +22,7 @@ namespace tunesim::transport {
 namespace {
 constexpr unsigned kBatch = 64;
 constexpr size_t kSlotBytes = 65536;  // the largest UDP payload: no short message is cut
+constexpr int64_t kSuspectNs = 10'000'000'000;  // after a block, the bucket applies even when not behind
 
 int64_t realtime_ns() {
   timespec ts{};
@@ -119,6 +120,11 @@ void LcmControlReader::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
+bool LcmControlReader::suspect(uint64_t source, int64_t now_ns) const {
+  const auto it = buckets_.find(source);
+  return it != buckets_.end() && it->second.suspect_until_ns > now_ns;
+}
+
 bool LcmControlReader::admit(uint64_t source, int64_t now_ns) {
   auto it = buckets_.find(source);
   if (it == buckets_.end()) {
@@ -127,7 +133,7 @@ bool LcmControlReader::admit(uint64_t source, int64_t now_ns) {
                                      [](const auto& a, const auto& b) { return a.second.last_ns < b.second.last_ns; });
       buckets_.erase(oldest);
     }
-    it = buckets_.emplace(source, Bucket{options_.source_burst, now_ns}).first;
+    it = buckets_.emplace(source, Bucket{options_.source_burst, now_ns, 0}).first;
   }
   Bucket& b = it->second;  // refilled only when consulted: the same tokens as a continuous refill
   const double dt_s = static_cast<double>(now_ns - b.last_ns) * 1e-9;
@@ -204,10 +210,11 @@ void LcmControlReader::run() {
       }
       const sockaddr_in& src = sources[static_cast<size_t>(i)];
       const uint64_t source = (uint64_t{ntohl(src.sin_addr.s_addr)} << 16) | ntohs(src.sin_port);
-      if (behind && !admit(source, now_mono)) {
+      if ((behind || suspect(source, now_mono)) && !admit(source, now_mono)) {
         ++rate_limited[ch];
-        if (options_.block_s > 0 && blocked_.size() < kMaxBlockedSources &&
-            blocked_.emplace(source, now_mono + static_cast<int64_t>(options_.block_s * 1e9)).second) {
+        const int64_t unblock_ns = now_mono + static_cast<int64_t>(options_.block_s * 1e9);
+        if (options_.block_s > 0 && blocked_.size() < kMaxBlockedSources && blocked_.emplace(source, unblock_ns).second) {
+          buckets_[source].suspect_until_ns = unblock_ns + kSuspectNs;
           filter_changed = true;
           sources_blocked_.fetch_add(1, std::memory_order_relaxed);
         }

@@ -12,7 +12,9 @@
 // block_s: the socket filter is re-attached with its (address, port), so its datagrams no
 // longer queue in front of everyone else's (the kernel drops at a full socket whatever the
 // sender, so a reader that falls behind would otherwise lose a well-behaved sender's share
-// too). At most kMaxBlockedSources at once; its own later datagrams show as seq gaps.
+// too). At most kMaxBlockedSources at once; its own later datagrams show as seq gaps. For 10 s
+// after a block the sender's bucket applies even while the reader keeps up, so a flooder that
+// is let through again is blocked again at once instead of first filling the socket.
 //
 // Why: LCM 1.3 reads one datagram per select + recvmsg in its read thread, then a pipe
 // notification, a regex match and another select in lcm_handle per message; same-host flooders
@@ -48,7 +50,7 @@ struct LcmControlReaderOptions {
   double source_rate_hz = 4000;       // per (address, port); > 0
   double source_burst = 200;          // >= 1
   size_t max_sources = 1024;          // tracked buckets; the least recently seen is evicted
-  double block_s = 0.1;               // kernel block of a sender over its bucket; 0: none
+  double block_s = 1.0;               // kernel block of a sender over its bucket; 0: none
   std::function<void(const std::string& reason, int64_t n)> on_drop;  // any thread; may be empty
 };
 
@@ -78,6 +80,7 @@ class LcmControlReader {
   struct Bucket {
     double tokens = 0;
     int64_t last_ns = 0;
+    int64_t suspect_until_ns = 0;  // after a block: the bucket applies even when not behind
   };
   struct Sub {
     int id;
@@ -89,6 +92,7 @@ class LcmControlReader {
   void attach_filter();       // the channel filter with the blocked senders of blocked_
   void run();
   bool admit(uint64_t source, int64_t now_ns);
+  bool suspect(uint64_t source, int64_t now_ns) const;
 
   LcmControlReaderOptions options_;
   int fd_ = -1;
