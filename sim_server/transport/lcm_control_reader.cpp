@@ -136,9 +136,10 @@ bool LcmControlReader::admit(uint64_t source, int64_t now_ns) {
     it = buckets_.emplace(source, Bucket{options_.source_burst, now_ns, 0}).first;
   }
   Bucket& b = it->second;  // refilled only when consulted: the same tokens as a continuous refill
-  const double dt_s = static_cast<double>(now_ns - b.last_ns) * 1e-9;
+  // last_ns may lie ahead: a blocked sender's bucket refills only from the end of its block.
+  const double dt_s = static_cast<double>(std::max<int64_t>(0, now_ns - b.last_ns)) * 1e-9;
   b.tokens = std::min(options_.source_burst, b.tokens + dt_s * options_.source_rate_hz);
-  b.last_ns = now_ns;
+  b.last_ns = std::max(b.last_ns, now_ns);
   if (b.tokens < 1) return false;
   b.tokens -= 1;
   return true;
@@ -214,7 +215,10 @@ void LcmControlReader::run() {
         ++rate_limited[ch];
         const int64_t unblock_ns = now_mono + static_cast<int64_t>(options_.block_s * 1e9);
         if (options_.block_s > 0 && blocked_.size() < kMaxBlockedSources && blocked_.emplace(source, unblock_ns).second) {
-          buckets_[source].suspect_until_ns = unblock_ns + kSuspectNs;
+          Bucket& b = buckets_[source];  // after the block: no burst, the rate only
+          b.tokens = 0;
+          b.last_ns = unblock_ns;
+          b.suspect_until_ns = unblock_ns + kSuspectNs;
           filter_changed = true;
           sources_blocked_.fetch_add(1, std::memory_order_relaxed);
         }

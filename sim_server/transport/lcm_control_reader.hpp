@@ -12,9 +12,10 @@
 // block_s: the socket filter is re-attached with its (address, port), so its datagrams no
 // longer queue in front of everyone else's (the kernel drops at a full socket whatever the
 // sender, so a reader that falls behind would otherwise lose a well-behaved sender's share
-// too). At most kMaxBlockedSources at once; its own later datagrams show as seq gaps. For 10 s
-// after a block the sender's bucket applies even while the reader keeps up, so a flooder that
-// is let through again is blocked again at once instead of first filling the socket.
+// too). At most kMaxBlockedSources at once; its own later datagrams show as seq gaps. After a
+// block the sender's bucket starts empty (its rate, no burst) and for 10 s applies even while
+// the reader keeps up, so a flooder let through again is blocked again at once instead of first
+// filling the socket; a sender back within its rate is not.
 //
 // Why: LCM 1.3 reads one datagram per select + recvmsg in its read thread, then a pipe
 // notification, a regex match and another select in lcm_handle per message; same-host flooders
