@@ -76,6 +76,13 @@ std::string Server::init() {
 
   if (auto e = init_auth(); !e.empty()) return e;
   std::string err;
+  // LCM: the control channels on a batched reader that rate-limits each sender before decode.
+  options_.transport.lcm_batched_channels = {channel("INPUT"), channel("REQUEST"), channel("FRAME_REQUEST")};
+  options_.transport.on_transport_drop = [this](const std::string& reason, int64_t n) {
+    if (reason.rfind("malformed.", 0) != 0) return stats_.drop(reason, n);
+    add_saturating(stats_.malformed, n);
+    stats_.reasons.add(reason, n);
+  };
   bus_ = transport::make_bus(options_.transport, &err);
   if (!bus_) return err;
 
