@@ -12,7 +12,11 @@
 namespace tunesim::transport {
 
 namespace {
-constexpr int32_t kDdsReaderMaxSamples = 65536;
+// A full reader makes reliable writers wait (flow control), so the depth is also the queue a
+// well-behaved client's sample waits behind during a flood: 65,536 gave acks p50 ~260 ms at
+// 180k flood samples/s, 4,096 gives ~15 ms with no share lost; 256 throttles every writer
+// into retransmit cycles (p50 ~35 ms). Measured with tunesim-server-bench flood --transport dds.
+constexpr int32_t kDdsReaderMaxSamples = 4096;
 
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string("dds: ") + what + " failed: " + dds_strretcode(rc);
