@@ -11,7 +11,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   auto r = tunesim::parse_manoeuvre_toml(text, "fuzz.toml", "data/manoeuvres");
-  if (auto* m = std::get_if<tunesim::Manoeuvre>(&r)) {
+  if (r.ok()) {
+    const tunesim::Manoeuvre* m = &r.value();
     if (m->metrics.empty()) std::abort();
     for (const auto& name : m->metrics)
       if (!tunesim::is_metric_name(name)) std::abort();
