@@ -26,6 +26,7 @@
 #include "sim_server/transport/lcm_channel_filter.hpp"
 #include "sim_server/transport/lcm_control_reader.hpp"
 #include "sim_server/transport/lcm_datagram.hpp"
+#include "sim_server/transport/lcm_source_filter.hpp"
 
 namespace tunesim::transport {
 namespace {
@@ -86,6 +87,11 @@ int group_socket(int port) {
   const int fd = socket(AF_INET, SOCK_DGRAM, 0);
   const int one = 1;
   setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  // Room for both 100 kB messages: on a host whose multicast leaves by a 1500-byte-MTU interface
+  // they arrive as IP fragments, whose buffers count far beyond their bytes against the default.
+  const int rcvbuf = 4 << 20;
+  if (setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof rcvbuf) != 0)
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
@@ -141,6 +147,8 @@ TEST(LcmChannelFilter, KeepsOnlyTheChannelsItNames) {
   const int keep = group_socket(port), keep_first = group_socket(port), drop = group_socket(port), all = group_socket(port);
   LcmFilterSpec spec;
   spec.local_sources_only = true;
+  // A host with a network interface sends multicast from that interface's address, as LcmBus knows.
+  spec.local_addresses = local_ipv4_addresses();
   spec.mode = LcmFilterSpec::Mode::kKeepChannels;
   spec.channels = {"T/A"};
   ASSERT_EQ(attach_lcm_filter(keep, spec), "");
