@@ -133,15 +133,7 @@ bool Intake::admit_request(const transport::ReceivedMessage& m, const tunesim::r
 
 void Intake::reply_busy(const tunesim::request_t& r, const std::string& why) {
   // Not cached: a retry with the same request id is handled afresh once the server has room.
-  tunesim::reply_t rep;
-  rep.client_id = r.client_id;
-  rep.request_id = r.request_id;
-  rep.kind = r.kind;
-  rep.ok = false;
-  rep.error = why;
-  rep.payload_json = "{}";
-  rep.tick = out_.current_tick();
-  out_.publish_reply(rep);
+  out_.publish_reply(make_reply(r, false, why, out_.current_tick(), "{}"));
 }
 
 // ---------------------------------------------------------------- FRAME_REQUEST

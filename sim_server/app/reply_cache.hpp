@@ -10,8 +10,23 @@
 #include <utility>
 
 #include <tunesim/reply_t.hpp>
+#include <tunesim/request_t.hpp>
 
 namespace tunesim::app {
+
+// The reply to r: its client, request id and kind, with the outcome; an empty payload is "{}".
+inline tunesim::reply_t make_reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick,
+                                   const std::string& payload_json) {
+  tunesim::reply_t rep;
+  rep.client_id = r.client_id;
+  rep.request_id = r.request_id;
+  rep.kind = r.kind;
+  rep.ok = ok;
+  rep.error = error;
+  rep.tick = tick;
+  rep.payload_json = payload_json.empty() ? "{}" : payload_json;
+  return rep;
+}
 
 class ReplyCache {
  public:

@@ -160,14 +160,7 @@ void Server::shutdown() {
 
 void Server::reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick,
                    const std::string& payload) {
-  tunesim::reply_t rep;
-  rep.client_id = r.client_id;
-  rep.request_id = r.request_id;
-  rep.kind = r.kind;
-  rep.ok = ok;
-  rep.error = error;
-  rep.tick = tick;
-  rep.payload_json = payload.empty() ? "{}" : payload;
+  const tunesim::reply_t rep = make_reply(r, ok, error, tick, payload);
   replies_.complete(rep);
   ++stats_.requests_handled;
   if (!ok) log_debug("request " + std::to_string(r.request_id) + " from '" + r.client_id + "' failed: " + error);
