@@ -17,6 +17,8 @@ import sys
 import tempfile
 import time
 
+from _process import stop_process
+
 
 def cli(args, tmp, *cmd):
     out = subprocess.run(
@@ -82,12 +84,7 @@ def main() -> int:
             if server.poll() is not None and not failures:
                 failures.append(f"the daemon died with exit status {server.returncode}")
         finally:
-            if server.poll() is None:
-                server.terminate()
-                try:
-                    server.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    server.kill()
+            stop_process(server)
             log.close()
         with open(log_path) as f:
             text = f.read()

@@ -18,6 +18,8 @@ import sys
 import tempfile
 import time
 
+from _process import stop_process
+
 
 def main() -> int:
     ap = argparse.ArgumentParser()
@@ -41,11 +43,7 @@ def main() -> int:
         try:
             return subscribe(args, instance)
         finally:
-            server.terminate()
-            try:
-                server.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                server.kill()
+            stop_process(server)
             log.close()
             with open(os.path.join(tmp, "server.log")) as f:
                 tail = f.read()[-2000:]
