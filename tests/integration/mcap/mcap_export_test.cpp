@@ -247,6 +247,10 @@ TEST(McapExport, FramesAreFoxgloveCompressedImagesAtTheFrameRate) {
   ASSERT_TRUE(c.is_object()) << py;
   EXPECT_EQ(c["schema"], "foxglove.CompressedImage");
   EXPECT_EQ(c["invalid"], 0) << c["first_error"];
+  // What Foxglove's image panel reads: the same fields and types as Foxglove's own schema
+  // (@foxglove/schemas), and every message valid under it.
+  EXPECT_EQ(c["official_schema_matches"], true);
+  EXPECT_EQ(c["official_invalid"], 0);
   // 2 Hz at dt = 1 ms: every 500 ticks, ticks 0, 500, ..., 6000 = 13 frames.
   ASSERT_EQ(c["count"], kTicks / 500 + 1);
   for (size_t i = 0; i < c["images"].size(); ++i) {

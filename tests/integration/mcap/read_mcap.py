@@ -2,7 +2,10 @@
 and prints one JSON summary on stdout: header, schemas, metadata and per channel its schema,
 message count, log times, and how many messages fail their channel's JSON Schema (jsonschema).
 With --dump TOPIC, also every message of that topic (log_time and decoded JSON).
-Images (foxglove.CompressedImage) are checked to be PNG and their IHDR size is reported."""
+Images (foxglove.CompressedImage) are checked to be PNG and their IHDR size is reported.
+With --official-schemas FILE (a JSON object of Foxglove's own JSON Schemas by name, from the
+@foxglove/schemas package), every foxglove.* channel also reports whether its schema declares the
+same fields, types and required list as Foxglove's, and how many messages fail Foxglove's schema."""
 import argparse
 import base64
 import json
@@ -19,11 +22,26 @@ def png_size(data):
     return list(struct.unpack(">II", data[16:24]))
 
 
+def structure(schema):
+    """A JSON Schema without its prose (title, description, comments): what a reader relies on."""
+    if isinstance(schema, dict):
+        return {k: structure(v) for k, v in schema.items()
+                if k not in ("title", "description", "$comment", "$schema")}
+    if isinstance(schema, list):
+        return [structure(v) for v in schema]
+    return schema
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("file")
     ap.add_argument("--dump", action="append", default=[])
+    ap.add_argument("--official-schemas")
     args = ap.parse_args()
+    official = {}
+    if args.official_schemas:
+        with open(args.official_schemas) as f:
+            official = {name: s for name, s in json.load(f).items() if name.startswith("foxglove.")}
     out = {"channels": {}, "schemas": {}, "metadata": {}, "dump": {}}
     with open(args.file, "rb") as f:
         reader = make_reader(f)
@@ -47,6 +65,10 @@ def main():
                 cls = jsonschema.validators.validator_for(s)
                 cls.check_schema(s)
                 validators[schema.id] = cls(s)
+                if schema.name in official:
+                    o = official[schema.name]
+                    validators[("official", schema.id)] = jsonschema.validators.validator_for(o)(o)
+                    validators[("matches", schema.id)] = structure(s) == structure(o)
             c["count"] += 1
             if message.log_time < c["last_log_time"]:
                 c["log_times_ascending"] = False
@@ -54,6 +76,10 @@ def main():
             if message.publish_time != message.log_time:
                 c["publish_equals_log"] = False
             doc = json.loads(message.data)
+            if ("official", schema.id) in validators:
+                c["official_schema_matches"] = validators[("matches", schema.id)]
+                failed = any(True for _ in validators[("official", schema.id)].iter_errors(doc))
+                c["official_invalid"] = c.get("official_invalid", 0) + int(failed)
             errors = list(validators[schema.id].iter_errors(doc))
             if errors:
                 c["invalid"] += 1

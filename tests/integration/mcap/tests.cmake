@@ -4,7 +4,8 @@ target_link_libraries(${test_target} PRIVATE tunesim_replay tunesim_config tunes
   tunesim_mcap tunesim_transport tunesim_msgs nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(${test_target} PRIVATE
   TUNESIM_VENV_PYTHON="${CMAKE_BINARY_DIR}/venv/bin/python"
-  TUNESIM_READ_MCAP_PY="${CMAKE_CURRENT_LIST_DIR}/read_mcap.py")
+  TUNESIM_READ_MCAP_PY="${CMAKE_CURRENT_LIST_DIR}/read_mcap.py"
+  TUNESIM_FOXGLOVE_JSONSCHEMA="${CMAKE_CURRENT_LIST_DIR}/foxglove/node_modules/.foxglove-jsonschema.json")
 foreach(_dep tunesim-replay tunesim tunesim-server)
   if(TARGET ${_dep})
     add_dependencies(${test_target} ${_dep})
