@@ -12,6 +12,7 @@ packages=(
   python3-dev  # scripts/dds_python_types.sh builds the idlc Python backend (a C extension)
   clang-14 libclang-rt-14-dev ccache
   gnuplot-nox libsleef-dev
+  time  # bench/fuzz_bench.sh: CPU seconds per harness
   libzstd-dev chromium
 )
 # npm for the dashboard's uPlot (scripts/web_deps.sh); a Node.js that bundles npm already has it.
