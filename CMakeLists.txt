@@ -144,6 +144,9 @@ endif()
 if(TUNESIM_INSTALLED_PROGRAMS)
   install(TARGETS ${TUNESIM_INSTALLED_PROGRAMS} RUNTIME DESTINATION bin COMPONENT programs)
   install(DIRECTORY ${CMAKE_SOURCE_DIR}/data/ DESTINATION share/tunesim/data COMPONENT programs)
+  if(TUNESIM_TYPES_JAR AND TARGET tunesim_msgs_java)  # `tunesim lcm-spy` finds it at <bin>/../share/tunesim/java
+    install(FILES ${TUNESIM_TYPES_JAR} DESTINATION share/tunesim/java COMPONENT programs OPTIONAL)
+  endif()
 endif()
 
 if(TUNESIM_TESTS)

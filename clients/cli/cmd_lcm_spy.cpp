@@ -23,12 +23,29 @@
 #endif
 
 namespace tunesim::cli {
+namespace {
+
+// The generated types jar, found as the default data is (sim_server/config/data_path.hpp):
+// <directory of the executable>/../share/tunesim/java/tunesim-types.jar in an installation
+// (cmake --install), else the build tree's msgs/tunesim-types.jar this program was built with.
+std::string default_types_jar() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed =
+        exe.parent_path().parent_path() / "share" / "tunesim" / "java" / "tunesim-types.jar";
+    if (std::filesystem::is_regular_file(installed, ec)) return installed.string();
+  }
+  return TUNESIM_TYPES_JAR;
+}
+
+}  // namespace
 
 void add_lcm_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
   struct Args {
     std::string lcm_jar = "/usr/share/java/lcm.jar";
     std::string jchart2d_jar = "/usr/share/java/jchart2d.jar";
-    std::string types_jar = TUNESIM_TYPES_JAR;
+    std::string types_jar = default_types_jar();
     bool print_command = false;
   };
   auto a = std::make_shared<Args>();
@@ -38,7 +55,8 @@ void add_lcm_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_option("--lcm-jar", a->lcm_jar, "lcm.jar (Debian package liblcm-java)")->capture_default_str();
   c.app->add_option("--jchart2d-jar", a->jchart2d_jar, "jchart2d.jar (Debian package libjchart2d-java)")
       ->capture_default_str();
-  c.app->add_option("--types-jar", a->types_jar, "the generated message classes (built as build/msgs/tunesim-types.jar)")
+  c.app->add_option("--types-jar", a->types_jar, "the generated message classes (installed as share/tunesim/java/tunesim-types.jar; "
+                                          "built as build/msgs/tunesim-types.jar)")
       ->capture_default_str();
   c.app->add_flag("--print-command", a->print_command, "Print the java command line instead of running it");
   c.run = [&o, a] {

@@ -88,6 +88,25 @@ TEST_F(Install, BenchRunsFromRootWithTheInstalledTrack) {
 }
 #endif
 
+#ifdef TUNESIM_TEST_HAVE_TYPES_JAR
+// The installed CLI's lcm-spy names the installed types jar (not the build tree's), and that
+// jar exists; Java cannot open a window here, so the dry run prints the command instead.
+TEST_F(Install, LcmSpyUsesTheInstalledTypesJar) {
+  const std::string jar = (prefix_ / "share" / "tunesim" / "java" / "tunesim-types.jar").string();
+  EXPECT_TRUE(fs::is_regular_file(jar)) << jar;
+  const ProcessResult r = run_from_root({bin("tunesim"), "lcm-spy", "--print-command"}, 30);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  // java ... -cp <lcm.jar>:<jchart2d.jar>:<types jar> lcm.spy.Spy --lcm-url=...
+  const size_t cp = r.out.find(" -cp ");
+  ASSERT_NE(cp, std::string::npos) << r.out;
+  const std::string class_path = r.out.substr(cp + 5, r.out.find(' ', cp + 5) - (cp + 5));
+  EXPECT_EQ(class_path.substr(class_path.rfind(':') + 1), jar) << r.out;
+  EXPECT_EQ(r.out.find(TUNESIM_BUILD_DIR), std::string::npos) << "names a file of the build tree: " << r.out;
+  const ProcessResult help = run_from_root({bin("tunesim"), "lcm-spy", "--help"}, 30);
+  EXPECT_NE(help.out.find(jar), std::string::npos) << "--help shows the resolved default:\n" << help.out;
+}
+#endif
+
 TEST_F(Install, ServerStartsFromRootWithTheInstalledTrackAndTuning) {
   const std::string log = (prefix_ / "server.log").string();
   ChildProcess server;

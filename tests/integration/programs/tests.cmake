@@ -11,3 +11,7 @@ target_link_libraries(${test_target} PRIVATE tunesim_transport)  # the test key 
 if(TUNESIM_INSTALLED_PROGRAMS)
   add_dependencies(${test_target} ${TUNESIM_INSTALLED_PROGRAMS})
 endif()
+if(TARGET tunesim_msgs_java)  # install_test runs the installed `tunesim lcm-spy --print-command`
+  add_dependencies(${test_target} tunesim_msgs_java)
+  target_compile_definitions(${test_target} PRIVATE TUNESIM_TEST_HAVE_TYPES_JAR=1)
+endif()
