@@ -22,7 +22,8 @@ using nlohmann::json;
 const std::string kBin = TUNESIM_BIN_DIR;
 const std::string kSrc = TUNESIM_SOURCE_DIR;
 
-bool sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
+// Runs `ip <args>` (words without spaces or quotes; no shell); true when it exits 0.
+bool ip(const std::string& args) { return run_process(split_words("/usr/sbin/ip " + args), 30).ok(); }
 
 class TwoHostsTest : public ::testing::TestWithParam<std::string> {
  protected:
@@ -32,14 +33,14 @@ class TwoHostsTest : public ::testing::TestWithParam<std::string> {
     client_ns_ = "tunesim-cli-" + id;
     const std::string va = "tsv" + id.substr(id.size() > 8 ? id.size() - 8 : 0) + "a";
     const std::string vb = va.substr(0, va.size() - 1) + "b";
-    ASSERT_TRUE(sh("ip netns add " + server_ns_)) << "needs root (ip netns add)";
-    ASSERT_TRUE(sh("ip netns add " + client_ns_));
-    ASSERT_TRUE(sh("ip link add " + va + " type veth peer name " + vb));
-    ASSERT_TRUE(sh("ip link set " + va + " netns " + server_ns_) && sh("ip link set " + vb + " netns " + client_ns_));
+    ASSERT_TRUE(ip("netns add " + server_ns_)) << "needs root (ip netns add)";
+    ASSERT_TRUE(ip("netns add " + client_ns_));
+    ASSERT_TRUE(ip("link add " + va + " type veth peer name " + vb));
+    ASSERT_TRUE(ip("link set " + va + " netns " + server_ns_) && ip("link set " + vb + " netns " + client_ns_));
     for (const auto& [ns, dev, addr] : {std::tuple{server_ns_, va, kServerAddress}, std::tuple{client_ns_, vb, kClientAddress}}) {
-      ASSERT_TRUE(sh("ip -n " + ns + " addr add " + addr + "/24 dev " + dev));
-      ASSERT_TRUE(sh("ip -n " + ns + " link set lo up") && sh("ip -n " + ns + " link set " + dev + " up"));
-      ASSERT_TRUE(sh("ip -n " + ns + " route add 224.0.0.0/4 dev " + dev));  // LCM's multicast group
+      ASSERT_TRUE(ip("-n " + ns + " addr add " + addr + "/24 dev " + dev));
+      ASSERT_TRUE(ip("-n " + ns + " link set lo up") && ip("-n " + ns + " link set " + dev + " up"));
+      ASSERT_TRUE(ip("-n " + ns + " route add 224.0.0.0/4 dev " + dev));  // LCM's multicast group
     }
     // The client host's copy of the server's key, and a key of some other installation.
     key_copy_ = "/tmp/tunesim-two-hosts-" + id + ".key";
@@ -54,8 +55,8 @@ class TwoHostsTest : public ::testing::TestWithParam<std::string> {
   }
   void TearDown() override {
     server_.stop();
-    sh("ip netns del " + server_ns_);  // removes the veth pair with it
-    sh("ip netns del " + client_ns_);
+    ip("netns del " + server_ns_);  // removes the veth pair with it
+    ip("netns del " + client_ns_);
     std::filesystem::remove(key_copy_);
     std::filesystem::remove(other_key_);
   }

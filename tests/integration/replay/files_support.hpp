@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -19,7 +20,7 @@
 
 namespace tunesim::testing {
 
-// mkdtemp under /tmp; removed (rm -rf) at destruction.
+// mkdtemp under /tmp; removed with everything in it at destruction.
 class TempDir {
  public:
   TempDir() {
@@ -28,7 +29,8 @@ class TempDir {
     path_ = p ? p : "";
   }
   ~TempDir() {
-    if (!path_.empty()) std::system(("rm -rf '" + path_ + "'").c_str());
+    std::error_code ec;  // a destructor must not throw; what cannot be removed stays
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
   }
   const std::string& path() const { return path_; }
   std::string operator/(const std::string& name) const { return path_ + "/" + name; }

@@ -60,9 +60,11 @@ TEST_P(LifecycleTest, DaemonModeWritesPidFileAndStopsOnSigterm) {
   ep_.index = 9;
   const std::string pid_file = "/tmp/tunesim-server-test-" + ep_.transport + ".pid";
   std::remove(pid_file.c_str());
-  std::string cmd = std::string(TUNESIM_BIN_DIR) + "/tunesim-server --render false --daemon --pid-file " + pid_file;
-  for (auto& a : ep_.server_args()) cmd += " '" + a + "'";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);  // the parent returns once the daemon started
+  std::vector<std::string> argv = {std::string(TUNESIM_BIN_DIR) + "/tunesim-server", "--render", "false", "--daemon",
+                                   "--pid-file", pid_file};
+  for (auto& a : ep_.server_args()) argv.push_back(a);
+  const test::ProcessResult started = test::run_process(argv, 30);  // the parent returns once the daemon started
+  ASSERT_EQ(started.exit_code, 0) << started.out << started.err << started.error;
   std::ifstream f(pid_file);
   pid_t pid = 0;
   ASSERT_TRUE(f >> pid);
@@ -79,13 +81,13 @@ TEST_P(LifecycleTest, DaemonModeWritesPidFileAndStopsOnSigterm) {
 
 TEST_P(LifecycleTest, BadOptionsExitWithStatus2NamingTheOption) {
   const std::string bin = std::string(TUNESIM_BIN_DIR) + "/tunesim-server";
-  // One file per transport and process: ctest runs the lcm and dds variants at the same time.
-  const std::string out = "/tmp/tunesim-server-test-badopt-" + GetParam() + "-" + std::to_string(getpid()) + ".txt";
   auto run = [&](const std::string& args) {
-    const int rc = std::system((bin + " " + args + " --transport " + GetParam() + " > " + out + " 2>&1").c_str());
-    std::ifstream f(out);
-    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    return std::make_pair(WEXITSTATUS(rc), text);
+    std::vector<std::string> argv = test::split_words(bin + " " + args + " --transport " + GetParam());
+    test::RunOptions o;
+    o.merge_stderr = true;  // the message may be on either stream
+    o.timeout = 30s;
+    const test::ProcessResult r = test::run_process(argv, o);
+    return std::make_pair(r.exit_code, r.out + r.error);
   };
   auto [rc1, t1] = run("--dt 0.5");
   EXPECT_EQ(rc1, 2);
@@ -99,7 +101,6 @@ TEST_P(LifecycleTest, BadOptionsExitWithStatus2NamingTheOption) {
   auto [rc4, t4] = run("--help");
   EXPECT_EQ(rc4, 0);
   EXPECT_NE(t4.find("--state-rate-hz"), std::string::npos);
-  std::remove(out.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, LifecycleTest, ::testing::Values("lcm", "dds"), TransportName);

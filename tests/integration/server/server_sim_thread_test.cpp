@@ -77,15 +77,13 @@ TEST_P(SimThreadTest, ByDefaultItKeepsTheKernelsSlice) {
 }
 
 TEST_P(SimThreadTest, OutOfRangeSliceExitsWithStatus2NamingTheOption) {
-  const std::string out = "/tmp/tunesim-server-test-slice-" + GetParam() + "-" + std::to_string(getpid()) + ".txt";
-  const std::string cmd = std::string(TUNESIM_BIN_DIR) + "/tunesim-server --sim-slice-us 50 --render false --transport " +
-                          GetParam() + " > " + out + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream f(out);
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(WEXITSTATUS(rc), 2);
-  EXPECT_NE(text.find("sim-slice-us = 50 out of range: 0 or [100, 100000]"), std::string::npos) << text;
-  std::remove(out.c_str());
+  test::RunOptions o;
+  o.merge_stderr = true;
+  o.timeout = 30s;
+  const test::ProcessResult r = test::run_process(
+      {std::string(TUNESIM_BIN_DIR) + "/tunesim-server", "--sim-slice-us", "50", "--render", "false", "--transport", GetParam()}, o);
+  EXPECT_EQ(r.exit_code, 2) << r.error;
+  EXPECT_NE(r.out.find("sim-slice-us = 50 out of range: 0 or [100, 100000]"), std::string::npos) << r.out;
 }
 
 INSTANTIATE_TEST_SUITE_P(Transports, SimThreadTest, ::testing::Values("lcm", "dds"), TransportName);

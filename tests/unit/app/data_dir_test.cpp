@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -31,7 +32,10 @@ class DataDirUnit : public ::testing::Test {
     root_ = tmpl;
     ASSERT_EQ(dir_.open(root_ + "/a/b/data"), "");
   }
-  void TearDown() override { std::system(("rm -rf '" + root_ + "'").c_str()); }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(root_, ec);
+  }
   std::string data() const { return root_ + "/a/b/data"; }
   std::string root_;
   DataDir dir_;

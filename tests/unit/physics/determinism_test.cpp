@@ -1,4 +1,5 @@
 // Same initial state + same inputs = bit-identical state: within a process and across two.
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -6,6 +7,7 @@
 #include <unistd.h>
 
 #include "physics_test_support.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim {
 namespace {
@@ -47,9 +49,11 @@ TEST(Determinism, SameInputsGiveBitIdenticalStateAcrossProcesses) {
   uint64_t hashes[2];
   for (int i = 0; i < 2; ++i) {
     const std::string out = ::testing::TempDir() + "determinism_" + std::to_string(getpid()) + "_" + std::to_string(i);
-    const std::string cmd = "TUNESIM_DETERMINISM_OUT=" + out + " " + self +
-                            " --gtest_filter=Determinism.ChildPrintsHash > /dev/null";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    test::RunOptions o;
+    o.env = {{"TUNESIM_DETERMINISM_OUT", out}};
+    o.timeout = std::chrono::minutes(5);
+    const test::ProcessResult child = test::run_process({self, "--gtest_filter=Determinism.ChildPrintsHash"}, o);
+    ASSERT_EQ(child.exit_code, 0) << child.out << child.err << child.error;
     std::ifstream in(out);
     ASSERT_TRUE(in >> hashes[i]) << "child wrote no hash to " << out;
     std::remove(out.c_str());

@@ -6,15 +6,19 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "tests/support/child_process.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using tunesim::test::ProcessResult;
+using tunesim::test::run_process;
+using tunesim::test::RunOptions;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -34,10 +38,11 @@ const std::string kData = std::string(TUNESIM_SOURCE_DIR) + "/tests/unit/transpo
 
 TEST(LcmToIdl, ConstantsKeywordsAndNestedTypesCompileWithIdlc) {
   const fs::path dir = TempDir("ok");
-  const std::string cmd = std::string(TUNESIM_LCM_TO_IDL) + " --idl " + (dir / "probe.idl").string() + " --cpp " +
-                          (dir / "probe_table.cpp").string() + " --c-header probe.h " + kData + "probe_t.lcm " +
-                          kData + "probe_inner_t.lcm 2>" + (dir / "err.txt").string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "err.txt");
+  const ProcessResult gen = run_process({TUNESIM_LCM_TO_IDL, "--idl", (dir / "probe.idl").string(), "--cpp",
+                                         (dir / "probe_table.cpp").string(), "--c-header", "probe.h",
+                                         kData + "probe_t.lcm", kData + "probe_inner_t.lcm"},
+                                        60);
+  ASSERT_EQ(gen.exit_code, 0) << gen.err << gen.error;
   const std::string idl = slurp(dir / "probe.idl");
   EXPECT_NE(idl.find("module probe {"), std::string::npos) << idl;
   EXPECT_NE(idl.find("const int8 probe_t_MODE_PLAY = 1;"), std::string::npos) << idl;
@@ -54,8 +59,10 @@ TEST(LcmToIdl, ConstantsKeywordsAndNestedTypesCompileWithIdlc) {
   EXPECT_NE(table.find("\"probe.probe_t\", \"probe::probe_t\", \"PROBE\""), std::string::npos) << table;
   EXPECT_NE(table.find("\"probe.probe_inner_t\", \"probe::probe_inner_t\", \"\""), std::string::npos) << table;
 
-  const std::string idlc = "cd " + dir.string() + " && idlc probe.idl 2>" + (dir / "idlc.txt").string();
-  ASSERT_EQ(std::system(idlc.c_str()), 0) << slurp(dir / "idlc.txt");
+  RunOptions in_dir;  // idlc writes probe.h and probe.c into its working directory
+  in_dir.cwd = dir.string();
+  const ProcessResult idlc = run_process({"idlc", "probe.idl"}, in_dir);
+  ASSERT_EQ(idlc.exit_code, 0) << idlc.err << idlc.error;
   const std::string header = slurp(dir / "probe.h");
   EXPECT_NE(header.find("#define probe_probe_t_MODE_PLAY 1"), std::string::npos) << header;
   EXPECT_NE(header.find("bool in;"), std::string::npos) << header;  // the escape is IDL's only
@@ -65,10 +72,10 @@ TEST(LcmToIdl, ConstantsKeywordsAndNestedTypesCompileWithIdlc) {
 TEST(LcmToIdl, RefusesAMemberWithTwoVariableDimensions) {
   const fs::path dir = TempDir("bad");
   fs::copy_file(kData + "bad_t.lcm.txt", dir / "bad_t.lcm");
-  const std::string cmd = std::string(TUNESIM_LCM_TO_IDL) + " --idl " + (dir / "bad.idl").string() + " " +
-                          (dir / "bad_t.lcm").string() + " 2>" + (dir / "err.txt").string();
-  EXPECT_NE(std::system(cmd.c_str()), 0);
-  EXPECT_NE(slurp(dir / "err.txt").find("struct probe.bad_t: member grid"), std::string::npos) << slurp(dir / "err.txt");
+  const ProcessResult gen = run_process({TUNESIM_LCM_TO_IDL, "--idl", (dir / "bad.idl").string(), (dir / "bad_t.lcm").string()}, 60);
+  EXPECT_NE(gen.exit_code, 0) << gen.error;
+  EXPECT_EQ(gen.error, "") << "the generator did not start";
+  EXPECT_NE(gen.err.find("struct probe.bad_t: member grid"), std::string::npos) << gen.err;
   EXPECT_FALSE(fs::exists(dir / "bad.idl"));
   fs::remove_all(dir);
 }

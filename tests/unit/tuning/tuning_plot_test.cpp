@@ -3,7 +3,6 @@
 // worked from the default tuning by hand, and the real binary writing a PNG of the asked size.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -19,6 +18,7 @@
 #include "sim_server/tuning/step_response.hpp"
 #include "sim_server/tuning/tool/tuning_plot.hpp"
 #include "test_helpers.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace tunesim {
 namespace {
@@ -171,16 +171,12 @@ struct ToolRun {
   std::string err;
 };
 
+// Runs tunesim-tune with args (words without spaces or quotes; no shell): exit status, stderr.
 ToolRun run_tune(const std::string& args) {
-  const std::string err_path = "/tmp/tunesim_tune_plot_test_" + std::to_string(::getpid()) + ".err";
-  const int status = std::system((std::string(TUNESIM_BIN_DIR) + "/tunesim-tune " + args + " >/dev/null 2>" + err_path).c_str());
+  const test::ProcessResult p = test::run_process(test::split_words(std::string(TUNESIM_BIN_DIR) + "/tunesim-tune " + args), 120);
   ToolRun r;
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err_path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.err = ss.str();
-  std::remove(err_path.c_str());
+  r.status = p.exit_code;
+  r.err = p.err + p.error;
   return r;
 }
 
