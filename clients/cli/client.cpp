@@ -89,13 +89,26 @@ std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* err
   return c;
 }
 
-bool Client::authentic(const transport::ReceivedMessage& m, const char* what) {
+bool Client::authentic(const transport::ReceivedMessage& m, const char* what, bool remember) {
   if (!verifier_ || verifier_->verify(m.data, m.size) == transport::AuthCheck::Ok) return true;
+  if (!remember) return false;
   std::lock_guard<std::mutex> lock(mutex_);
   auth_error_ = std::string(what) + " on " + std::string(m.channel) +
                 " has no valid authentication tag: is the server using another key file? (--key-file)";
   cv_.notify_all();
   return false;
+}
+
+void Client::set_observer(Observer observer) {
+  std::lock_guard<std::mutex> lock(observer_mutex_);
+  observer_ = std::move(observer);
+  observed_ = static_cast<bool>(observer_);
+}
+
+void Client::observe(const transport::ReceivedMessage& m) {
+  if (!observed_) return;
+  std::lock_guard<std::mutex> lock(observer_mutex_);
+  if (observer_) observer_(m);
 }
 
 std::string Client::auth_error() {
@@ -112,8 +125,11 @@ std::string Client::timeout_error(const std::string& what) const {
 
 void Client::on_reply(const transport::ReceivedMessage& m) {
   tunesim::reply_t r;
-  if (!transport::decode_message(m, r) || r.client_id != opts_.client_id) return;
-  if (!authentic(m, "reply")) return;
+  if (!transport::decode_message(m, r)) return;
+  const bool mine = r.client_id == opts_.client_id;  // others' replies only matter to an observer
+  if ((!mine && !observed_) || !authentic(m, "reply", mine)) return;
+  observe(m);
+  if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_requests_.count(r.request_id)) return;
   replies_[r.request_id] = std::move(r);
@@ -122,8 +138,11 @@ void Client::on_reply(const transport::ReceivedMessage& m) {
 
 void Client::on_ack(const transport::ReceivedMessage& m) {
   tunesim::input_ack_t a;
-  if (!transport::decode_message(m, a) || a.client_id != opts_.client_id) return;
-  if (!authentic(m, "input acknowledgement")) return;
+  if (!transport::decode_message(m, a)) return;
+  const bool mine = a.client_id == opts_.client_id;
+  if ((!mine && !observed_) || !authentic(m, "input acknowledgement", mine)) return;
+  observe(m);
+  if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_inputs_.count(a.seq)) return;
   // A resend of an input the server already applied is rejected as a repeat; never let that
@@ -137,6 +156,7 @@ void Client::on_ack(const transport::ReceivedMessage& m) {
 void Client::on_state(const transport::ReceivedMessage& m) {
   tunesim::state_t s;
   if (!transport::decode_message(m, s) || !authentic(m, "STATE")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   ++states_received_;
   if (queue_states_) state_queue_.push_back(s);
@@ -148,6 +168,7 @@ void Client::on_state(const transport::ReceivedMessage& m) {
 void Client::on_status(const transport::ReceivedMessage& m) {
   tunesim::status_t s;
   if (!transport::decode_message(m, s) || !authentic(m, "STATUS")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   status_ = std::move(s);
   ++status_count_;
@@ -157,6 +178,7 @@ void Client::on_status(const transport::ReceivedMessage& m) {
 void Client::on_tuning(const transport::ReceivedMessage& m) {
   tunesim::tuning_t t;
   if (!transport::decode_message(m, t) || !authentic(m, "TUNING")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   tuning_ = std::move(t);
   cv_.notify_all();
@@ -165,6 +187,7 @@ void Client::on_tuning(const transport::ReceivedMessage& m) {
 void Client::on_events(const transport::ReceivedMessage& m) {
   tunesim::events_t e;
   if (!transport::decode_message(m, e) || !authentic(m, "EVENTS")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   events_.push_back(std::move(e));
   if (events_.size() > 100000) events_.pop_front();
@@ -173,7 +196,11 @@ void Client::on_events(const transport::ReceivedMessage& m) {
 
 void Client::on_frame(const transport::ReceivedMessage& m) {
   tunesim::frame_t f;
-  if (!transport::decode_message(m, f) || f.client_id != opts_.client_id || !authentic(m, "frame")) return;
+  if (!transport::decode_message(m, f)) return;
+  const bool mine = f.client_id == opts_.client_id;
+  if ((!mine && !observed_) || !authentic(m, "frame", mine)) return;
+  observe(m);
+  if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_frames_.count(f.request_id)) return;
   // End-to-end check: a frame whose bytes do not match its crc32 is discarded (and re-requested).
@@ -216,7 +243,6 @@ Client::SendOutcome Client::send_until(std::unique_lock<std::mutex>& lock, const
 }
 
 std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string* error, double timeout_s) {
-  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   tunesim::request_t r{};
   r.client_id = opts_.client_id;
   r.request_id = next_request_id_++;
@@ -229,30 +255,17 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   r.to_tick = spec.to_tick;
   r.text = spec.text;
   r.overwrite = spec.overwrite;
-  const std::vector<uint8_t> bytes = transport::encode_message(r);
   const auto t0 = Clock::now();
   int attempts = 0;
-  std::unique_lock<std::mutex> lock(mutex_);
-  PendingGuard pending(pending_requests_, r.request_id);
-  SendOutcome sent = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s, opts_.retry_interval_s, 1.0,
-                                [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
-  if (sent == SendOutcome::PublishFailed) return std::nullopt;
-  if (sent == SendOutcome::Timeout) {
-    *error = timeout_error(std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " +
-                           std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
-                           std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
-                           " instance '" + opts_.instance + "'; is tunesim-server running?");
-    return std::nullopt;
-  }
-  tunesim::reply_t rep = replies_[r.request_id];
-  replies_.erase(r.request_id);
+  std::optional<tunesim::reply_t> rep = send_request(r, error, timeout_s, &attempts);
+  if (!rep) return std::nullopt;
   ReplyResult out;
-  out.ok = rep.ok;
-  out.error = rep.error;
-  out.tick = rep.tick;
-  out.kind = rep.kind;
-  out.payload_text = rep.payload_json;
-  out.payload = nlohmann::json::parse(rep.payload_json, nullptr, false);
+  out.ok = rep->ok;
+  out.error = rep->error;
+  out.tick = rep->tick;
+  out.kind = rep->kind;
+  out.payload_text = rep->payload_json;
+  out.payload = nlohmann::json::parse(rep->payload_json, nullptr, false);
   if (out.payload.is_discarded()) out.payload = nullptr;
   out.request_id = r.request_id;
   out.attempts = attempts;
@@ -260,8 +273,36 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   return out;
 }
 
-std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, std::string* error, double timeout_s) {
+std::optional<tunesim::reply_t> Client::send_request(const tunesim::request_t& r, std::string* error, double timeout_s,
+                                                     int* attempts_out) {
   if (timeout_s <= 0) timeout_s = opts_.timeout_s;
+  if (r.client_id != opts_.client_id) {
+    *error = "request_t.client_id = '" + r.client_id + "': only this client's id '" + opts_.client_id +
+             "' gets its replies awaited";
+    return std::nullopt;
+  }
+  const std::vector<uint8_t> bytes = transport::encode_message(r);
+  int attempts = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  PendingGuard pending(pending_requests_, r.request_id);
+  SendOutcome sent = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s, opts_.retry_interval_s, 1.0,
+                                [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
+  if (attempts_out) *attempts_out = attempts;
+  if (sent == SendOutcome::PublishFailed) return std::nullopt;
+  if (sent == SendOutcome::Timeout) {
+    const auto kind = static_cast<RequestKind>(r.kind);
+    *error = timeout_error(std::string("timeout: no reply to ") + to_string(kind) + " (request " +
+                           std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
+                           std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
+                           " instance '" + opts_.instance + "'; is tunesim-server running?");
+    return std::nullopt;
+  }
+  tunesim::reply_t rep = std::move(replies_[r.request_id]);
+  replies_.erase(r.request_id);
+  return rep;
+}
+
+std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, std::string* error, double timeout_s) {
   tunesim::input_t msg{};
   msg.client_id = opts_.client_id;
   msg.seq = next_seq_++;
@@ -272,6 +313,12 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   msg.handbrake = in.handbrake.value_or(0);
   msg.event_count = static_cast<int32_t>(in.events.size());
   msg.events = in.events;
+  return send_input_message(msg, wait_ack, error, timeout_s);
+}
+
+std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg, bool wait_ack, std::string* error,
+                                                    double timeout_s) {
+  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   const std::vector<uint8_t> bytes = transport::encode_message(msg);
   const std::string ch = channel(tunesim::channels::kInput);
   if (!wait_ack) {
@@ -282,6 +329,11 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
     a.seq = msg.seq;
     a.attempts = 1;
     return a;
+  }
+  if (msg.client_id != opts_.client_id) {
+    *error = "input_t.client_id = '" + msg.client_id + "': only this client's id '" + opts_.client_id +
+             "' gets its acknowledgements awaited";
+    return std::nullopt;
   }
   const auto t0 = Clock::now();
   int attempts = 0;
@@ -360,6 +412,8 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   out.latency_ms = ms_since(t0);
   return out;
 }
+
+int64_t Client::next_seq() { return next_seq_++; }
 
 std::optional<tunesim::state_t> Client::latest_state() {
   std::lock_guard<std::mutex> lock(mutex_);

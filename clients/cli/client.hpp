@@ -3,6 +3,7 @@
 // timeout (the same (client_id, request_id) on every resend, so the server answers repeats
 // from its cache), inputs with acknowledgements, and the latest STATE / STATUS / TUNING /
 // EVENTS as they arrive. Thread-safe; bus handlers only copy into queues.
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -25,7 +26,9 @@
 #include "tunesim/frame_t.hpp"
 #include "tunesim/frame_request_t.hpp"
 #include "tunesim/input_ack_t.hpp"
+#include "tunesim/input_t.hpp"
 #include "tunesim/reply_t.hpp"
+#include "tunesim/request_t.hpp"
 #include "tunesim/state_t.hpp"
 #include "tunesim/status_t.hpp"
 #include "tunesim/tuning_t.hpp"
@@ -90,6 +93,22 @@ class Client {
   std::optional<AckResult> send_input(const InputSpec& in, bool wait_ack, std::string* error,
                                       double timeout_s = -1);
 
+  // The same two for callers that choose the ids themselves (tests of repeats, stale seqs, other
+  // clients' ids): the message is sent exactly as built, signed as every message is. A request
+  // must carry this client's id (only its replies are awaited); its raw reply is returned. An
+  // input may carry any id when !wait_ack.
+  std::optional<tunesim::reply_t> send_request(const tunesim::request_t& r, std::string* error, double timeout_s = -1,
+                                               int* attempts = nullptr);
+  std::optional<AckResult> send_input_message(const tunesim::input_t& msg, bool wait_ack, std::string* error,
+                                              double timeout_s = -1);
+  int64_t next_seq();
+
+  // Sees, on the bus thread, every message on this client's channels that passes the
+  // authentication check (of any client id, awaited or not), e.g. to keep a history; null
+  // removes it. It must not call set_observer. Blocks until a running call has returned.
+  using Observer = std::function<void(const transport::ReceivedMessage&)>;
+  void set_observer(Observer observer);
+
   // Fetches one frame, checking crc32 and size; resends (same request id) on loss or a bad CRC.
   std::optional<FrameResult> fetch_frame(tunesim::frame_request_t req, std::string* error, double timeout_s = -1);
   int64_t next_request_id() { return next_request_id_++; }
@@ -122,8 +141,9 @@ class Client {
                          double timeout_s, double interval_s, double max_interval_s,
                          const std::function<bool()>& answered, const std::function<bool()>& resend_now,
                          int* attempts, std::string* publish_error);
-  // False (and remembers why) when m lacks a valid tag; true with --insecure.
-  bool authentic(const transport::ReceivedMessage& m, const char* what);
+  // False (and remembers why, when remember) when m lacks a valid tag; true with --insecure.
+  bool authentic(const transport::ReceivedMessage& m, const char* what, bool remember = true);
+  void observe(const transport::ReceivedMessage& m);  // hands m to the observer, if any
   std::string timeout_error(const std::string& what) const;  // mutex_ held
   void on_reply(const transport::ReceivedMessage& m);
   void on_ack(const transport::ReceivedMessage& m);
@@ -152,10 +172,13 @@ class Client {
   uint64_t status_count_ = 0;
   std::optional<tunesim::tuning_t> tuning_;
   std::deque<tunesim::events_t> events_;
-  int64_t next_request_id_ = 0;
-  int64_t next_seq_ = 0;
+  std::atomic<int64_t> next_request_id_{0};
+  std::atomic<int64_t> next_seq_{0};
   std::unique_ptr<transport::MessageAuth> verifier_;  // null with --insecure
   std::string auth_error_;
+  std::mutex observer_mutex_;  // held while the observer runs
+  Observer observer_;
+  std::atomic<bool> observed_{false};
 };
 
 }  // namespace tunesim::cli

@@ -21,3 +21,4 @@ set_tests_properties(dds_python_subscriber PROPERTIES SKIP_RETURN_CODE 77 TIMEOU
 add_test(NAME dds_hostile_type
   COMMAND ${CMAKE_CURRENT_LIST_DIR}/hostile_type_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(dds_hostile_type PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+target_link_libraries(${test_target} PRIVATE tunesim_cli)  # server_harness.hpp: TestClient wraps the CLI's Client

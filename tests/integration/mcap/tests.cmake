@@ -10,3 +10,4 @@ foreach(_dep tunesim-replay tunesim tunesim-server)
     add_dependencies(${test_target} ${_dep})
   endif()
 endforeach()
+target_link_libraries(${test_target} PRIVATE tunesim_cli)  # server_harness.hpp: TestClient wraps the CLI's Client

@@ -256,7 +256,7 @@ TEST_P(InsecureTest, InsecureAcceptsUntaggedSaysSoAndCannotBeSeqPoisoned) {
   ep_.transport = GetParam();
   ep_.index = 16;
   server_ = std::make_unique<ServerProcess>(ep_, std::vector<std::string>{"--paused", "--insecure"}, log);
-  client_ = std::make_unique<TestClient>(ep_);
+  client_ = std::make_unique<TestClient>(ep_, std::string(channels::kDefaultInstance), /*insecure=*/true);
   ASSERT_TRUE(client_->wait_ready());
   auto raw = RawBus();
   ASSERT_TRUE(raw);

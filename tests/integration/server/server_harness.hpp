@@ -1,6 +1,6 @@
 #pragma once
 // Test harness: the real tunesim-server as a child process on its own LCM port / DDS domain,
-// and a client on the real Bus that collects STATE, acks, replies, TUNING, STATUS and EVENTS.
+// and the CLI's real Client, which collects STATE, acks, replies, TUNING, STATUS and EVENTS.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,6 +29,7 @@
 #include <tunesim/status_t.hpp>
 #include <tunesim/tuning_t.hpp>
 
+#include "clients/cli/client.hpp"
 #include "msgs/channels.hpp"
 #include "sim_server/transport/bus_factory.hpp"
 #include "sim_server/transport/lcm_bus.hpp"
@@ -100,33 +102,44 @@ class ServerProcess {
   test::ChildProcess child_;
 };
 
-// A client as a user's would be: real bus, collects what the server publishes.
+// A client as a user's would be: the CLI's Client (its bus, signing, reply and tag checks), with
+// the history of everything authentic it receives on the server's channels kept in inboxes, and
+// requests and inputs that the test builds itself (ids chosen on purpose: repeats, stale seqs,
+// other clients' ids).
 class TestClient {
  public:
-  explicit TestClient(const Endpoint& ep, std::string instance = std::string(channels::kDefaultInstance)) : instance_(std::move(instance)) {
-    std::string err;
-    bus_ = transport::make_bus(ep.options(), &err);
-    if (!bus_) {
-      error_ = err;
-      return;
-    }
-    client_id_ = "test-" + std::to_string(getpid()) + "-" + std::to_string(ep.index);
-    sub<tunesim::state_t>(channels::kState, states_);
-    sub<tunesim::input_ack_t>(channels::kInputAck, acks_);
-    sub<tunesim::reply_t>(channels::kReply, replies_);
-    sub<tunesim::tuning_t>(channels::kTuning, tunings_);
-    sub<tunesim::status_t>(channels::kStatus, statuses_);
-    sub<tunesim::events_t>(channels::kEvents, events_);
-    sub<tunesim::frame_t>(channels::kFrame, frames_);
-    error_ = bus_->start();
+  explicit TestClient(const Endpoint& ep, std::string instance = std::string(channels::kDefaultInstance),
+                      bool insecure = false)
+      : instance_(std::move(instance)) {
+    cli::CommonOptions o;
+    o.transport = ep.transport;
+    if (ep.transport == "lcm") o.lcm_url = ep.options().lcm_url;
+    o.dds_domain = ep.dds_domain();
+    o.instance = instance_;
+    o.client_id = "test-" + std::to_string(getpid()) + "-" + std::to_string(ep.index);
+    o.key_file = test_key_file();
+    o.insecure = insecure;  // for a daemon run with --insecure, which signs nothing
+    o.retry_interval_s = 0.25;
+    client_ = cli::Client::connect(o, &error_);
+    if (!client_) return;
+    route<tunesim::state_t>(channels::kState, states_);
+    route<tunesim::input_ack_t>(channels::kInputAck, acks_);
+    route<tunesim::reply_t>(channels::kReply, replies_);
+    route<tunesim::tuning_t>(channels::kTuning, tunings_);
+    route<tunesim::status_t>(channels::kStatus, statuses_);
+    route<tunesim::events_t>(channels::kEvents, events_);
+    route<tunesim::frame_t>(channels::kFrame, frames_);
+    client_->set_observer([this](const transport::ReceivedMessage& m) {
+      auto it = routes_.find(m.channel);
+      if (it != routes_.end()) it->second(m);
+    });
   }
-  ~TestClient() {
-    if (bus_) bus_->stop();
-  }
+  ~TestClient() { client_.reset(); }  // stops the bus before the inboxes go
   const std::string& error() const { return error_; }
-  const std::string& client_id() const { return client_id_; }
-  transport::Bus& bus() { return *bus_; }
-  std::string channel(std::string_view name) const { return channels::name(instance_, name); }
+  const std::string& client_id() const { return client_->options().client_id; }
+  cli::Client& client() { return *client_; }
+  transport::Bus& bus() { return client_->bus(); }
+  std::string channel(std::string_view name) const { return client_->channel(name); }
 
   template <class T>
   struct Inbox {
@@ -162,19 +175,22 @@ class TestClient {
 
   tunesim::request_t make_request(int32_t kind) {
     tunesim::request_t r{};
-    r.client_id = client_id_;
-    r.request_id = next_request_id_++;
+    r.client_id = client_id();
+    r.request_id = client_->next_request_id();
     r.kind = kind;
     r.from_tick = -1;
     r.to_tick = -1;
     r.factor = 1.0;
     return r;
   }
-  // Publishes r every 250 ms until its reply arrives or timeout.
+  // Sends r as built (resent on silence) until its reply arrives or timeout.
   std::optional<tunesim::reply_t> request(const tunesim::request_t& r, std::chrono::milliseconds timeout = 8000ms) {
+    if (r.client_id == client_id()) return client_->send_request(r, &last_error_, seconds(timeout));
+    // Another client's id (a test of hostile ids): no real client sends one, so the Client does
+    // not await its reply; published signed on the Client's bus and looked for in the inbox.
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
-      transport::publish_message(*bus_, channel(channels::kRequest), r);
+      transport::publish_message(bus(), channel(channels::kRequest), r);
       auto rep = wait_for<tunesim::reply_t>(
           replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
           250ms);
@@ -187,17 +203,19 @@ class TestClient {
   bool wait_ready(std::chrono::milliseconds timeout = 10000ms) {
     return request(make_request(tunesim::request_t::GET_STATUS), timeout).has_value();
   }
+  const std::string& last_error() const { return last_error_; }  // why the last own request got no reply
 
   tunesim::input_t make_input() {
     tunesim::input_t in{};
-    in.client_id = client_id_;
-    in.seq = next_seq_++;
+    in.client_id = client_id();
+    in.seq = client_->next_seq();
     return in;
   }
-  void send_input(const tunesim::input_t& in) { transport::publish_message(*bus_, channel(channels::kInput), in); }
+  // Publishes in as built, once; its acknowledgement arrives in acks_ (wait_ack).
+  void send_input(const tunesim::input_t& in) { client_->send_input_message(in, false, &last_error_); }
   std::optional<tunesim::input_ack_t> wait_ack(int64_t seq, std::chrono::milliseconds timeout = 3000ms) {
     return wait_for<tunesim::input_ack_t>(
-        acks_, [&](const tunesim::input_ack_t& a) { return a.client_id == client_id_ && a.seq == seq; }, timeout);
+        acks_, [&](const tunesim::input_ack_t& a) { return a.client_id == client_id() && a.seq == seq; }, timeout);
   }
   std::optional<tunesim::status_t> status() {
     auto rep = simple(tunesim::request_t::GET_STATUS);
@@ -216,9 +234,10 @@ class TestClient {
   Inbox<tunesim::frame_t> frames_;
 
  private:
+  static double seconds(std::chrono::milliseconds t) { return std::chrono::duration<double>(t).count(); }
   template <class T>
-  void sub(std::string_view name, Inbox<T>& box) {
-    bus_->subscribe(channel(name), [this, &box](const transport::ReceivedMessage& m) {
+  void route(std::string_view name, Inbox<T>& box) {
+    routes_[client_->channel(name)] = [this, &box](const transport::ReceivedMessage& m) {
       T msg;
       if (!transport::decode_message(m, msg)) return;
       {
@@ -227,17 +246,15 @@ class TestClient {
         box.items.push_back(std::move(msg));
       }
       cv_.notify_all();
-    });
+    };
   }
 
   std::string instance_;
-  std::unique_ptr<transport::Bus> bus_;
-  std::string error_;
-  std::string client_id_;
-  int64_t next_request_id_ = 1;
-  int64_t next_seq_ = 0;
+  std::map<std::string, std::function<void(const transport::ReceivedMessage&)>, std::less<>> routes_;  // by channel
   std::mutex mutex_;
   std::condition_variable cv_;
+  std::string error_, last_error_;
+  std::unique_ptr<cli::Client> client_;  // last: destroyed (bus stopped) first
 };
 
 }  // namespace tunesim::testing

@@ -8,3 +8,4 @@ endif()
 if(TARGET tunesim-eval)  # server_manoeuvre_test compares RUN_MANOEUVRE with the offline tool
   add_dependencies(${test_target} tunesim-eval)
 endif()
+target_link_libraries(${test_target} PRIVATE tunesim_cli)  # server_harness.hpp: TestClient wraps the CLI's Client
