@@ -29,6 +29,10 @@ int64_t fresh_id_base() {
       .count();
 }
 
+// The daemon's answer to a resend of a seq it has seen (intake.cpp: "... (repeat or reordered)"):
+// it says nothing about whether the first copy was applied.
+bool is_repeat_rejection(const tunesim::input_ack_t& a) { return !a.ok && a.error.find("repeat") != std::string::npos; }
+
 // Marks an id as awaited for the lifetime of a call (callers hold the client's mutex).
 class PendingGuard {
  public:
@@ -145,10 +149,11 @@ void Client::on_ack(const transport::ReceivedMessage& m) {
   if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_inputs_.count(a.seq)) return;
-  // A resend of an input the server already applied is rejected as a repeat; never let that
-  // rejection replace the original acknowledgement.
+  // A resend of an input that reached the server is rejected as a repeat, and that rejection may
+  // come before the original acknowledgement (applied, or refused e.g. during a replay): it never
+  // replaces the original, which always replaces it.
   auto it = acks_.find(a.seq);
-  if (it != acks_.end() && it->second.ok) return;
+  if (it != acks_.end() && !is_repeat_rejection(it->second)) return;
   acks_[a.seq] = std::move(a);
   cv_.notify_all();
 }
@@ -350,16 +355,19 @@ std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg,
     return std::nullopt;
   }
   tunesim::input_ack_t a = acks_[msg.seq];
-  bool repeat_rejected = !a.ok && attempts > 1 && a.error.find("repeat") != std::string::npos;
-  if (repeat_rejected) {
-    // The first copy reached the server (its acknowledgement was lost or is still on the way):
-    // the input was applied once. Give the original acknowledgement a moment to arrive.
-    cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return acks_[msg.seq].ok; });
+  if (attempts > 1 && is_repeat_rejection(a)) {
+    // The first copy reached the server; its acknowledgement (applied at a tick, or refused, e.g.
+    // "not applied" during a replay) is late or lost. Wait for it until the timeout, at least
+    // 200 ms; without it, whether the input took effect is unknown, and that is what is said.
+    const double left_s = std::max(0.2, timeout_s - ms_since(t0) / 1000.0);
+    cv_.wait_for(lock, std::chrono::duration<double>(left_s), [&] { return !is_repeat_rejection(acks_[msg.seq]); });
     a = acks_[msg.seq];
-    if (!a.ok) {
-      a.ok = true;
-      a.applied_tick = -1;  // applied, but the tick is unknown
-      a.error.clear();
+    if (is_repeat_rejection(a)) {
+      acks_.erase(msg.seq);
+      *error = timeout_error("input seq " + std::to_string(msg.seq) + " reached the server (a resend was refused as a "
+                             "repeat) but its acknowledgement did not arrive within " + decimal_text(timeout_s) +
+                             " s: whether it was applied is unknown (see `tunesim status` or STATE)");
+      return std::nullopt;
     }
   }
   acks_.erase(msg.seq);
