@@ -9,6 +9,7 @@
 #include <atomic>
 #include <map>
 #include <mutex>
+#include <ostream>
 
 #include "clients/cli/client.hpp"
 #include "msgs/channels.hpp"
@@ -68,8 +69,8 @@ class ClientAck : public ::testing::TestWithParam<Original> {
       if (how == Original::AppliedAt42) transport::publish_message(bus, ack_channel, original_ack(in, true));
     });
   }
-  std::unique_ptr<Client> client_;
   std::map<int64_t, int> copies_;  // bus thread only
+  std::unique_ptr<Client> client_;  // last: its bus stops before copies_ goes
 };
 
 TEST_P(ClientAck, TheOriginalAckDecidesNeverTheRepeatRefusal) {
@@ -97,10 +98,12 @@ TEST_P(ClientAck, TheOriginalAckDecidesNeverTheRepeatRefusal) {
   }
 }
 
-std::string OrderName(const ::testing::TestParamInfo<Original>& p) {
+const char* name_of(Original o) {
   static const char* const names[] = {"NotApplied", "AppliedAt42", "Lost", "BeforeTheRepeat"};
-  return names[static_cast<int>(p.param)];
+  return names[static_cast<int>(o)];
 }
+void PrintTo(Original o, std::ostream* os) { *os << name_of(o); }
+std::string OrderName(const ::testing::TestParamInfo<Original>& p) { return name_of(p.param); }
 
 INSTANTIATE_TEST_SUITE_P(Orders, ClientAck,
                          ::testing::Values(Original::NotApplied, Original::AppliedAt42, Original::Lost,
