@@ -2,8 +2,8 @@
 // The real tunesim-server as a child process on its own LCM port (7900 + index) or DDS domain
 // (60 + index), with the renderer on, and a client that fetches frames the way a user's does:
 // through the CLI's own Client (FRAME_REQUEST, then the FRAME with its (client_id, request_id),
-// crc32 and size checked, retried when lost; REQUEST / REPLY likewise), plus a bus of its own
-// that keeps the STATE of each tick and every STATUS for the tests to look at.
+// crc32 and size checked, retried when lost; REQUEST / REPLY likewise), keeping the STATE of
+// each tick and every STATUS that Client receives (its observer) for the tests to look at.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -44,14 +44,6 @@ struct Endpoint {
   int index = 0;  // [0, 9]
   std::string lcm_url() const {
     return "udpm://239.255.76.67:" + std::to_string(7900 + index) + "?ttl=0&recv_buf_size=4194304";
-  }
-  transport::TransportOptions options() const {
-    transport::TransportOptions o;
-    o.transport = transport;
-    o.lcm_url = lcm_url();
-    o.dds_domain = 60 + index;
-    o.sign_key = testing::test_key();
-    return o;
   }
 };
 
@@ -98,31 +90,27 @@ class FrameClient {
       error_ = err;
       return;
     }
-    bus_ = transport::make_bus(ep.options(), &err);
-    if (!bus_) {
-      error_ = err;
-      return;
-    }
-    bus_->subscribe(ch(channels::kState), [this](const transport::ReceivedMessage& m) {
-      tunesim::state_t s;
-      if (!transport::decode_message(m, s)) return;
-      std::lock_guard<std::mutex> lock(mutex_);
-      states_[s.tick] = s;
-      if (states_.size() > 4000) states_.erase(states_.begin());
+    // STATE and STATUS for the tests' history: every authentic one the Client receives.
+    const std::string state_ch = client_->channel(channels::kState), status_ch = client_->channel(channels::kStatus);
+    client_->set_observer([this, state_ch, status_ch](const transport::ReceivedMessage& m) {
+      if (m.channel == state_ch) {
+        tunesim::state_t s;
+        if (!transport::decode_message(m, s)) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        states_[s.tick] = s;
+        if (states_.size() > 4000) states_.erase(states_.begin());
+      } else if (m.channel == status_ch) {
+        tunesim::status_t s;
+        if (!transport::decode_message(m, s)) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        statuses_.push_back(s);
+      } else {
+        return;
+      }
       cv_.notify_all();
     });
-    bus_->subscribe(ch(channels::kStatus), [this](const transport::ReceivedMessage& m) {
-      tunesim::status_t s;
-      if (!transport::decode_message(m, s)) return;
-      std::lock_guard<std::mutex> lock(mutex_);
-      statuses_.push_back(s);
-      cv_.notify_all();
-    });
-    error_ = bus_->start();
   }
-  ~FrameClient() {
-    if (bus_) bus_->stop();
-  }
+  ~FrameClient() { client_.reset(); }  // stops the bus before the history goes
   const std::string& error() const { return error_; }
 
   static tunesim::frame_request_t chase(int width = 640, int height = 360) {
@@ -174,15 +162,12 @@ class FrameClient {
   bool wait_ready() { return request(cli::RequestKind::GetStatus, 0, 15000ms).has_value(); }
 
  private:
-  std::string ch(std::string_view name) const { return channels::name(channels::kDefaultInstance, name); }
-
-  std::unique_ptr<cli::Client> client_;  // requests and frames, as the tunesim CLI sends them
-  std::unique_ptr<transport::Bus> bus_;   // STATE and STATUS, kept for the tests
   std::string error_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::map<int64_t, tunesim::state_t> states_;
   std::vector<tunesim::status_t> statuses_;
+  std::unique_ptr<cli::Client> client_;  // requests and frames as the tunesim CLI sends them; last
 };
 
 }  // namespace tunesim::frames_test
