@@ -29,6 +29,10 @@ int64_t fresh_id_base() {
       .count();
 }
 
+// The daemon's answer to a resend of a seq it has seen (intake.cpp: "... (repeat or reordered)"):
+// it says nothing about whether the first copy was applied.
+bool is_repeat_rejection(const tunesim::input_ack_t& a) { return !a.ok && a.error.find("repeat") != std::string::npos; }
+
 // Marks an id as awaited for the lifetime of a call (callers hold the client's mutex).
 class PendingGuard {
  public:
@@ -89,13 +93,26 @@ std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* err
   return c;
 }
 
-bool Client::authentic(const transport::ReceivedMessage& m, const char* what) {
+bool Client::authentic(const transport::ReceivedMessage& m, const char* what, bool remember) {
   if (!verifier_ || verifier_->verify(m.data, m.size) == transport::AuthCheck::Ok) return true;
+  if (!remember) return false;
   std::lock_guard<std::mutex> lock(mutex_);
   auth_error_ = std::string(what) + " on " + std::string(m.channel) +
                 " has no valid authentication tag: is the server using another key file? (--key-file)";
   cv_.notify_all();
   return false;
+}
+
+void Client::set_observer(Observer observer) {
+  std::lock_guard<std::mutex> lock(observer_mutex_);
+  observer_ = std::move(observer);
+  observed_ = static_cast<bool>(observer_);
+}
+
+void Client::observe(const transport::ReceivedMessage& m) {
+  if (!observed_) return;
+  std::lock_guard<std::mutex> lock(observer_mutex_);
+  if (observer_) observer_(m);
 }
 
 std::string Client::auth_error() {
@@ -112,8 +129,11 @@ std::string Client::timeout_error(const std::string& what) const {
 
 void Client::on_reply(const transport::ReceivedMessage& m) {
   tunesim::reply_t r;
-  if (!transport::decode_message(m, r) || r.client_id != opts_.client_id) return;
-  if (!authentic(m, "reply")) return;
+  if (!transport::decode_message(m, r)) return;
+  const bool mine = r.client_id == opts_.client_id;  // others' replies only matter to an observer
+  if ((!mine && !observed_) || !authentic(m, "reply", mine)) return;
+  observe(m);
+  if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_requests_.count(r.request_id)) return;
   replies_[r.request_id] = std::move(r);
@@ -122,14 +142,18 @@ void Client::on_reply(const transport::ReceivedMessage& m) {
 
 void Client::on_ack(const transport::ReceivedMessage& m) {
   tunesim::input_ack_t a;
-  if (!transport::decode_message(m, a) || a.client_id != opts_.client_id) return;
-  if (!authentic(m, "input acknowledgement")) return;
+  if (!transport::decode_message(m, a)) return;
+  const bool mine = a.client_id == opts_.client_id;
+  if ((!mine && !observed_) || !authentic(m, "input acknowledgement", mine)) return;
+  observe(m);
+  if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_inputs_.count(a.seq)) return;
-  // A resend of an input the server already applied is rejected as a repeat; never let that
-  // rejection replace the original acknowledgement.
+  // A resend of an input that reached the server is rejected as a repeat, and that rejection may
+  // come before the original acknowledgement (applied, or refused e.g. during a replay): it never
+  // replaces the original, which always replaces it.
   auto it = acks_.find(a.seq);
-  if (it != acks_.end() && it->second.ok) return;
+  if (it != acks_.end() && !is_repeat_rejection(it->second)) return;
   acks_[a.seq] = std::move(a);
   cv_.notify_all();
 }
@@ -137,6 +161,7 @@ void Client::on_ack(const transport::ReceivedMessage& m) {
 void Client::on_state(const transport::ReceivedMessage& m) {
   tunesim::state_t s;
   if (!transport::decode_message(m, s) || !authentic(m, "STATE")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   ++states_received_;
   if (queue_states_) state_queue_.push_back(s);
@@ -148,6 +173,7 @@ void Client::on_state(const transport::ReceivedMessage& m) {
 void Client::on_status(const transport::ReceivedMessage& m) {
   tunesim::status_t s;
   if (!transport::decode_message(m, s) || !authentic(m, "STATUS")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   status_ = std::move(s);
   ++status_count_;
@@ -157,6 +183,7 @@ void Client::on_status(const transport::ReceivedMessage& m) {
 void Client::on_tuning(const transport::ReceivedMessage& m) {
   tunesim::tuning_t t;
   if (!transport::decode_message(m, t) || !authentic(m, "TUNING")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   tuning_ = std::move(t);
   cv_.notify_all();
@@ -165,6 +192,7 @@ void Client::on_tuning(const transport::ReceivedMessage& m) {
 void Client::on_events(const transport::ReceivedMessage& m) {
   tunesim::events_t e;
   if (!transport::decode_message(m, e) || !authentic(m, "EVENTS")) return;
+  observe(m);
   std::lock_guard<std::mutex> lock(mutex_);
   events_.push_back(std::move(e));
   if (events_.size() > 100000) events_.pop_front();
@@ -173,7 +201,11 @@ void Client::on_events(const transport::ReceivedMessage& m) {
 
 void Client::on_frame(const transport::ReceivedMessage& m) {
   tunesim::frame_t f;
-  if (!transport::decode_message(m, f) || f.client_id != opts_.client_id || !authentic(m, "frame")) return;
+  if (!transport::decode_message(m, f)) return;
+  const bool mine = f.client_id == opts_.client_id;
+  if ((!mine && !observed_) || !authentic(m, "frame", mine)) return;
+  observe(m);
+  if (!mine) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!pending_frames_.count(f.request_id)) return;
   // End-to-end check: a frame whose bytes do not match its crc32 is discarded (and re-requested).
@@ -216,7 +248,6 @@ Client::SendOutcome Client::send_until(std::unique_lock<std::mutex>& lock, const
 }
 
 std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string* error, double timeout_s) {
-  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   tunesim::request_t r{};
   r.client_id = opts_.client_id;
   r.request_id = next_request_id_++;
@@ -229,30 +260,17 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   r.to_tick = spec.to_tick;
   r.text = spec.text;
   r.overwrite = spec.overwrite;
-  const std::vector<uint8_t> bytes = transport::encode_message(r);
   const auto t0 = Clock::now();
   int attempts = 0;
-  std::unique_lock<std::mutex> lock(mutex_);
-  PendingGuard pending(pending_requests_, r.request_id);
-  SendOutcome sent = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s, opts_.retry_interval_s, 1.0,
-                                [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
-  if (sent == SendOutcome::PublishFailed) return std::nullopt;
-  if (sent == SendOutcome::Timeout) {
-    *error = timeout_error(std::string("timeout: no reply to ") + to_string(spec.kind) + " (request " +
-                           std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
-                           std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
-                           " instance '" + opts_.instance + "'; is tunesim-server running?");
-    return std::nullopt;
-  }
-  tunesim::reply_t rep = replies_[r.request_id];
-  replies_.erase(r.request_id);
+  std::optional<tunesim::reply_t> rep = send_request(r, error, timeout_s, &attempts);
+  if (!rep) return std::nullopt;
   ReplyResult out;
-  out.ok = rep.ok;
-  out.error = rep.error;
-  out.tick = rep.tick;
-  out.kind = rep.kind;
-  out.payload_text = rep.payload_json;
-  out.payload = nlohmann::json::parse(rep.payload_json, nullptr, false);
+  out.ok = rep->ok;
+  out.error = rep->error;
+  out.tick = rep->tick;
+  out.kind = rep->kind;
+  out.payload_text = rep->payload_json;
+  out.payload = nlohmann::json::parse(rep->payload_json, nullptr, false);
   if (out.payload.is_discarded()) out.payload = nullptr;
   out.request_id = r.request_id;
   out.attempts = attempts;
@@ -260,8 +278,36 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   return out;
 }
 
-std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, std::string* error, double timeout_s) {
+std::optional<tunesim::reply_t> Client::send_request(const tunesim::request_t& r, std::string* error, double timeout_s,
+                                                     int* attempts_out) {
   if (timeout_s <= 0) timeout_s = opts_.timeout_s;
+  if (r.client_id != opts_.client_id) {
+    *error = "request_t.client_id = '" + r.client_id + "': only this client's id '" + opts_.client_id +
+             "' gets its replies awaited";
+    return std::nullopt;
+  }
+  const std::vector<uint8_t> bytes = transport::encode_message(r);
+  int attempts = 0;
+  std::unique_lock<std::mutex> lock(mutex_);
+  PendingGuard pending(pending_requests_, r.request_id);
+  SendOutcome sent = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s, opts_.retry_interval_s, 1.0,
+                                [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
+  if (attempts_out) *attempts_out = attempts;
+  if (sent == SendOutcome::PublishFailed) return std::nullopt;
+  if (sent == SendOutcome::Timeout) {
+    const auto kind = static_cast<RequestKind>(r.kind);
+    *error = timeout_error(std::string("timeout: no reply to ") + to_string(kind) + " (request " +
+                           std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
+                           std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
+                           " instance '" + opts_.instance + "'; is tunesim-server running?");
+    return std::nullopt;
+  }
+  tunesim::reply_t rep = std::move(replies_[r.request_id]);
+  replies_.erase(r.request_id);
+  return rep;
+}
+
+std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, std::string* error, double timeout_s) {
   tunesim::input_t msg{};
   msg.client_id = opts_.client_id;
   msg.seq = next_seq_++;
@@ -272,6 +318,12 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   msg.handbrake = in.handbrake.value_or(0);
   msg.event_count = static_cast<int32_t>(in.events.size());
   msg.events = in.events;
+  return send_input_message(msg, wait_ack, error, timeout_s);
+}
+
+std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg, bool wait_ack, std::string* error,
+                                                    double timeout_s) {
+  if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   const std::vector<uint8_t> bytes = transport::encode_message(msg);
   const std::string ch = channel(tunesim::channels::kInput);
   if (!wait_ack) {
@@ -282,6 +334,11 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
     a.seq = msg.seq;
     a.attempts = 1;
     return a;
+  }
+  if (msg.client_id != opts_.client_id) {
+    *error = "input_t.client_id = '" + msg.client_id + "': only this client's id '" + opts_.client_id +
+             "' gets its acknowledgements awaited";
+    return std::nullopt;
   }
   const auto t0 = Clock::now();
   int attempts = 0;
@@ -298,16 +355,19 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
     return std::nullopt;
   }
   tunesim::input_ack_t a = acks_[msg.seq];
-  bool repeat_rejected = !a.ok && attempts > 1 && a.error.find("repeat") != std::string::npos;
-  if (repeat_rejected) {
-    // The first copy reached the server (its acknowledgement was lost or is still on the way):
-    // the input was applied once. Give the original acknowledgement a moment to arrive.
-    cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return acks_[msg.seq].ok; });
+  if (attempts > 1 && is_repeat_rejection(a)) {
+    // The first copy reached the server; its acknowledgement (applied at a tick, or refused, e.g.
+    // "not applied" during a replay) is late or lost. Wait for it until the timeout, at least
+    // 200 ms; without it, whether the input took effect is unknown, and that is what is said.
+    const double left_s = std::max(0.2, timeout_s - ms_since(t0) / 1000.0);
+    cv_.wait_for(lock, std::chrono::duration<double>(left_s), [&] { return !is_repeat_rejection(acks_[msg.seq]); });
     a = acks_[msg.seq];
-    if (!a.ok) {
-      a.ok = true;
-      a.applied_tick = -1;  // applied, but the tick is unknown
-      a.error.clear();
+    if (is_repeat_rejection(a)) {
+      acks_.erase(msg.seq);
+      *error = timeout_error("input seq " + std::to_string(msg.seq) + " reached the server (a resend was refused as a "
+                             "repeat) but its acknowledgement did not arrive within " + decimal_text(timeout_s) +
+                             " s: whether it was applied is unknown (see `tunesim status` or STATE)");
+      return std::nullopt;
     }
   }
   acks_.erase(msg.seq);
@@ -360,6 +420,8 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   out.latency_ms = ms_since(t0);
   return out;
 }
+
+int64_t Client::next_seq() { return next_seq_++; }
 
 std::optional<tunesim::state_t> Client::latest_state() {
   std::lock_guard<std::mutex> lock(mutex_);
