@@ -37,7 +37,12 @@ std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
       bus = std::make_unique<LcmBus>(o.lcm_url, &err, std::move(lcm));
     }
     else
-      bus = std::make_unique<DdsBus>(o.dds_domain, &err, o.dds_interface);
+    {
+      DdsControlOptions control;  // the same channels, each writer limited (DdsBus)
+      control.channels = o.lcm_batched_channels;
+      control.on_drop = o.on_transport_drop;
+      bus = std::make_unique<DdsBus>(o.dds_domain, &err, o.dds_interface, std::move(control));
+    }
     if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
     if (err.empty()) return bus;
   }

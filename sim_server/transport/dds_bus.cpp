@@ -1,7 +1,9 @@
 #include "sim_server/transport/dds_bus.hpp"
 
 #include <dds/dds.h>
+#include <pthread.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "sim_server/transport/dds_config.hpp"
@@ -17,6 +19,17 @@ namespace {
 // 180k flood samples/s, 4,096 gives ~15 ms with no share lost; 256 throttles every writer
 // into retransmit cycles (p50 ~35 ms). Measured with tunesim-server-bench flood --transport dds.
 constexpr int32_t kDdsReaderMaxSamples = 4096;
+// Control channels' readers: samples wait here only until the control thread takes them (it
+// takes everything available before serving its queues), so the history is a hand-over buffer.
+// Control channels' readers: samples wait here only until the control thread takes them; it
+// takes one batch per reader, serves its queues, and takes again, so the history is a hand-over
+// buffer. Measured (tunesim-server-bench flood --transport dds, load average 15-18): 1,024 and
+// 4,096 gave the same acks; KEEP_LAST 1,024 (never refuses, so writers are never held back)
+// lost 12-23 % of the well-behaved client's inputs, overwritten while the thread waited for a
+// core. KEEP_ALL instead holds the writers back while the thread is behind.
+constexpr int32_t kDdsControlReaderMaxSamples = 1024;
+constexpr int kControlTakeBatch = 256;
+constexpr int kControlServePerRound = 256;  // samples handed to handlers between takes
 
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string("dds: ") + what + " failed: " + dds_strretcode(rc);
@@ -58,7 +71,8 @@ dds_qos_t* make_qos(DdsQosClass c, int64_t blocking_ns = DDS_MSECS(50)) {
 }
 }  // namespace
 
-DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_address) : domain_id_(domain_id) {
+DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_address, DdsControlOptions control)
+    : domain_id_(domain_id), control_(std::move(control)) {
   auto fail = [&](std::string msg) {
     if (error) *error = std::move(msg);
   };
@@ -104,6 +118,15 @@ DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_a
     return;
   }
   dds_waitset_attach(waitset_, guard_, guard_);
+  if (!control_.channels.empty()) {
+    control_waitset_ = dds_create_waitset(participant_);
+    control_guard_ = dds_create_guardcondition(participant_);
+    if (control_waitset_ < 0 || control_guard_ < 0) {
+      fail("dds: cannot create the control waitset");
+      return;
+    }
+    dds_waitset_attach(control_waitset_, control_guard_, control_guard_);
+  }
 }
 
 DdsBus::~DdsBus() {
@@ -184,15 +207,23 @@ std::string DdsBus::publish(std::string_view channel, const void* data, size_t s
 
 void DdsBus::ensure_reader(DdsQosClass c) {
   const int i = static_cast<int>(c);
-  if (readers_[i] > 0 || participant_ <= 0) return;
+  const bool control = c == DdsQosClass::Reliable && control_waitset_ > 0;
+  if (readers_[i] > 0 || (control && control_envelope_reader_ > 0) || participant_ <= 0) return;
   dds_qos_t* q = make_qos(c);
   // KEEP_ALL readers hold at most this many samples not yet taken: memory stays bounded under
   // a flood (reliable writers then wait, at most their blocking time, instead of growing it).
-  if (c == DdsQosClass::Reliable) dds_qset_resource_limits(q, kDdsReaderMaxSamples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  if (c == DdsQosClass::Reliable)
+    dds_qset_resource_limits(q, control ? kDdsControlReaderMaxSamples : kDdsReaderMaxSamples, DDS_LENGTH_UNLIMITED,
+                             DDS_LENGTH_UNLIMITED);
   const dds_entity_t r = dds_create_reader(participant_, topics_[i], q, nullptr);
   dds_delete_qos(q);
   if (r < 0) return;
   dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS);
+  if (control) {
+    control_envelope_reader_ = r;
+    dds_waitset_attach(control_waitset_, r, r);
+    return;
+  }
   readers_[i] = r;
   dds_waitset_attach(waitset_, r, r);
 }
@@ -201,14 +232,24 @@ void DdsBus::ensure_typed_reader(const std::string& channel) {
   TypedChannel* tc = typed_channel(channel);
   if (tc == nullptr || tc->reader != 0) return;
   const DdsQosClass c = dds_qos_class_for_channel(channel);
+  const auto ctl = std::find(control_.channels.begin(), control_.channels.end(), channel);
+  const bool control = ctl != control_.channels.end() && c == DdsQosClass::Reliable && control_waitset_ > 0;
   dds_qos_t* q = make_qos(c);
-  if (c == DdsQosClass::Reliable) dds_qset_resource_limits(q, kDdsReaderMaxSamples, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  if (c == DdsQosClass::Reliable)
+    dds_qset_resource_limits(q, control ? kDdsControlReaderMaxSamples : kDdsReaderMaxSamples, DDS_LENGTH_UNLIMITED,
+                             DDS_LENGTH_UNLIMITED);
   const dds_entity_t r = dds_create_reader(participant_, tc->topic, q, nullptr);
   dds_delete_qos(q);
   tc->reader = r < 0 ? -1 : r;
   if (r < 0) return;
   dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS);
-  dds_waitset_attach(waitset_, r, r);
+  if (control) {
+    tc->control = static_cast<int>(ctl - control_.channels.begin());
+    control_readers_.emplace_back(tc->control, r);
+    dds_waitset_attach(control_waitset_, r, r);
+  } else {
+    dds_waitset_attach(waitset_, r, r);
+  }
 }
 
 void DdsBus::ensure_discovery_reader() {
@@ -280,16 +321,22 @@ std::string DdsBus::start() {
   stop_ = false;
   dds_set_guardcondition(guard_, false);
   thread_ = std::thread([this] { run(); });
+  if (control_waitset_ > 0) {
+    dds_set_guardcondition(control_guard_, false);
+    control_thread_ = std::thread([this] { run_control(); });
+  }
   return "";
 }
 
 void DdsBus::stop() {
   stop_ = true;
   if (guard_ > 0) dds_set_guardcondition(guard_, true);
+  if (control_guard_ > 0) dds_set_guardcondition(control_guard_, true);
   if (thread_.joinable()) thread_.join();
+  if (control_thread_.joinable()) control_thread_.join();
 }
 
-void DdsBus::dispatch(const char* channel, const uint8_t* data, size_t size) {
+void DdsBus::dispatch(const char* channel, const uint8_t* data, size_t size, int64_t receive_time_ns) {
   std::vector<Subscription*> targets;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -309,7 +356,7 @@ void DdsBus::dispatch(const char* channel, const uint8_t* data, size_t size) {
   m.channel = channel;
   m.data = data;
   m.size = size;
-  m.receive_time_ns = monotonic_ns();
+  m.receive_time_ns = receive_time_ns != 0 ? receive_time_ns : monotonic_ns();
   for (Subscription* s : targets)
     if (s->active) s->handler(m);
 }
@@ -379,7 +426,7 @@ void DdsBus::run() {
       std::lock_guard<std::mutex> lock(mutex_);
       typed_readers.clear();
       for (const auto& [ch, tc] : typed_)
-        if (tc.reader > 0) typed_readers.emplace_back(ch, tc.reader);
+        if (tc.reader > 0 && tc.control < 0) typed_readers.emplace_back(ch, tc.reader);
     }
     for (const auto& [ch, r] : typed_readers) take_typed(ch, r);
     for (int i = 0; i < kDdsQosClassCount; ++i) {
@@ -402,6 +449,80 @@ void DdsBus::run() {
         dds_return_loan(r, samples, n);
         if (n < kBatch) break;
       }
+    }
+  }
+}
+
+// The control channels' samples: taken as they arrive (a batch per reader), each writer's
+// bucket consulted by its publication handle before the sample is re-encoded, then the
+// writers' queues served in turn (at most kControlServePerRound before the next take).
+void DdsBus::run_control() {
+  pthread_setname_np(pthread_self(), "dds-control");  // for per-thread CPU figures (benches)
+  DdsWriterQueues queues(control_.limits);
+  const size_t nch = control_.channels.size();
+  std::vector<const DdsType*> types;
+  std::vector<std::string> rate_limited_reason, queue_full_reason;
+  for (const auto& c : control_.channels) {
+    types.push_back(dds_type_for_channel(c));
+    const size_t slash = c.rfind('/');
+    const std::string suffix = slash == std::string::npos ? c : c.substr(slash + 1);
+    rate_limited_reason.push_back("source_rate_limited." + suffix);
+    queue_full_reason.push_back("source_queue_full." + suffix);
+  }
+  // Index nch: the envelope topic (tunesim_raw_reliable), whatever channel its samples name.
+  rate_limited_reason.push_back("source_rate_limited.raw");
+  queue_full_reason.push_back("source_queue_full.raw");
+  std::vector<int64_t> rate_limited(nch + 1, 0), queue_full(nch + 1, 0);
+  std::vector<std::pair<int, dds_entity_t>> readers;
+  void* samples[kControlTakeBatch];
+  dds_sample_info_t infos[kControlTakeBatch];
+  bool more = false;  // a take came back full: samples wait (a take clears DATA_AVAILABLE)
+  while (!stop_.load()) {
+    dds_waitset_wait(control_waitset_, nullptr, 0, queues.queued() > 0 || more ? 0 : DDS_MSECS(100));
+    if (stop_.load()) break;
+    more = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      readers = control_readers_;
+      if (control_envelope_reader_ > 0) readers.emplace_back(static_cast<int>(nch), control_envelope_reader_);
+    }
+    for (const auto& [ch, r] : readers) {
+      std::fill(std::begin(samples), std::end(samples), nullptr);
+      const int n = dds_take(r, samples, infos, kControlTakeBatch, kControlTakeBatch);
+      if (n <= 0) continue;
+      const int64_t now = monotonic_ns();
+      const bool behind = n == kControlTakeBatch;
+      for (int k = 0; k < n; ++k) {
+        if (!infos[k].valid_data) continue;
+        if (queues.admit(infos[k].publication_handle, now, behind) != DdsWriterQueues::Verdict::Admit) {
+          ++rate_limited[static_cast<size_t>(ch)];
+          continue;
+        }
+        DdsWriterQueues::Item item;
+        item.channel = ch;
+        item.receive_time_ns = now;
+        if (static_cast<size_t>(ch) < nch) {
+          dds_sample_to_lcm(*types[static_cast<size_t>(ch)], samples[k], &item.bytes);
+        } else {
+          const auto* e = static_cast<const tunesim_dds_Envelope*>(samples[k]);
+          item.channel_name = e->channel ? e->channel : "";
+          item.bytes.assign(e->payload._buffer, e->payload._buffer + e->payload._length);
+        }
+        if (queues.push(infos[k].publication_handle, std::move(item))) ++queue_full[static_cast<size_t>(ch)];
+      }
+      dds_return_loan(r, samples, n);
+      more = more || behind;
+    }
+    DdsWriterQueues::Item item;
+    for (int k = 0; k < kControlServePerRound && queues.pop(&item); ++k)
+      dispatch(static_cast<size_t>(item.channel) < nch ? control_.channels[static_cast<size_t>(item.channel)].c_str()
+                                                       : item.channel_name.c_str(),
+               item.bytes.data(), item.bytes.size(), item.receive_time_ns);
+    if (!control_.on_drop) continue;
+    for (size_t c = 0; c <= nch; ++c) {
+      if (rate_limited[c] > 0) control_.on_drop(rate_limited_reason[c], rate_limited[c]);
+      if (queue_full[c] > 0) control_.on_drop(queue_full_reason[c], queue_full[c]);
+      rate_limited[c] = queue_full[c] = 0;
     }
   }
 }

@@ -9,8 +9,13 @@
 // and count them. QoS per channel: dds_qos.hpp. Pattern subscriptions learn typed topics from
 // DDS discovery (DCPSPublication) and read those whose name matches. The domain is host-local
 // (dds_config.hpp) unless CYCLONEDDS_URI is set, which then configures it.
+// Control channels (DdsControlOptions: the daemon's INPUT, REQUEST, FRAME_REQUEST) have a
+// reader thread of their own ("dds-control") that takes their samples as they arrive, limits
+// each writer (dds_writer_queues.hpp) before anything is decoded, and runs their handlers one
+// writer at a time in turn; their reader history is only a hand-over buffer.
 #include <array>
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -22,6 +27,7 @@
 #include "sim_server/transport/bus.hpp"
 #include "sim_server/transport/dds_qos.hpp"
 #include "sim_server/transport/dds_types.hpp"
+#include "sim_server/transport/dds_writer_queues.hpp"
 
 namespace tunesim::transport {
 
@@ -29,11 +35,25 @@ namespace tunesim::transport {
 // (dds_writer_max_blocking_ns: at once for the daemon's channels).
 inline constexpr const char* kDdsWriterFullError = "dds: writer history full";
 
+// Channels whose samples pass a per-writer limit before their handlers (the daemon's control
+// channels). Drops are reported through on_drop as "source_rate_limited.<CH>" (over the
+// writer's bucket, or beyond max_writers writers) and "source_queue_full.<CH>" (the writer's
+// queue was full: its oldest sample was dropped), <CH> the channel's last name component.
+// The reliable envelope topic (bytes that are not a well-formed message, on any reliable
+// channel) is then read by the same thread with the same per-writer limit (<CH> = "raw"), so
+// malformed bytes neither bypass the limit nor reach a control handler from another thread.
+struct DdsControlOptions {
+  std::vector<std::string> channels;  // exact names; empty: none
+  DdsWriterLimits limits;
+  std::function<void(const std::string& reason, int64_t n)> on_drop;  // control thread; may be empty
+};
+
 class DdsBus final : public Bus {
  public:
   // domain_id in [0, 230]. Empty *error on success; the bus is unusable otherwise.
   // interface_address: empty = host-local (dds_config.hpp); CYCLONEDDS_URI, when set, wins.
-  DdsBus(int domain_id, std::string* error, const std::string& interface_address = "");
+  DdsBus(int domain_id, std::string* error, const std::string& interface_address = "",
+         DdsControlOptions control = {});
   ~DdsBus() override;
   std::string publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
@@ -51,6 +71,7 @@ class DdsBus final : public Bus {
     int32_t topic = 0;
     int32_t writer = 0;
     int32_t reader = 0;
+    int control = -1;  // index in control_.channels: read by the control thread
   };
   struct Subscription {
     Handler handler;
@@ -70,7 +91,9 @@ class DdsBus final : public Bus {
   void take_typed(const std::string& channel, int32_t reader);
   bool publish_typed(const std::string& channel, const void* data, size_t size, std::string* error);
   void run();
-  void dispatch(const char* channel, const uint8_t* data, size_t size);
+  void run_control();
+  // receive_time_ns 0: now.
+  void dispatch(const char* channel, const uint8_t* data, size_t size, int64_t receive_time_ns = 0);
 
   int domain_id_;
   int32_t participant_ = 0;
@@ -90,6 +113,12 @@ class DdsBus final : public Bus {
   std::map<std::string, std::pair<uint64_t, std::vector<Subscription*>>> match_cache_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  DdsControlOptions control_;
+  int32_t control_waitset_ = 0;
+  int32_t control_guard_ = 0;
+  int32_t control_envelope_reader_ = 0;  // tunesim_raw_reliable, read by the control thread; mutex_
+  std::vector<std::pair<int, int32_t>> control_readers_;  // (control channel index, reader); mutex_
+  std::thread control_thread_;
 };
 
 }  // namespace tunesim::transport

@@ -195,6 +195,8 @@ TEST_P(OverloadTest, ACarPinnedAgainstABlockerReportsStartAndEndNotEveryTick) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Lcm, OverloadTest, ::testing::Values(std::string("lcm")), TransportName);
+// Over DDS the flood passes the per-writer limit of the daemon's control reader (DdsBus).
+INSTANTIATE_TEST_SUITE_P(Dds, OverloadTest, ::testing::Values(std::string("dds")), TransportName);
 
 }  // namespace
 }  // namespace tunesim::testing
