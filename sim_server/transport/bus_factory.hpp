@@ -21,8 +21,8 @@ struct TransportOptions {
   std::optional<AuthKey> sign_key;  // set: every published message is signed (SigningBus)
   bool sign_ordered = true;       // clients: counters leave in order (see SigningBus)
   bool allow_remote = false;      // LCM: accept datagrams from other hosts (see LcmBus)
-  // LCM: channels read by the batched, per-source rate-limited reader (LcmBusOptions) and where
-  // its drops are counted; ignored by DDS.
+  // Channels read by the batched, per-source rate-limited reader (LCM: LcmBusOptions; DDS: a
+  // per-writer limit, DdsControlOptions) and where its drops are counted.
   std::vector<std::string> lcm_batched_channels;
   std::function<void(const std::string& reason, int64_t n)> on_transport_drop;
 };
