@@ -18,6 +18,7 @@ namespace {
 // well-behaved client's sample waits behind during a flood: 65,536 gave acks p50 ~260 ms at
 // 180k flood samples/s, 4,096 gives ~15 ms with no share lost; 256 throttles every writer
 // into retransmit cycles (p50 ~35 ms). Measured with tunesim-server-bench flood --transport dds.
+// (The daemon's control channels no longer queue here: kDdsControlReaderMaxSamples.)
 constexpr int32_t kDdsReaderMaxSamples = 4096;
 // Control channels' readers: samples wait here only until the control thread takes them (it
 // takes everything available before serving its queues), so the history is a hand-over buffer.

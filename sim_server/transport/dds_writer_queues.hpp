@@ -32,7 +32,7 @@ struct DdsWriterLimits {
   double rate_hz = 4000;      // per writer; > 0
   double burst = 200;         // >= 1
   size_t queue_capacity = 256;  // per writer; >= 1
-  size_t max_writers = 1024;    // >= 1
+  size_t max_writers = 256;     // >= 1; as many as the daemon tracks client ids (memory: 256 x 256 samples)
   double suspect_s = 10;        // after an excess, the bucket applies even when not behind
 };
 
