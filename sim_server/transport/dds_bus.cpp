@@ -1,6 +1,7 @@
 #include "sim_server/transport/dds_bus.hpp"
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 #include <pthread.h>
 
 #include <algorithm>
@@ -475,7 +476,7 @@ void DdsBus::run_control() {
   queue_full_reason.push_back("source_queue_full.raw");
   std::vector<int64_t> rate_limited(nch + 1, 0), queue_full(nch + 1, 0);
   std::vector<std::pair<int, dds_entity_t>> readers;
-  void* samples[kControlTakeBatch];
+  ddsi_serdata* serdata[kControlTakeBatch];
   dds_sample_info_t infos[kControlTakeBatch];
   bool more = false;  // a take came back full: samples wait (a take clears DATA_AVAILABLE)
   while (!stop_.load()) {
@@ -488,8 +489,8 @@ void DdsBus::run_control() {
       if (control_envelope_reader_ > 0) readers.emplace_back(static_cast<int>(nch), control_envelope_reader_);
     }
     for (const auto& [ch, r] : readers) {
-      std::fill(std::begin(samples), std::end(samples), nullptr);
-      const int n = dds_take(r, samples, infos, kControlTakeBatch, kControlTakeBatch);
+      // Serialized (dds_takecdr): a refused sample is never deserialized.
+      const int n = dds_takecdr(r, serdata, kControlTakeBatch, infos, 0);
       if (n <= 0) continue;
       const int64_t now = monotonic_ns();
       const bool behind = n == kControlTakeBatch;
@@ -503,15 +504,25 @@ void DdsBus::run_control() {
         item.channel = ch;
         item.receive_time_ns = now;
         if (static_cast<size_t>(ch) < nch) {
-          dds_sample_to_lcm(*types[static_cast<size_t>(ch)], samples[k], &item.bytes);
+          const DdsType& type = *types[static_cast<size_t>(ch)];
+          void* sample = dds_alloc(type.sample_size);  // zeroed
+          const bool ok = ddsi_serdata_to_sample(serdata[k], sample, nullptr, nullptr);
+          if (ok) dds_sample_to_lcm(type, sample, &item.bytes);
+          dds_sample_free(sample, type.descriptor, DDS_FREE_ALL);
+          if (!ok) continue;
         } else {
-          const auto* e = static_cast<const tunesim_dds_Envelope*>(samples[k]);
-          item.channel_name = e->channel ? e->channel : "";
-          item.bytes.assign(e->payload._buffer, e->payload._buffer + e->payload._length);
+          tunesim_dds_Envelope e{};
+          const bool ok = ddsi_serdata_to_sample(serdata[k], &e, nullptr, nullptr);
+          if (ok) {
+            item.channel_name = e.channel ? e.channel : "";
+            item.bytes.assign(e.payload._buffer, e.payload._buffer + e.payload._length);
+          }
+          dds_sample_free(&e, &tunesim_dds_Envelope_desc, DDS_FREE_CONTENTS);
+          if (!ok) continue;
         }
         if (queues.push(infos[k].publication_handle, std::move(item))) ++queue_full[static_cast<size_t>(ch)];
       }
-      dds_return_loan(r, samples, n);
+      for (int k = 0; k < n; ++k) ddsi_serdata_unref(serdata[k]);
       more = more || behind;
     }
     DdsWriterQueues::Item item;
