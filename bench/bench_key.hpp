@@ -16,9 +16,9 @@ inline const std::string& bench_key_file() {
     char dir[] = "/tmp/tunesim-bench-key-XXXXXX";
     static std::string dir_path = mkdtemp(dir) ? dir : "";
     static std::string file = dir_path + "/key";
-    std::string err;
-    if (dir_path.empty() || !transport::load_key_file(file, true, &err)) {
-      std::fprintf(stderr, "bench key: %s\n", err.c_str());
+    auto key = dir_path.empty() ? Result<transport::AuthKey>(error("mkdtemp failed")) : transport::load_key_file(file, true);
+    if (!key) {
+      std::fprintf(stderr, "bench key: %s\n", key.error().message.c_str());
       std::exit(1);
     }
     static const pid_t owner = getpid();
@@ -33,10 +33,9 @@ inline const std::string& bench_key_file() {
 }
 
 inline transport::AuthKey load_bench_key(const std::string& path) {
-  std::string err;
-  auto key = transport::load_key_file(path, false, &err);
+  auto key = transport::load_key_file(path, false);
   if (!key) {
-    std::fprintf(stderr, "bench key: %s\n", err.c_str());
+    std::fprintf(stderr, "bench key: %s\n", key.error().message.c_str());
     std::exit(1);
   }
   return *key;

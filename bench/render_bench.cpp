@@ -138,8 +138,8 @@ int main(int argc, char** argv) {
     }
     p.format = format == "png" ? FrameFormat::Png : FrameFormat::RawRgba;
     p.camera = camera == "orbit" ? CameraKind::Orbit : camera == "top_down" ? CameraKind::TopDown : CameraKind::Chase;
-    if (std::string e = validate_frame_params(p); !e.empty()) {
-      std::cerr << "error: " << e << "\n";
+    if (auto v = validate_frame_params(p); !v) {
+      std::cerr << "error: " << v.error().message << "\n";
       return 2;
     }
     renderer.render(world, {}, p);  // warm-up (framebuffer allocation, shader variants)

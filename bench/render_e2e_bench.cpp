@@ -119,13 +119,13 @@ int main(int argc, char** argv) {
   to.lcm_url = lcm_url;
   to.dds_domain = dds_domain;
   to.sign_key = tunesim::bench::load_bench_key(key_file.empty() ? tunesim::transport::default_key_path() : key_file);
-  std::string err;
-  auto bus = tunesim::transport::make_bus(to, &err);
-  if (!bus) {
-    std::cerr << "error: " << err << "\n";
+  auto made = tunesim::transport::make_bus(to);
+  if (auto* e = made.if_error()) {
+    std::cerr << "error: " << e->message << "\n";
     cleanup();
     return 1;
   }
+  std::unique_ptr<tunesim::transport::Bus> bus = std::move(*made);
   const std::string client_id = "render-e2e-bench-" + std::to_string(getpid());
   auto ch = [](std::string_view n) { return tunesim::channels::name(tunesim::channels::kDefaultInstance, n); };
   Inbox in;
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
       r.kind = tunesim::request_t::GET_STATUS;
       r.from_tick = r.to_tick = -1;
       r.factor = 1;
-      tunesim::transport::publish_message(*bus, ch(tunesim::channels::kRequest), r);
+      (void)tunesim::transport::publish_message(*bus, ch(tunesim::channels::kRequest), r);
       std::unique_lock<std::mutex> lock(in.mutex);
       ready = in.cv.wait_for(lock, 300ms, [&] { return in.replies.count(r.request_id) > 0; });
     }
@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
       ++sent_count;
       req.request_id = next_id++;
       sent_ns[req.request_id] = tunesim::transport::monotonic_ns();
-      tunesim::transport::publish_message(*bus, ch(tunesim::channels::kFrameRequest), req);
+      (void)tunesim::transport::publish_message(*bus, ch(tunesim::channels::kFrameRequest), req);
     };
     const auto end = t0 + std::chrono::duration<double>(seconds);
     for (int i = 0; i < inflight; ++i) send();

@@ -63,7 +63,8 @@ double record(const Bench& b, uint64_t n, std::optional<uint32_t> interval, cons
   ReplaySystem replay(loop, b.registry, cfg);
   loop.set_hook(&replay);
   loop.set_run_mode(RunMode::AsFastAsPossible);
-  if (interval) replay.set_recording(true);
+  if (interval)
+    if (auto r = replay.set_recording(true); !r) std::cerr << "error: " << r.error().message << "\n";
   std::optional<PathFollower> driver(std::in_place, b.track);
   const auto t0 = WallClock::now();
   const double c0 = cpu_seconds();
@@ -81,8 +82,8 @@ double record(const Bench& b, uint64_t n, std::optional<uint32_t> interval, cons
   if (cpu_ticks_per_s) *cpu_ticks_per_s = double(n) / (cpu_seconds() - c0);
   if (info_out) *info_out = replay.history_info();
   if (!save_path.empty()) {
-    const ReplayOutcome r = replay.save(save_path);
-    if (!r.ok()) std::cerr << "error: " << r.error << "\n";
+    const auto r = replay.save(save_path);
+    if (!r.ok()) std::cerr << "error: " << r.error().message << "\n";
   }
   return double(n) / s;
 }
@@ -197,7 +198,7 @@ int main(int argc, char** argv) {
     cfg.track_toml = toml;
     ReplaySystem replay(loop, registry, cfg);
     loop.set_hook(&replay);
-    replay.load(file);
+    if (auto r = replay.load(file); !r) { std::cerr << "error: " << r.error().message << "\n"; return 2; }
     uint64_t x = 12345;
     std::vector<double> ms, cpu_ms;
     for (int i = 0; i < scrubs; ++i) {
@@ -205,10 +206,10 @@ int main(int argc, char** argv) {
       const uint64_t tick = (x >> 11) % (rec.history.last_tick() + 1);
       const auto t2 = WallClock::now();
       const double c2 = cpu_seconds();
-      const ReplayOutcome o = replay.revert(tick);
+      const auto o = replay.revert(tick);
       ms.push_back(seconds_since(t2) * 1e3);
       cpu_ms.push_back((cpu_seconds() - c2) * 1e3);
-      if (!o.ok()) { std::cerr << "error: " << o.error << "\n"; return 2; }
+      if (!o.ok()) { std::cerr << "error: " << o.error().message << "\n"; return 2; }
     }
     std::sort(ms.begin(), ms.end());
     j["scrub_ms_median"] = ms[ms.size() / 2];

@@ -167,7 +167,7 @@ bool wait_ready(transport::Bus& bus, const std::string& client_id) {
   const auto deadline = std::chrono::steady_clock::now() + 15s;
   bool ok = false;
   while (std::chrono::steady_clock::now() < deadline) {
-    transport::publish_message(bus, channels::name(channels::kDefaultInstance, channels::kRequest), req);
+    (void)transport::publish_message(bus, channels::name(channels::kDefaultInstance, channels::kRequest), req);
     std::unique_lock<std::mutex> lock(m);
     if (cv.wait_for(lock, 200ms, [&] { return got; })) {
       ok = true;
@@ -182,12 +182,12 @@ nlohmann::ordered_json bench_ack(const Settings& s, const std::string& kind) {
   nlohmann::ordered_json out;
   out["transport"] = kind;
   Child server(s, kind, {"--mode", "realtime"});
-  std::string err;
-  auto bus = transport::make_bus(transport_options(s, kind), &err);
-  if (!bus) {
-    out["error"] = err;
+  auto made = transport::make_bus(transport_options(s, kind));
+  if (auto* e = made.if_error()) {
+    out["error"] = e->message;
     return out;
   }
+  std::unique_ptr<transport::Bus> bus = std::move(*made);
   const std::string id = "bench-ack-" + std::to_string(getpid());
   std::mutex m;
   std::vector<int64_t> sent_ns(static_cast<size_t>(s.inputs), 0);
@@ -249,12 +249,12 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
   nlohmann::ordered_json out;
   out["transport"] = kind;
   Child server(s, kind, {"--mode", "realtime", "--state-rate-hz", "1000"});
-  std::string err;
-  auto bus = transport::make_bus(transport_options(s, kind), &err);
-  if (!bus) {
-    out["error"] = err;
+  auto made = transport::make_bus(transport_options(s, kind));
+  if (auto* e = made.if_error()) {
+    out["error"] = e->message;
     return out;
   }
+  std::unique_ptr<transport::Bus> bus = std::move(*made);
   std::mutex m;
   bool measuring = false;
   int64_t first_tick = -1, last_tick = -1, first_ns = 0, last_ns = 0, states = 0;
@@ -331,12 +331,12 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   nlohmann::ordered_json out;
   out["transport"] = kind;
   Child server(s, kind, {"--mode", "realtime"});
-  std::string err;
-  auto bus = transport::make_bus(transport_options(s, kind), &err);
-  if (!bus) {
-    out["error"] = err;
+  auto made = transport::make_bus(transport_options(s, kind));
+  if (auto* e = made.if_error()) {
+    out["error"] = e->message;
     return out;
   }
+  std::unique_ptr<transport::Bus> bus = std::move(*made);
   const std::string id = "bench-good-" + std::to_string(getpid());
   const std::string flood_prefix = "bench-flood-" + std::to_string(getpid()) + "-";
   const int max_good = 100000;
@@ -430,9 +430,9 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   const int64_t flood_deadline = flood_start_ns + static_cast<int64_t>(s.flood_seconds * 1e9);
   for (int k = 0; k < s.flooders; ++k) {
     flooders.emplace_back([&, k] {
-      std::string e;
-      auto fbus = transport::make_bus(transport_options(s, kind), &e);  // never started: it only sends
-      if (!fbus) return;
+      auto made_f = transport::make_bus(transport_options(s, kind));  // never started: it only sends
+      if (!made_f) return;
+      std::unique_ptr<transport::Bus> fbus = std::move(*made_f);
       tunesim::input_t in{};
       in.client_id = flood_prefix + std::to_string(k);
       in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;

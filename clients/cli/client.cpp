@@ -42,18 +42,19 @@ class PendingGuard {
 
 }  // namespace
 
-std::optional<transport::AuthKey> client_key(const CommonOptions& o, std::string* error) {
-  if (o.insecure) return std::nullopt;
-  return transport::load_key_file(o.key_file.empty() ? transport::default_key_path() : o.key_file, false, error);
+Result<std::optional<transport::AuthKey>> client_key(const CommonOptions& o) {
+  if (o.insecure) return std::optional<transport::AuthKey>();
+  auto key = transport::load_key_file(o.key_file.empty() ? transport::default_key_path() : o.key_file, false);
+  if (auto* e = key.if_error()) return *e;
+  return std::optional<transport::AuthKey>(*key);
 }
 
-std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error) {
+Result<std::unique_ptr<transport::Bus>> make_bus(const CommonOptions& o) {
   transport::TransportOptions t = transport_options(o);
-  if (!o.insecure) {
-    t.sign_key = client_key(o, error);
-    if (!t.sign_key) return nullptr;
-  }
-  return transport::make_bus(t, error);
+  auto key = client_key(o);
+  if (auto* e = key.if_error()) return *e;
+  t.sign_key = *key;
+  return transport::make_bus(t);
 }
 
 Client::Client(CommonOptions o, std::unique_ptr<transport::Bus> bus) : opts_(std::move(o)), bus_(std::move(bus)) {
@@ -67,11 +68,11 @@ Client::~Client() {
 
 std::string Client::channel(std::string_view name) const { return tunesim::channels::name(opts_.instance, name); }
 
-std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* error) {
-  auto bus = make_bus(o, error);
-  if (!bus) return nullptr;
-  std::unique_ptr<Client> c(new Client(o, std::move(bus)));
-  if (auto key = client_key(o, error)) c->verifier_ = std::make_unique<transport::MessageAuth>(*key);
+Result<std::unique_ptr<Client>> Client::connect(const CommonOptions& o) {
+  auto bus = make_bus(o);
+  if (auto* e = bus.if_error()) return *e;
+  std::unique_ptr<Client> c(new Client(o, std::move(*bus)));
+  if (auto key = client_key(o); key && *key) c->verifier_ = std::make_unique<transport::MessageAuth>(**key);
   Client* self = c.get();
   auto& b = *c->bus_;
   b.subscribe(c->channel(tunesim::channels::kReply), [self](const transport::ReceivedMessage& m) { self->on_reply(m); });
@@ -81,11 +82,7 @@ std::unique_ptr<Client> Client::connect(const CommonOptions& o, std::string* err
   b.subscribe(c->channel(tunesim::channels::kTuning), [self](const transport::ReceivedMessage& m) { self->on_tuning(m); });
   b.subscribe(c->channel(tunesim::channels::kEvents), [self](const transport::ReceivedMessage& m) { self->on_events(m); });
   b.subscribe(c->channel(tunesim::channels::kFrame), [self](const transport::ReceivedMessage& m) { self->on_frame(m); });
-  std::string err = b.start();
-  if (!err.empty()) {
-    *error = err;
-    return nullptr;
-  }
+  if (std::string err = b.start(); !err.empty()) return error(err);
   return c;
 }
 

@@ -33,10 +33,10 @@
 namespace tunesim::cli {
 
 // Creates the bus the options name (not started); it signs what it sends with the key file
-// unless --insecure. Error names the transport, or the key file, and the cause.
-std::unique_ptr<transport::Bus> make_bus(const CommonOptions& o, std::string* error);
-// The key the options name (nullopt with --insecure, or with *error when it cannot be read).
-std::optional<transport::AuthKey> client_key(const CommonOptions& o, std::string* error);
+// unless --insecure. The error names the transport, or the key file, and the cause.
+Result<std::unique_ptr<transport::Bus>> make_bus(const CommonOptions& o);
+// The key the options name (nullopt with --insecure), or why the key file cannot be read.
+Result<std::optional<transport::AuthKey>> client_key(const CommonOptions& o);
 
 struct ReplyResult {
   bool ok = false;
@@ -73,8 +73,8 @@ struct StateMessage {
 
 class Client {
  public:
-  // Connects and starts the bus; nullptr with *error on failure.
-  static std::unique_ptr<Client> connect(const CommonOptions& o, std::string* error);
+  // Connects and starts the bus, or says why it cannot.
+  static Result<std::unique_ptr<Client>> connect(const CommonOptions& o);
   ~Client();
 
   const CommonOptions& options() const { return opts_; }

@@ -50,8 +50,11 @@ bool parse_vec3(const std::string& field, const std::string& text, double out[3]
   int n = 0;
   while (std::getline(ss, part, ',')) {
     if (n == 3) break;
-    auto v = parse_double_field(field, part, error);
-    if (!v) return false;
+    auto v = parse_double_field(field, part);
+    if (!v) {
+      *error = v.error().message;
+      return false;
+    }
     out[n++] = *v;
   }
   if (n != 3 || std::getline(ss, part, ',')) {
@@ -84,10 +87,13 @@ std::optional<tunesim::frame_request_t> build_request(const FrameArgs& f, std::s
     return std::nullopt;
   }
   using F = tunesim::frame_request_t;
-  auto w = parse_int_field("width", f.size.substr(0, x), F::MIN_WIDTH, F::MAX_WIDTH, error);
-  if (!w) return std::nullopt;
-  auto h = parse_int_field("height", f.size.substr(x + 1), F::MIN_HEIGHT, F::MAX_HEIGHT, error);
-  if (!h) return std::nullopt;
+  auto w = parse_int_field("width", f.size.substr(0, x), F::MIN_WIDTH, F::MAX_WIDTH);
+  auto h = parse_int_field("height", f.size.substr(x + 1), F::MIN_HEIGHT, F::MAX_HEIGHT);
+  for (const Result<int64_t>* side : {&w, &h})
+    if (auto* e = side->if_error()) {
+      *error = e->message;
+      return std::nullopt;
+    }
   r.width = static_cast<int32_t>(*w);
   r.height = static_cast<int32_t>(*h);
   if (!std::isfinite(f.orbit_angle_rad)) {
@@ -147,7 +153,7 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
     add_frame_options(c.app, *f);
     c.run = [&o, f, path] {
       const std::string cmd = "frame";
-      std::string err = finish_common_options(o);
+      std::string err = finish_common_options(o).message();
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
       auto req = build_request(*f, &err);
       if (!req) return report_error(cmd, err, kExitUsage, o.json);
@@ -197,7 +203,7 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
     add_frame_options(c.app, *f);
     c.run = [&o, f, s, every] {
       const std::string cmd = "frames";
-      std::string err = finish_common_options(o);
+      std::string err = finish_common_options(o).message();
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
       if (!(s->fps > 0 && s->fps <= 240))
         return report_error(cmd, "fps = " + std::to_string(s->fps) + " out of range (0, 240]", kExitUsage, o.json);

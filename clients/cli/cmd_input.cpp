@@ -28,24 +28,24 @@ void add_input_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_flag("--raw", a->raw, "Skip the client-side range check (the server validates anyway)");
   c.run = [&o, a] {
     const std::string cmd = "input";
-    std::string err = finish_common_options(o);
+    std::string err = finish_common_options(o).message();
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     InputSpec in;
     for (auto [key, value] : {std::pair<const char*, std::string*>{"throttle", &a->throttle},
                               {"brake", &a->brake}, {"steer", &a->steer}, {"handbrake", &a->handbrake}}) {
       if (value->empty()) continue;
-      err = set_input_field(in, key, *value);
+      err = set_input_field(in, key, *value).message();
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     }
     for (const std::string& e : a->events) {
-      err = set_input_field(in, "event", e);
+      err = set_input_field(in, "event", e).message();
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     }
     if (in.empty())
       return report_error(cmd, "nothing to send: give --throttle, --brake, --steer, --handbrake or --event",
                           kExitUsage, o.json);
     if (!a->raw) {
-      err = validate_input_spec(in);
+      err = validate_input_spec(in).message();
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     }
     int code = 0;

@@ -43,7 +43,7 @@ void add_lcm_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_flag("--print-command", a->print_command, "Print the java command line instead of running it");
   c.run = [&o, a] {
     const std::string cmd = "lcm-spy";
-    if (std::string err = finish_common_options(o); !err.empty()) return report_error(cmd, err, kExitUsage, o.json);
+    if (std::string err = finish_common_options(o).message(); !err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     if (o.transport != "lcm")
       return report_error(cmd, "transport = " + o.transport + ": lcm-spy only speaks LCM (use `tunesim spy --transport dds`)",
                           kExitUsage, o.json);

@@ -127,7 +127,7 @@ void add_record_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_option("--channels", a->channels, "comma-separated channels: " + known_list())->capture_default_str();
   c.run = [&o, a] {
     const std::string cmd = "record";
-    std::string err = finish_common_options(o);
+    std::string err = finish_common_options(o).message();
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     if (a->duration_s && !(std::isfinite(*a->duration_s) && *a->duration_s > 0 && *a->duration_s <= 86400)) {
       char b[64];
@@ -147,12 +147,13 @@ void add_record_command(CLI::App& app, CommonOptions& o, Commands& out) {
     auto rec = std::make_shared<Recorder>();
     if (auto e = rec->log.open("output", a->output, a->overwrite); !e.empty()) return report_error(cmd, e, kExitUsage, o.json);
     if (!o.insecure) {
-      auto key = client_key(o, &err);
-      if (!key) return report_error(cmd, err, kExitTransport, o.json);
-      rec->verifier = std::make_unique<transport::MessageAuth>(*key);
+      auto key = client_key(o);
+      if (auto* e = key.if_error()) return report_error(cmd, e->message, kExitTransport, o.json);
+      rec->verifier = std::make_unique<transport::MessageAuth>(**key);
     }
-    auto bus = make_bus(o, &err);
-    if (!bus) return report_error(cmd, err, kExitTransport, o.json);
+    auto made = make_bus(o);
+    if (auto* e = made.if_error()) return report_error(cmd, e->message, kExitTransport, o.json);
+    std::unique_ptr<transport::Bus> bus = std::move(*made);
     for (const std::string& n : names) {
       const std::string topic = channels::name(o.instance, n);
       const std::string& type = recordable().at(n);

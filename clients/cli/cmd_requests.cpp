@@ -12,10 +12,10 @@ namespace {
 
 // Runs one request given as words (validated by parse_request_words) and prints the reply.
 int run_words(const std::string& command, const std::vector<std::string>& words, CommonOptions& o) {
-  std::string err = finish_common_options(o);
+  std::string err = finish_common_options(o).message();
   if (!err.empty()) return report_error(command, err, kExitUsage, o.json);
-  auto spec = parse_request_words(words, &err);
-  if (!spec) return report_error(command, err, kExitUsage, o.json);
+  auto spec = parse_request_words(words);
+  if (auto* e = spec.if_error()) return report_error(command, e->message, kExitUsage, o.json);
   int code = 0;
   auto client = connect_or_report(command, o, &code);
   if (!client) return code;

@@ -30,10 +30,10 @@ void add_script_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_flag("--check", a->check, "Only parse and validate the script; send nothing");
   c.run = [&o, a] {
     const std::string cmd = "script";
-    std::string err = finish_common_options(o);
+    std::string err = finish_common_options(o).message();
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
-    auto script = load_script(a->file, &err);
-    if (!script) return report_error(cmd, err, kExitUsage, o.json);
+    auto script = load_script(a->file);
+    if (auto* e = script.if_error()) return report_error(cmd, e->message, kExitUsage, o.json);
     if (a->check) {
       if (o.json)
         std::cout << nlohmann::json{{"ok", true}, {"command", cmd}, {"file", a->file}, {"steps", script->steps.size()}}

@@ -93,7 +93,7 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
                     "their messages are named and decoded as well (repeatable)");
   c.run = [&o, a] {
     const std::string cmd = "spy";
-    std::string err = finish_common_options(o);
+    std::string err = finish_common_options(o).message();
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     if (a->duration_s <= 0 || a->duration_s > 3600)
       return report_error(cmd, "duration = " + decimal_text(a->duration_s) + " out of range (0, 3600] s", kExitUsage,
@@ -110,8 +110,9 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
     std::string detail = a->no_detail ? "" : a->channel;
     if (!detail.empty() && detail.find('/') == std::string::npos) detail = tunesim::channels::name(o.instance, detail);
 
-    auto bus = transport::make_bus(transport_options(o), &err);  // spy only listens: it needs no key
-    if (!bus) return report_error(cmd, err, kExitTransport, o.json);
+    auto made = transport::make_bus(transport_options(o));  // spy only listens: it needs no key
+    if (auto* e = made.if_error()) return report_error(cmd, e->message, kExitTransport, o.json);
+    std::unique_ptr<transport::Bus> bus = std::move(*made);
     msgs::LcmSchema schema = msgs::tunesim_schema();
     err = add_lcm_type_files(schema, a->lcm_types);
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);

@@ -29,7 +29,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
   c.app->add_flag("--once", a->once, "Print the next STATE once and exit");
   c.run = [&o, a] {
     const std::string cmd = "watch";
-    std::string err = finish_common_options(o);
+    std::string err = finish_common_options(o).message();
     if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
     if (a->interval_s < 0.02 || a->interval_s > 60)
       return report_error(cmd, "interval = " + decimal_text(a->interval_s) + " out of range [0.02, 60] s",

@@ -35,27 +35,31 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_flag("--json", o.json, "Print results as JSON on stdout");
 }
 
-std::string finish_common_options(CommonOptions& o) {
+Result<void> finish_common_options(CommonOptions& o) {
   if (o.transport != "lcm" && o.transport != "dds")
-    return "transport = '" + o.transport + "' is not one of lcm, dds";
+    return Error{"transport = '" + o.transport + "' is not one of lcm, dds", "transport", o.transport, "lcm, dds"};
   if (o.dds_domain < 0 || o.dds_domain > 230)
-    return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, 230]";
+    return Error{"dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, 230]", "dds-domain",
+                 std::to_string(o.dds_domain), "[0, 230]"};
   if (o.transport == "dds" && !o.dds_interface.empty())
-    if (auto e = transport::validate_dds_interface(o.dds_interface); !e.empty()) return e;
+    if (auto e = transport::validate_dds_interface(o.dds_interface); !e.empty())
+      return Error{e, "dds-interface", o.dds_interface, "an IPv4 address of this host"};
   if (!std::isfinite(o.timeout_s) || o.timeout_s <= 0 || o.timeout_s > 3600) {
-    std::ostringstream s;
-    s << "timeout = " << o.timeout_s << " out of range (0, 3600] seconds";
-    return s.str();
+    std::ostringstream v;
+    v << o.timeout_s;
+    return Error{"timeout = " + v.str() + " out of range (0, 3600] seconds", "timeout", v.str(), "(0, 3600] s"};
   }
   if (o.instance.empty() || o.instance.find('/') != std::string::npos)
-    return "instance = '" + o.instance + "' must be non-empty and contain no '/'";
+    return Error{"instance = '" + o.instance + "' must be non-empty and contain no '/'", "instance", o.instance,
+                 "non-empty, no '/'"};
   // Over DDS the first messages of a new participant are lost until discovery matches the
   // endpoints (tens of ms on loopback): resend sooner.
   if (o.transport == "dds") o.retry_interval_s = 0.05;
   if (!o.insecure && o.key_file.empty()) o.key_file = transport::default_key_path();
   if (o.client_id.empty()) o.client_id = "tunesim-cli-" + std::to_string(::getpid());
   if (o.client_id.size() > 64)
-    return "client-id = '" + o.client_id + "' is " + std::to_string(o.client_id.size()) + " chars, allowed [1, 64]";
+    return Error{"client-id = '" + o.client_id + "' is " + std::to_string(o.client_id.size()) + " chars, allowed [1, 64]",
+                 "client-id", o.client_id, "[1, 64] characters"};
   return {};
 }
 

@@ -6,6 +6,7 @@
 
 #include "msgs/channels.hpp"
 #include "sim_server/transport/bus_factory.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace CLI {
 class App;
@@ -29,8 +30,8 @@ struct CommonOptions {
 };
 
 void add_common_options(CLI::App& app, CommonOptions& o);
-// Fills defaults (client id) and checks ranges; empty when valid, else names field, value, range.
-std::string finish_common_options(CommonOptions& o);
+// Fills defaults (client id) and checks ranges; the error names field, value, range.
+Result<void> finish_common_options(CommonOptions& o);
 // The bus these options ask for (transport, endpoint, network use), without the signing key.
 transport::TransportOptions transport_options(const CommonOptions& o);
 

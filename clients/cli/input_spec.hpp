@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::cli {
 
 struct InputSpec {
@@ -24,9 +26,9 @@ std::optional<int8_t> event_code(const std::string& name);
 const char* event_name(int8_t code);
 const char* event_names_help();  // "reset_car, shift_up, shift_down, toggle_auto_gearbox"
 
-// Empty when every given value is finite and in range; else names field, value and range.
-std::string validate_input_spec(const InputSpec& in);
-// Sets one field from key=value text (throttle, brake, steer, handbrake, event); error names it.
-std::string set_input_field(InputSpec& in, const std::string& key, const std::string& value);
+// Ok when every given value is finite and in range; the error names field, value and range.
+Result<void> validate_input_spec(const InputSpec& in);
+// Sets one field from key=value text (throttle, brake, steer, handbrake, event); the error names it.
+Result<void> set_input_field(InputSpec& in, const std::string& key, const std::string& value);
 
 }  // namespace tunesim::cli

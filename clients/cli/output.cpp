@@ -17,10 +17,12 @@ int report_error(const std::string& command, const std::string& message, int cod
 }
 
 std::unique_ptr<Client> connect_or_report(const std::string& command, const CommonOptions& o, int* code) {
-  std::string err;
-  auto c = Client::connect(o, &err);
-  if (!c) *code = report_error(command, err, kExitTransport, o.json);
-  return c;
+  auto c = Client::connect(o);
+  if (auto* e = c.if_error()) {
+    *code = report_error(command, e->message, kExitTransport, o.json);
+    return nullptr;
+  }
+  return std::move(*c);
 }
 
 nlohmann::json reply_to_json(const std::string& command, const ReplyResult& r) {

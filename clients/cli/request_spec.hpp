@@ -9,6 +9,8 @@
 
 #include <tunesim/request_t.hpp>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::cli {
 
 // request_t.kind (its constants are the values).
@@ -50,17 +52,16 @@ struct RequestSpec {
 // {"tune", "suspension.damping_factor=0.4"}, {"tune-file", "x.toml"}, {"replay", "0", "500"},
 // {"save", "lap.tsr", "--overwrite"}.
 // The error names the word (field), the value and the allowed range or choices.
-std::optional<RequestSpec> parse_request_words(const std::vector<std::string>& words, std::string* error);
+Result<RequestSpec> parse_request_words(const std::vector<std::string>& words);
 
 // Helpers shared with the subcommands; each error names the field, the value and the range.
-std::optional<int64_t> parse_int_field(const std::string& field, const std::string& text, int64_t min,
-                                       int64_t max, std::string* error);
-std::optional<double> parse_double_field(const std::string& field, const std::string& text, std::string* error);
-std::string check_step_count(int64_t n);
-std::string check_factor(double f);
+Result<int64_t> parse_int_field(const std::string& field, const std::string& text, int64_t min, int64_t max);
+Result<double> parse_double_field(const std::string& field, const std::string& text);
+Result<void> check_step_count(int64_t n);
+Result<void> check_factor(double f);
 // key=value pairs: each must contain '=' with a non-empty key; returned joined by newlines.
-std::optional<std::string> join_key_values(const std::vector<std::string>& pairs, std::string* error);
-// The whole file as text; error names the path.
-std::optional<std::string> read_text_file(const std::string& path, std::string* error);
+Result<std::string> join_key_values(const std::vector<std::string>& pairs);
+// The whole file as text; the error names the path.
+Result<std::string> read_text_file(const std::string& path);
 
 }  // namespace tunesim::cli

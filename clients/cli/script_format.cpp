@@ -14,19 +14,17 @@ std::vector<std::string> split_words(const std::string& line) {
   return out;
 }
 
-// Strips an optional trailing "timeout S" pair; error names the value.
-bool take_timeout(std::vector<std::string>& w, std::optional<double>& timeout, std::string* error) {
+// Strips an optional trailing "timeout S" pair; the error names the value.
+Result<void> take_timeout(std::vector<std::string>& w, std::optional<double>& timeout) {
   if (w.size() >= 2 && w[w.size() - 2] == "timeout") {
-    auto v = parse_double_field("timeout", w.back(), error);
-    if (!v) return false;
-    if (*v <= 0) {
-      *error = "timeout = " + w.back() + " out of range (0, inf) seconds";
-      return false;
-    }
+    auto v = parse_double_field("timeout", w.back());
+    if (!v) return v.error();
+    if (*v <= 0)
+      return Error{"timeout = " + w.back() + " out of range (0, inf) seconds", "timeout", w.back(), "(0, inf) s"};
     timeout = *v;
     w.resize(w.size() - 2);
   }
-  return true;
+  return {};
 }
 
 }  // namespace
@@ -57,21 +55,17 @@ bool compare(double a, CompareOp op, double b) {
 
 namespace {
 
-// One non-empty line as a step; on error returns nullopt and sets *what (without file:line).
-std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::string& line, int line_no,
-                                     std::optional<int64_t>& last_at, const std::string& base_dir, std::string* what) {
-  auto fail = [&](const std::string& message) -> std::optional<ScriptStep> {
-    *what = message;
-    return std::nullopt;
-  };
+// One non-empty line as a step; the error's message is without file:line.
+Result<ScriptStep> parse_step(std::vector<std::string> w, const std::string& line, int line_no,
+                              std::optional<int64_t>& last_at, const std::string& base_dir) {
+  auto fail = [](const std::string& message) { return error(message); };
   ScriptStep step;
   step.line = line_no;
-  std::string err;
   if (w[0] == "at") {
     if (w.size() < 3) return fail("'at' needs a tick and a step, e.g. 'at 100 input throttle=1'");
     bool relative = w[1][0] == '+';
-    auto t = parse_int_field("tick", relative ? w[1].substr(1) : w[1], 0, INT64_MAX / 2, &err);
-    if (!t) return fail(err);
+    auto t = parse_int_field("tick", relative ? w[1].substr(1) : w[1], 0, INT64_MAX / 2);
+    if (!t) return t.error();
     int64_t tick = relative ? (last_at ? *last_at : 0) + *t : *t;
     if (last_at && tick < *last_at)
       return fail("tick = " + std::to_string(tick) + " is before the previous 'at' (" + std::to_string(*last_at) +
@@ -92,11 +86,9 @@ std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::stri
     for (const std::string& a : args) {
       size_t eq = a.find('=');
       if (eq == std::string::npos) return fail("'" + a + "' is not of the form key=value");
-      std::string e = set_input_field(step.input, a.substr(0, eq), a.substr(eq + 1));
-      if (!e.empty()) return fail(e);
+      if (auto set = set_input_field(step.input, a.substr(0, eq), a.substr(eq + 1)); !set) return set.error();
     }
-    std::string e = validate_input_spec(step.input);
-    if (!e.empty()) return fail(e);
+    if (auto checked = validate_input_spec(step.input); !checked) return checked.error();
   } else if (verb == "event") {
     if (args.empty()) return fail(std::string("'event' needs a name: ") + event_names_help());
     step.kind = StepKind::Event;
@@ -105,28 +97,27 @@ std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::stri
       if (!code) return fail("event = '" + a + "' is not one of " + event_names_help());
       step.input.events.push_back(*code);
     }
-    std::string e = validate_input_spec(step.input);
-    if (!e.empty()) return fail(e);
+    if (auto checked = validate_input_spec(step.input); !checked) return checked.error();
   } else if (verb == "request") {
     if (args.size() >= 2 && args[0] == "tune-file" && !std::filesystem::path(args[1]).is_absolute())
       args[1] = (std::filesystem::path(base_dir) / args[1]).string();
-    auto r = parse_request_words(args, &err);
-    if (!r) return fail(err);
+    auto r = parse_request_words(args);
+    if (!r) return r.error();
     step.kind = StepKind::Request;
     step.request = *r;
     step.request_words = args;
   } else if (verb == "wait") {
     if (args.size() < 2) return fail("'wait' needs 'ticks N' or 'seconds S'");
-    if (!take_timeout(args, step.timeout_s, &err)) return fail(err);
+    if (auto t = take_timeout(args, step.timeout_s); !t) return t.error();
     if (args.size() != 2) return fail("'wait' needs 'ticks N [timeout S]' or 'seconds S'");
     if (args[0] == "ticks") {
-      auto n = parse_int_field("ticks", args[1], 0, INT64_MAX / 2, &err);
-      if (!n) return fail(err);
+      auto n = parse_int_field("ticks", args[1], 0, INT64_MAX / 2);
+      if (!n) return n.error();
       step.kind = StepKind::WaitTicks;
       step.ticks = *n;
     } else if (args[0] == "seconds") {
-      auto s = parse_double_field("seconds", args[1], &err);
-      if (!s) return fail(err);
+      auto s = parse_double_field("seconds", args[1]);
+      if (!s) return s.error();
       if (*s < 0 || *s > 3600) return fail("seconds = " + args[1] + " out of range [0, 3600]");
       step.kind = StepKind::WaitSeconds;
       step.seconds = *s;
@@ -134,12 +125,12 @@ std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::stri
       return fail("wait unit = '" + args[0] + "' is not one of ticks, seconds");
     }
   } else if (verb == "drive") {
-    if (!take_timeout(args, step.timeout_s, &err)) return fail(err);
+    if (auto t = take_timeout(args, step.timeout_s); !t) return t.error();
     if (args.size() == 1 && args[0] == "lap") {
       step.kind = StepKind::DriveLap;
     } else if (args.size() == 2 && args[0] == "ticks") {
-      auto n = parse_int_field("ticks", args[1], 1, INT64_MAX / 2, &err);
-      if (!n) return fail(err);
+      auto n = parse_int_field("ticks", args[1], 1, INT64_MAX / 2);
+      if (!n) return n.error();
       step.kind = StepKind::DriveTicks;
       step.ticks = *n;
     } else {
@@ -163,8 +154,8 @@ std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::stri
     if (args[2] == "true" || args[2] == "false") {
       step.value = args[2] == "true" ? 1 : 0;
     } else {
-      auto v = parse_double_field("value", args[2], &err);
-      if (!v) return fail(err);
+      auto v = parse_double_field("value", args[2]);
+      if (!v) return v.error();
       step.value = *v;
     }
   } else if (verb == "print") {
@@ -183,8 +174,7 @@ std::optional<ScriptStep> parse_step(std::vector<std::string> w, const std::stri
 
 }  // namespace
 
-std::optional<Script> parse_script(const std::string& text, const std::string& origin, std::string* error,
-                                   const std::string& base_dir) {
+Result<Script> parse_script(const std::string& text, const std::string& origin, const std::string& base_dir) {
   Script script;
   script.origin = origin;
   std::istringstream in(text);
@@ -198,24 +188,23 @@ std::optional<Script> parse_script(const std::string& text, const std::string& o
     std::string line = hash == std::string::npos ? raw : raw.substr(0, hash);
     std::vector<std::string> w = split_words(line);
     if (w.empty()) continue;
-    std::string what;
-    std::optional<ScriptStep> step = parse_step(std::move(w), line, line_no, last_at, base_dir, &what);
-    if (step)
-      script.steps.push_back(std::move(*step));
+    Result<ScriptStep> step = parse_step(std::move(w), line, line_no, last_at, base_dir);
+    if (auto* e = step.if_error())
+      errors.push_back(origin + ":" + std::to_string(line_no) + ": " + e->message);
     else
-      errors.push_back(origin + ":" + std::to_string(line_no) + ": " + what);
+      script.steps.push_back(std::move(*step));
   }
   if (errors.empty()) return script;
-  error->clear();
-  for (const std::string& e : errors) *error += (error->empty() ? "" : "\n") + e;
-  return std::nullopt;
+  std::string all;
+  for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
+  return error(all);
 }
 
-std::optional<Script> load_script(const std::string& path, std::string* error) {
-  auto text = read_text_file(path, error);
-  if (!text) return std::nullopt;
+Result<Script> load_script(const std::string& path) {
+  auto text = read_text_file(path);
+  if (!text) return text.error();
   std::filesystem::path base = std::filesystem::path(path).parent_path();
-  return parse_script(*text, path, error, base.empty() ? "." : base.string());
+  return parse_script(*text, path, base.empty() ? "." : base.string());
 }
 
 }  // namespace tunesim::cli

@@ -49,12 +49,11 @@ struct Script {
   std::vector<ScriptStep> steps;
 };
 
-// Parses script text. On error returns nullopt and sets error to one "origin:line: what" line
-// per bad line (all of them, so that one --check run lists every mistake).
+// Parses script text. The error's message has one "origin:line: what" line per bad line (all of
+// them, so that one --check run lists every mistake).
 // Relative paths in `request tune-file` are resolved against base_dir.
-std::optional<Script> parse_script(const std::string& text, const std::string& origin, std::string* error,
-                                   const std::string& base_dir = ".");
-std::optional<Script> load_script(const std::string& path, std::string* error);
+Result<Script> parse_script(const std::string& text, const std::string& origin, const std::string& base_dir = ".");
+Result<Script> load_script(const std::string& path);
 
 const char* to_string(CompareOp op);
 bool compare(double lhs, CompareOp op, double rhs);

@@ -13,17 +13,11 @@
 
 namespace tunesim::app {
 
-bool daemonize(const std::string& log_file, int* ready_fd, std::string& error) {
+Result<int> daemonize(const std::string& log_file) {
   int fds[2];
-  if (pipe(fds) != 0) {
-    error = std::string("daemon: pipe failed: ") + std::strerror(errno);
-    return false;
-  }
+  if (pipe(fds) != 0) return error(std::string("daemon: pipe failed: ") + std::strerror(errno));
   const pid_t pid = fork();
-  if (pid < 0) {
-    error = std::string("daemon: fork failed: ") + std::strerror(errno);
-    return false;
-  }
+  if (pid < 0) return error(std::string("daemon: fork failed: ") + std::strerror(errno));
   if (pid > 0) {  // parent: wait for the child's report
     close(fds[1]);
     std::string msg;
@@ -36,10 +30,7 @@ bool daemonize(const std::string& log_file, int* ready_fd, std::string& error) {
     std::_Exit(1);
   }
   close(fds[0]);
-  if (setsid() < 0) {
-    error = std::string("daemon: setsid failed: ") + std::strerror(errno);
-    return false;
-  }
+  if (setsid() < 0) return error(std::string("daemon: setsid failed: ") + std::strerror(errno));
   const int null_fd = open("/dev/null", O_RDWR);
   if (null_fd >= 0) {
     dup2(null_fd, STDIN_FILENO);
@@ -54,8 +45,7 @@ bool daemonize(const std::string& log_file, int* ready_fd, std::string& error) {
       if (log_fd > STDERR_FILENO) close(log_fd);
     }
   }
-  *ready_fd = fds[1];
-  return true;
+  return fds[1];
 }
 
 void report_ready(int ready_fd, const std::string& error) {
@@ -70,11 +60,12 @@ void report_ready(int ready_fd, const std::string& error) {
   close(ready_fd);
 }
 
-std::string write_pid_file(const std::string& path) {
+Result<void> write_pid_file(const std::string& path) {
   std::ofstream f(path, std::ios::trunc);
-  if (!f) return "pid-file = '" + path + "': cannot write: " + std::strerror(errno);
+  if (!f) return Error{"pid-file = '" + path + "': cannot write: " + std::strerror(errno), "pid-file", path, {}};
   f << getpid() << "\n";
-  return f ? "" : "pid-file = '" + path + "': write failed";
+  if (!f) return Error{"pid-file = '" + path + "': write failed", "pid-file", path, {}};
+  return {};
 }
 
 void remove_pid_file(const std::string& path) {

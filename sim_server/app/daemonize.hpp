@@ -4,16 +4,18 @@
 // status 0 or 1 accordingly, so `tunesim-server --daemon` fails visibly.
 #include <string>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::app {
 
-// Returns in the child (true) with *ready_fd set; the parent never returns (exits). false +
-// error when fork / setsid failed.
-bool daemonize(const std::string& log_file, int* ready_fd, std::string& error);
+// Returns in the child with the fd to report_ready() on; the parent never returns (exits). The
+// error says which of pipe / fork / setsid failed.
+Result<int> daemonize(const std::string& log_file);
 // Child: tell the waiting parent the outcome (empty = started). Closes the fd.
 void report_ready(int ready_fd, const std::string& error);
 
-// Writes the pid; empty on success. remove_pid_file() at exit.
-std::string write_pid_file(const std::string& path);
+// Writes the pid; the error names the option and the path. remove_pid_file() at exit.
+Result<void> write_pid_file(const std::string& path);
 void remove_pid_file(const std::string& path);
 
 }  // namespace tunesim::app

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 
 namespace tunesim::app {
 
@@ -78,76 +79,81 @@ DataDir::~DataDir() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::string DataDir::open(const std::string& path) {
+Result<void> DataDir::open(const std::string& path) {
   if (path.empty())
-    return "data-dir: no directory given and neither XDG_DATA_HOME nor HOME is set (pass --data-dir DIR)";
-  if (const int e = make_dirs(path); e != 0) return "data-dir = '" + path + "': cannot create: " + sys_error(e);
+    return Error{"data-dir: no directory given and neither XDG_DATA_HOME nor HOME is set (pass --data-dir DIR)",
+                 "data-dir", "", "a directory"};
+  auto fail = [&](const std::string& why) { return Error{"data-dir = '" + path + "': " + why, "data-dir", path, {}}; };
+  if (const int e = make_dirs(path); e != 0) return fail("cannot create: " + sys_error(e));
   const int fd = ::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return "data-dir = '" + path + "': cannot open: " + sys_error(errno);
+  if (fd < 0) return fail("cannot open: " + sys_error(errno));
   if (fd_ >= 0) ::close(fd_);
   fd_ = fd;
   path_ = path;
-  return "";
+  return {};
 }
 
-std::string DataDir::refuse(const std::string& field, const std::string& name, const std::string& why) const {
-  return field + " = '" + printable_name(name) + "': " + why;
+Error DataDir::refuse(const std::string& field, const std::string& name, const std::string& why) const {
+  return Error{field + " = '" + printable_name(name) + "': " + why, field, printable_name(name), {}};
 }
 
-std::string DataDir::check_name(const std::string& field, const std::string& name) const {
+Result<void> DataDir::check_name(const std::string& field, const std::string& name) const {
   bool ok = !name.empty() && name.size() <= kMaxDataFileNameChars && name[0] != '.';
   for (char c : name) ok = ok && allowed_char(c);  // the whole std::string: a NUL byte is refused too
-  if (ok) return "";
-  return refuse(field, name,
-                "file names must be plain names inside the data directory " + path_ + " (1 to " +
-                    std::to_string(kMaxDataFileNameChars) +
-                    " characters of A-Z a-z 0-9 . _ + -, not starting with '.'; no '/', '..', NUL)");
+  if (ok) return {};
+  const std::string range = "1 to " + std::to_string(kMaxDataFileNameChars) +
+                            " characters of A-Z a-z 0-9 . _ + -, not starting with '.'; no '/', '..', NUL";
+  Error e = refuse(field, name, "file names must be plain names inside the data directory " + path_ + " (" + range + ")");
+  e.range = range;
+  return e;
 }
 
-DataDir::ReadResult DataDir::read_file(const std::string& field, const std::string& name, uint64_t max_bytes) const {
-  ReadResult out;
-  if (out.error = check_name(field, name); !out.error.empty()) return out;
+Result<std::vector<uint8_t>> DataDir::read_file(const std::string& field, const std::string& name,
+                                                uint64_t max_bytes) const {
+  if (auto checked = check_name(field, name); !checked) return checked.error();
   // O_NONBLOCK: opening a FIFO must not wait for a writer.
   const int fd = ::openat(fd_, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
   if (fd < 0) {
     const int e = errno;
-    if (e == ENOENT) out.error = refuse(field, name, "no such file in the data directory " + path_);
-    else if (e == ELOOP) out.error = refuse(field, name, "is a symbolic link in the data directory " + path_ + " (links are not followed)");
-    else out.error = refuse(field, name, "cannot open in the data directory " + path_ + ": " + sys_error(e));
-    return out;
+    if (e == ENOENT) return refuse(field, name, "no such file in the data directory " + path_);
+    if (e == ELOOP) return refuse(field, name, "is a symbolic link in the data directory " + path_ + " (links are not followed)");
+    return refuse(field, name, "cannot open in the data directory " + path_ + ": " + sys_error(e));
   }
+  std::optional<Error> failed;
+  std::vector<uint8_t> bytes;
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
-    out.error = refuse(field, name, "cannot stat: " + sys_error(errno));
+    failed = refuse(field, name, "cannot stat: " + sys_error(errno));
   } else if (!S_ISREG(st.st_mode)) {
-    out.error = refuse(field, name, "is not a regular file");
+    failed = refuse(field, name, "is not a regular file");
   } else if (static_cast<uint64_t>(st.st_size) > max_bytes) {
-    out.error = refuse(field, name,
-                       "file is " + std::to_string(st.st_size) + " bytes, more than the load limit of " +
-                           std::to_string(max_bytes) + " bytes (--max-load-bytes)");
+    failed = refuse(field, name,
+                    "file is " + std::to_string(st.st_size) + " bytes, more than the load limit of " +
+                        std::to_string(max_bytes) + " bytes (--max-load-bytes)");
+    failed->range = "at most " + std::to_string(max_bytes) + " bytes (--max-load-bytes)";
   } else {
-    out.bytes.resize(static_cast<size_t>(st.st_size));
+    bytes.resize(static_cast<size_t>(st.st_size));
     size_t done = 0;
-    while (done < out.bytes.size()) {
-      const ssize_t n = ::pread(fd, out.bytes.data() + done, out.bytes.size() - done, static_cast<off_t>(done));
+    while (done < bytes.size()) {
+      const ssize_t n = ::pread(fd, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) {
-        out.error = refuse(field, name, "read failed: " + sys_error(errno));
+        failed = refuse(field, name, "read failed: " + sys_error(errno));
         break;
       }
       if (n == 0) break;  // shrank while reading: the parser reports the truncation
       done += static_cast<size_t>(n);
     }
-    out.bytes.resize(done);
+    bytes.resize(done);
   }
   ::close(fd);
-  if (!out.error.empty()) out.bytes.clear();
-  return out;
+  if (failed) return *failed;
+  return bytes;
 }
 
-std::string DataDir::write_file(const std::string& field, const std::string& name, const std::vector<uint8_t>& bytes,
-                                bool overwrite) const {
-  if (auto e = check_name(field, name); !e.empty()) return e;
+Result<void> DataDir::write_file(const std::string& field, const std::string& name, const std::vector<uint8_t>& bytes,
+                                 bool overwrite) const {
+  if (auto checked = check_name(field, name); !checked) return checked;
   if (!overwrite) {
     // Early answer; the rename below is what guarantees it (RENAME_NOREPLACE).
     struct stat st {};
@@ -188,7 +194,7 @@ std::string DataDir::write_file(const std::string& field, const std::string& nam
     return refuse(field, name, "cannot rename into place in the data directory " + path_ + ": " + sys_error(e));
   }
   ::fsync(fd_);  // the new directory entry survives a power loss
-  return "";
+  return {};
 }
 
 }  // namespace tunesim::app

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::app {
 
 // $XDG_DATA_HOME/tunesim, else $HOME/.local/share/tunesim (empty when neither is set).
@@ -29,30 +31,27 @@ class DataDir {
   DataDir& operator=(const DataDir&) = delete;
   ~DataDir();
 
-  // Creates path (and missing parents) with mode 0700 when missing, then opens it. Empty on
-  // success, else names the option, the path and the system error.
-  std::string open(const std::string& path);
+  // Creates path (and missing parents) with mode 0700 when missing, then opens it. The error
+  // names the option, the path and the system error.
+  Result<void> open(const std::string& path);
   bool is_open() const { return fd_ >= 0; }
   const std::string& path() const { return path_; }
 
-  // Empty when name is allowed: 1..200 characters of [A-Za-z0-9._+-], not starting with '.'
+  // Ok when name is allowed: 1..200 characters of [A-Za-z0-9._+-], not starting with '.'
   // (so it is one plain component, never '.', '..' or a temp name). field: e.g. "text".
-  std::string check_name(const std::string& field, const std::string& name) const;
+  // Every error's field is `field` and its value the printable name.
+  Result<void> check_name(const std::string& field, const std::string& name) const;
 
-  struct ReadResult {
-    std::vector<uint8_t> bytes;
-    std::string error;  // empty on success
-  };
   // Reads the regular file name (no symlink, FIFO or device) of at most max_bytes; the size is
   // checked with fstat before anything is read.
-  ReadResult read_file(const std::string& field, const std::string& name, uint64_t max_bytes) const;
+  Result<std::vector<uint8_t>> read_file(const std::string& field, const std::string& name, uint64_t max_bytes) const;
 
   // Writes bytes as name atomically; an existing name is kept and refused unless overwrite.
-  std::string write_file(const std::string& field, const std::string& name, const std::vector<uint8_t>& bytes,
-                         bool overwrite) const;
+  Result<void> write_file(const std::string& field, const std::string& name, const std::vector<uint8_t>& bytes,
+                          bool overwrite) const;
 
  private:
-  std::string refuse(const std::string& field, const std::string& name, const std::string& why) const;
+  Error refuse(const std::string& field, const std::string& name, const std::string& why) const;
   int fd_ = -1;
   std::string path_;
 };

@@ -53,9 +53,9 @@ std::string Server::init_frames() {
     frames_->start_error = "frames: the renderer is off (--render false)";
     return "";
   }
-  std::string publisher_error;
-  frames_->publisher = transport::make_publisher_bus(options_.transport, &publisher_error);
-  if (!publisher_error.empty()) log_warn("frames go out on the main bus: " + publisher_error);
+  auto publisher = transport::make_publisher_bus(options_.transport);
+  if (auto* e = publisher.if_error()) log_warn("frames go out on the main bus: " + e->message);
+  else frames_->publisher = std::move(*publisher);
   frames_->service = std::make_unique<FrameService>(*track_);
   frames_->start_error = frames_->service->start();
   if (!frames_->start_error.empty()) {
@@ -85,14 +85,14 @@ void Server::handle_frame_request(const tunesim::frame_request_t& r) {
     return;
   }
   const FrameParams params = frame_params_from(r);
-  if (auto e = validate_frame_params(params); !e.empty()) {
+  if (auto v = validate_frame_params(params); !v) {
     ++stats_.rejected;
-    publish(frame_error(r, "frame_request_t: " + e));
+    publish(frame_error(r, "frame_request_t: " + v.error().message));
     return;
   }
   auto publish_frame = [this, publish](const tunesim::frame_t& f) {
     if (!frames_->publisher) return publish(f);
-    if (auto e = transport::publish_message(*frames_->publisher, channel(channels::kFrame), f); !e.empty()) log_warn(e);
+    if (auto p = transport::publish_message(*frames_->publisher, channel(channels::kFrame), f); !p) log_warn(p.error().message);
   };
   loop_->post([this, r, params, publish_frame](SimLoop& loop) {
     FrameOverlay overlay;

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   const int rc = parse_server_options(argc, argv, options, error);
   if (rc >= 0) return rc;
   if (auto errors = validate_server_options(options); !errors.empty()) {
-    for (auto& e : errors) std::fprintf(stderr, "tunesim-server: %s\n", e.c_str());
+    for (auto& e : errors) std::fprintf(stderr, "tunesim-server: %s\n", e.message.c_str());
     return 2;
   }
   if (options.print_json) {
@@ -59,9 +59,13 @@ int main(int argc, char** argv) {
   }
 
   int ready_fd = -1;
-  if (options.daemon && !daemonize(options.log_file, &ready_fd, error)) {
-    std::fprintf(stderr, "tunesim-server: %s\n", error.c_str());
-    return 1;
+  if (options.daemon) {
+    auto daemon = daemonize(options.log_file);
+    if (auto* e = daemon.if_error()) {
+      std::fprintf(stderr, "tunesim-server: %s\n", e->message.c_str());
+      return 1;
+    }
+    ready_fd = *daemon;
   }
 
   struct sigaction sa {};
@@ -76,9 +80,10 @@ int main(int argc, char** argv) {
     log_warn("nice = " + std::to_string(options.nice) + " not applied (needs CAP_SYS_NICE); running at the default priority");
 
   Server server(options);
-  std::string err = server.init();
-  if (err.empty()) err = server.start();
-  if (err.empty() && !options.pid_file.empty()) err = write_pid_file(options.pid_file);
+  tunesim::Result<void> started = server.init();
+  if (started) started = server.start();
+  if (started && !options.pid_file.empty()) started = write_pid_file(options.pid_file);
+  const std::string err = started.message();
   if (!err.empty()) {
     log_error(err);
     report_ready(ready_fd, err);

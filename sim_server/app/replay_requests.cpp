@@ -83,22 +83,23 @@ namespace {
 
 // Physics a replay file would run the daemon with: the header's step time, every keyframe's
 // tuning and every recorded retune, validated like a tuning request (finite, in range, this
-// daemon's step time). Worker thread. Empty when the file may run.
-std::string check_loaded_physics(const Recording& rec, const SnapshotRegistry& registry, double dt_s) {
+// daemon's step time). Worker thread. Ok when the file may run.
+Result<void> check_loaded_physics(const Recording& rec, const SnapshotRegistry& registry, double dt_s) {
   auto first_error = [](const std::vector<ValidationError>& errors) {
     std::string s = errors.front().message;
     if (errors.size() > 1) s += " (and " + std::to_string(errors.size() - 1) + " more)";
     return s;
   };
   if (rec.header.tick_dt_s != dt_s)
-    return "header.tick_dt_s = " + format_number(rec.header.tick_dt_s) + " s is not allowed: must be " +
-           format_number(dt_s) + " s, this daemon's step time (--dt)";
+    return Error{"header.tick_dt_s = " + format_number(rec.header.tick_dt_s) + " s is not allowed: must be " +
+                     format_number(dt_s) + " s, this daemon's step time (--dt)",
+                 "header.tick_dt_s", format_number(rec.header.tick_dt_s), format_number(dt_s) + " s"};
   World w{};
   for (const auto& [tick, snap] : rec.keyframes.frames()) {
     if (auto err = restore_snapshot(registry, snap, w); !err.empty())
-      return "keyframe at tick " + std::to_string(tick) + ": " + err;
+      return error("keyframe at tick " + std::to_string(tick) + ": " + err);
     if (auto errors = validate_physics(w.params, dt_s); !errors.empty())
-      return "keyframe at tick " + std::to_string(tick) + ": tuning." + first_error(errors);
+      return error("keyframe at tick " + std::to_string(tick) + ": tuning." + first_error(errors));
   }
   const History& h = rec.history;
   if (h.active() && h.last_tick() > h.first_tick()) {
@@ -109,10 +110,10 @@ std::string check_loaded_physics(const Recording& rec, const SnapshotRegistry& r
       h.read(c, in);
       if (!in.tuning) continue;
       if (auto errors = validate_physics(*in.tuning, dt_s); !errors.empty())
-        return "retune recorded at tick " + std::to_string(tick) + ": tuning." + first_error(errors);
+        return error("retune recorded at tick " + std::to_string(tick) + ": tuning." + first_error(errors));
     }
   }
-  return "";
+  return {};
 }
 
 nlohmann::ordered_json history_json(const HistoryInfo& h) {
@@ -157,13 +158,13 @@ std::string desync_json(const DesyncReport& d) {
 }
 }  // namespace
 
-std::string Server::init_replay() {
+Result<void> Server::init_replay() {
   replay_ = std::make_shared<ReplayBridge>();
   register_world_processors(replay_->registry);
-  if (auto e = replay_->data_dir.open(options_.data_dir); !e.empty()) {
-    if (options_.data_dir_given) return e;
-    replay_->data_dir_error = e;
-    log_warn(e + ": SAVE and LOAD are refused until the daemon runs with a usable --data-dir");
+  if (auto opened = replay_->data_dir.open(options_.data_dir); !opened) {
+    if (options_.data_dir_given) return opened;
+    replay_->data_dir_error = opened.error().message;
+    log_warn(replay_->data_dir_error + ": SAVE and LOAD are refused until the daemon runs with a usable --data-dir");
   }
   ReplayConfig config;
   config.track_name = track_->description().name;
@@ -175,8 +176,9 @@ std::string Server::init_replay() {
   config.journal_sync_interval_ms = options_.journal_fsync_interval_ms;
   if (!config.journal_path.empty()) {
     // An earlier run's journal (perhaps the evidence of a crash) is kept, never truncated.
-    std::string moved_to;
-    if (auto e = move_existing_journal_aside(config.journal_path, &moved_to); !e.empty()) return e;
+    auto moved = move_existing_journal_aside(config.journal_path);
+    if (auto* e = moved.if_error()) return *e;
+    const std::string& moved_to = *moved;
     if (!moved_to.empty())
       log_warn("journal: " + config.journal_path + " already existed; kept it as " + moved_to +
                " (`tunesim-replay verify " + moved_to + "` reads it) and started a new journal");
@@ -186,10 +188,16 @@ std::string Server::init_replay() {
   config.keyframe_budget_bytes = config.history_budget_bytes / 4;
   if (!options_.inject_desync.empty()) {
     auto f = parse_fault_injection(options_.inject_desync, replay_->registry);
-    if (auto* e = std::get_if<FaultInjectionError>(&f)) return "inject-desync = '" + options_.inject_desync + "': " + e->message;
-    config.inject_desync = std::get<FaultInjection>(f);
+    if (auto* e = f.if_error())
+      return Error{"inject-desync = '" + options_.inject_desync + "': " + e->message, "inject-desync",
+                   options_.inject_desync, e->range};
+    config.inject_desync = *f;
   }
-  if (auto e = validate_replay_config(config, replay_->registry); !e.empty()) return "replay: " + e;
+  if (auto v = validate_replay_config(config, replay_->registry); !v) {
+    Error e = v.error();
+    e.message = "replay: " + e.message;
+    return e;
+  }
   replay_->system = std::make_unique<ReplaySystem>(*loop_, replay_->registry, config);
   loop_->set_hook(replay_->system.get());
   replay_->system->set_desync_callback([this](const DesyncReport& d) {
@@ -199,10 +207,10 @@ std::string Server::init_replay() {
   });
   // The sim thread is not running yet: this thread owns the loop for now.
   if (options_.record) {
-    const ReplayOutcome o = replay_->system->set_recording(true);
-    if (!o.ok()) return "replay: " + o.error;
+    const auto o = replay_->system->set_recording(true);
+    if (auto* e = o.if_error()) return error("replay: " + e->message);
   }
-  return "";
+  return {};
 }
 
 void Server::sync_tuning_in_force(const SimLoop& loop, const std::string& source) {
@@ -230,21 +238,22 @@ void Server::handle_save(const tunesim::request_t& r) {
     refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + replay_->data_dir_error);
     return;
   }
-  if (auto e = replay_->data_dir.check_name("request_t.text", r.text); !e.empty()) {
-    refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + e);
+  if (auto checked = replay_->data_dir.check_name("request_t.text", r.text); !checked) {
+    refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + checked.error().message);
     return;
   }
   loop_->post([this, r](SimLoop&) {
     auto bytes = std::make_shared<std::vector<uint8_t>>();
-    const ReplayOutcome o = replay_->system->serialize(*bytes);
-    if (!o.ok()) {
-      refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + o.error);
+    auto serialized = replay_->system->serialize(*bytes);
+    if (auto* e = serialized.if_error()) {
+      refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + e->message);
       return;
     }
+    const ReplayDone o = *serialized;
     const HistoryInfo info = replay_->system->history_info();
     const bool queued = replay_->worker.submit([this, r, o, bytes, info] {
-      if (auto e = replay_->data_dir.write_file("request_t.text", r.text, *bytes, r.overwrite); !e.empty()) {
-        refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + e);
+      if (auto written = replay_->data_dir.write_file("request_t.text", r.text, *bytes, r.overwrite); !written) {
+        refuse_file_request(*this, r, "rejected.SAVE", "SAVE: " + written.error().message);
         return;
       }
       nlohmann::ordered_json j;
@@ -267,29 +276,29 @@ void Server::handle_load(const tunesim::request_t& r) {
     refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + replay_->data_dir_error);
     return;
   }
-  if (auto e = replay_->data_dir.check_name("request_t.text", r.text); !e.empty()) {
-    refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + e);
+  if (auto checked = replay_->data_dir.check_name("request_t.text", r.text); !checked) {
+    refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + checked.error().message);
     return;
   }
   const bool queued = replay_->worker.submit([this, r] {
     auto fail = [&](const std::string& e) {
       refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + e);
     };
-    DataDir::ReadResult file =
-        replay_->data_dir.read_file("request_t.text", r.text, static_cast<uint64_t>(options_.max_load_bytes));
-    if (!file.error.empty()) return fail(file.error);
-    auto parsed = parse_recording(file.bytes, r.text, replay_->registry);
-    file.bytes = std::vector<uint8_t>{};
+    auto file = replay_->data_dir.read_file("request_t.text", r.text, static_cast<uint64_t>(options_.max_load_bytes));
+    if (auto* e = file.if_error()) return fail(e->message);
+    auto parsed = parse_recording(*file, r.text, replay_->registry);
+    *file = std::vector<uint8_t>{};
     if (auto* e = parsed.if_error()) return fail(e->message);
     auto loaded = std::make_shared<LoadedRecording>(std::move(*parsed));
-    if (auto e = check_loaded_physics(loaded->recording, replay_->registry, options_.dt_s); !e.empty())
-      return fail(r.text + ": " + e);
+    if (auto checked = check_loaded_physics(loaded->recording, replay_->registry, options_.dt_s); !checked)
+      return fail(r.text + ": " + checked.error().message);
     loop_->post([this, r, loaded](SimLoop& loop) {
-      const ReplayOutcome o = replay_->system->adopt(std::move(*loaded), r.text);
-      if (!o.ok()) {
-        refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + o.error);
+      auto adopted = replay_->system->adopt(std::move(*loaded), r.text);
+      if (auto* e = adopted.if_error()) {
+        refuse_file_request(*this, r, "rejected.LOAD", "LOAD: " + e->message);
         return;
       }
+      const ReplayDone& o = *adopted;
       sync_tuning_in_force(loop, "replay file " + r.text + " at tick " + std::to_string(loop.world().tick));
       request_state_publish();
       nlohmann::ordered_json j;
@@ -320,35 +329,36 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
   }
   loop_->post([this, r](SimLoop& loop) {
     ReplaySystem& rs = *replay_->system;
-    ReplayOutcome o;
+    Result<ReplayDone> result = error("unknown replay request kind");
     switch (r.kind) {
       case R::HISTORY: {
         const HistoryInfo h = rs.history_info();
         reply_ok(r, static_cast<int64_t>(loop.world().tick), history_json(h).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
         return;
       }
-      case R::SNAPSHOT: o = rs.snapshot_now(); break;
-      case R::REVERT: o = rs.revert(static_cast<uint64_t>(r.tick)); break;
+      case R::SNAPSHOT: result = rs.snapshot_now(); break;
+      case R::REVERT: result = rs.revert(static_cast<uint64_t>(r.tick)); break;
       case R::REPLAY: {
         std::optional<uint64_t> from, to;
         if (r.from_tick >= 0) from = static_cast<uint64_t>(r.from_tick);
         if (r.to_tick >= 0) to = static_cast<uint64_t>(r.to_tick);
-        o = rs.replay(from, to);
-        if (o.ok()) loop.play();
+        result = rs.replay(from, to);
+        if (result) loop.play();
         break;
       }
       case R::TAKEOVER:
-        o = rs.takeover();
-        if (o.ok()) publish_sim_event(22, "TAKEOVER", static_cast<double>(loop.world().tick), "");
+        result = rs.takeover();
+        if (result) publish_sim_event(22, "TAKEOVER", static_cast<double>(loop.world().tick), "");
         break;
-      case R::CLEAR_HISTORY: o = rs.clear_history(); break;
+      case R::CLEAR_HISTORY: result = rs.clear_history(); break;
       default: break;
     }
-    if (!o.ok()) {
+    if (auto* e = result.if_error()) {
       ++stats_.rejected;
-      reply_error(r, std::string(request_kind_name(r.kind)) + ": " + o.error);
+      reply_error(r, std::string(request_kind_name(r.kind)) + ": " + e->message);
       return;
     }
+    const ReplayDone& o = *result;
     if (r.kind == R::REVERT || r.kind == R::REPLAY || r.kind == R::TAKEOVER)
       sync_tuning_in_force(loop, std::string(request_kind_name(r.kind)) + " to tick " + std::to_string(loop.world().tick));
     request_state_publish();

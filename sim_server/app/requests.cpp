@@ -134,13 +134,14 @@ void Server::handle_tuning_request(const tunesim::request_t& r) {
   // becomes the latest tuning (and again on the sim thread, where the mode is exact).
   if (replaying_now()) return refuse_while_replaying(r);
   const std::string source = "client " + r.client_id + " request " + std::to_string(r.request_id);
-  TuningChange change = r.kind == tunesim::request_t::SET_TUNING ? tuning_.accept_toml(r.text, source)
-                                                                 : tuning_.accept_assignments(r.text, source);
-  if (!change.ok()) {
+  auto accepted = r.kind == tunesim::request_t::SET_TUNING ? tuning_.accept_toml(r.text, source)
+                                                           : tuning_.accept_assignments(r.text, source);
+  if (auto* e = accepted.if_error()) {
     ++stats_.rejected;
-    reply_error(r, change.error);
+    reply_error(r, e->message);
     return;
   }
+  TuningChange change = std::move(*accepted);
   log_info("tuning revision " + std::to_string(change.revision) + " accepted from " + source);
   loop_->post([this, r, change = std::move(change)](SimLoop& loop) {
     if (replay_mode_on_sim_thread() == 2) {

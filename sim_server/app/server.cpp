@@ -43,11 +43,12 @@ Server::~Server() { shutdown(); }
 
 std::string Server::channel(std::string_view name) const { return channels::name(options_.instance, name); }
 
-std::string Server::init() {
+Result<void> Server::init() {
   if (auto errors = validate_server_options(options_); !errors.empty()) {
+    if (errors.size() == 1) return errors.front();
     std::string s;
-    for (auto& e : errors) s += (s.empty() ? "" : "\n") + e;
-    return s;
+    for (auto& e : errors) s += (s.empty() ? "" : "\n") + e.message;
+    return error(s);
   }
   LogLevel level = LogLevel::Info;
   parse_log_level(options_.log_level, level);
@@ -57,17 +58,18 @@ std::string Server::init() {
 
   {
     std::ifstream f(options_.track_path);
-    if (!f) return "track = '" + options_.track_path + "': cannot open the file";
+    if (!f)
+      return Error{"track = '" + options_.track_path + "': cannot open the file", "track", options_.track_path,
+                   "a readable track file"};
     std::ostringstream text;
     text << f.rdbuf();
     track_text_ = text.str();
   }
   auto track = load_track_file(options_.track_path);
-  if (auto* e = track.if_error()) return e->message;
+  if (auto* e = track.if_error()) return *e;
   track_ = std::make_unique<Track>(std::move(*track));
 
-  if (auto e = tuning_.load_initial(options_.tuning_path, options_.tuning_path_given, options_.dt_s); !e.empty())
-    return e;
+  if (auto r = tuning_.load_initial(options_.tuning_path, options_.tuning_path_given, options_.dt_s); !r) return r;
 
   World world = make_world(*track_, tuning_.initial_physics());
   loop_ = std::make_unique<SimLoop>(std::move(world), *track_, clock_);
@@ -76,8 +78,7 @@ std::string Server::init() {
   loop_->set_run_mode(run_mode_from(options_.mode), options_.factor);
   if (options_.start_paused) loop_->pause();
 
-  if (auto e = init_auth(); !e.empty()) return e;
-  std::string err;
+  if (auto r = init_auth(); !r) return r;
   // LCM: the control channels on a batched reader that rate-limits each sender before decode.
   options_.transport.lcm_batched_channels = {channel("INPUT"), channel("REQUEST"), channel("FRAME_REQUEST")};
   options_.transport.on_transport_drop = [this](const std::string& reason, int64_t n) {
@@ -85,10 +86,11 @@ std::string Server::init() {
     add_saturating(stats_.malformed, n);
     stats_.reasons.add(reason, n);
   };
-  bus_ = transport::make_bus(options_.transport, &err);
-  if (!bus_) return err;
+  auto bus = transport::make_bus(options_.transport);
+  if (auto* e = bus.if_error()) return *e;
+  bus_ = std::move(*bus);
 
-  if (auto e = init_replay(); !e.empty()) return e;
+  if (auto r = init_replay(); !r) return r;
   if (auto e = init_frames(); !e.empty()) log_warn("frames disabled: " + e);
   init_manoeuvres();
 
@@ -101,7 +103,7 @@ std::string Server::init() {
   if (!ok(input_sub) || !ok(request_sub) ||
       !ok(bus_->subscribe(channel(channels::kFrameRequest),
                           [&intake](const transport::ReceivedMessage& m) { intake.on_frame_request(m); })))
-    return "transport: cannot subscribe to the server's channels";
+    return error("transport: cannot subscribe to the server's channels");
   // What waits in the transport for the bus thread is bounded in count (so in age) per channel.
   bus_->set_queue_capacity(input_sub, kInputTransportQueue);
   bus_->set_queue_capacity(request_sub, kRequestTransportQueue);
@@ -116,11 +118,11 @@ std::string Server::init() {
   status_.set_identity(std::move(id));
   status_.note_update(loop_->world().tick, replay_mode_on_sim_thread());
   take_status(*loop_, false);  // the sim thread does not run yet
-  return "";
+  return {};
 }
 
-std::string Server::start() {
-  if (auto e = bus_->start(); !e.empty()) return e;
+Result<void> Server::start() {
+  if (auto e = bus_->start(); !e.empty()) return error(e);
   publish_tuning();
   sim_stop_ = false;
   sim_thread_ = std::thread([this] {
@@ -141,7 +143,7 @@ std::string Server::start() {
   log_info("started: instance '" + options_.instance + "' on " + bus_->kind() + " " + bus_->endpoint() + ", dt " +
            nlohmann::json(options_.dt_s).dump() + " s, mode " + options_.mode + ", STATE every " +
            std::to_string(state_every_) + " ticks, track " + options_.track_path);
-  return "";
+  return {};
 }
 
 void Server::shutdown() {

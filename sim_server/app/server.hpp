@@ -55,10 +55,10 @@ class Server final : public TickPublisher {
  public:
   explicit Server(ServerOptions options);
   ~Server() override;
-  // Loads track and tuning, creates the world, the bus and the subscriptions. Empty on success.
-  std::string init();
+  // Loads track and tuning, creates the world, the bus and the subscriptions.
+  Result<void> init();
   // Starts the bus and sim threads.
-  std::string start();
+  Result<void> start();
   // Main thread: publishes STATUS at 1 Hz until stop is set (checked every 20 ms).
   void run_status_loop(const std::atomic<bool>& stop);
   // Stops the sim thread, flushes the journal, stops the renderer (waits at most 200 ms for
@@ -81,7 +81,7 @@ class Server final : public TickPublisher {
   // Publishes msg on this instance's channel `name` (any thread); a failure is logged, never fatal.
   template <typename Msg>
   void publish(std::string_view name, const Msg& msg) {
-    if (auto e = transport::publish_message(*bus_, channel(name), msg); !e.empty()) publish_failed(name, e);
+    if (auto r = transport::publish_message(*bus_, channel(name), msg); !r) publish_failed(name, r.error().message);
   }
   // Replies (any thread): publishes, caches, counts.
   void reply(const tunesim::request_t& r, bool ok, const std::string& error, int64_t tick, const std::string& payload);
@@ -139,7 +139,7 @@ class Server final : public TickPublisher {
   void handle_manoeuvre_request(const tunesim::request_t& r);  // copy the world on the sim thread, run on the worker
   void stop_manoeuvres();  // after the sim thread stopped: cancels the run under way
   // replay_requests.cpp / frame_requests.cpp
-  std::string init_replay();
+  Result<void> init_replay();
   std::string init_frames();
   void stop_frames();
   bool handle_replay_request(const tunesim::request_t& r);  // true when r is a replay kind
@@ -165,7 +165,7 @@ class Server final : public TickPublisher {
 
   // Authentication (server_auth.cpp): loads or creates the key and gives it to the intake
   // (none with --insecure).
-  std::string init_auth();
+  Result<void> init_auth();
 
   // sim thread only
   struct PendingStep {

@@ -5,24 +5,23 @@
 
 namespace tunesim::app {
 
-std::string Server::init_auth() {
+Result<void> Server::init_auth() {
   if (options_.insecure) {
     log_warn("--insecure: INPUT / REQUEST / FRAME_REQUEST are NOT authenticated and nothing is signed; any "
              "process that reaches " + std::string(options_.transport.transport == "dds" ? "this DDS domain" : "this LCM group") +
              " can control the daemon");
-    return "";
+    return {};
   }
-  std::string err;
   bool created = false;
-  auto key = transport::load_key_file(options_.key_file, true, &err, &created);
-  if (!key) return err;
+  auto key = transport::load_key_file(options_.key_file, true, &created);
+  if (auto* e = key.if_error()) return *e;
   if (created) log_info("created authentication key " + options_.key_file + " (mode 0600; copy it to other hosts' clients)");
   intake_->set_auth(std::make_unique<transport::MessageAuth>(*key));
   // The replay window is in memory: what was captured before this start must not pass it now.
   intake_->set_replay_window_start_ns(transport::realtime_ns());
   options_.transport.sign_key = *key;
   options_.transport.sign_ordered = false;  // clients check tags, not counter order
-  return "";
+  return {};
 }
 
 }  // namespace tunesim::app

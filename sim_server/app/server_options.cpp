@@ -135,46 +135,66 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   return -1;
 }
 
-std::vector<std::string> validate_server_options(const ServerOptions& o) {
-  std::vector<std::string> errors;
-  if (auto e = transport::validate_transport_options(o.transport); !e.empty()) errors.push_back(e);
+namespace {
+// One problem: message as the user reads it, with the option, the value and what is allowed.
+Error bad(std::string message, std::string field, std::string value, std::string range) {
+  return Error{std::move(message), std::move(field), std::move(value), std::move(range)};
+}
+}  // namespace
+
+std::vector<Error> validate_server_options(const ServerOptions& o) {
+  std::vector<Error> errors;
+  if (auto v = transport::validate_transport_options(o.transport); !v) errors.push_back(v.error());
   bool name_ok = !o.instance.empty() && o.instance.size() <= 32;
   for (char c : o.instance)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) name_ok = false;
-  if (!name_ok) errors.push_back("instance = '" + o.instance + "' must be 1..32 characters of [A-Za-z0-9_-]");
+  if (!name_ok)
+    errors.push_back(bad("instance = '" + o.instance + "' must be 1..32 characters of [A-Za-z0-9_-]", "instance",
+                         o.instance, "[A-Za-z0-9_-]{1,32}"));
   const bool dt_ok = std::isfinite(o.dt_s) && o.dt_s > 0 && o.dt_s <= 0.05;
-  if (!dt_ok) errors.push_back("dt = " + num(o.dt_s) + " s out of range (0, 0.05]");
+  if (!dt_ok) errors.push_back(bad("dt = " + num(o.dt_s) + " s out of range (0, 0.05]", "dt", num(o.dt_s), "(0, 0.05]"));
   if (!msgs::run_mode_from_name(o.mode))
-    errors.push_back("mode = '" + o.mode + "' is not one of: realtime, factor, max");
+    errors.push_back(bad("mode = '" + o.mode + "' is not one of: realtime, factor, max", "mode", o.mode,
+                         "realtime, factor, max"));
   using R = tunesim::request_t;
-  if (!(std::isfinite(o.factor) && o.factor >= R::MIN_SPEED_FACTOR && o.factor <= R::MAX_SPEED_FACTOR))
-    errors.push_back("factor = " + num(o.factor) + " out of range [" + num(R::MIN_SPEED_FACTOR) + ", " +
-                     num(R::MAX_SPEED_FACTOR) + "]");
+  if (!(std::isfinite(o.factor) && o.factor >= R::MIN_SPEED_FACTOR && o.factor <= R::MAX_SPEED_FACTOR)) {
+    const std::string range = "[" + num(R::MIN_SPEED_FACTOR) + ", " + num(R::MAX_SPEED_FACTOR) + "]";
+    errors.push_back(bad("factor = " + num(o.factor) + " out of range " + range, "factor", num(o.factor), range));
+  }
   if (dt_ok) {
     const double max_rate = 1.0 / o.dt_s;
-    if (!(std::isfinite(o.state_rate_hz) && o.state_rate_hz >= 1 && o.state_rate_hz <= max_rate * (1 + 1e-9)))
-      errors.push_back("state-rate-hz = " + num(o.state_rate_hz) + " out of range [1, " + num(max_rate) +
-                       "] (1/dt = every tick)");
+    if (!(std::isfinite(o.state_rate_hz) && o.state_rate_hz >= 1 && o.state_rate_hz <= max_rate * (1 + 1e-9))) {
+      const std::string range = "[1, " + num(max_rate) + "]";
+      errors.push_back(bad("state-rate-hz = " + num(o.state_rate_hz) + " out of range " + range + " (1/dt = every tick)",
+                           "state-rate-hz", num(o.state_rate_hz), range));
+    }
   }
-  if (o.nice < -20 || o.nice > 19) errors.push_back("nice = " + std::to_string(o.nice) + " out of range [-20, 19]");
-  if (o.snapshot_interval_ticks < 1 || o.snapshot_interval_ticks > 1000000)
-    errors.push_back("snapshot-interval = " + std::to_string(o.snapshot_interval_ticks) + " out of range [1, 1000000]");
-  if (o.history_budget_mb < 8 || o.history_budget_mb > 65536)
-    errors.push_back("history-budget-mb = " + std::to_string(o.history_budget_mb) + " out of range [8, 65536]");
-  if (o.max_load_bytes < (1ll << 20) || o.max_load_bytes > (16ll << 30))
-    errors.push_back("max-load-bytes = " + std::to_string(o.max_load_bytes) + " out of range [1048576, 17179869184]");
+  // An integer option outside [lo, hi] (the range text as the user reads it).
+  auto int_range = [&](const char* field, int64_t v, bool ok, const std::string& range) {
+    if (!ok)
+      errors.push_back(bad(std::string(field) + " = " + std::to_string(v) + " out of range " + range, field,
+                           std::to_string(v), range));
+  };
+  int_range("nice", o.nice, o.nice >= -20 && o.nice <= 19, "[-20, 19]");
+  int_range("snapshot-interval", o.snapshot_interval_ticks,
+            o.snapshot_interval_ticks >= 1 && o.snapshot_interval_ticks <= 1000000, "[1, 1000000]");
+  int_range("history-budget-mb", o.history_budget_mb, o.history_budget_mb >= 8 && o.history_budget_mb <= 65536,
+            "[8, 65536]");
+  int_range("max-load-bytes", o.max_load_bytes, o.max_load_bytes >= (1ll << 20) && o.max_load_bytes <= (16ll << 30),
+            "[1048576, 17179869184]");
   if (o.journal_fsync != "never" && o.journal_fsync != "interval" && o.journal_fsync != "every")
-    errors.push_back("journal-fsync = '" + o.journal_fsync + "' is not one of: never, interval, every");
-  if (o.journal_fsync_interval_ms < 1 || o.journal_fsync_interval_ms > 60000)
-    errors.push_back("journal-fsync-interval-ms = " + std::to_string(o.journal_fsync_interval_ms) +
-                     " out of range [1, 60000]");
-  if (o.rt_priority < 0 || o.rt_priority > 99)
-    errors.push_back("rt-priority = " + std::to_string(o.rt_priority) + " out of range [0, 99]");
+    errors.push_back(bad("journal-fsync = '" + o.journal_fsync + "' is not one of: never, interval, every",
+                         "journal-fsync", o.journal_fsync, "never, interval, every"));
+  int_range("journal-fsync-interval-ms", o.journal_fsync_interval_ms,
+            o.journal_fsync_interval_ms >= 1 && o.journal_fsync_interval_ms <= 60000, "[1, 60000]");
+  int_range("rt-priority", o.rt_priority, o.rt_priority >= 0 && o.rt_priority <= 99, "[0, 99]");
   if (o.sim_slice_us != 0 && (o.sim_slice_us < 100 || o.sim_slice_us > 100000))
-    errors.push_back("sim-slice-us = " + std::to_string(o.sim_slice_us) + " out of range: 0 or [100, 100000]");
+    errors.push_back(bad("sim-slice-us = " + std::to_string(o.sim_slice_us) + " out of range: 0 or [100, 100000]",
+                         "sim-slice-us", std::to_string(o.sim_slice_us), "0 or [100, 100000]"));
   LogLevel level;
   if (!parse_log_level(o.log_level, level))
-    errors.push_back("log-level = '" + o.log_level + "' is not one of: debug, info, warn, error, off");
+    errors.push_back(bad("log-level = '" + o.log_level + "' is not one of: debug, info, warn, error, off", "log-level",
+                         o.log_level, "debug, info, warn, error, off"));
   return errors;
 }
 

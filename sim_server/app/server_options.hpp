@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim_server/transport/bus_factory.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::app {
 
@@ -46,8 +47,10 @@ struct ServerOptions {
 
 // Parses argv (and --config). Returns -1 to continue, else the exit status (0 after --help).
 int parse_server_options(int argc, char** argv, ServerOptions& out, std::string& error);
-// All problems, each naming option, value and range; empty when valid.
-std::vector<std::string> validate_server_options(const ServerOptions& o);
+// All problems, each an Error naming option, value and range; empty when valid. A list rather
+// than one Result<void>: the daemon prints each problem on its own line, so a user fixes every
+// option in one go, and each keeps its own field / value / range.
+std::vector<Error> validate_server_options(const ServerOptions& o);
 // Ticks between STATE messages: max(1, round(1 / (dt * rate))).
 int state_every_ticks(const ServerOptions& o);
 

@@ -20,6 +20,20 @@ std::string join(const std::vector<std::string>& lines) {
   }
   return s;
 }
+
+// The solver's errors as one Error: every message joined; field, value and range when there
+// is exactly one problem to name.
+Error solver_error(const std::vector<ValidationError>& errors, const std::string& prefix) {
+  std::vector<std::string> msgs;
+  for (const auto& e : errors) msgs.push_back(e.message);
+  Error e = error(prefix + join(msgs));
+  if (errors.size() == 1) {
+    e.field = errors.front().parameter;
+    e.value = errors.front().value;
+    e.range = errors.front().allowed;
+  }
+  return e;
+}
 }  // namespace
 
 std::string physics_params_json(const PhysicsParams& params, const std::vector<std::string>& binding_limits, bool forced) {
@@ -33,25 +47,21 @@ std::string physics_params_json(const PhysicsParams& params, const std::vector<s
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-std::string TuningService::load_initial(const std::string& path, bool path_given, double dt_s) {
+Result<void> TuningService::load_initial(const std::string& path, bool path_given, double dt_s) {
   dt_s_ = dt_s;
   DesignerParams designer = default_designer_params();
   std::string source = "built-in defaults";
   std::ifstream probe(path);
   if (probe.good()) {
     auto r = load_tuning_file(path);
-    if (auto* e = r.if_error()) return e->message;
+    if (auto* e = r.if_error()) return *e;
     designer = *r;
     source = path;
   } else if (path_given) {
-    return "tuning = '" + path + "': cannot open the file";
+    return Error{"tuning = '" + path + "': cannot open the file", "tuning", path, "a readable tuning file"};
   }
   const SolveResult solved = solve(designer, dt_s_, false);
-  if (!solved.ok) {
-    std::vector<std::string> msgs;
-    for (const auto& e : solved.errors) msgs.push_back(e.message);
-    return source + ": " + join(msgs);
-  }
+  if (!solved.ok) return solver_error(solved.errors, source + ": ");
   std::lock_guard<std::mutex> lock(mutex_);
   designer_ = designer;
   physics_ = solved.physics;
@@ -59,18 +69,15 @@ std::string TuningService::load_initial(const std::string& path, bool path_given
   warnings_ = solved.binding_limits;
   source_ = source;
   revision_ = applied_revision_ = 0;
-  return "";
+  return {};
 }
 
-TuningChange TuningService::accept(DesignerParams designer, const std::string& source) {
+Result<TuningChange> TuningService::accept(DesignerParams designer, const std::string& source) {
   TuningChange change;
   const SolveResult solved = solve(designer, dt_s_, false);
   if (!solved.ok) {
-    std::vector<std::string> msgs;
-    for (const auto& e : solved.errors) msgs.push_back(e.message);
-    change.error = join(msgs);
-    if (change.error.empty()) change.error = "tuning rejected by the solver";
-    return change;
+    if (solved.errors.empty()) return error("tuning rejected by the solver");
+    return solver_error(solved.errors, "");
   }
   change.designer = designer;
   change.physics = solved.physics;
@@ -86,17 +93,13 @@ TuningChange TuningService::accept(DesignerParams designer, const std::string& s
   return change;
 }
 
-TuningChange TuningService::accept_toml(const std::string& text, const std::string& source) {
+Result<TuningChange> TuningService::accept_toml(const std::string& text, const std::string& source) {
   auto r = parse_tuning_toml(text, "request_t.text");
-  if (auto* e = r.if_error()) {
-    TuningChange c;
-    c.error = e->message;
-    return c;
-  }
+  if (auto* e = r.if_error()) return *e;
   return accept(*r, source);
 }
 
-TuningChange TuningService::accept_assignments(const std::string& text, const std::string& source) {
+Result<TuningChange> TuningService::accept_assignments(const std::string& text, const std::string& source) {
   DesignerParams designer;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -111,14 +114,10 @@ TuningChange TuningService::accept_assignments(const std::string& text, const st
   int count = 0;
   while (in >> assignment) {
     ++count;
-    if (auto e = set_parameter_assignment(designer, assignment); !e.empty()) errors.push_back(e);
+    if (auto set = set_parameter_assignment(designer, assignment); !set) errors.push_back(set.error().message);
   }
-  TuningChange c;
   if (count == 0) errors.push_back("request_t.text has no key=value pair");
-  if (!errors.empty()) {
-    c.error = join(errors);
-    return c;
-  }
+  if (!errors.empty()) return error(join(errors));
   return accept(designer, source);
 }
 

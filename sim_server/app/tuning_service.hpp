@@ -11,27 +11,28 @@
 
 #include "sim_server/physics/car_params.hpp"
 #include "sim_server/tuning/designer_params.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::app {
 
+// An accepted retune.
 struct TuningChange {
-  std::string error;                  // empty when accepted; else every problem, each naming key, value, range
   DesignerParams designer;
   PhysicsParams physics;
   std::vector<std::string> warnings;  // binding damper clamps etc.
   int64_t revision = 0;               // assigned when accepted
-  bool ok() const { return error.empty(); }
 };
 
 class TuningService {
  public:
   // path: tuning file; when it is missing and !path_given, the built-in defaults are used.
-  // Empty on success, else the error (file, key, value, range).
-  std::string load_initial(const std::string& path, bool path_given, double dt_s);
+  // The error names the file, key, value and range.
+  Result<void> load_initial(const std::string& path, bool path_given, double dt_s);
   // A full designer TOML document / "key=value" pairs applied on top of the latest accepted tuning.
-  // Accepted changes become the latest (revision + 1); rejected ones change nothing.
-  TuningChange accept_toml(const std::string& text, const std::string& source);
-  TuningChange accept_assignments(const std::string& text, const std::string& source);
+  // Accepted changes become the latest (revision + 1); rejected ones change nothing, and their
+  // error lists every problem (each naming key, value, range), joined by "; ".
+  Result<TuningChange> accept_toml(const std::string& text, const std::string& source);
+  Result<TuningChange> accept_assignments(const std::string& text, const std::string& source);
   // The sim thread applied revision at tick.
   void mark_applied(int64_t revision, int64_t tick);
   // The sim thread runs with physics that did not come from accept(): a loaded replay file, a
@@ -48,7 +49,7 @@ class TuningService {
   std::string get_json() const;  // GET_TUNING payload
 
  private:
-  TuningChange accept(DesignerParams designer, const std::string& source);
+  Result<TuningChange> accept(DesignerParams designer, const std::string& source);
   mutable std::mutex mutex_;
   double dt_s_ = 0.001;
   DesignerParams designer_;

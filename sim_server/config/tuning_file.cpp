@@ -191,13 +191,13 @@ std::string tuning_to_toml(const DesignerParams& params) {
   return out.str();
 }
 
-std::string save_tuning_file(const std::string& path, const DesignerParams& params) {
+Result<void> save_tuning_file(const std::string& path, const DesignerParams& params) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return path + ": cannot write tuning file";
+  if (!out) return error(path + ": cannot write tuning file");
   out << tuning_to_toml(params);
   out.close();
-  if (!out) return path + ": write failed";
-  return "";
+  if (!out) return error(path + ": write failed");
+  return {};
 }
 
 }  // namespace tunesim

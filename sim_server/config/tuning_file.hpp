@@ -16,7 +16,7 @@ Result<DesignerParams> parse_tuning_toml(const std::string& text, const std::str
 
 // Every parameter, commented with unit, range and description; parse_tuning_toml round-trips it.
 std::string tuning_to_toml(const DesignerParams& params);
-// Writes tuning_to_toml to path; empty string on success, else the error.
-std::string save_tuning_file(const std::string& path, const DesignerParams& params);
+// Writes tuning_to_toml to path; the error names the path and what failed.
+Result<void> save_tuning_file(const std::string& path, const DesignerParams& params);
 
 }  // namespace tunesim

@@ -22,27 +22,29 @@ std::optional<InputEvent> input_event_from_string(std::string_view name) {
 }
 
 namespace {
-std::string check(const char* field, double value, double lo, double hi) {
+Result<void> check(const char* field, double value, double lo, double hi) {
   if (std::isfinite(value) && value >= lo && value <= hi) return {};
-  std::ostringstream o;
-  o << field << " = " << value << " is outside the allowed range [" << lo << ", " << hi << "]";
-  return o.str();
+  std::ostringstream v, range;
+  v << value;
+  range << "[" << lo << ", " << hi << "]";
+  return Error{std::string(field) + " = " + v.str() + " is outside the allowed range " + range.str(), field, v.str(),
+               range.str()};
 }
 }  // namespace
 
-std::string validate_input_values(const InputValues& v) {
-  for (auto msg : {check("throttle", v.throttle, 0, 1), check("brake", v.brake, 0, 1),
-                   check("steer", v.steer, -1, 1), check("handbrake", v.handbrake, 0, 1)})
-    if (!msg.empty()) return msg;
+Result<void> validate_input_values(const InputValues& v) {
+  for (auto checked : {check("throttle", v.throttle, 0, 1), check("brake", v.brake, 0, 1),
+                       check("steer", v.steer, -1, 1), check("handbrake", v.handbrake, 0, 1)})
+    if (!checked) return checked;
   return {};
 }
 
-std::string validate_input_event(int value) {
+Result<void> validate_input_event(int value) {
   if (value >= kInputEventMin && value <= kInputEventMax) return {};
-  std::ostringstream o;
-  o << "event = " << value << " is not a known event (allowed " << int(kInputEventMin) << ".." << int(kInputEventMax)
-    << ": reset_car, shift_up, shift_down, toggle_auto_gearbox)";
-  return o.str();
+  std::ostringstream range;
+  range << int(kInputEventMin) << ".." << int(kInputEventMax) << ": reset_car, shift_up, shift_down, toggle_auto_gearbox";
+  return Error{"event = " + std::to_string(value) + " is not a known event (allowed " + range.str() + ")", "event",
+               std::to_string(value), range.str()};
 }
 
 }  // namespace tunesim

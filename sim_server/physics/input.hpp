@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "sim_server/physics/fields.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -29,9 +30,9 @@ constexpr uint8_t kInputEventMax = 4;
 
 const char* to_string(InputEvent e);
 std::optional<InputEvent> input_event_from_string(std::string_view name);
-// Empty when valid; otherwise names the field, the value and the allowed range.
-std::string validate_input_values(const InputValues& v);
-std::string validate_input_event(int value);
+// The error names the field, the value and the allowed range.
+Result<void> validate_input_values(const InputValues& v);
+Result<void> validate_input_event(int value);
 
 template <class V>
 void for_each_field(InputValues& in, V&& visit) {

@@ -242,8 +242,8 @@ void FrameService::request(const World& world, const FrameOverlay& overlay, cons
     std::lock_guard<std::mutex> lock(impl_->mutex);
     if (!impl_->started || impl_->stopping) {
       rejected.error = "frame service is not running (start() not called or stopped)";
-    } else if (std::string e = validate_frame_params(params); !e.empty()) {
-      rejected.error = e;
+    } else if (auto v = validate_frame_params(params); !v) {
+      rejected.error = v.error().message;
     } else if (impl_->queue.size() >= impl_->options.max_queue_depth) {
       rejected.error = "frame queue full (" + std::to_string(impl_->queue.size()) + " of " +
                        std::to_string(impl_->options.max_queue_depth) + " requests pending); retry later";

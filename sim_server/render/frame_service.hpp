@@ -11,6 +11,7 @@
 #include "sim_server/core/math.hpp"
 #include "sim_server/core/world.hpp"
 #include "sim_server/physics/track.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -48,8 +49,8 @@ struct FrameResult {
   double render_ms = 0;       // time spent rendering + encoding
 };
 
-// Empty when valid; otherwise names the field, value and allowed range.
-std::string validate_frame_params(const FrameParams& p);
+// The error names the field, value and allowed range.
+Result<void> validate_frame_params(const FrameParams& p);
 
 struct FrameServiceOptions;  // sim_server/render/frame_service_options.hpp
 

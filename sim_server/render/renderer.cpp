@@ -311,8 +311,8 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
   FrameResult r;
   r.tick = world.tick;
   r.format = params.format;
-  if (std::string e = validate_frame_params(params); !e.empty()) {
-    r.error = e;
+  if (auto v = validate_frame_params(params); !v) {
+    r.error = v.error().message;
     return r;
   }
   if (!ready()) {

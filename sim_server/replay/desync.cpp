@@ -23,13 +23,15 @@ std::string DesyncReport::summary() const {
   return s;
 }
 
-std::string validate_fault_injection(const FaultInjection& f, const SnapshotRegistry& registry) {
-  if (f.tick < 1) return "inject_desync.tick: 0 is not allowed, must be >= 1";
+Result<void> validate_fault_injection(const FaultInjection& f, const SnapshotRegistry& registry) {
+  if (f.tick < 1)
+    return Error{"inject_desync.tick: 0 is not allowed, must be >= 1", "inject_desync.tick", "0", ">= 1"};
   const int c = registry.find(f.component);
   if (c < 0) {
     std::string names;
     for (size_t i = 0; i < registry.size(); ++i) names += (i ? ", " : "") + registry.at(i).name();
-    return "inject_desync.component: '" + f.component + "' is not a component; allowed: " + names;
+    return Error{"inject_desync.component: '" + f.component + "' is not a component; allowed: " + names,
+                 "inject_desync.component", f.component, names};
   }
   const auto& fields = registry.at(c).field_names();
   for (const auto& n : fields)
@@ -37,24 +39,25 @@ std::string validate_fault_injection(const FaultInjection& f, const SnapshotRegi
   std::string some;
   for (size_t i = 0; i < fields.size() && i < 12; ++i) some += (i ? ", " : "") + fields[i];
   if (fields.size() > 12) some += ", ...";
-  return "inject_desync.field: '" + f.field + "' is not a field of " + f.component + "; allowed: " + some;
+  return Error{"inject_desync.field: '" + f.field + "' is not a field of " + f.component + "; allowed: " + some,
+               "inject_desync.field", f.field, some};
 }
 
-std::variant<FaultInjection, FaultInjectionError> parse_fault_injection(std::string_view spec,
-                                                                       const SnapshotRegistry& registry) {
+Result<FaultInjection> parse_fault_injection(std::string_view spec, const SnapshotRegistry& registry) {
   const auto colon = spec.find(':');
   const auto dot = spec.find('.', colon == std::string_view::npos ? 0 : colon);
   if (colon == std::string_view::npos || dot == std::string_view::npos)
-    return FaultInjectionError{"inject_desync: '" + std::string(spec) + "' is not TICK:COMPONENT.FIELD"};
+    return Error{"inject_desync: '" + std::string(spec) + "' is not TICK:COMPONENT.FIELD", "inject_desync",
+                 std::string(spec), "TICK:COMPONENT.FIELD"};
   FaultInjection f;
   const auto tick_text = spec.substr(0, colon);
   const auto [ptr, ec] = std::from_chars(tick_text.data(), tick_text.data() + tick_text.size(), f.tick);
   if (ec != std::errc() || ptr != tick_text.data() + tick_text.size() || tick_text.empty())
-    return FaultInjectionError{"inject_desync.tick: '" + std::string(tick_text) +
-                               "' is not an integer in [1, 18446744073709551615]"};
+    return Error{"inject_desync.tick: '" + std::string(tick_text) + "' is not an integer in [1, 18446744073709551615]",
+                 "inject_desync.tick", std::string(tick_text), "[1, 18446744073709551615]"};
   f.component = std::string(spec.substr(colon + 1, dot - colon - 1));
   f.field = std::string(spec.substr(dot + 1));
-  if (auto err = validate_fault_injection(f, registry); !err.empty()) return FaultInjectionError{err};
+  if (auto v = validate_fault_injection(f, registry); !v) return v.error();
   return f;
 }
 

@@ -4,10 +4,10 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
-#include <variant>
 #include <vector>
 
 #include "sim_server/replay/snapshot_processor.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -28,13 +28,9 @@ struct FaultInjection {
   std::string component;  // a registered processor name
   std::string field;      // one of its field names
 };
-struct FaultInjectionError {
-  std::string message;
-};
 // Parses and checks the spec against the registry (component and field must exist).
-std::variant<FaultInjection, FaultInjectionError> parse_fault_injection(std::string_view spec,
-                                                                       const SnapshotRegistry& registry);
-// Empty when valid; names the component / field and lists what is allowed.
-std::string validate_fault_injection(const FaultInjection& f, const SnapshotRegistry& registry);
+Result<FaultInjection> parse_fault_injection(std::string_view spec, const SnapshotRegistry& registry);
+// The error names the component / field and lists what is allowed.
+Result<void> validate_fault_injection(const FaultInjection& f, const SnapshotRegistry& registry);
 
 }  // namespace tunesim

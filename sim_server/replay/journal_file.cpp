@@ -20,31 +20,27 @@ const char* to_string(JournalSync s) {
   return "?";
 }
 
-std::string move_existing_journal_aside(const std::string& path, std::string* moved_to) {
-  if (moved_to) moved_to->clear();
+Result<std::string> move_existing_journal_aside(const std::string& path) {
+  auto fail = [&](const std::string& why) { return Error{"journal = '" + path + "': " + why, "journal", path, {}}; };
   struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) {
-    if (errno == ENOENT) return "";
-    return "journal = '" + path + "': cannot stat: " + std::strerror(errno);
+    if (errno == ENOENT) return std::string();
+    return fail(std::string("cannot stat: ") + std::strerror(errno));
   }
   for (int n = 1; n <= 9999; ++n) {
     const std::string aside = path + "." + std::to_string(n);
-    if (::renameat2(AT_FDCWD, path.c_str(), AT_FDCWD, aside.c_str(), RENAME_NOREPLACE) == 0) {
-      if (moved_to) *moved_to = aside;
-      return "";
-    }
+    if (::renameat2(AT_FDCWD, path.c_str(), AT_FDCWD, aside.c_str(), RENAME_NOREPLACE) == 0) return aside;
     if (errno == EEXIST) continue;
     if (errno == EINVAL || errno == ENOSYS) {  // no RENAME_NOREPLACE here: link + unlink never replaces either
       if (::link(path.c_str(), aside.c_str()) == 0) {
         ::unlink(path.c_str());
-        if (moved_to) *moved_to = aside;
-        return "";
+        return aside;
       }
       if (errno == EEXIST) continue;
     }
-    return "journal = '" + path + "': cannot move the existing journal to " + aside + ": " + std::strerror(errno);
+    return fail("cannot move the existing journal to " + aside + ": " + std::strerror(errno));
   }
-  return "journal = '" + path + "': " + path + ".1 to " + path + ".9999 all exist; move old journals away";
+  return fail(path + ".1 to " + path + ".9999 all exist; move old journals away");
 }
 
 JournalFile::~JournalFile() {

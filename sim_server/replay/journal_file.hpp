@@ -14,15 +14,17 @@
 #include <thread>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim {
 
 enum class JournalSync : uint8_t { Never = 0, Interval = 1, Every = 2 };
 const char* to_string(JournalSync s);
 
 // An existing file at path is renamed to the first free path.N (N = 1, 2, ... 9999), never
-// replaced. Empty on success (moved_to is empty when nothing was there); else names the paths
-// and the system error.
-std::string move_existing_journal_aside(const std::string& path, std::string* moved_to);
+// replaced. The path it was moved to (empty when nothing was there), or an error that names the
+// paths and the system error.
+Result<std::string> move_existing_journal_aside(const std::string& path);
 
 class JournalFile {
  public:

@@ -187,11 +187,11 @@ uint64_t append_tick_chunks(const History& h, uint32_t ticks_per_chunk, std::vec
 
 // ------------------------------------------------------------------ write
 
-std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every) {
+Result<void> serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every) {
   const History& h = rec.history;
-  if (!h.active()) return "save: history is empty";
+  if (!h.active()) return error("save: history is empty");
   const Snapshot* start = rec.keyframes.find(h.first_tick());
-  if (!start) return "save: no keyframe at the first tick " + std::to_string(h.first_tick());
+  if (!start) return error("save: no keyframe at the first tick " + std::to_string(h.first_tick()));
   out.clear();
   std::vector<uint8_t>& buf = out;
   RecordingHeader header = rec.header;
@@ -222,14 +222,13 @@ std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out,
   return {};
 }
 
-std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written,
-                            uint32_t keyframe_every) {
+Result<uint64_t> write_recording(const std::string& path, const Recording& rec, uint32_t keyframe_every) {
   std::vector<uint8_t> bytes;
-  if (auto err = serialize_recording(rec, bytes, keyframe_every); !err.empty()) return err;
+  if (auto s = serialize_recording(rec, bytes, keyframe_every); !s) return s.error();
   // Atomic and never through a link: an O_EXCL temp file beside path, fsync, rename.
   const std::string tmp = path + "." + std::to_string(::getpid()) + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
-  if (fd < 0) return "save: cannot create " + tmp + ": " + std::strerror(errno);
+  if (fd < 0) return error("save: cannot create " + tmp + ": " + std::strerror(errno));
   size_t done = 0;
   int err = 0;
   while (done < bytes.size() && err == 0) {
@@ -241,15 +240,14 @@ std::string write_recording(const std::string& path, const Recording& rec, uint6
   if (::close(fd) != 0 && err == 0) err = errno;
   if (err != 0) {
     ::unlink(tmp.c_str());
-    return "save: writing " + tmp + " failed: " + std::strerror(err);
+    return error("save: writing " + tmp + " failed: " + std::strerror(err));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     err = errno;
     ::unlink(tmp.c_str());
-    return "save: cannot rename to " + path + ": " + std::strerror(err);
+    return error("save: cannot rename to " + path + ": " + std::strerror(err));
   }
-  if (bytes_written) *bytes_written = bytes.size();
-  return {};
+  return uint64_t(bytes.size());
 }
 
 // ------------------------------------------------------------------ read

@@ -52,13 +52,12 @@ class TickChunkBuilder {
 // journal rewrite. Returns the number of chunks appended (0 for a history without ticks).
 uint64_t append_tick_chunks(const History& h, uint32_t ticks_per_chunk, std::vector<uint8_t>& out);
 
-// The whole file in memory (what write_recording writes). Empty on success.
-std::string serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every_snapshots = 1);
+// The whole file in memory (what write_recording writes).
+Result<void> serialize_recording(const Recording& rec, std::vector<uint8_t>& out, uint32_t keyframe_every_snapshots = 1);
 // Whole-file writer: atomically (temp file + rename). Keeps pinned keyframes and those on every
-// keyframe_every_snapshots-th snapshot tick (1 = all retained). Empty on success, else names
-// the path and the system error.
-std::string write_recording(const std::string& path, const Recording& rec, uint64_t* bytes_written,
-                            uint32_t keyframe_every_snapshots = 1);
+// keyframe_every_snapshots-th snapshot tick (1 = all retained). The bytes written, or an error
+// that names the path and the system error.
+Result<uint64_t> write_recording(const std::string& path, const Recording& rec, uint32_t keyframe_every_snapshots = 1);
 
 struct LoadedRecording {
   Recording recording;

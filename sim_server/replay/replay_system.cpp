@@ -19,22 +19,33 @@ const char* to_string(ReplayMode m) {
   return "unknown";
 }
 
-std::string validate_replay_config(const ReplayConfig& c, const SnapshotRegistry& registry) {
+namespace {
+// "field: value outside range", with the parts filled in.
+template <typename V>
+Error outside(const std::string& field, V value, const std::string& range) {
+  return Error{field + ": " + std::to_string(value) + " outside " + range, field, std::to_string(value), range};
+}
+}  // namespace
+
+Result<void> validate_replay_config(const ReplayConfig& c, const SnapshotRegistry& registry) {
   if (c.snapshot_interval_ticks < 1 || c.snapshot_interval_ticks > 1000000)
-    return "snapshot_interval_ticks: " + std::to_string(c.snapshot_interval_ticks) + " outside [1, 1000000]";
+    return outside("snapshot_interval_ticks", c.snapshot_interval_ticks, "[1, 1000000]");
   if (c.history_budget_bytes < (8ull << 20) || c.history_budget_bytes > (64ull << 30))
-    return "history_budget_bytes: " + std::to_string(c.history_budget_bytes) + " outside [8388608, 68719476736]";
-  if (c.keyframe_budget_bytes < (1ull << 20) || c.keyframe_budget_bytes > c.history_budget_bytes)
-    return "keyframe_budget_bytes: " + std::to_string(c.keyframe_budget_bytes) + " outside [1048576, " +
-           std::to_string(c.history_budget_bytes) + "] (history_budget_bytes)";
+    return outside("history_budget_bytes", c.history_budget_bytes, "[8388608, 68719476736]");
+  if (c.keyframe_budget_bytes < (1ull << 20) || c.keyframe_budget_bytes > c.history_budget_bytes) {
+    Error e = outside("keyframe_budget_bytes", c.keyframe_budget_bytes,
+                      "[1048576, " + std::to_string(c.history_budget_bytes) + "]");
+    e.message += " (history_budget_bytes)";
+    return e;
+  }
   if (c.journal_flush_interval_ns < 1000000 || c.journal_flush_interval_ns > 100000000)
-    return "journal_flush_interval_ns: " + std::to_string(c.journal_flush_interval_ns) + " outside [1000000, 100000000]";
+    return outside("journal_flush_interval_ns", c.journal_flush_interval_ns, "[1000000, 100000000]");
   if (c.journal_keyframe_every_snapshots < 1 || c.journal_keyframe_every_snapshots > 1000000)
-    return "journal_keyframe_every_snapshots: " + std::to_string(c.journal_keyframe_every_snapshots) + " outside [1, 1000000]";
+    return outside("journal_keyframe_every_snapshots", c.journal_keyframe_every_snapshots, "[1, 1000000]");
   if (c.journal_sync_interval_ms < 1 || c.journal_sync_interval_ms > 60000)
-    return "journal_sync_interval_ms: " + std::to_string(c.journal_sync_interval_ms) + " outside [1, 60000]";
+    return outside("journal_sync_interval_ms", c.journal_sync_interval_ms, "[1, 60000]");
   if (c.save_keyframe_every_snapshots < 1 || c.save_keyframe_every_snapshots > 1000000)
-    return "save_keyframe_every_snapshots: " + std::to_string(c.save_keyframe_every_snapshots) + " outside [1, 1000000]";
+    return outside("save_keyframe_every_snapshots", c.save_keyframe_every_snapshots, "[1, 1000000]");
   if (c.inject_desync) return validate_fault_injection(*c.inject_desync, registry);
   return {};
 }
@@ -79,18 +90,10 @@ struct ReplaySystem::Impl {
 
   const History& history() const { return rec.history; }
 
-  ReplayOutcome done(std::string warning = {}) {
-    ReplayOutcome o;
-    o.warning = std::move(warning);
-    o.tick = loop.world().tick;
-    return o;
+  ReplayDone done(std::string warning = {}, uint64_t bytes = 0) const {
+    return ReplayDone{loop.world().tick, bytes, std::move(warning)};
   }
-  ReplayOutcome error(std::string message) {
-    ReplayOutcome o;
-    o.error = std::move(message);
-    o.tick = loop.world().tick;
-    return o;
-  }
+  static Error error(std::string message) { return tunesim::error(std::move(message)); }
 
   // ---------------------------------------------------------------- journal
   void journal_fail(const std::string& e) {
@@ -284,7 +287,7 @@ HistoryInfo ReplaySystem::history_info() const {
   return i;
 }
 
-ReplayOutcome ReplaySystem::set_recording(bool on) {
+Result<ReplayDone> ReplaySystem::set_recording(bool on) {
   Impl& m = *impl_;
   m.recording_enabled = on;
   if (m.mode == ReplayMode::Replaying) return m.done(on ? "recording resumes at takeover" : "");
@@ -309,7 +312,7 @@ ReplayOutcome ReplaySystem::set_recording(bool on) {
   return m.done(warning);
 }
 
-ReplayOutcome ReplaySystem::snapshot_now() {
+Result<ReplayDone> ReplaySystem::snapshot_now() {
   Impl& m = *impl_;
   const World& w = m.loop.world();
   const History& h = m.rec.history;
@@ -328,7 +331,7 @@ ReplayOutcome ReplaySystem::snapshot_now() {
   return m.done();
 }
 
-ReplayOutcome ReplaySystem::revert(uint64_t tick) {
+Result<ReplayDone> ReplaySystem::revert(uint64_t tick) {
   Impl& m = *impl_;
   const History& h = m.rec.history;
   if (!h.active()) return m.error("revert.tick: no history (recording is off and nothing was loaded)");
@@ -345,7 +348,7 @@ ReplayOutcome ReplaySystem::revert(uint64_t tick) {
   return m.done();
 }
 
-ReplayOutcome ReplaySystem::replay(std::optional<uint64_t> from, std::optional<uint64_t> to) {
+Result<ReplayDone> ReplaySystem::replay(std::optional<uint64_t> from, std::optional<uint64_t> to) {
   Impl& m = *impl_;
   const History& h = m.rec.history;
   if (!h.active()) return m.error("replay: no history (recording is off and nothing was loaded)");
@@ -357,14 +360,14 @@ ReplayOutcome ReplaySystem::replay(std::optional<uint64_t> from, std::optional<u
   if (t < f || t > h.last_tick())
     return m.error("replay.to: " + std::to_string(t) + " outside [" + std::to_string(f) + ", " +
                    std::to_string(h.last_tick()) + "]");
-  ReplayOutcome r = revert(f);
-  if (!r.ok()) return r;
+  Result<ReplayDone> r = revert(f);
+  if (!r) return r;
   m.replay_to = t;
   if (t == f) m.replay_active = false;
   return r;
 }
 
-ReplayOutcome ReplaySystem::takeover() {
+Result<ReplayDone> ReplaySystem::takeover() {
   Impl& m = *impl_;
   if (m.mode != ReplayMode::Replaying)
     return m.error(std::string("takeover: mode is ") + to_string(m.mode) + ", allowed only while replaying");
@@ -393,7 +396,7 @@ ReplayOutcome ReplaySystem::takeover() {
   return m.done(warning);
 }
 
-ReplayOutcome ReplaySystem::clear_history() {
+Result<ReplayDone> ReplaySystem::clear_history() {
   Impl& m = *impl_;
   m.rec = Recording{};
   m.replay_active = false;
@@ -410,27 +413,23 @@ ReplayOutcome ReplaySystem::clear_history() {
   return m.done();
 }
 
-ReplayOutcome ReplaySystem::save(const std::string& path) {
+Result<ReplayDone> ReplaySystem::save(const std::string& path) {
   Impl& m = *impl_;
   if (path.empty()) return m.error("save.path: empty");
   if (!m.rec.history.active()) return m.error("save: history is empty (recording is off and nothing was loaded)");
-  uint64_t bytes = 0;
-  if (auto err = write_recording(path, m.rec, &bytes, m.cfg.save_keyframe_every_snapshots); !err.empty()) return m.error(err);
-  ReplayOutcome o = m.done();
-  o.bytes = bytes;
-  return o;
+  auto written = write_recording(path, m.rec, m.cfg.save_keyframe_every_snapshots);
+  if (auto* e = written.if_error()) return *e;
+  return m.done({}, *written);
 }
 
-ReplayOutcome ReplaySystem::serialize(std::vector<uint8_t>& out) {
+Result<ReplayDone> ReplaySystem::serialize(std::vector<uint8_t>& out) {
   Impl& m = *impl_;
   if (!m.rec.history.active()) return m.error("save: history is empty (recording is off and nothing was loaded)");
-  if (auto err = serialize_recording(m.rec, out, m.cfg.save_keyframe_every_snapshots); !err.empty()) return m.error(err);
-  ReplayOutcome o = m.done();
-  o.bytes = out.size();
-  return o;
+  if (auto s = serialize_recording(m.rec, out, m.cfg.save_keyframe_every_snapshots); !s) return s.error();
+  return m.done({}, out.size());
 }
 
-ReplayOutcome ReplaySystem::load(const std::string& path) {
+Result<ReplayDone> ReplaySystem::load(const std::string& path) {
   Impl& m = *impl_;
   if (path.empty()) return m.error("load.path: empty");
   auto loaded = read_recording(path, m.reg);
@@ -438,7 +437,7 @@ ReplayOutcome ReplaySystem::load(const std::string& path) {
   return adopt(std::move(*loaded), path);
 }
 
-ReplayOutcome ReplaySystem::adopt(LoadedRecording lr, const std::string& path) {
+Result<ReplayDone> ReplaySystem::adopt(LoadedRecording lr, const std::string& path) {
   Impl& m = *impl_;
   std::string warning;
   for (const auto& w : lr.warnings) warning += (warning.empty() ? "" : "; ") + w;
@@ -456,15 +455,13 @@ ReplayOutcome ReplaySystem::adopt(LoadedRecording lr, const std::string& path) {
   m.desync.reset();
   m.loop.mutable_world() = w;
   m.enter_replay(m.rec.history.last_tick());
-  ReplayOutcome o = m.done(warning);
-  o.bytes = lr.file_bytes;
-  return o;
+  return m.done(warning, lr.file_bytes);
 }
 
-ReplayOutcome ReplaySystem::set_fault_injection(std::optional<FaultInjection> fault) {
+Result<ReplayDone> ReplaySystem::set_fault_injection(std::optional<FaultInjection> fault) {
   Impl& m = *impl_;
   if (fault)
-    if (auto err = validate_fault_injection(*fault, m.reg); !err.empty()) return m.error(err);
+    if (auto v = validate_fault_injection(*fault, m.reg); !v) return v.error();
   m.fault = std::move(fault);
   return m.done();
 }

@@ -2,8 +2,8 @@
 // The replay system of the tick pipeline (a SimLoop TickHook): records history and snapshots,
 // reverts / scrubs, replays with CRC checks and desync localisation, takes over, and saves /
 // loads replay files (FORMAT.md). All public methods run on the sim thread only: the daemon
-// calls them from commands it post()s to the SimLoop. Every call returns a ReplayOutcome whose
-// error names the field, the value and the allowed range.
+// calls them from commands it post()s to the SimLoop. Every call returns a Result<ReplayDone>
+// whose Error names the field, the value and the allowed range.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -41,15 +41,14 @@ struct ReplayConfig {
   std::string track_toml;                          // track file text, stored in files; load() requires a match
   std::optional<FaultInjection> inject_desync;     // off by default
 };
-// Empty when valid; otherwise names the field, the value and the allowed range.
-std::string validate_replay_config(const ReplayConfig& config, const SnapshotRegistry& registry);
+// The error names the field, the value and the allowed range.
+Result<void> validate_replay_config(const ReplayConfig& config, const SnapshotRegistry& registry);
 
-struct ReplayOutcome {
-  std::string error;    // empty on success
-  std::string warning;  // e.g. "file written by a different build: ..."
-  uint64_t tick = 0;    // world tick after the call
-  uint64_t bytes = 0;   // save / load: file size in bytes
-  bool ok() const { return error.empty(); }
+// What a successful ReplaySystem call reports.
+struct ReplayDone {
+  uint64_t tick = 0;     // world tick after the call
+  uint64_t bytes = 0;    // save / serialize / load: file size in bytes, else 0
+  std::string warning;   // e.g. "file written by a different build: ..."; empty when none
 };
 
 struct HistoryInfo {
@@ -90,35 +89,35 @@ class ReplaySystem final : public TickHook {
 
   // Recording on: history starts (or continues) at the current tick with a keyframe; the
   // journal, if configured, is (re)opened. Off: history is kept, nothing more is recorded.
-  ReplayOutcome set_recording(bool on);
+  Result<ReplayDone> set_recording(bool on);
   // Keyframe of the current state now (Recording, or Replaying at a tick inside history).
-  ReplayOutcome snapshot_now();
+  Result<ReplayDone> snapshot_now();
   // World := recorded state at tick (any tick in history: nearest keyframe at or before it,
   // then re-simulation). Mode becomes Replaying, positioned at tick; pause state unchanged.
-  ReplayOutcome revert(uint64_t tick);
+  Result<ReplayDone> revert(uint64_t tick);
   // revert(from) (default: first tick), then replay recorded inputs until to (default: last
   // tick), where the loop is paused. Respects pause / play / step: ticks run only when the
   // loop ticks. Does not change the pause state (the daemon may call loop.play()).
-  ReplayOutcome replay(std::optional<uint64_t> from, std::optional<uint64_t> to);
+  Result<ReplayDone> replay(std::optional<uint64_t> from, std::optional<uint64_t> to);
   // Stops replaying at the current tick and continues live from there: history after the
   // current tick is cut; Recording again if recording was on, else Live.
-  ReplayOutcome takeover();
+  Result<ReplayDone> takeover();
   // Drops all history and keyframes; recording, if on, restarts at the current tick.
-  ReplayOutcome clear_history();
+  Result<ReplayDone> clear_history();
   // Writes the whole history as a replay file (FORMAT.md).
-  ReplayOutcome save(const std::string& path);
-  // The replay file of the whole history, in memory (what save() writes); o.bytes is its size.
-  ReplayOutcome serialize(std::vector<uint8_t>& out);
+  Result<ReplayDone> save(const std::string& path);
+  // The replay file of the whole history, in memory (what save() writes); ReplayDone::bytes is its size.
+  Result<ReplayDone> serialize(std::vector<uint8_t>& out);
   // Replaces history with the file's; reverts to its first tick in Replaying mode. Warns when
   // the build fingerprint differs; errors (naming the offset) on corrupt / truncated files and
   // when the file's track differs from this server's.
-  ReplayOutcome load(const std::string& path);
+  Result<ReplayDone> load(const std::string& path);
   // load() of a file already read and parsed (off the sim thread): one step on the sim thread.
   // origin names the file in errors.
-  ReplayOutcome adopt(LoadedRecording loaded, const std::string& origin);
+  Result<ReplayDone> adopt(LoadedRecording loaded, const std::string& origin);
   // Fault injection for the detector's tests: perturb COMPONENT.FIELD right after tick TICK
   // of a replay. nullopt = off.
-  ReplayOutcome set_fault_injection(std::optional<FaultInjection> fault);
+  Result<ReplayDone> set_fault_injection(std::optional<FaultInjection> fault);
   // Writes pending journal data now (also done every journal_flush_interval_ns).
   void flush_journal();
 

@@ -101,52 +101,43 @@ std::string default_key_path() {
   return home + "/.config/tunesim/key";
 }
 
-std::optional<AuthKey> load_key_file(const std::string& path, bool create_if_missing, std::string* error,
-                                     bool* created) {
-  std::string scratch;
-  if (!error) error = &scratch;
+Result<AuthKey> load_key_file(const std::string& path, bool create_if_missing, bool* created) {
+  auto fail = [&](std::string message) { return Error{std::move(message), "key_file", path, {}}; };
   if (created) *created = false;
-  if (path.empty() || path.find('\0') != std::string::npos) {
-    *error = "key file path is empty";
-    return std::nullopt;
-  }
+  if (path.empty() || path.find('\0') != std::string::npos) return fail("key file path is empty");
   int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0 && errno == ENOENT && create_if_missing) {
     struct stat before {};
     const bool existed = ::lstat(path.c_str(), &before) == 0;
-    if (!create_key(path, error)) return std::nullopt;
+    std::string create_error;
+    if (!create_key(path, &create_error)) return fail(create_error);
     if (created) *created = !existed;
     fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
   }
   if (fd < 0) {
     const int e = errno;
     if (e == ENOENT)
-      *error = "no key file at '" + path +
-               "': tunesim-server creates it on first start on this host; for a server on another host copy its "
-               "key file here or pass --key-file PATH (or --insecure for a server started with --insecure)";
-    else if (e == ELOOP)
-      *error = "key file '" + path + "' is a symbolic link: refused (use the file itself with --key-file)";
-    else
-      *error = "key file '" + path + "': cannot open: " + std::strerror(e);
-    return std::nullopt;
+      return fail("no key file at '" + path +
+                  "': tunesim-server creates it on first start on this host; for a server on another host copy its "
+                  "key file here or pass --key-file PATH (or --insecure for a server started with --insecure)");
+    if (e == ELOOP)
+      return fail("key file '" + path + "' is a symbolic link: refused (use the file itself with --key-file)");
+    return fail("key file '" + path + "': cannot open: " + std::strerror(e));
   }
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    *error = "key file '" + path + "' is not a regular file: refused";
-    return std::nullopt;
+    return fail("key file '" + path + "' is not a regular file: refused");
   }
   if (st.st_uid != ::geteuid()) {
     ::close(fd);
-    *error = "key file '" + path + "' is owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " +
-             std::to_string(::geteuid()) + "): refused";
-    return std::nullopt;
+    return fail("key file '" + path + "' is owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " +
+                std::to_string(::geteuid()) + "): refused");
   }
   if (st.st_mode & 077) {
     ::close(fd);
-    *error = "key file '" + path + "' has mode " + octal_mode(st.st_mode) +
-             ": group or other may read or write it, refused (run: chmod 600 '" + path + "')";
-    return std::nullopt;
+    return fail("key file '" + path + "' has mode " + octal_mode(st.st_mode) +
+                ": group or other may read or write it, refused (run: chmod 600 '" + path + "')");
   }
   char buf[130];
   const ssize_t n = ::read(fd, buf, sizeof buf);
@@ -160,11 +151,9 @@ std::optional<AuthKey> load_key_file(const std::string& path, bool create_if_mis
     ok = hi >= 0 && lo >= 0;
     key.bytes[i] = static_cast<uint8_t>(hi * 16 + lo);
   }
-  if (!ok) {
-    *error = "key file '" + path + "' does not hold a key: expected 64 hex digits (32 bytes), got " +
-             std::to_string(len) + " characters";
-    return std::nullopt;
-  }
+  if (!ok)
+    return fail("key file '" + path + "' does not hold a key: expected 64 hex digits (32 bytes), got " +
+                std::to_string(len) + " characters");
   return key;
 }
 

@@ -15,6 +15,8 @@
 #include <string>
 #include <string_view>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::transport {
 
 constexpr size_t kAuthKeyBytes = 32;
@@ -32,10 +34,9 @@ std::string default_key_path();
 // Reads the key file (64 hex digits, optional newline). With create_if_missing, a missing file
 // is created with a fresh random key (RAND_bytes): parent directories 0700, the file 0600 with
 // O_EXCL (a concurrent creator wins and its key is read). Refuses a file that is not a regular
-// file, not owned by this user, or readable/writable by group or other. nullopt + *error on
-// failure; *created tells whether this call made the file.
-std::optional<AuthKey> load_key_file(const std::string& path, bool create_if_missing, std::string* error,
-                                     bool* created = nullptr);
+// file, not owned by this user, or readable/writable by group or other (the error's field is
+// "key_file", its value the path). *created tells whether this call made the file.
+Result<AuthKey> load_key_file(const std::string& path, bool create_if_missing, bool* created = nullptr);
 
 enum class AuthCheck { Ok, MissingTag, BadTag, Replayed, OutOfWindow, BeforeStart };
 // "auth.missing_tag", "auth.bad_tag", "auth.replayed", "auth.out_of_window",

@@ -8,25 +8,32 @@
 
 namespace tunesim::transport {
 
-std::string validate_transport_options(const TransportOptions& o) {
+Result<void> validate_transport_options(const TransportOptions& o) {
   if (o.transport != "lcm" && o.transport != "dds")
-    return "transport = '" + o.transport + "' is not one of: lcm, dds";
-  if (o.transport == "dds" && (o.dds_domain < 0 || o.dds_domain > kMaxDdsDomain))
-    return "dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]";
+    return Error{"transport = '" + o.transport + "' is not one of: lcm, dds", "transport", o.transport, "lcm, dds"};
+  if (o.transport == "dds" && (o.dds_domain < 0 || o.dds_domain > kMaxDdsDomain)) {
+    const std::string range = "[0, " + std::to_string(kMaxDdsDomain) + "]";
+    return Error{"dds-domain = " + std::to_string(o.dds_domain) + " out of range " + range, "dds-domain",
+                 std::to_string(o.dds_domain), range};
+  }
   if (o.transport == "dds" && !o.dds_interface.empty())
-    if (auto e = validate_dds_interface(o.dds_interface); !e.empty()) return e;
+    if (auto e = validate_dds_interface(o.dds_interface); !e.empty())
+      return Error{e, "dds-interface", o.dds_interface, "an IPv4 address of this host"};
   if (o.transport == "lcm" && !o.lcm_url.empty() && o.lcm_url.find("://") == std::string::npos)
-    return "lcm-url = '" + o.lcm_url + "' is not a URL (e.g. udpm://239.255.76.67:7667?ttl=0)";
+    return Error{"lcm-url = '" + o.lcm_url + "' is not a URL (e.g. udpm://239.255.76.67:7667?ttl=0)", "lcm-url",
+                 o.lcm_url, "an LCM URL"};
   if (o.transport == "lcm" && !o.allow_remote && udpm_url_leaves_host(o.lcm_url))
-    return "lcm-url = '" + o.lcm_url +
-           "' has ttl > 0 (it sends to the network) but only datagrams from this host are accepted: add "
-           "--allow-remote to use it across hosts, or use ttl=0";
-  return "";
+    return Error{"lcm-url = '" + o.lcm_url +
+                     "' has ttl > 0 (it sends to the network) but only datagrams from this host are accepted: add "
+                     "--allow-remote to use it across hosts, or use ttl=0",
+                 "lcm-url", o.lcm_url, "ttl=0 without --allow-remote"};
+  return {};
 }
 
-std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
-  std::string err = validate_transport_options(o);
-  if (err.empty()) {
+Result<std::unique_ptr<Bus>> make_bus(const TransportOptions& o) {
+  if (auto v = validate_transport_options(o); !v) return v.error();
+  std::string err;
+  {
     std::unique_ptr<Bus> bus;
     if (o.transport == "lcm")
     {
@@ -41,8 +48,7 @@ std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error) {
     if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
     if (err.empty()) return bus;
   }
-  if (error) *error = err;
-  return nullptr;
+  return error(err);
 }
 
 }  // namespace tunesim::transport

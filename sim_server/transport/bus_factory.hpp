@@ -10,6 +10,7 @@
 
 #include "sim_server/transport/auth.hpp"
 #include "sim_server/transport/bus.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::transport {
 
@@ -27,9 +28,9 @@ struct TransportOptions {
   std::function<void(const std::string& reason, int64_t n)> on_transport_drop;
 };
 
-// Empty when valid; otherwise names the field, the value and the allowed values.
-std::string validate_transport_options(const TransportOptions& o);
-// nullptr with *error set when the options are invalid or the bus cannot be created.
-std::unique_ptr<Bus> make_bus(const TransportOptions& o, std::string* error);
+// The error names the field, the value and the allowed values.
+Result<void> validate_transport_options(const TransportOptions& o);
+// The bus (never null), or why the options are invalid or the bus cannot be created.
+Result<std::unique_ptr<Bus>> make_bus(const TransportOptions& o);
 
 }  // namespace tunesim::transport

@@ -13,6 +13,7 @@
 
 #include "msgs/lcm_schema.hpp"
 #include "sim_server/transport/bus.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::transport {
 
@@ -47,10 +48,12 @@ bool decode_message(const ReceivedMessage& m, T& out, std::string* error = nullp
   return decode_message(m.data, m.size, out, error);
 }
 
+// Encodes and publishes msg; the error says why the bus refused it.
 template <class T>
-std::string publish_message(Bus& bus, std::string_view channel, const T& msg) {
+Result<void> publish_message(Bus& bus, std::string_view channel, const T& msg) {
   const std::vector<uint8_t> bytes = encode_message(msg);
-  return bus.publish(channel, bytes.data(), bytes.size());
+  if (std::string e = bus.publish(channel, bytes.data(), bytes.size()); !e.empty()) return error(std::move(e));
+  return {};
 }
 
 }  // namespace tunesim::transport

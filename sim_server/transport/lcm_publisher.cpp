@@ -23,16 +23,14 @@ std::string LcmPublisher::publish(std::string_view channel, const void* data, si
   return lcm_publish_checked(lcm_, channel, data, size);
 }
 
-std::unique_ptr<Bus> make_publisher_bus(const TransportOptions& o, std::string* error) {
-  std::string err = validate_transport_options(o);
-  if (err.empty() && o.transport != "lcm") return nullptr;
-  if (err.empty()) {
-    std::unique_ptr<Bus> bus = std::make_unique<LcmPublisher>(o.lcm_url, &err);
-    if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
-    if (err.empty()) return bus;
-  }
-  if (error) *error = err;
-  return nullptr;
+Result<std::unique_ptr<Bus>> make_publisher_bus(const TransportOptions& o) {
+  if (auto v = validate_transport_options(o); !v) return v.error();
+  if (o.transport != "lcm") return std::unique_ptr<Bus>();
+  std::string err;
+  std::unique_ptr<Bus> bus = std::make_unique<LcmPublisher>(o.lcm_url, &err);
+  if (!err.empty()) return error(err);
+  if (o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
+  return bus;
 }
 
 }  // namespace tunesim::transport

@@ -35,7 +35,7 @@ class LcmPublisher final : public Bus {
 };
 
 // For LCM: an LcmPublisher on the options' URL, signed like make_bus's bus. For DDS (per-writer
-// locks): nullptr and no error, publish on the main bus. Invalid options: nullptr with *error.
-std::unique_ptr<Bus> make_publisher_bus(const TransportOptions& o, std::string* error);
+// locks): nullptr, publish on the main bus. Invalid options or no LCM instance: the error.
+Result<std::unique_ptr<Bus>> make_publisher_bus(const TransportOptions& o);
 
 }  // namespace tunesim::transport

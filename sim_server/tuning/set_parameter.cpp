@@ -32,20 +32,23 @@ bool parse_number(const std::string& text, double& value) {
   return res.ec == std::errc() && res.ptr == t.data() + t.size();
 }
 
-std::string set_parameter(DesignerParams& params, const std::string& key, const std::string& value_text) {
+Result<void> set_parameter(DesignerParams& params, const std::string& key, const std::string& value_text) {
   const ParameterInfo* info = find_parameter(trim(key));
-  if (!info) return "unknown tuning parameter '" + trim(key) + "'; known: " + known_keys();
+  if (!info)
+    return Error{"unknown tuning parameter '" + trim(key) + "'; known: " + known_keys(), trim(key), value_text,
+                 known_keys()};
   const std::string unit = info->unit_suffix();
+  const std::string range = info->range_text() + unit;
   if (info->kind == ParameterKind::kScalar) {
     double v = 0;
-    if (!parse_number(value_text, v)) {
-      return info->key() + " = '" + trim(value_text) + "' is not a number; allowed " + info->range_text() + unit;
-    }
-    if (!info->in_range(v)) {
-      return info->key() + " = " + format_number(v) + " is not allowed: must be in " + info->range_text() + unit;
-    }
+    if (!parse_number(value_text, v))
+      return Error{info->key() + " = '" + trim(value_text) + "' is not a number; allowed " + range, info->key(),
+                   trim(value_text), range};
+    if (!info->in_range(v))
+      return Error{info->key() + " = " + format_number(v) + " is not allowed: must be in " + range, info->key(),
+                   format_number(v), range};
     info->scalar(params) = v;
-    return "";
+    return {};
   }
   std::string t = trim(value_text);
   if (!t.empty() && t.front() == '[') t.erase(0, 1);
@@ -56,30 +59,31 @@ std::string set_parameter(DesignerParams& params, const std::string& key, const 
     const size_t comma = t.find(',', start);
     const std::string item = t.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     double v = 0;
-    if (!parse_number(item, v)) {
-      return info->key() + "[" + std::to_string(values.size()) + "] = '" + trim(item) +
-             "' is not a number; expected comma-separated numbers in " + info->range_text() + unit;
-    }
-    if (!info->in_range(v)) {
-      return info->key() + "[" + std::to_string(values.size()) + "] = " + format_number(v) +
-             " is not allowed: must be in " + info->range_text() + unit;
-    }
+    const std::string field = info->key() + "[" + std::to_string(values.size()) + "]";
+    if (!parse_number(item, v))
+      return Error{field + " = '" + trim(item) + "' is not a number; expected comma-separated numbers in " + range,
+                   field, trim(item), range};
+    if (!info->in_range(v))
+      return Error{field + " = " + format_number(v) + " is not allowed: must be in " + range, field, format_number(v),
+                   range};
     values.push_back(v);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
   const int count = static_cast<int>(values.size());
   if (count < info->min_count || count > info->max_count) {
-    return info->key() + " has " + std::to_string(count) + " elements: must have " +
-           std::to_string(info->min_count) + " to " + std::to_string(info->max_count);
+    const std::string counts = std::to_string(info->min_count) + " to " + std::to_string(info->max_count);
+    return Error{info->key() + " has " + std::to_string(count) + " elements: must have " + counts, info->key(),
+                 std::to_string(count) + " elements", counts + " elements"};
   }
   info->array(params) = values;
-  return "";
+  return {};
 }
 
-std::string set_parameter_assignment(DesignerParams& params, const std::string& assignment) {
+Result<void> set_parameter_assignment(DesignerParams& params, const std::string& assignment) {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos) return "expected key=value, got '" + assignment + "'";
+  if (eq == std::string::npos)
+    return Error{"expected key=value, got '" + assignment + "'", "assignment", assignment, "key=value"};
   return set_parameter(params, assignment.substr(0, eq), assignment.substr(eq + 1));
 }
 

@@ -6,14 +6,15 @@
 #include <string>
 
 #include "sim_server/tuning/designer_params.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
-// Empty string on success; otherwise the error (names key, value, allowed range) and params unchanged.
-std::string set_parameter(DesignerParams& params, const std::string& key, const std::string& value_text);
+// On error (naming key, value, allowed range; also as the Error's parts) params are unchanged.
+Result<void> set_parameter(DesignerParams& params, const std::string& key, const std::string& value_text);
 
 // Parses "key=value" and calls set_parameter.
-std::string set_parameter_assignment(DesignerParams& params, const std::string& assignment);
+Result<void> set_parameter_assignment(DesignerParams& params, const std::string& assignment);
 
 // Parses a whole string as one finite-or-not double (no trailing characters). False on failure.
 bool parse_number(const std::string& text, double& value);

@@ -4,6 +4,15 @@
 // "input_t.throttle = 1.5 out of range [0, 1]". Like C++23's std::expected<T, Error> (which
 // clang 14 cannot compile from libstdc++ 12), reduced to what the project uses. Header-only and
 // dependency-free, so every module may include it (sim_server/util is a leaf).
+//
+// Used by: message validation; the TOML readers, load_sim_setup / load_manoeuvre_setup and
+// save_tuning_file (config); the replay file readers and writers, parse_fault_injection and
+// every ReplaySystem call (Result<ReplayDone>); DataDir; TuningService and the daemon's
+// init / start; server options (a std::vector<Error>, every problem reported); input values
+// (physics/input.hpp) and set_parameter (tuning); frame parameters (render); the key file,
+// make_bus / make_publisher_bus and publish_message (transport); the CLI's option, request,
+// input and script parsers, make_bus, client_key and Client::connect. A caller that only
+// forwards text reads message() (Result<void>) or error().message.
 #include <cassert>
 #include <optional>
 #include <string>

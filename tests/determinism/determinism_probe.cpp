@@ -181,7 +181,7 @@ DriveResult golden_drive(const std::string& track_path) {
   loop.set_hook(&replay);
   loop.add_publisher(&hits);
   loop.set_run_mode(RunMode::AsFastAsPossible);
-  if (auto o = replay.set_recording(true); !o.ok()) return {o.error, {}, {}};
+  if (auto o = replay.set_recording(true); !o.ok()) return {o.error().message, {}, {}};
 
   std::optional<PathFollower> driver(std::in_place, track);
   Perturbation noise;
@@ -222,7 +222,7 @@ DriveResult golden_drive(const std::string& track_path) {
   }
   if (hits.hits == 0) return {"the golden drive never hit a blocker: adjust its wall approach", {}, {}};
 
-  if (auto o = replay.serialize(out.recording); !o.ok()) return {o.error, {}, {}};
+  if (auto o = replay.serialize(out.recording); !o.ok()) return {o.error().message, {}, {}};
   auto parsed = parse_recording(out.recording, "golden drive", registry);
   if (auto* e = parsed.if_error()) return {e->message, {}, {}};
   const auto& crcs = parsed->recording.history.snapshot_crcs();

@@ -6,7 +6,6 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  std::string err;
-  (void)tunesim::cli::parse_script(text, "fuzz.tsim", &err, "/nonexistent");
+  (void)tunesim::cli::parse_script(text, "fuzz.tsim", "/nonexistent");
   return 0;
 }

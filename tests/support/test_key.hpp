@@ -20,9 +20,8 @@ inline const std::string& test_key_file() {
     }
     static std::string dir_path = dir;
     static std::string file = dir_path + "/key";
-    std::string err;
-    if (!transport::load_key_file(file, true, &err)) {
-      std::fprintf(stderr, "test key: %s\n", err.c_str());
+    if (auto key = transport::load_key_file(file, true); !key) {
+      std::fprintf(stderr, "test key: %s\n", key.error().message.c_str());
       std::abort();
     }
     static const pid_t owner = getpid();
@@ -37,7 +36,7 @@ inline const std::string& test_key_file() {
 }
 
 inline const transport::AuthKey& test_key() {
-  static const transport::AuthKey key = *transport::load_key_file(test_key_file(), false, nullptr);
+  static const transport::AuthKey key = *transport::load_key_file(test_key_file(), false);
   return key;
 }
 

@@ -143,8 +143,8 @@ int main(int argc, char** argv) {
   opt.to_tick = to;
   if (!inject.empty()) {
     auto f = parse_fault_injection(inject, registry);
-    if (auto* e = std::get_if<FaultInjectionError>(&f)) return fail(as_json, e->message);
-    opt.fault = std::get<FaultInjection>(f);
+    if (auto* e = f.if_error()) return fail(as_json, e->message);
+    opt.fault = *f;
   }
   auto track_or = parse_track_toml(lr.recording.header.track_toml, path + " (track '" + lr.recording.header.track_name + "')");
   if (auto* e = track_or.if_error()) return fail(as_json, e->message);

@@ -70,8 +70,8 @@ std::optional<FrameParams> frame_params(const ExportOptions& o, std::string* err
   p.width = w;
   p.height = h;
   p.format = FrameFormat::Png;
-  if (auto e = validate_frame_params(p); !e.empty()) {
-    *error = "size = '" + o.size + "': " + e;
+  if (auto v = validate_frame_params(p); !v) {
+    *error = "size = '" + o.size + "': " + v.error().message;
     return std::nullopt;
   }
   return p;

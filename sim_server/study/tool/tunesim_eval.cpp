@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
     }
     DesignerParams designer = *designer_or;
     for (const std::string& a : assignments) {
-      if (const std::string e = set_parameter_assignment(designer, a); !e.empty()) {
+      if (const std::string e = set_parameter_assignment(designer, a).message(); !e.empty()) {
         std::cerr << "error: --set " << a << ": " << e << "\n";
         return kExitInvalid;
       }

@@ -313,7 +313,7 @@ int main(int argc, char** argv) {
   }
   DesignerParams designer = *loaded;
   for (const auto& a : assignments) {
-    const std::string error = set_parameter_assignment(designer, a);
+    const std::string error = set_parameter_assignment(designer, a).message();
     if (!error.empty()) {
       if (json_output) std::cout << nlohmann::json{{"ok", false}, {"errors", {error}}}.dump(2) << "\n";
       std::cerr << "--set: " << error << "\n";

@@ -92,17 +92,22 @@ class FrameClient {
     // First resend after 1 s, as this harness did before: a frame can take that long to render
     // on a loaded machine, and every resend of a frame request takes a slot of the frame queue.
     o.retry_interval_s = 1.0;
-    std::string err = cli::finish_common_options(o);
-    if (err.empty()) client_ = cli::Client::connect(o, &err);
+    std::string err = cli::finish_common_options(o).message();
+    if (err.empty()) {
+      auto c = cli::Client::connect(o);
+      if (auto* e = c.if_error()) err = e->message;
+      else client_ = std::move(*c);
+    }
     if (!client_) {
       error_ = err;
       return;
     }
-    bus_ = transport::make_bus(ep.options(), &err);
-    if (!bus_) {
-      error_ = err;
+    auto bus = transport::make_bus(ep.options());
+    if (auto* e = bus.if_error()) {
+      error_ = e->message;
       return;
     }
+    bus_ = std::move(*bus);
     bus_->subscribe(ch(channels::kState), [this](const transport::ReceivedMessage& m) {
       tunesim::state_t s;
       if (!transport::decode_message(m, s)) return;

@@ -81,13 +81,13 @@ TEST_P(LoadValidationTest, FilesWithBadPhysicsAreRefusedNamingTheField) {
        [](World& w) { w.car.chassis.position_m.z() = std::numeric_limits<double>::quiet_NaN(); },
        "HEAD keyframe: component chassis: field position_m.z at image offset 16 = nan, allowed: a finite number"},
   };
-  for (const auto& k : cases) ASSERT_EQ(write_recording(data + "/" + k.name, edited(base, reg, k.edit), nullptr), "");
+  for (const auto& k : cases) ASSERT_TRUE(write_recording(data + "/" + k.name, edited(base, reg, k.edit)).ok());
   Recording slow_header = edited(base, reg, nullptr);
   slow_header.header.tick_dt_s = 1000;
-  ASSERT_EQ(write_recording(data + "/slow_header.tsr", slow_header, nullptr), "");
+  ASSERT_TRUE(write_recording(data + "/slow_header.tsr", slow_header).ok());
   Recording other_dt = edited(base, reg, nullptr);
   other_dt.header.tick_dt_s = 0.002;
-  ASSERT_EQ(write_recording(data + "/other_dt.tsr", other_dt, nullptr), "");
+  ASSERT_TRUE(write_recording(data + "/other_dt.tsr", other_dt).ok());
 
   StateWatch watch(c());
   for (const auto& k : cases) {

@@ -76,10 +76,11 @@ class AuthTest : public ServerTest {
   std::unique_ptr<transport::Bus> RawBus() {
     transport::TransportOptions o = ep_.options();
     o.sign_key.reset();
-    std::string err;
-    auto bus = transport::make_bus(o, &err);
-    EXPECT_TRUE(bus) << err;
-    if (bus) EXPECT_EQ(bus->start(), "");
+    auto made = transport::make_bus(o);
+    EXPECT_TRUE(made.ok()) << made.error().message;
+    if (!made) return nullptr;
+    std::unique_ptr<transport::Bus> bus = std::move(*made);
+    EXPECT_EQ(bus->start(), "");
     return bus;
   }
   // Sends a few copies (DDS may lose the first messages of a new writer).
@@ -309,9 +310,9 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
     transport::TransportOptions o = ep.options();
     o.sign_key.reset();
     if (wrong_key) o.sign_key = other_key();
-    std::string err;
-    auto bus = transport::make_bus(o, &err);
-    ASSERT_TRUE(bus) << err;
+    auto made = transport::make_bus(o);
+    ASSERT_TRUE(made.ok()) << made.error().message;
+    std::unique_ptr<transport::Bus> bus = std::move(*made);
     transport::Bus* b = bus.get();
     std::atomic<int> answered{0};
     bus->subscribe(channels::name(channels::kDefaultInstance, channels::kRequest), [&, b](const transport::ReceivedMessage& m) {
@@ -323,7 +324,7 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
       rep.kind = r.kind;
       rep.ok = true;
       rep.payload_json = "{\"instance\":\"forged\",\"paused\":true}";
-      transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kReply), rep);
+      (void)transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kReply), rep);
       ++answered;
     });
     ASSERT_EQ(bus->start(), "");
@@ -332,7 +333,7 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
       tunesim::state_t s{};
       while (!stop) {
         ++s.tick;
-        transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kState), s);
+        (void)transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kState), s);
         std::this_thread::sleep_for(10ms);
       }
     });

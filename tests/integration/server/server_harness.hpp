@@ -104,12 +104,12 @@ class ServerProcess {
 class TestClient {
  public:
   explicit TestClient(const Endpoint& ep, std::string instance = std::string(channels::kDefaultInstance)) : instance_(std::move(instance)) {
-    std::string err;
-    bus_ = transport::make_bus(ep.options(), &err);
-    if (!bus_) {
-      error_ = err;
+    auto made = transport::make_bus(ep.options());
+    if (auto* e = made.if_error()) {
+      error_ = e->message;
       return;
     }
+    bus_ = std::move(*made);
     client_id_ = "test-" + std::to_string(getpid()) + "-" + std::to_string(ep.index);
     sub<tunesim::state_t>(channels::kState, states_);
     sub<tunesim::input_ack_t>(channels::kInputAck, acks_);
@@ -174,7 +174,7 @@ class TestClient {
   std::optional<tunesim::reply_t> request(const tunesim::request_t& r, std::chrono::milliseconds timeout = 8000ms) {
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
-      transport::publish_message(*bus_, channel(channels::kRequest), r);
+      (void)transport::publish_message(*bus_, channel(channels::kRequest), r);
       auto rep = wait_for<tunesim::reply_t>(
           replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
           250ms);
@@ -194,7 +194,7 @@ class TestClient {
     in.seq = next_seq_++;
     return in;
   }
-  void send_input(const tunesim::input_t& in) { transport::publish_message(*bus_, channel(channels::kInput), in); }
+  void send_input(const tunesim::input_t& in) { (void)transport::publish_message(*bus_, channel(channels::kInput), in); }
   std::optional<tunesim::input_ack_t> wait_ack(int64_t seq, std::chrono::milliseconds timeout = 3000ms) {
     return wait_for<tunesim::input_ack_t>(
         acks_, [&](const tunesim::input_ack_t& a) { return a.client_id == client_id_ && a.seq == seq; }, timeout);

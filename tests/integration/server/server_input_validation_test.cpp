@@ -106,7 +106,7 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
   fr.request_id = 1;
   fr.width = 5000;
   fr.height = 100;
-  transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
+  (void)transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
   auto frame = c().wait_for<tunesim::frame_t>(c().frames_, [&](const auto& f) { return f.request_id == 1; }, 3000ms);
   ASSERT_TRUE(frame);
   EXPECT_FALSE(frame->ok);

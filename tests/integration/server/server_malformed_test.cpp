@@ -146,12 +146,12 @@ class MalformedTest : public ServerTest {
   bool OpenRawBus() {
     transport::TransportOptions o = ep_.options();
     o.sign_key.reset();
-    std::string err;
-    raw_ = transport::make_bus(o, &err);
-    if (!raw_) {
-      ADD_FAILURE() << err;
+    auto made = transport::make_bus(o);
+    if (auto* e = made.if_error()) {
+      ADD_FAILURE() << e->message;
       return false;
     }
+    raw_ = std::move(*made);
     err = raw_->start();
     EXPECT_EQ(err, "");
     return err.empty();

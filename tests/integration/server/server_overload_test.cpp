@@ -71,9 +71,9 @@ TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl
   std::atomic<int64_t> flood_sent{0};
   for (int k = 0; k < 2; ++k)
     flooders.emplace_back([&, k] {
-      std::string err;
-      auto bus = transport::make_bus(ep_.options(), &err);
-      if (!bus) return;
+      auto made = transport::make_bus(ep_.options());
+      if (!made) return;
+      std::unique_ptr<transport::Bus> bus = std::move(*made);
       tunesim::input_t in{};
       in.client_id = flood_prefix + std::to_string(k);
       in.value_mask = tunesim::input_t::THROTTLE;
@@ -86,7 +86,7 @@ TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl
         }
         in.seq = n;
         in.throttle = (n % 10) / 10.0;
-        transport::publish_message(*bus, c().channel(channels::kInput), in);
+        (void)transport::publish_message(*bus, c().channel(channels::kInput), in);
         ++flood_sent;
       }
     });

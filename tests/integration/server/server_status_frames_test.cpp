@@ -56,7 +56,7 @@ TEST_P(StatusFrameTest, FrameRequestReturnsACheckedPng) {
   fr.hud = true;
   std::optional<tunesim::frame_t> f;
   for (int i = 0; i < 10 && !f; ++i) {
-    transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
+    (void)transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
     f = c().wait_for<tunesim::frame_t>(c().frames_, [&](const auto& x) { return x.request_id == 7; }, 2000ms);
   }
   ASSERT_TRUE(f) << "no FRAME reply";
@@ -74,7 +74,7 @@ TEST_P(StatusFrameTest, FrameRequestReturnsACheckedPng) {
   fr.format = tunesim::frame_request_t::FORMAT_RAW_RGBA;
   std::optional<tunesim::frame_t> raw;
   for (int i = 0; i < 10 && !raw; ++i) {
-    transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
+    (void)transport::publish_message(c().bus(), c().channel(channels::kFrameRequest), fr);
     raw = c().wait_for<tunesim::frame_t>(c().frames_, [&](const auto& x) { return x.request_id == 8; }, 2000ms);
   }
   ASSERT_TRUE(raw && raw->ok);

@@ -10,7 +10,15 @@
 namespace tunesim::cli {
 namespace {
 
-std::optional<Script> parse(const std::string& text, std::string* err) { return parse_script(text, "s.tsim", err); }
+// The script, or nullopt with *err set to the parser's message.
+std::optional<Script> parse(const std::string& text, std::string* err) {
+  auto r = parse_script(text, "s.tsim");
+  if (auto* e = r.if_error()) {
+    *err = e->message;
+    return std::nullopt;
+  }
+  return std::move(*r);
+}
 
 TEST(ScriptFormat, ParsesEveryStepKind) {
   std::string err;
@@ -111,13 +119,12 @@ TEST(ScriptFormat, ReportsEveryBadLineNotOnlyTheFirst) {
 
 TEST(ScriptFormat, ShippedScriptsParse) {
   for (const char* name : {"gym_lap.tsim", "smoke.tsim"}) {
-    std::string err;
-    auto s = load_script(std::string(TUNESIM_SOURCE_DIR) + "/clients/scripts/" + name, &err);
-    ASSERT_TRUE(s) << err;
+    auto s = load_script(std::string(TUNESIM_SOURCE_DIR) + "/clients/scripts/" + name);
+    ASSERT_TRUE(s.ok()) << s.error().message;
     EXPECT_GT(s->steps.size(), 3u);
   }
-  std::string err;
-  auto lap = load_script(std::string(TUNESIM_SOURCE_DIR) + "/clients/scripts/gym_lap.tsim", &err);
+  auto lap = load_script(std::string(TUNESIM_SOURCE_DIR) + "/clients/scripts/gym_lap.tsim");
+  ASSERT_TRUE(lap.ok());
   bool has_drive = false;
   for (const auto& st : lap->steps) has_drive |= st.kind == StepKind::DriveLap;
   EXPECT_TRUE(has_drive);
@@ -126,18 +133,19 @@ TEST(ScriptFormat, ShippedScriptsParse) {
 // Names go to the server as typed: it resolves them inside its data directory (and refuses
 // paths), so the client must not turn them into absolute paths of its own host.
 TEST(RequestWords, SaveAndLoadNamesAreSentAsTypedAndOverwriteIsExplicit) {
-  std::string err;
-  auto r = parse_request_words({"save", "rec.tsr"}, &err);
-  ASSERT_TRUE(r) << err;
+  auto r = parse_request_words({"save", "rec.tsr"});
+  ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->kind, RequestKind::Save);
   EXPECT_EQ(r->text, "rec.tsr");
   EXPECT_FALSE(r->overwrite);
-  auto o = parse_request_words({"save", "rec.tsr", "--overwrite"}, &err);
-  ASSERT_TRUE(o) << err;
+  auto o = parse_request_words({"save", "rec.tsr", "--overwrite"});
+  ASSERT_TRUE(o.ok()) << o.error().message;
   EXPECT_TRUE(o->overwrite);
-  EXPECT_FALSE(parse_request_words({"save", "rec.tsr", "--force"}, &err));
-  EXPECT_NE(err.find("--force"), std::string::npos) << err;
-  EXPECT_FALSE(parse_request_words({"load", "rec.tsr", "--overwrite"}, &err));
+  const auto force = parse_request_words({"save", "rec.tsr", "--force"});
+  ASSERT_FALSE(force.ok());
+  EXPECT_NE(force.error().message.find("--force"), std::string::npos) << force.error().message;
+  EXPECT_EQ(force.error().value, "--force");
+  EXPECT_FALSE(parse_request_words({"load", "rec.tsr", "--overwrite"}).ok());
 }
 
 }  // namespace

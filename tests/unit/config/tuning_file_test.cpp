@@ -53,7 +53,7 @@ TEST(TuningFile, RoundTripsAwkwardNumbersBitForBit) {
 TEST(TuningFile, SaveAndLoadThroughAFile) {
   const auto path = std::filesystem::temp_directory_path() / ("tunesim_tuning_test_" + std::to_string(::getpid()) + ".toml");
   const DesignerParams p = test::variant_params();
-  ASSERT_EQ(save_tuning_file(path.string(), p), "");
+  ASSERT_TRUE(save_tuning_file(path.string(), p).ok());
   auto loaded = load_tuning_file(path.string());
   std::filesystem::remove(path);
   ASSERT_TRUE(loaded.ok());

@@ -134,16 +134,19 @@ TEST_F(LoopFixture, FallingFarBehindReanchorsInsteadOfBursting) {
 TEST(Input, ValidationNamesFieldValueAndRange) {
   InputValues v;
   v.steer = 1.5;
-  const std::string msg = validate_input_values(v);
+  const std::string msg = validate_input_values(v).message();
   EXPECT_NE(msg.find("steer"), std::string::npos);
   EXPECT_NE(msg.find("1.5"), std::string::npos);
   EXPECT_NE(msg.find("[-1, 1]"), std::string::npos);
   v.steer = 0;
   v.throttle = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(validate_input_values(v).find("throttle"), std::string::npos);
-  EXPECT_TRUE(validate_input_values(InputValues{}).empty());
-  EXPECT_FALSE(validate_input_event(9).empty());
-  EXPECT_TRUE(validate_input_event(2).empty());
+  EXPECT_EQ(validate_input_values(v).error().field, "throttle");
+  EXPECT_EQ(validate_input_values(v).error().value, "nan");
+  EXPECT_EQ(validate_input_values(v).error().range, "[0, 1]");
+  EXPECT_TRUE(validate_input_values(InputValues{}).ok());
+  EXPECT_FALSE(validate_input_event(9).ok());
+  EXPECT_EQ(validate_input_event(9).error().value, "9");
+  EXPECT_TRUE(validate_input_event(2).ok());
   EXPECT_EQ(input_event_from_string("shift_up"), InputEvent::ShiftUp);
 }
 

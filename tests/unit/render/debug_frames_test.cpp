@@ -217,10 +217,12 @@ TEST_F(DebugFramesTest, DistanceAndHeightMoveTheChaseAndOrbitEyes) {
   EXPECT_NEAR((camera_pose(d, w, track_).eye_m - (car - 8 * heading + Vec3(0, 0, 3))).norm(), 0, 1e-9);
   // Validation names the field, the value and the range.
   p.camera_distance_m = 0.5;
-  EXPECT_NE(validate_frame_params(p).find("camera_distance_m = 0.5"), std::string::npos) << validate_frame_params(p);
+  EXPECT_NE(validate_frame_params(p).message().find("camera_distance_m = 0.5"), std::string::npos)
+      << validate_frame_params(p).message();
   p.camera_distance_m = 0;
   p.camera_height_m = std::nan("");
-  EXPECT_NE(validate_frame_params(p).find("camera_height_m"), std::string::npos);
+  EXPECT_NE(validate_frame_params(p).message().find("camera_height_m"), std::string::npos);
+  EXPECT_EQ(validate_frame_params(p).error().field, "camera_height_m");
 }
 
 // The banked hairpin of gym.toml: centre (150, 60), radius 60, bank 25 degrees raising the

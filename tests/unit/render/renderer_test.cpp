@@ -216,7 +216,7 @@ TEST_F(RendererTest, BadRequestsNameTheField) {
     EXPECT_NE(r.error.find(c.field), std::string::npos) << r.error;
     EXPECT_TRUE(r.bytes.empty());
   }
-  EXPECT_NE(validate_frame_params(cases[0].p).find("[16, 1920]"), std::string::npos);
+  EXPECT_NE(validate_frame_params(cases[0].p).message().find("[16, 1920]"), std::string::npos);
 }
 
 TEST_F(RendererTest, SkyCubeMapIsRenderedOnlyWhenItsParametersChange) {

@@ -31,8 +31,10 @@ TEST(HistoryBudget, LongRecordingStaysWithinTheBudgetAndTheKeptRangeReplays) {
   EXPECT_EQ(info.ticks_dropped, info.first_tick);
   EXPECT_GT(most_bytes, cfg.history_budget_bytes / 2);  // the budget was really reached
   // Reverting before the kept range is an error that names the range.
-  const ReplayOutcome before = s.replay.revert(info.first_tick - 1);
-  EXPECT_NE(before.error.find("outside history [" + std::to_string(info.first_tick)), std::string::npos) << before.error;
+  const auto before = s.replay.revert(info.first_tick - 1);
+  ASSERT_FALSE(before.ok());
+  EXPECT_NE(before.error().message.find("outside history [" + std::to_string(info.first_tick)), std::string::npos)
+      << before.error().message;
 
   // Several 1 MiB hash segments of ticks are kept (each 1 MiB / (4 + 2 * components) ticks).
   EXPECT_GT(kTicks - info.first_tick, 100000u);

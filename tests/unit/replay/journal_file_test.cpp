@@ -37,15 +37,17 @@ class JournalFileTest : public ::testing::Test {
 
 TEST_F(JournalFileTest, ExistingJournalsAreMovedAsideNeverReplaced) {
   const std::string j = dir_ + "/run.tsj";
-  std::string moved;
-  EXPECT_EQ(move_existing_journal_aside(j, &moved), "");
-  EXPECT_EQ(moved, "") << "nothing there, nothing moved";
+  auto moved = move_existing_journal_aside(j);
+  ASSERT_TRUE(moved.ok()) << moved.error().message;
+  EXPECT_EQ(*moved, "") << "nothing there, nothing moved";
   std::ofstream(j) << "first";
-  EXPECT_EQ(move_existing_journal_aside(j, &moved), "");
-  EXPECT_EQ(moved, j + ".1");
+  moved = move_existing_journal_aside(j);
+  ASSERT_TRUE(moved.ok()) << moved.error().message;
+  EXPECT_EQ(*moved, j + ".1");
   std::ofstream(j) << "second";
-  EXPECT_EQ(move_existing_journal_aside(j, &moved), "");
-  EXPECT_EQ(moved, j + ".2");
+  moved = move_existing_journal_aside(j);
+  ASSERT_TRUE(moved.ok()) << moved.error().message;
+  EXPECT_EQ(*moved, j + ".2");
   EXPECT_EQ(slurp(j + ".1"), "first");
   EXPECT_EQ(slurp(j + ".2"), "second");
   EXPECT_NE(::access(j.c_str(), F_OK), 0);

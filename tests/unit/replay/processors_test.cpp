@@ -124,18 +124,23 @@ TEST(Processors, BadImagesAreRejectedNamingTheField) {
 TEST(FaultInjection, ParsesAndRejectsWithClearErrors) {
   const auto& reg = Env::get().registry;
   auto ok = parse_fault_injection("1234:chassis.position_m.x", reg);
-  ASSERT_TRUE(std::holds_alternative<FaultInjection>(ok));
-  EXPECT_EQ(std::get<FaultInjection>(ok).tick, 1234u);
-  EXPECT_EQ(std::get<FaultInjection>(ok).field, "position_m.x");
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(ok->tick, 1234u);
+  EXPECT_EQ(ok->field, "position_m.x");
   auto msg = [&](const char* s) {
     auto r = parse_fault_injection(s, reg);
-    return std::holds_alternative<FaultInjectionError>(r) ? std::get<FaultInjectionError>(r).message : std::string();
+    return r.ok() ? std::string() : r.error().message;
   };
   EXPECT_NE(msg("12:nope.x").find("'nope' is not a component"), std::string::npos);
   EXPECT_NE(msg("12:chassis.nope").find("'nope' is not a field of chassis"), std::string::npos);
   EXPECT_NE(msg("x:chassis.position_m.x").find("inject_desync.tick"), std::string::npos);
   EXPECT_NE(msg("0:chassis.position_m.x").find("must be >= 1"), std::string::npos);
   EXPECT_NE(msg("chassis").find("TICK:COMPONENT.FIELD"), std::string::npos);
+  // The parts of the error, for clients that show them apart.
+  const auto bad_field = parse_fault_injection("12:chassis.nope", reg);
+  ASSERT_FALSE(bad_field.ok());
+  EXPECT_EQ(bad_field.error().field, "inject_desync.field");
+  EXPECT_EQ(bad_field.error().value, "nope");
 }
 
 }  // namespace

@@ -43,9 +43,9 @@ TEST(ReplayFile, SaveLoadSaveGivesIdenticalBytes) {
   ASSERT_TRUE(lr.ok());
   EXPECT_TRUE(lr->warnings.empty());
   const std::string again = temp_path("again.tsr");
-  uint64_t bytes = 0;
-  ASSERT_EQ(write_recording(again, lr->recording, &bytes), "");
-  EXPECT_EQ(bytes, original.size());
+  const auto bytes = write_recording(again, lr->recording);
+  ASSERT_TRUE(bytes.ok()) << bytes.error().message;
+  EXPECT_EQ(*bytes, original.size());
   EXPECT_EQ(read_bytes(again), original);
 }
 
@@ -88,9 +88,9 @@ TEST(ReplayFile, VerifiesInASeparateProcessWithTheTool) {
 
 TEST(ReplayFile, LoadsIntoAnotherServerSessionAndReplays) {
   Session other;
-  const ReplayOutcome r = other.replay.load(short_file());
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.bytes, read_bytes(short_file()).size());
+  const auto r = other.replay.load(short_file());
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->bytes, read_bytes(short_file()).size());
   ASSERT_TRUE(other.replay.replay(std::nullopt, std::nullopt).ok());
   EXPECT_EQ(other.run_ticks(7000), 6000u);
   EXPECT_FALSE(other.replay.last_desync().has_value());
@@ -142,8 +142,9 @@ TEST(ReplayFile, CorruptFilesAreRejectedNamingTheOffset) {
   const std::string corrupt = temp_path("corrupt.tsr");
   write_bytes(corrupt, flipped);
   Session s;
-  const ReplayOutcome r = s.replay.load(corrupt);
-  EXPECT_NE(r.error.find("CRC mismatch"), std::string::npos) << r.error;
+  const auto r = s.replay.load(corrupt);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("CRC mismatch"), std::string::npos) << r.error().message;
   EXPECT_EQ(s.replay.mode(), ReplayMode::Live);
   // And the tool exits 2 with the message.
   auto [status, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", corrupt}, true);
@@ -276,7 +277,7 @@ TEST(ReplayFile, DifferentBuildWarnsAndStillVerifies) {
   Recording& rec = lr->recording;
   rec.header.build_fingerprint = "Clang 99.0; Debug -O0; rev 000000000000";
   const std::string other = temp_path("other_build.tsr");
-  ASSERT_EQ(write_recording(other, rec, nullptr), "");
+  ASSERT_TRUE(write_recording(other, rec).ok());
   auto again = read_recording(other, Env::get().registry);
   ASSERT_TRUE(again.ok());
   const auto& warnings = again->warnings;
@@ -285,9 +286,9 @@ TEST(ReplayFile, DifferentBuildWarnsAndStillVerifies) {
   EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, again->recording, {}).ok());
   // The server loads it with the warning in its outcome.
   Session s;
-  const ReplayOutcome r = s.replay.load(other);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_NE(r.warning.find("different build"), std::string::npos);
+  const auto r = s.replay.load(other);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_NE(r->warning.find("different build"), std::string::npos);
   // The tool prints it and still exits 0.
   auto [code, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", other}, true);
   EXPECT_EQ(code, 0) << out;

@@ -27,16 +27,16 @@ class RecordedSession : public ::testing::Test {
       if (s.loop.world().tick % 997 == 0) recorded_states[s.loop.world().tick] = s.snapshot().bytes;
     }
     recorded_info = s.replay.history_info();
-    const ReplayOutcome saved = s.replay.save(file);
-    ASSERT_TRUE(saved.ok()) << saved.error;
+    const auto saved = s.replay.save(file);
+    ASSERT_TRUE(saved.ok()) << saved.error().message;
   }
 
   // A fresh session with the recorded file loaded (positioned at tick 0, replaying).
   std::unique_ptr<Session> loaded(ReplayConfig cfg = default_config()) {
     auto s = std::make_unique<Session>(std::move(cfg));
-    const ReplayOutcome r = s->replay.load(file);
-    EXPECT_TRUE(r.ok()) << r.error;
-    EXPECT_EQ(r.warning, "");  // same build
+    const auto r = s->replay.load(file);
+    EXPECT_TRUE(r.ok()) << r.error().message;
+    if (r.ok()) EXPECT_EQ(r->warning, "");  // same build
     return s;
   }
 };
@@ -155,8 +155,10 @@ TEST_F(RecordedSession, RevertAndReplayReproduceRecordedStateBitExactly) {
   EXPECT_FALSE(s->replay.last_desync().has_value());
   ASSERT_TRUE(s->replay.revert(997 * 12).ok());
   EXPECT_EQ(s->snapshot().bytes, recorded_states[997 * 12]);
-  const ReplayOutcome bad = s->replay.revert(kTicks + 1);
-  EXPECT_NE(bad.error.find("revert.tick: 60001 outside history [0, 60000]"), std::string::npos) << bad.error;
+  const auto bad = s->replay.revert(kTicks + 1);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("revert.tick: 60001 outside history [0, 60000]"), std::string::npos)
+      << bad.error().message;
 }
 
 TEST_F(RecordedSession, PauseAndStepDuringReplay) {
@@ -200,9 +202,9 @@ TEST_F(RecordedSession, TakeoverCutsTheFutureAndContinuesRecording) {
   ASSERT_TRUE(s->replay.replay(0, 25050).ok());
   s->run_ticks(kTicks);
   ASSERT_EQ(s->loop.world().tick, 25050u);
-  const ReplayOutcome t = s->replay.takeover();
-  ASSERT_TRUE(t.ok()) << t.error;
-  EXPECT_EQ(t.warning, "");
+  const auto t = s->replay.takeover();
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  EXPECT_EQ(t->warning, "");
   EXPECT_EQ(s->replay.mode(), ReplayMode::Recording);
   EXPECT_EQ(s->replay.history_info().last_tick, 25050u);
   EXPECT_EQ(s->replay.history_info().snapshot_count, 251u);
@@ -222,7 +224,7 @@ TEST_F(RecordedSession, TakeoverCutsTheFutureAndContinuesRecording) {
   EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
   EXPECT_EQ(r.ticks_simulated, 28050u);
   // takeover only while replaying
-  EXPECT_NE(s->replay.takeover().error.find("allowed only while replaying"), std::string::npos);
+  EXPECT_NE(s->replay.takeover().error().message.find("allowed only while replaying"), std::string::npos);
 }
 
 TEST_F(RecordedSession, TrackMismatchIsRefusedOnLoad) {
@@ -230,27 +232,30 @@ TEST_F(RecordedSession, TrackMismatchIsRefusedOnLoad) {
   cfg.track_name = "flat";
   cfg.track_toml = read_text(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/flat.toml");
   Session s(cfg);
-  const ReplayOutcome r = s.replay.load(file);
-  EXPECT_NE(r.error.find("recorded on track 'gym'"), std::string::npos) << r.error;
+  const auto r = s.replay.load(file);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("recorded on track 'gym'"), std::string::npos) << r.error().message;
   EXPECT_EQ(s.replay.mode(), ReplayMode::Live);
 }
 
 TEST(ReplaySystem, RequestsOutsideTheirModeGiveClearErrors) {
   Session s;
-  EXPECT_NE(s.replay.revert(0).error.find("no history"), std::string::npos);
-  EXPECT_NE(s.replay.replay(std::nullopt, std::nullopt).error.find("no history"), std::string::npos);
-  EXPECT_NE(s.replay.snapshot_now().error.find("mode is live"), std::string::npos);
-  EXPECT_NE(s.replay.save(temp_path("none.tsr")).error.find("history is empty"), std::string::npos);
-  EXPECT_NE(s.replay.set_fault_injection(FaultInjection{5, "chassis", "x"}).error.find("not a field"), std::string::npos);
+  EXPECT_NE(s.replay.revert(0).error().message.find("no history"), std::string::npos);
+  EXPECT_NE(s.replay.replay(std::nullopt, std::nullopt).error().message.find("no history"), std::string::npos);
+  EXPECT_NE(s.replay.snapshot_now().error().message.find("mode is live"), std::string::npos);
+  EXPECT_NE(s.replay.save(temp_path("none.tsr")).error().message.find("history is empty"), std::string::npos);
+  EXPECT_NE(s.replay.set_fault_injection(FaultInjection{5, "chassis", "x"}).error().message.find("not a field"), std::string::npos);
   ASSERT_TRUE(s.replay.set_recording(true).ok());
   s.drive(250);
   EXPECT_TRUE(s.replay.snapshot_now().ok());
-  const ReplayOutcome bad_save = s.replay.save("/nonexistent_dir_for_tunesim/x.tsr");
-  EXPECT_NE(bad_save.error.find("cannot create /nonexistent_dir_for_tunesim/x.tsr."), std::string::npos) << bad_save.error;
-  EXPECT_NE(s.replay.load("").error.find("load.path: empty"), std::string::npos);
+  const auto bad_save = s.replay.save("/nonexistent_dir_for_tunesim/x.tsr");
+  ASSERT_FALSE(bad_save.ok());
+  EXPECT_NE(bad_save.error().message.find("cannot create /nonexistent_dir_for_tunesim/x.tsr."), std::string::npos)
+      << bad_save.error().message;
+  EXPECT_NE(s.replay.load("").error().message.find("load.path: empty"), std::string::npos);
   EXPECT_EQ(s.replay.mode(), ReplayMode::Recording);  // failed requests change nothing
   EXPECT_EQ(s.replay.history_info().keyframe_count, 4u);  // 0, 100, 200, 250
-  EXPECT_NE(s.replay.replay(100, 50).error.find("replay.to: 50 outside [100, 250]"), std::string::npos);
+  EXPECT_NE(s.replay.replay(100, 50).error().message.find("replay.to: 50 outside [100, 250]"), std::string::npos);
   ASSERT_TRUE(s.replay.clear_history().ok());
   EXPECT_EQ(s.replay.history_info().first_tick, 250u);
   EXPECT_EQ(s.replay.history_info().last_tick, 250u);
@@ -258,8 +263,9 @@ TEST(ReplaySystem, RequestsOutsideTheirModeGiveClearErrors) {
   s.drive(10);
   EXPECT_EQ(s.replay.mode(), ReplayMode::Live);
   EXPECT_EQ(s.replay.history_info().last_tick, 250u);
-  const ReplayOutcome again = s.replay.set_recording(true);
-  EXPECT_NE(again.warning.find("history restarted at tick 260"), std::string::npos) << again.warning;
+  const auto again = s.replay.set_recording(true);
+  ASSERT_TRUE(again.ok());
+  EXPECT_NE(again->warning.find("history restarted at tick 260"), std::string::npos) << again->warning;
 }
 
 TEST(ReplaySystem, SnapshotEveryTickAndThinningBudget) {

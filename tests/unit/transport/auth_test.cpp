@@ -67,18 +67,17 @@ std::vector<uint8_t> sample_input() {
 TEST(KeyFile, CreatedUserOnlyThenReadBack) {
   TempDir d;
   const std::string path = d.path() + "/config/tunesim/key";
-  std::string err;
   bool created = false;
-  auto k1 = load_key_file(path, true, &err, &created);
-  ASSERT_TRUE(k1) << err;
+  auto k1 = load_key_file(path, true, &created);
+  ASSERT_TRUE(k1.ok()) << k1.error().message;
   EXPECT_TRUE(created);
   struct stat st {};
   ASSERT_EQ(stat(path.c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600u);
   ASSERT_EQ(stat((d.path() + "/config/tunesim").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0700u);
-  auto k2 = load_key_file(path, true, &err, &created);
-  ASSERT_TRUE(k2) << err;
+  auto k2 = load_key_file(path, true, &created);
+  ASSERT_TRUE(k2.ok()) << k2.error().message;
   EXPECT_FALSE(created);
   EXPECT_EQ(k1->bytes, k2->bytes);
   // 32 random bytes: an all-zero or constant key would mean RAND_bytes was not used.
@@ -86,43 +85,50 @@ TEST(KeyFile, CreatedUserOnlyThenReadBack) {
   for (size_t i = 1; i < k1->bytes.size(); ++i) distinct += k1->bytes[i] != k1->bytes[0];
   EXPECT_GT(distinct, 0);
   TempDir other;
-  auto k3 = load_key_file(other.path() + "/key", true, &err);
-  ASSERT_TRUE(k3) << err;
+  auto k3 = load_key_file(other.path() + "/key", true);
+  ASSERT_TRUE(k3.ok()) << k3.error().message;
   EXPECT_NE(k1->bytes, k3->bytes);
 }
 
 TEST(KeyFile, RefusesWhatOthersMayReadOrWhatIsNotAFile) {
   TempDir d;
   const std::string path = d.path() + "/key";
+  // Why the file is refused; empty when it is read.
+  auto refusal = [](const std::string& p) {
+    auto key = load_key_file(p, false);
+    return key ? std::string() : key.error().message;
+  };
   std::string err;
-  ASSERT_TRUE(load_key_file(path, true, &err));
+  ASSERT_TRUE(load_key_file(path, true).ok());
   ASSERT_EQ(chmod(path.c_str(), 0640), 0);
-  EXPECT_FALSE(load_key_file(path, false, &err));
+  EXPECT_FALSE((err = refusal(path)).empty());
   EXPECT_NE(err.find("mode 0640"), std::string::npos) << err;
   EXPECT_NE(err.find("chmod 600"), std::string::npos) << err;
+  EXPECT_EQ(load_key_file(path, false).error().field, "key_file");
+  EXPECT_EQ(load_key_file(path, false).error().value, path);
   ASSERT_EQ(chmod(path.c_str(), 0604), 0);
-  EXPECT_FALSE(load_key_file(path, false, &err));
+  EXPECT_FALSE((err = refusal(path)).empty());
   ASSERT_EQ(chmod(path.c_str(), 0600), 0);
 
-  EXPECT_FALSE(load_key_file(d.path(), false, &err));  // a directory
+  EXPECT_FALSE((err = refusal(d.path())).empty());  // a directory
   EXPECT_NE(err.find("not a regular file"), std::string::npos) << err;
   const std::string link = d.path() + "/link";
   ASSERT_EQ(symlink(path.c_str(), link.c_str()), 0);
-  EXPECT_FALSE(load_key_file(link, false, &err));
+  EXPECT_FALSE((err = refusal(link)).empty());
   EXPECT_NE(err.find("symbolic link"), std::string::npos) << err;
   const std::string fifo = d.path() + "/fifo";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
-  EXPECT_FALSE(load_key_file(fifo, false, &err));  // O_NONBLOCK: refused, never blocks
+  EXPECT_FALSE((err = refusal(fifo)).empty());  // O_NONBLOCK: refused, never blocks
   EXPECT_NE(err.find("not a regular file"), std::string::npos) << err;
 
-  EXPECT_FALSE(load_key_file(d.path() + "/missing", false, &err));
+  EXPECT_FALSE((err = refusal(d.path() + "/missing")).empty());
   EXPECT_NE(err.find("no key file at"), std::string::npos) << err;
   EXPECT_NE(err.find("--key-file"), std::string::npos) << err;
 
   const std::string junk = d.path() + "/junk";
   { std::ofstream(junk) << "not hex\n"; }
   chmod(junk.c_str(), 0600);
-  EXPECT_FALSE(load_key_file(junk, false, &err));
+  EXPECT_FALSE((err = refusal(junk)).empty());
   EXPECT_NE(err.find("64 hex digits"), std::string::npos) << err;
 }
 

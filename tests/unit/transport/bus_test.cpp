@@ -48,10 +48,9 @@ std::unique_ptr<Bus> make(const std::string& kind, int index) {
   o.transport = kind;
   o.lcm_url = lcm_url_for_port(7750 + index);
   o.dds_domain = 20 + index;
-  std::string err;
-  auto bus = make_bus(o, &err);
-  EXPECT_TRUE(bus) << err;
-  return bus;
+  auto bus = make_bus(o);
+  EXPECT_TRUE(bus.ok()) << bus.error().message;
+  return bus ? std::move(*bus) : nullptr;
 }
 
 class BusTest : public ::testing::TestWithParam<std::string> {};
@@ -200,9 +199,9 @@ TEST(DdsBus, LateJoinerGetsTheLastStatusAndTuning) {
   tunesim::status_t s{};
   s.instance = "late";
   s.tick = 1;
-  ASSERT_EQ(publish_message(*pub, "TUNESIM/late/STATUS", s), "");
+  ASSERT_TRUE(publish_message(*pub, "TUNESIM/late/STATUS", s).ok());
   s.tick = 2;
-  ASSERT_EQ(publish_message(*pub, "TUNESIM/late/STATUS", s), "");
+  ASSERT_TRUE(publish_message(*pub, "TUNESIM/late/STATUS", s).ok());
   const std::vector<uint8_t> tuning = {9, 9, 9};
   ASSERT_EQ(pub->publish("TUNESIM/late/TUNING", tuning.data(), tuning.size()), "");
   // Late by construction: the writers hold these samples once publish has returned.
@@ -230,19 +229,23 @@ TEST(DdsQos, ChannelsMapToTheirQosClass) {
 }
 
 TEST(BusFactory, InvalidOptionsAreRejectedNamingTheOption) {
-  std::string err;
+  // The error's message as the user reads it (empty when the bus was made).
+  auto err = [](const TransportOptions& o) {
+    auto bus = make_bus(o);
+    return bus ? tunesim::Error{} : bus.error();
+  };
   TransportOptions o;
   o.transport = "zmq";
-  EXPECT_EQ(make_bus(o, &err), nullptr);
-  EXPECT_NE(err.find("transport = 'zmq'"), std::string::npos) << err;
+  EXPECT_NE(err(o).message.find("transport = 'zmq'"), std::string::npos) << err(o).message;
+  EXPECT_EQ(err(o).field, "transport");
+  EXPECT_EQ(err(o).value, "zmq");
   o.transport = "dds";
   o.dds_domain = 500;
-  EXPECT_EQ(make_bus(o, &err), nullptr);
-  EXPECT_NE(err.find("dds-domain = 500"), std::string::npos) << err;
+  EXPECT_NE(err(o).message.find("dds-domain = 500"), std::string::npos) << err(o).message;
+  EXPECT_EQ(err(o).range, "[0, 230]");
   o.transport = "lcm";
   o.lcm_url = "not a url";
-  EXPECT_EQ(make_bus(o, &err), nullptr);
-  EXPECT_NE(err.find("lcm-url"), std::string::npos) << err;
+  EXPECT_NE(err(o).message.find("lcm-url"), std::string::npos) << err(o).message;
   EXPECT_NE(default_lcm_url().find("ttl=0"), std::string::npos);
   EXPECT_NE(default_lcm_url().find("recv_buf_size="), std::string::npos);
 }

@@ -60,10 +60,9 @@ std::unique_ptr<Bus> make(int domain, std::optional<AuthKey> key = std::nullopt)
   o.transport = "dds";
   o.dds_domain = domain;
   o.sign_key = key;
-  std::string err;
-  auto bus = make_bus(o, &err);
-  EXPECT_TRUE(bus) << err;
-  return bus;
+  auto bus = make_bus(o);
+  EXPECT_TRUE(bus.ok()) << bus.error().message;
+  return bus ? std::move(*bus) : nullptr;
 }
 
 // One well-formed message per channel, with strings and arrays filled.

@@ -66,13 +66,15 @@ TEST(LcmPublisherBus, DeliversLargeMessagesAndOpensNoReceiveSocket) {
   constexpr int kPort = 7771;
   TransportOptions o;
   o.lcm_url = lcm_url_for_port(kPort);
-  std::string err;
-  auto receiver = make_bus(o, &err);
-  ASSERT_TRUE(receiver) << err;
+  auto made_receiver = make_bus(o);
+  ASSERT_TRUE(made_receiver.ok()) << made_receiver.error().message;
+  std::unique_ptr<Bus> receiver = std::move(*made_receiver);
   const int sockets_before = udp_sockets_on_port(kPort);
   EXPECT_EQ(sockets_before, 1) << "the receiver's socket";
-  auto publisher = make_publisher_bus(o, &err);
-  ASSERT_TRUE(publisher) << err;
+  auto made_publisher = make_publisher_bus(o);
+  ASSERT_TRUE(made_publisher.ok()) << made_publisher.error().message;
+  std::unique_ptr<Bus> publisher = std::move(*made_publisher);
+  ASSERT_TRUE(publisher);
   EXPECT_EQ(udp_sockets_on_port(kPort), sockets_before) << "a publish-only bus must not get a copy of the group's traffic";
   EXPECT_EQ(publisher->subscribe("TUNESIM/t/FRAME", [](const ReceivedMessage&) {}), -1);
   EXPECT_EQ(publisher->start(), "");
@@ -105,12 +107,13 @@ TEST(LcmPublisherBus, DeliversLargeMessagesAndOpensNoReceiveSocket) {
 TEST(LcmPublisherBus, DdsHasNoSeparatePublisher) {
   TransportOptions o;
   o.transport = "dds";
-  std::string err;
-  EXPECT_EQ(make_publisher_bus(o, &err), nullptr);
-  EXPECT_EQ(err, "");
+  auto dds = make_publisher_bus(o);
+  ASSERT_TRUE(dds.ok()) << dds.error().message;
+  EXPECT_EQ(*dds, nullptr);
   o.transport = "smoke";
-  EXPECT_EQ(make_publisher_bus(o, &err), nullptr);
-  EXPECT_NE(err.find("transport = 'smoke'"), std::string::npos) << err;
+  auto smoke = make_publisher_bus(o);
+  ASSERT_FALSE(smoke.ok());
+  EXPECT_NE(smoke.error().message.find("transport = 'smoke'"), std::string::npos) << smoke.error().message;
 }
 
 TEST(LcmBusThreads, ReceiveThreadsAreBatchAndTheCreatorKeepsItsPolicy) {
@@ -118,9 +121,9 @@ TEST(LcmBusThreads, ReceiveThreadsAreBatchAndTheCreatorKeepsItsPolicy) {
   const std::map<int, int> before = thread_policies();
   TransportOptions o;
   o.lcm_url = lcm_url_for_port(7772);
-  std::string err;
-  auto bus = make_bus(o, &err);
-  ASSERT_TRUE(bus) << err;
+  auto made = make_bus(o);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  std::unique_ptr<Bus> bus = std::move(*made);
   ASSERT_EQ(bus->start(), "");
   std::this_thread::sleep_for(50ms);  // the dispatch thread lowers itself as it starts
   int new_threads = 0;

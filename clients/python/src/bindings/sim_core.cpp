@@ -116,7 +116,7 @@ void SimCore::step(uint64_t ticks) {
 }
 
 void SimCore::set_input(const InputValues& values) {
-  if (const std::string e = validate_input_values(values); !e.empty()) throw std::invalid_argument(e);
+  if (auto v = validate_input_values(values); !v) throw std::invalid_argument(v.error().message);
   pending_.values = values;
 }
 

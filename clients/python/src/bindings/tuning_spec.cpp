@@ -28,7 +28,7 @@ ResolvedTuning resolve_tuning(const TuningSpec& spec) {
   // The file loader's messages name the file already; the rest are prefixed with their origin.
   const std::string origin = (spec.file.empty() ? std::string("tuning") : spec.file) + ": ";
   for (const auto& [key, value] : spec.assignments)
-    if (const std::string e = set_parameter(out.designer, key, value); !e.empty()) append(out.error, e);
+    if (auto set = set_parameter(out.designer, key, value); !set) append(out.error, set.error().message);
   if (out.error.empty()) {
     if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
       for (const auto& e : dt_errors) append(out.error, e.message);
