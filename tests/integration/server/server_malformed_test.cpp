@@ -152,7 +152,7 @@ class MalformedTest : public ServerTest {
       return false;
     }
     raw_ = std::move(*made);
-    err = raw_->start();
+    const std::string err = raw_->start();
     EXPECT_EQ(err, "");
     return err.empty();
   }
