@@ -120,8 +120,12 @@ class TestClient {
     o.key_file = test_key_file();
     o.insecure = insecure;  // for a daemon run with --insecure, which signs nothing
     o.retry_interval_s = 0.25;
-    client_ = cli::Client::connect(o, &error_);
-    if (!client_) return;
+    auto c = cli::Client::connect(o);
+    if (auto* e = c.if_error()) {
+      error_ = e->message;
+      return;
+    }
+    client_ = std::move(*c);
     route<tunesim::state_t>(channels::kState, states_);
     route<tunesim::input_ack_t>(channels::kInputAck, acks_);
     route<tunesim::reply_t>(channels::kReply, replies_);
@@ -190,7 +194,7 @@ class TestClient {
     // not await its reply; published signed on the Client's bus and looked for in the inbox.
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
-      transport::publish_message(bus(), channel(channels::kRequest), r);
+      (void)transport::publish_message(bus(), channel(channels::kRequest), r);
       auto rep = wait_for<tunesim::reply_t>(
           replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
           250ms);

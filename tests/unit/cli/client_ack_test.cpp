@@ -52,9 +52,9 @@ class ClientAck : public ::testing::TestWithParam<Original> {
     o.client_id = "ack-test";
     o.key_file = tunesim::testing::test_key_file();
     o.retry_interval_s = 0.05;
-    std::string err;
-    client_ = Client::connect(o, &err);
-    ASSERT_TRUE(client_) << err;
+    auto c = Client::connect(o);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    client_ = std::move(*c);
     const std::string ack_channel = client_->channel(channels::kInputAck);
     // Silent on the first copy; on the resend, the repeat refusal and the original in the order
     // of the case (both signed by the Client's bus, as the daemon's would be by its key).
@@ -63,10 +63,10 @@ class ClientAck : public ::testing::TestWithParam<Original> {
       if (!transport::decode_message(m, in) || ++copies_[in.seq] != 2) return;
       transport::Bus& bus = client_->bus();
       const Original how = GetParam();
-      if (how == Original::BeforeTheRepeat) transport::publish_message(bus, ack_channel, original_ack(in, true));
-      transport::publish_message(bus, ack_channel, repeat_rejection(in));
-      if (how == Original::NotApplied) transport::publish_message(bus, ack_channel, original_ack(in, false));
-      if (how == Original::AppliedAt42) transport::publish_message(bus, ack_channel, original_ack(in, true));
+      if (how == Original::BeforeTheRepeat) (void)transport::publish_message(bus, ack_channel, original_ack(in, true));
+      (void)transport::publish_message(bus, ack_channel, repeat_rejection(in));
+      if (how == Original::NotApplied) (void)transport::publish_message(bus, ack_channel, original_ack(in, false));
+      if (how == Original::AppliedAt42) (void)transport::publish_message(bus, ack_channel, original_ack(in, true));
     });
   }
   std::map<int64_t, int> copies_;  // bus thread only
