@@ -56,6 +56,26 @@ inline std::map<int, ThreadSample> sample_threads(pid_t pid) {
   return out;
 }
 
+// The threads of pid and of its child processes (the daemon's renderer process), the children's
+// named "<process>/<thread>", e.g. "tunesim-rendere/llvmpipe-0".
+inline std::map<int, ThreadSample> sample_threads_with_children(pid_t pid) {
+  std::map<int, ThreadSample> out = sample_threads(pid);
+  std::vector<pid_t> children;
+  for (const auto& [tid, s] : out) {
+    std::ifstream f("/proc/" + std::to_string(pid) + "/task/" + std::to_string(tid) + "/children");
+    for (pid_t c; f >> c;) children.push_back(c);
+  }
+  for (pid_t c : children) {
+    std::string process;
+    std::ifstream("/proc/" + std::to_string(c) + "/comm") >> process;
+    for (auto& [tid, s] : sample_threads(c)) {
+      s.name = process + "/" + s.name;
+      out[tid] = s;
+    }
+  }
+  return out;
+}
+
 struct ThreadRate {
   int tid = 0;
   std::string name;

@@ -247,7 +247,7 @@ int main(int argc, char** argv) {
       status_from = in.statuses.size();
     }
     const auto t0 = Clock::now();
-    const auto threads_before = child > 0 ? tunesim::bench::sample_threads(child) : std::map<int, tunesim::bench::ThreadSample>{};
+    const auto threads_before = child > 0 ? tunesim::bench::sample_threads_with_children(child) : std::map<int, tunesim::bench::ThreadSample>{};
     int sent_count = 0;
     auto send = [&] {
       if (fps > 0) std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
@@ -303,7 +303,7 @@ int main(int argc, char** argv) {
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
     nlohmann::json threads = nlohmann::json::array();
     if (child > 0)
-      for (const auto& t : tunesim::bench::thread_rates(threads_before, tunesim::bench::sample_threads(child), wall_s))
+      for (const auto& t : tunesim::bench::thread_rates(threads_before, tunesim::bench::sample_threads_with_children(child), wall_s))
         threads.push_back({{"tid", t.tid},
                            {"name", t.name},
                            {"policy", tunesim::bench::policy_name(t.policy)},
@@ -347,7 +347,7 @@ int main(int argc, char** argv) {
                                                           during.front().tick_lateness_over_0_5ms) / samples : 0;
     r["tick_lateness_run_fraction_over_0_5ms"] = late;
     r["tick_lateness_run_p99_below_0_5ms"] = samples > 0 && late < 0.01;
-    r["server_threads"] = threads;  // per thread of the spawned server while streaming (/proc)
+    r["server_threads"] = threads;  // per thread of the spawned server and its renderer process while streaming (/proc)
     out["results"].push_back(r);
   }
   bus->stop();
@@ -379,7 +379,7 @@ int main(int argc, char** argv) {
     for (const auto& r : out["results"])
       for (const auto& t : r["server_threads"])
         if (t["cpu_ms_per_s"].get<double>() >= 0.5 || t["runqueue_wait_ms_per_s"].get<double>() >= 0.5)
-          std::printf("  server thread %-16s %-5s cpu %7.1f ms/s  run-queue wait %6.1f ms/s  switches %7.0f/s voluntary "
+          std::printf("  server thread %-28s %-5s cpu %7.1f ms/s  run-queue wait %6.1f ms/s  switches %7.0f/s voluntary "
                       "%6.0f/s involuntary\n",
                       t["name"].get<std::string>().c_str(), t["policy"].get<std::string>().c_str(),
                       t["cpu_ms_per_s"].get<double>(), t["runqueue_wait_ms_per_s"].get<double>(),

@@ -25,13 +25,25 @@ for _ in $(seq 100); do
 done
 [ -n "$server" ] || { echo "no server started" >&2; exit 1; }
 sleep 1.5
-utime() { awk '{print $14}' "/proc/$server/task/$1/stat" 2>/dev/null || echo 0; }
+utime() { awk '{print $14}' "/proc/${2:-$server}/task/$1/stat" 2>/dev/null || echo 0; }
 # The sim thread: named tunesim-sim, else (older servers) the busiest thread other than the main one.
 sim=$(grep -l tunesim-sim /proc/$server/task/*/comm | head -1 | cut -d/ -f5)
 [ -n "$sim" ] || sim=$(for t in /proc/$server/task/*; do t=${t##*/}; [ "$t" = "$server" ] || echo "$(utime "$t") $t"; done | sort -rn | head -1 | cut -d' ' -f2)
-png=$(grep -l tunesim-png /proc/$server/task/*/comm | head -1 | cut -d/ -f5)
-echo "server $server, sim thread $sim ($(cat /proc/$server/task/$sim/comm)), PNG thread $png"
-for t in /proc/$server/task/*; do printf '  %s %-16s policy %s\n' "${t##*/}" "$(cat "$t/comm")" "$(awk '{print $41}' "$t/stat")"; done
+# The PNG thread: in the renderer process (a child of the server, tunesim-renderer) or, with
+# --render-process false or an older server, in the server itself.
+renderer=
+for _ in $(seq 100); do
+  renderer=$(pgrep -P "$server" tunesim-rendere || true)
+  [ -n "$renderer" ] && break
+  grep -qs tunesim-png /proc/$server/task/*/comm && break
+  sleep 0.1
+done
+png_proc=${renderer:-$server}
+png=$(grep -l tunesim-png /proc/$png_proc/task/*/comm | head -1 | cut -d/ -f5)
+echo "server $server, sim thread $sim ($(cat /proc/$server/task/$sim/comm)), renderer process ${renderer:-none}, PNG thread $png"
+for p in $server $renderer; do
+  for t in /proc/$p/task/*; do printf '  %s %s %-16s policy %s\n' "$p" "${t##*/}" "$(cat "$t/comm")" "$(awk '{print $41}' "$t/stat")"; done
+done
 record() {  # $1 = label
   perf record -q -m 4096 -a -e sched:sched_switch,sched:sched_waking -o "$out/$1.sched.data" -- sleep "$secs" 2>/dev/null &
   local a=$!
@@ -46,8 +58,8 @@ record() {  # $1 = label
   python3 bench/sim_thread_holders.py --sim-tid "$sim" --sched "$out/$1.sched.txt" --syscalls "$out/$1.sys.txt"
 }
 record no-frames
-p0=$(utime "$png")
-while [ "$(utime "$png")" = "$p0" ]; do sleep 0.1; done  # the first frame is encoded
+p0=$(utime "$png" "$png_proc")
+while [ "$(utime "$png" "$png_proc")" = "$p0" ]; do sleep 0.1; done  # the first frame is encoded
 sleep 1
 record frames
 wait $bench || true

@@ -18,3 +18,5 @@ target_link_libraries(tunesim_app PUBLIC tunesim_replay)
 
 add_executable(tunesim-server ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(tunesim-server PRIVATE tunesim_app)
+# Frames are drawn by tunesim-renderer, started from beside the daemon.
+add_dependencies(tunesim-server tunesim-renderer)

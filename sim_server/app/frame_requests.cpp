@@ -1,6 +1,8 @@
-// FRAME_REQUEST -> FRAME through sim_server/render's FrameService: the request is validated on
-// the bus thread, the world is copied on the sim thread (FrameService::request), and the frame
-// is published with its CRC-32 from the render thread, through its own publish-only bus.
+// FRAME_REQUEST -> FRAME through sim_server/render's FrameSource: the request is validated on
+// the bus thread, the world is copied on the sim thread (FrameSource::request), and the frame
+// is published with its CRC-32 from a render-side thread, through its own publish-only bus.
+// By default the frames are drawn by a child process (RenderProcess, tunesim-renderer);
+// --render-process false draws them on threads of the daemon (FrameService).
 #include <dirent.h>
 #include <sched.h>
 #include <zlib.h>
@@ -18,13 +20,14 @@
 #include "sim_server/app/message_validation.hpp"
 #include "sim_server/app/server.hpp"
 #include "sim_server/render/frame_service.hpp"
+#include "sim_server/render/render_process.hpp"
 #include "sim_server/transport/lcm_codec.hpp"
 #include "sim_server/transport/lcm_publisher.hpp"
 
 namespace tunesim::app {
 
 struct FrameBridge {
-  std::unique_ptr<FrameService> service;
+  std::unique_ptr<FrameSource> service;
   // Rendered frames leave through their own LCM instance (transport/lcm_publisher.hpp),
   // so the render threads never hold the transmit lock that the sim thread's STATE needs.
   std::unique_ptr<transport::Bus> publisher;
@@ -56,7 +59,21 @@ std::string Server::init_frames() {
   std::string publisher_error;
   frames_->publisher = transport::make_publisher_bus(options_.transport, &publisher_error);
   if (!publisher_error.empty()) log_warn("frames go out on the main bus: " + publisher_error);
-  frames_->service = std::make_unique<FrameService>(*track_);
+  if (options_.render_process) {
+    RenderProcessOptions ro;
+    ro.track_toml = track_text_;
+    ro.track_origin = options_.track_path;
+    ro.autogroup_nice = options_.renderer_autogroup_nice;
+    ro.on_invalid_result = [this](const std::string& why) {
+      ++stats_.malformed;
+      stats_.reasons.add("malformed.RENDERER_RESULT");
+      log_warn("frames: the renderer process sent an invalid result: " + why);
+    };
+    ro.on_warning = [](const std::string& message) { log_warn(message); };
+    frames_->service = std::make_unique<RenderProcess>(std::move(ro));
+  } else {
+    frames_->service = std::make_unique<FrameService>(*track_);
+  }
   frames_->start_error = frames_->service->start();
   if (!frames_->start_error.empty()) {
     frames_->start_error = "frames: renderer unavailable: " + frames_->start_error;

@@ -21,3 +21,9 @@ target_include_directories(tunesim_render PUBLIC ${CMAKE_SOURCE_DIR})
 target_include_directories(tunesim_render PRIVATE ${TUNESIM_GL_INCLUDE_DIR} ${TUNESIM_OSMESA_INCLUDE_DIR})
 target_link_libraries(tunesim_render PUBLIC tunesim_core tunesim_physics Eigen3::Eigen Threads::Threads
   PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
+# The world image of render_wire (replay's snapshot processors).
+target_link_libraries(tunesim_render PUBLIC tunesim_replay)
+
+# tunesim-renderer: the daemon's renderer process (render_process.hpp); no bus, no network.
+add_executable(tunesim-renderer ${CMAKE_CURRENT_SOURCE_DIR}/worker/renderer_main.cpp)
+target_link_libraries(tunesim-renderer PRIVATE tunesim_render tunesim_config)

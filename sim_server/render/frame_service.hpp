@@ -53,21 +53,37 @@ std::string validate_frame_params(const FrameParams& p);
 
 struct FrameServiceOptions;  // sim_server/render/frame_service_options.hpp
 
-class FrameService {
+// What the daemon asks for frames: FrameService renders on threads of this process,
+// RenderProcess (render_process.hpp) in a child process of its own. Same contract for both.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // Empty on success, else a clear error (no OSMesa, no renderer program, ...).
+  virtual std::string start() = 0;
+  virtual void stop() = 0;
+  // Non-blocking and cheap for the caller (the sim thread): the world is copied, nothing more.
+  // done runs exactly once per request, on a thread of the source while it runs.
+  virtual void request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
+                       std::function<void(FrameResult)> done) = 0;
+  // Requests waiting (STATUS frame_queue_depth).
+  virtual size_t queue_depth() const = 0;
+};
+
+class FrameService : public FrameSource {
  public:
   explicit FrameService(const Track& track);
   FrameService(const Track& track, const FrameServiceOptions& options);
-  ~FrameService();
+  ~FrameService() override;
   // Creates the OSMesa context and compiles shaders on the render thread. Empty on success,
   // else a clear error (no OSMesa, context creation failed, shader error).
-  std::string start();
-  void stop();
+  std::string start() override;
+  void stop() override;
   // Non-blocking; the world is copied. done runs on a render-side thread, never the caller's
   // (the render thread, or the PNG encoding thread when pipelined; refusals too: invalid
   // params, queue full); only when the service is not running does it run here.
   void request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
-               std::function<void(FrameResult)> done);
-  size_t queue_depth() const;
+               std::function<void(FrameResult)> done) override;
+  size_t queue_depth() const override;
 
  private:
   struct Impl;

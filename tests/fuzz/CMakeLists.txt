@@ -17,6 +17,12 @@ target_link_libraries(tunesim_fuzz_boundary PUBLIC tunesim_msgs tunesim_core tun
 add_library(tunesim_fuzz_lcm_datagram STATIC ${CMAKE_SOURCE_DIR}/sim_server/transport/lcm_datagram.cpp)
 target_include_directories(tunesim_fuzz_lcm_datagram PUBLIC ${CMAKE_SOURCE_DIR})
 
+# The daemon's side of the renderer process's socket, compiled in directly: tunesim_render would
+# pull in OSMesa and libpng.
+add_library(tunesim_fuzz_render_wire STATIC ${CMAKE_SOURCE_DIR}/sim_server/render/render_wire.cpp)
+target_include_directories(tunesim_fuzz_render_wire PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(tunesim_fuzz_render_wire PUBLIC tunesim_replay tunesim_core tunesim_physics)
+
 set(_harness_libs
   messages tunesim_msgs
   input_handling tunesim_fuzz_boundary
@@ -28,7 +34,8 @@ set(_harness_libs
   manoeuvre_toml tunesim_config
   script tunesim_cli_core
   dds_sample_codec tunesim_transport
-  lcm_datagram tunesim_fuzz_lcm_datagram)
+  lcm_datagram tunesim_fuzz_lcm_datagram
+  render_reply tunesim_fuzz_render_wire)
 set(TUNESIM_FUZZ_HARNESSES "" CACHE INTERNAL "")
 set(_all "")
 while(_harness_libs)

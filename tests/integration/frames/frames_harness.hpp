@@ -73,6 +73,7 @@ class ServerProcess {
     std::string error;
     if (!child_.start(args, spawn, &error)) std::fprintf(stderr, "ServerProcess: %s\n", error.c_str());
   }
+  pid_t pid() const { return child_.pid(); }
 
  private:
   test::ChildProcess child_;  // SIGTERM at destruction, SIGKILL 3 s later

@@ -1,7 +1,13 @@
 // Frames through the real daemon: fetch, decode, check what the picture shows, determinism,
 // bad requests, raw RGBA, DDS, and the tick rate while frames stream.
+#include <dirent.h>
+#include <signal.h>
+
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
 #include <variant>
 
 #include <gtest/gtest.h>
@@ -256,6 +262,94 @@ TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStream) {
   // Real time is 1000 ticks/s; allow STATE sampling error and a loaded machine.
   EXPECT_GT(ticks_per_s, 930.0);
   EXPECT_LT(ticks_per_s, 1050.0);
+}
+
+}  // namespace
+}  // namespace tunesim::frames_test
+
+namespace tunesim::frames_test {
+namespace {
+
+// The daemon's renderer process (tunesim-renderer, a child of the server), or -1.
+pid_t renderer_pid(pid_t server) {
+  DIR* proc = ::opendir("/proc");
+  if (!proc) return -1;
+  pid_t found = -1;
+  while (const dirent* e = ::readdir(proc)) {
+    const pid_t pid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (pid <= 0) continue;
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    const size_t close = line.rfind(')');
+    if (close == std::string::npos || line.find("(tunesim-rendere") == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    std::string state;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == server && state != "Z") found = pid;
+  }
+  ::closedir(proc);
+  return found;
+}
+
+pid_t wait_for_renderer(pid_t server, pid_t not_this, std::chrono::milliseconds timeout) {
+  const auto end = Clock::now() + timeout;
+  for (;;) {
+    const pid_t p = renderer_pid(server);
+    if ((p > 0 && p != not_this) || Clock::now() > end) return p;
+    std::this_thread::sleep_for(50ms);
+  }
+}
+
+// Frames come from a child process; killing it (SIGKILL) must cost only the frame that was
+// being drawn: that request gets an error FRAME, the daemon ticks on at its rate, starts a new
+// renderer, and the next frame works.
+TEST_F(FramesTest, AKilledRendererGivesAnErrorFrameAndTheNextFrameWorks) {
+  Start(7);
+  const pid_t server = server_->pid();
+  const pid_t first = wait_for_renderer(server, -1, 10s);
+  ASSERT_GT(first, 0) << "no tunesim-renderer child of the server";
+  auto warm = client_->fetch(FrameClient::chase(), 10000ms);
+  ASSERT_TRUE(warm && warm->frame.ok) << (warm ? warm->frame.error : "no reply");
+
+  // Stopped, the renderer keeps the next request pending; then it is killed.
+  ASSERT_EQ(::kill(first, SIGSTOP), 0);
+  std::optional<FetchedFrame> during;
+  std::thread fetcher([&] { during = client_->fetch(FrameClient::chase(), 5000ms); });
+  std::this_thread::sleep_for(500ms);
+  ASSERT_EQ(::kill(first, SIGKILL), 0);
+  fetcher.join();
+  ASSERT_TRUE(during.has_value()) << "no FRAME for the request the killed renderer held";
+  EXPECT_FALSE(during->frame.ok);
+  EXPECT_NE(during->frame.error.find("renderer process was killed by signal 9"), std::string::npos) << during->frame.error;
+
+  // The sim went on: about 1000 ticks per second across the loss (wide bounds for a loaded machine).
+  auto before = client_->latest_state();
+  ASSERT_TRUE(before.has_value());
+  const auto t0 = Clock::now();
+  std::this_thread::sleep_for(1s);
+  auto after = client_->latest_state();
+  ASSERT_TRUE(after.has_value());
+  const double ticks_per_s = (after->tick - before->tick) / std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_GT(ticks_per_s, 900.0);
+  EXPECT_LT(ticks_per_s, 1100.0);
+
+  // A new renderer, and frames again (retried while it starts).
+  const pid_t second = wait_for_renderer(server, first, 15s);
+  EXPECT_GT(second, 0);
+  EXPECT_NE(second, first);
+  std::optional<FetchedFrame> next;
+  const auto deadline = Clock::now() + 20s;
+  while (Clock::now() < deadline) {
+    next = client_->fetch(FrameClient::chase(), 5000ms);
+    if (next && next->frame.ok) break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_TRUE(next && next->frame.ok) << (next ? next->frame.error : "no reply");
+  DecodedImage img = Decode(*next);
+  EXPECT_EQ(img.width, 640);
+  EXPECT_EQ(img.height, 360);
 }
 
 }  // namespace
