@@ -2,7 +2,7 @@
 # What makes the sim thread late, with and without frames, in the same minute: runs
 # tunesim-render-e2e-bench (640x360 PNG at FPS) and records the scheduler for SECONDS in its
 # no-frames phase and SECONDS while frames stream (perf: sched_switch / sched_waking system-wide,
-# the server's system calls and page faults), then bench/sim_thread_holders.py names, per second,
+# the system calls and page faults of the server and of its renderer process), then bench/sim_thread_holders.py names, per second,
 # what ran instead of the sim thread whenever it waited longer than 0.5 ms to run.
 # Needs perf and tracefs (root). Run it inside a private network namespace.
 # Usage: bench/render_lateness_causes.sh [BIN_DIR (build/bin)] [SECONDS (6)] [FPS (30)] [-- extra bench args]
@@ -47,7 +47,7 @@ done
 record() {  # $1 = label
   perf record -q -m 4096 -a -e sched:sched_switch,sched:sched_waking -o "$out/$1.sched.data" -- sleep "$secs" 2>/dev/null &
   local a=$!
-  perf record -q -m 4096 -e raw_syscalls:sys_enter,raw_syscalls:sys_exit,exceptions:page_fault_user -p "$server" \
+  perf record -q -m 4096 -e raw_syscalls:sys_enter,raw_syscalls:sys_exit,exceptions:page_fault_user -p "$server${renderer:+,$renderer}" \
     -o "$out/$1.sys.data" -- sleep "$secs" 2>/dev/null &
   local b=$!
   wait $a $b || true

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
@@ -78,6 +79,15 @@ std::string read_exact(int fd, uint8_t* p, size_t n, Clock::time_point deadline,
     n -= static_cast<size_t>(got);
   }
   return {};
+}
+
+// The daemon's sender and receiver threads run under SCHED_IDLE: waking them (request() does)
+// never hands them the sim thread's CPU, and a waking sim thread preempts them at once.
+// Measured (tunesim-frame-request-cost-bench): request() p50 10.9 us with a normal sender thread,
+// which ran on the caller's CPU before request() returned. Best effort.
+void lower_this_thread() {
+  sched_param sp{};
+  ::sched_setscheduler(0, SCHED_IDLE, &sp);
 }
 
 std::string describe_exit(int status) {
@@ -338,6 +348,7 @@ std::string RenderProcess::Impl::serve(const std::shared_ptr<Child>& c) {
 
 void RenderProcess::Impl::run_receiver() {
   pthread_setname_np(pthread_self(), "tunesim-frame-rx");
+  lower_this_thread();
   std::shared_ptr<Child> c;
   {
     std::lock_guard<std::mutex> lock(mutex);
@@ -385,6 +396,7 @@ void RenderProcess::Impl::run_receiver() {
 
 void RenderProcess::Impl::run_sender() {
   pthread_setname_np(pthread_self(), "tunesim-frame-tx");
+  lower_this_thread();
   std::vector<uint8_t> world_bytes, message;
   for (;;) {
     Job job;
