@@ -132,7 +132,7 @@ endif()
 # cmake --install build --prefix P: the programs in P/bin, the shipped data/ in P/share/tunesim/data,
 # where an installed program finds its defaults (sim_server/config/data_path.hpp: <bin>/../share/tunesim/data).
 set(TUNESIM_INSTALLED_PROGRAMS "")
-foreach(_program tunesim-server tunesim tunesim-tune tunesim-eval tunesim-replay tunesim-demo)
+foreach(_program tunesim-server tunesim-renderer tunesim tunesim-tune tunesim-eval tunesim-replay tunesim-demo)
   if(TARGET ${_program})
     list(APPEND TUNESIM_INSTALLED_PROGRAMS ${_program})
   endif()
