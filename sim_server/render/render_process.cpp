@@ -276,9 +276,10 @@ void RenderProcess::Impl::bury(const std::shared_ptr<Child>& c, const std::strin
     failed.swap(pending);
     ++stats.exits;
     stats.pid = -1;
-    down_reason = "frames: the renderer process " + how + " (" + reason + "); it is being restarted, retry";
+    down_reason = stopping_now ? "frame service stopped before the frame was rendered"
+                               : "frames: the renderer process " + how + " (" + reason + "); it is being restarted, retry";
   }
-  if (options.on_warning) options.on_warning(down_reason);
+  if (options.on_warning && !stopping_now) options.on_warning(down_reason);
   for (auto& [id, p] : failed)
     if (p.done) p.done(error_result(p.expected.tick, p.expected.params.format, down_reason));
 }
