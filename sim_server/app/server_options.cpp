@@ -70,8 +70,9 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   app.add_option("--render", o.render, "start the offscreen frame renderer: true | false")->capture_default_str();
   app.add_option("--render-process", o.render_process,
                  "render frames in a process of their own (tunesim-renderer beside this program, its own session, "
-                 "SCHED_IDLE), so rendering never shares the sim thread's address space or scheduling group; false: "
-                 "on threads of the daemon: true | false")
+                 "SCHED_IDLE), so rendering never shares the sim thread's address space or scheduling group; false "
+                 "(default): on SCHED_IDLE threads of the daemon, which made fewer ticks late in the measurements "
+                 "(README, frame lateness): true | false")
       ->capture_default_str();
   app.add_option("--renderer-autogroup-nice", o.renderer_autogroup_nice,
                  "nice value of the renderer process's session (its scheduler autogroup), [0, 19]; 19 gives "

@@ -51,6 +51,8 @@ class FramesTest : public ::testing::Test {
     EXPECT_TRUE(last && last->paused);
     return last.value_or(tunesim::state_t{});
   }
+  // Fetches frames for 4 s: more than 20 arrive and the tick rate stays within [930, 1050] /s.
+  void StreamAndCheckTheTickRate();
   DecodedImage Decode(const FetchedFrame& f) {
     EXPECT_TRUE(f.frame.ok) << f.frame.error;
     DecodedImage img = decode_png(f.frame.data.data(), f.frame.data.size());
@@ -237,6 +239,15 @@ TEST_F(FramesTest, FramesTravelOverDdsToo) {
 
 TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStream) {
   Start(5);
+  StreamAndCheckTheTickRate();
+}
+
+TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStreamFromTheRendererProcess) {
+  Start(8, {"--render-process", "true"});
+  StreamAndCheckTheTickRate();
+}
+
+void FramesTest::StreamAndCheckTheTickRate() {
   auto first = client_->latest_state();
   ASSERT_TRUE(first.has_value());
   const auto t0 = Clock::now();
@@ -306,7 +317,7 @@ pid_t wait_for_renderer(pid_t server, pid_t not_this, std::chrono::milliseconds 
 // being drawn: that request gets an error FRAME, the daemon ticks on at its rate, starts a new
 // renderer, and the next frame works.
 TEST_F(FramesTest, AKilledRendererGivesAnErrorFrameAndTheNextFrameWorks) {
-  Start(7);
+  Start(7, {"--render-process", "true"});
   const pid_t server = server_->pid();
   const pid_t first = wait_for_renderer(server, -1, 10s);
   ASSERT_GT(first, 0) << "no tunesim-renderer child of the server";
