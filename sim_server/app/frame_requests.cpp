@@ -63,7 +63,6 @@ std::string Server::init_frames() {
     RenderProcessOptions ro;
     ro.track_toml = track_text_;
     ro.track_origin = options_.track_path;
-    ro.autogroup_nice = options_.renderer_autogroup_nice;
     ro.on_invalid_result = [this](const std::string& why) {
       ++stats_.malformed;
       stats_.reasons.add("malformed.RENDERER_RESULT");

@@ -69,14 +69,10 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   app.add_option("--record", o.record, "record replay history from the start: true | false")->capture_default_str();
   app.add_option("--render", o.render, "start the offscreen frame renderer: true | false")->capture_default_str();
   app.add_option("--render-process", o.render_process,
-                 "render frames in a process of their own (tunesim-renderer beside this program, its own session, "
-                 "SCHED_IDLE), so rendering never shares the sim thread's address space or scheduling group; false "
-                 "(default): on SCHED_IDLE threads of the daemon, which made fewer ticks late in the measurements "
-                 "(README, frame lateness): true | false")
-      ->capture_default_str();
-  app.add_option("--renderer-autogroup-nice", o.renderer_autogroup_nice,
-                 "nice value of the renderer process's session (its scheduler autogroup), [0, 19]; 19 gives "
-                 "every other session the CPU first (frames slow down on a busy machine)")
+                 "render frames in a process of their own (tunesim-renderer beside this program, SCHED_IDLE, in "
+                 "this daemon's session), so rendering never shares the sim thread's address space; false: on "
+                 "SCHED_IDLE threads of the daemon, which made more ticks late in the measurements (README, frame "
+                 "lateness): true | false")
       ->capture_default_str();
   app.add_option("--inject-desync", o.inject_desync,
                  "fault injection for tests: perturb COMPONENT.FIELD after tick TICK of a replay (TICK:COMPONENT.FIELD)");
@@ -178,8 +174,6 @@ std::vector<std::string> validate_server_options(const ServerOptions& o) {
   if (o.journal_fsync_interval_ms < 1 || o.journal_fsync_interval_ms > 60000)
     errors.push_back("journal-fsync-interval-ms = " + std::to_string(o.journal_fsync_interval_ms) +
                      " out of range [1, 60000]");
-  if (o.renderer_autogroup_nice < 0 || o.renderer_autogroup_nice > 19)
-    errors.push_back("renderer-autogroup-nice = " + std::to_string(o.renderer_autogroup_nice) + " out of range [0, 19]");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     errors.push_back("rt-priority = " + std::to_string(o.rt_priority) + " out of range [0, 99]");
   if (o.sim_slice_us != 0 && (o.sim_slice_us < 100 || o.sim_slice_us > 100000))

@@ -27,8 +27,7 @@ struct ServerOptions {
   bool start_paused = false;
   bool record = true;                     // replay recording on at start (when available)
   bool render = true;                     // start the frame renderer (when available)
-  bool render_process = false;            // render in a child process (tunesim-renderer), else on threads of the daemon
-  int renderer_autogroup_nice = 0;        // [0, 19]: nice of the renderer process's session (autogroup)
+  bool render_process = true;             // render in a child process (tunesim-renderer), else on threads of the daemon
   std::string inject_desync;              // TICK:COMPONENT.FIELD, off when empty
   bool print_json = false;                // --json: print the effective settings as JSON at start
   int nice = 0;                           // [-20, 19]: process nice value set at start (negative needs privilege)

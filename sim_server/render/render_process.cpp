@@ -183,14 +183,14 @@ std::string RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, sv[1], kChildSocketFd);
   posix_spawnattr_init(&attr);
-  // Its own session: its own autogroup, so its CPU time is not charged to the daemon's. Default
+  // The daemon's session, so its scheduling group (render_process.hpp). Default
   // signal handling (the daemon catches SIGTERM / SIGINT).
   sigset_t all, none;
   sigfillset(&all);
   sigemptyset(&none);
   posix_spawnattr_setsigdefault(&attr, &all);
   posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSID | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   pid_t pid = -1;
   const int rc = ::posix_spawn(&pid, program.c_str(), &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
@@ -218,7 +218,6 @@ std::string RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
   setup.track_toml = options.track_toml;
   setup.track_origin = options.track_origin;
   setup.max_queue_depth = static_cast<uint32_t>(std::clamp<size_t>(options.max_pending, 1, 64));
-  setup.autogroup_nice = std::clamp(options.autogroup_nice, 0, 19);
   std::vector<uint8_t> buf;
   render_wire::encode_setup(setup, buf);
   if (!write_all(c->fd, buf.data(), buf.size())) return fail("could not be sent its set-up (it exited at once)");

@@ -1,10 +1,11 @@
 #pragma once
 // Frames rendered in a child process (tunesim-renderer), so that none of the render work shares
-// the daemon's address space or scheduling group: llvmpipe's JIT and buffer mmap / munmap take
-// the mm lock that the sim thread's page faults need and send TLB-shootdown interrupts to its
-// CPU, and with autogroup the render threads' CPU time would be charged to the daemon's session.
-// The child runs in a session of its own (its own autogroup, nice 19 if the kernel permits),
-// every thread SCHED_IDLE and nice 19.
+// the daemon's address space: llvmpipe's JIT and buffer mmap / munmap take the mm lock that the
+// sim thread's page faults need and send TLB-shootdown interrupts to its CPU. The child stays in
+// the daemon's session, so in the daemon's scheduling group (autogroup), where its threads, all
+// SCHED_IDLE and nice 19, weigh 3 against the sim thread's 1024: a waking sim thread always wins.
+// In a session of its own the renderer was a full-weight group beside the daemon's and made more
+// ticks late (README, "Frame streaming and tick lateness").
 //
 // Daemon side: request() copies the world (as FrameService does) and returns; a sender thread
 // turns it into the snapshot image (render_wire.hpp) and writes the job to the socketpair; a
@@ -29,10 +30,6 @@ struct RenderProcessOptions {
   size_t max_pending = 7;    // requests sent and not answered: FrameService's 4 queued + 1 drawn + 2 encoded
   int max_restarts = 5;      // consecutive restarts without a good frame in between; then frames stay off
   double start_timeout_s = 30;  // READY must arrive within this (shader compilation on a loaded machine)
-  // The nice value of the child's session (its autogroup), [0, 19]: the weight of all its
-  // threads together against other sessions. 19 yields the CPU to every other session; on a
-  // busy machine frames then take seconds (README, "Frame streaming and tick lateness").
-  int autogroup_nice = 19;
   // A RESULT that failed its checks (counted by the daemon as malformed); any thread.
   std::function<void(const std::string& why)> on_invalid_result;
   // The child ended, a restart failed, or restarts were given up (for the daemon's log); any thread.

@@ -128,7 +128,6 @@ void encode_setup(const Setup& m, std::vector<uint8_t>& out) {
   w.str(m.track_origin);
   w.str(m.track_toml);
   w.put<uint32_t>(m.max_queue_depth);
-  w.put<int32_t>(m.autogroup_nice);
   finish(at, out);
 }
 
@@ -193,9 +192,6 @@ std::string decode_setup(std::span<const uint8_t> body, Setup& out) {
   out.max_queue_depth = b.get<uint32_t>("max_queue_depth");
   if (b.ok() && (out.max_queue_depth < 1 || out.max_queue_depth > 64))
     b.fail("max_queue_depth = " + std::to_string(out.max_queue_depth) + " is outside the allowed range [1, 64]");
-  out.autogroup_nice = b.get<int32_t>("autogroup_nice");
-  if (b.ok() && (out.autogroup_nice < 0 || out.autogroup_nice > 19))
-    b.fail("autogroup_nice = " + std::to_string(out.autogroup_nice) + " is outside the allowed range [0, 19]");
   return b.end("SETUP");
 }
 

@@ -23,7 +23,7 @@
 
 namespace tunesim::render_wire {
 
-constexpr uint32_t kProtocolVersion = 1;
+constexpr uint32_t kProtocolVersion = 2;
 constexpr size_t kHeaderBytes = 5;
 // Largest body: a raw 1920x1080 RGBA frame (8,294,400 bytes) plus its fields, with room.
 constexpr uint32_t kMaxBodyBytes = 9u << 20;
@@ -46,7 +46,6 @@ struct Setup {
   std::string track_origin;  // for error messages (the track file's name)
   std::string track_toml;
   uint32_t max_queue_depth = 8;  // [1, 64]
-  int32_t autogroup_nice = 19;   // [0, 19]: nice of the renderer's session (autogroup)
 };
 
 struct Ready {

@@ -1,7 +1,7 @@
 // tunesim-renderer: the daemon's frame renderer as a process of its own (render_process.hpp).
 // Started by tunesim-server with its end of a socketpair as fd 3; not meant to be run by hand.
-// It takes the track and settings from SETUP, starts a FrameService, then lowers itself (its
-// session's autogroup to the nice SETUP gives, every thread SCHED_IDLE and nice 19) and serves JOBs: the
+// It takes the track and settings from SETUP, starts a FrameService, then lowers itself (every
+// thread SCHED_IDLE and nice 19, in the daemon's session and scheduling group) and serves JOBs: the
 // world image back into a World, rendered and encoded, the FrameResult sent as a RESULT. It ends
 // when the socket closes or the daemon dies (PR_SET_PDEATHSIG).
 #include <dirent.h>
@@ -77,12 +77,7 @@ bool read_message(render_wire::Header& h, std::vector<uint8_t>& body) {
 // After start-up (which runs at the priority the daemon gave, so a loaded machine does not
 // hold up the daemon's start), every thread of this process, llvmpipe's included, steps back.
 // An unprivileged process may raise its nice values and move to SCHED_IDLE; best effort.
-void lower_this_process(int autogroup_nice) {
-  if (autogroup_nice > 0) {
-    FILE* f = std::fopen("/proc/self/autogroup", "w");
-    if (!f || std::fprintf(f, "%d", autogroup_nice) < 0 || std::fclose(f) != 0)
-      std::fprintf(stderr, "tunesim-renderer: autogroup nice %d not applied: %s\n", autogroup_nice, std::strerror(errno));
-  }
+void lower_this_process() {
   DIR* dir = ::opendir("/proc/self/task");
   if (!dir) return;
   while (const dirent* e = ::readdir(dir)) {
@@ -111,7 +106,6 @@ int main(int argc, char** argv) {
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) return 0;
   ::close_range(static_cast<unsigned>(g_fd) + 1, ~0u, 0);  // nothing of the daemon's but the socket
-  ::setsid();  // the daemon spawns it as a session leader already; harmless if so
   ::signal(SIGPIPE, SIG_IGN);
 
   render_wire::Header h;
@@ -135,7 +129,7 @@ int main(int argc, char** argv) {
     service = std::make_unique<FrameService>(*track, options);
     ready.error = service->start();
   }
-  if (ready.error.empty()) lower_this_process(setup.autogroup_nice);
+  if (ready.error.empty()) lower_this_process();
   std::vector<uint8_t> out;
   render_wire::encode_ready(ready, out);
   send_message(out);

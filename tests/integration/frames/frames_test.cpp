@@ -242,8 +242,9 @@ TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStream) {
   StreamAndCheckTheTickRate();
 }
 
-TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStreamFromTheRendererProcess) {
-  Start(8, {"--render-process", "true"});
+// The default renders in tunesim-renderer; --render-process false on the daemon's own threads.
+TEST_F(FramesTest, TheTickLoopKeepsItsRateWhileFramesStreamFromTheDaemonsOwnThreads) {
+  Start(8, {"--render-process", "false"});
   StreamAndCheckTheTickRate();
 }
 
@@ -317,7 +318,7 @@ pid_t wait_for_renderer(pid_t server, pid_t not_this, std::chrono::milliseconds 
 // being drawn: that request gets an error FRAME, the daemon ticks on at its rate, starts a new
 // renderer, and the next frame works.
 TEST_F(FramesTest, AKilledRendererGivesAnErrorFrameAndTheNextFrameWorks) {
-  Start(7, {"--render-process", "true"});
+  Start(7);  // the renderer process is the default
   const pid_t server = server_->pid();
   const pid_t first = wait_for_renderer(server, -1, 10s);
   ASSERT_GT(first, 0) << "no tunesim-renderer child of the server";

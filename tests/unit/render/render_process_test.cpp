@@ -37,7 +37,6 @@ RenderProcessOptions real_renderer() {
   o.program = std::string(TUNESIM_BIN_DIR) + "/tunesim-renderer";
   o.track_toml = gym_toml();
   o.track_origin = "gym.toml";
-  o.autogroup_nice = 0;  // a loaded machine (other builds) must not starve the test's frames
   return o;
 }
 
