@@ -68,6 +68,12 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   app.add_flag("--paused", o.start_paused, "start paused (tick 0 until PLAY or STEP)");
   app.add_option("--record", o.record, "record replay history from the start: true | false")->capture_default_str();
   app.add_option("--render", o.render, "start the offscreen frame renderer: true | false")->capture_default_str();
+  app.add_option("--render-process", o.render_process,
+                 "render frames in a process of their own (tunesim-renderer beside this program, SCHED_IDLE, in "
+                 "this daemon's session), so rendering never shares the sim thread's address space; false: on "
+                 "SCHED_IDLE threads of the daemon, which made more ticks late in the measurements (README, frame "
+                 "lateness): true | false")
+      ->capture_default_str();
   app.add_option("--inject-desync", o.inject_desync,
                  "fault injection for tests: perturb COMPONENT.FIELD after tick TICK of a replay (TICK:COMPONENT.FIELD)");
   app.add_option("--nice", o.nice,
