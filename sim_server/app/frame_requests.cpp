@@ -1,8 +1,8 @@
 // FRAME_REQUEST -> FRAME through sim_server/render's FrameSource: the request is validated on
 // the bus thread, the world is copied on the sim thread (FrameSource::request), and the frame
 // is published with its CRC-32 from a render-side thread, through its own publish-only bus.
-// By default the frames are drawn on threads of the daemon (FrameService); --render-process true
-// has a child process draw them (RenderProcess, tunesim-renderer).
+// By default a child process draws the frames (RenderProcess, tunesim-renderer);
+// --render-process false draws them on threads of the daemon (FrameService).
 #include <dirent.h>
 #include <sched.h>
 #include <zlib.h>
