@@ -145,7 +145,8 @@ TEST_P(LoadValidationTest, GetTuningReportsThePhysicsInForceAfterRevertTakeoverA
   EXPECT_EQ(Damper(), original) << "TAKEOVER at tick 50 runs the original tuning";
 
   set.request_id = c().make_request(R::SET_TUNING_VALUES).request_id;
-  ASSERT_TRUE(Request(set).ok);
+  auto again = Request(set);
+  ASSERT_TRUE(again.ok) << again.error;
   ASSERT_TRUE(Step(5).ok);
   EXPECT_EQ(Damper(), retuned);
   auto loaded = File(R::LOAD, "two_tunings.tsr");
