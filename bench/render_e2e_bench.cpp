@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
     in.replies[r.request_id] = r;
     in.cv.notify_all();
   });
-  if (std::string e = bus->start(); !e.empty()) {
+  if (std::string e = bus->start().message(); !e.empty()) {
     std::cerr << "error: " << e << "\n";
     cleanup();
     return 1;

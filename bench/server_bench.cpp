@@ -206,7 +206,7 @@ nlohmann::ordered_json bench_ack(const Settings& s, const std::string& kind) {
     latency_ms.push_back(static_cast<double>(msg.receive_time_ns - t0) / 1e6);
     ++acked;
   });
-  bus->start();
+  (void)bus->start();
   if (!wait_ready(*bus, id)) {
     out["error"] = "server did not answer";
     return out;
@@ -228,7 +228,7 @@ nlohmann::ordered_json bench_ack(const Settings& s, const std::string& kind) {
       std::lock_guard<std::mutex> lock(m);
       sent_ns[static_cast<size_t>(i)] = transport::monotonic_ns();
     }
-    bus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
+    (void)bus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
   }
   std::this_thread::sleep_for(500ms);
   bus->stop();
@@ -289,7 +289,7 @@ nlohmann::ordered_json bench_lateness(const Settings& s, const std::string& kind
     samples_last = st.tick_lateness_samples;
     late_last = st.tick_lateness_over_0_5ms;
   });
-  bus->start();
+  (void)bus->start();
   const std::string id = "bench-lateness-" + std::to_string(getpid());
   if (!wait_ready(*bus, id)) {
     out["error"] = "server did not answer";
@@ -374,7 +374,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     last_status = st;
     last_status_ns = msg.receive_time_ns;
   });
-  bus->start();
+  (void)bus->start();
   if (!wait_ready(*bus, id)) {
     out["error"] = "server did not answer";
     return out;
@@ -413,7 +413,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
         std::lock_guard<std::mutex> lock(m);
         sent_ns[static_cast<size_t>(i)] = transport::monotonic_ns();
       }
-      bus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
+      (void)bus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
       good_sent = i + 1;
     }
   });
@@ -442,7 +442,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
         in.throttle = (n % 100) / 100.0;
         in.steer = 0;
         const auto bytes = transport::encode_message(in);
-        fbus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
+        (void)fbus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
         ++n;
       }
       flood_sent[static_cast<size_t>(k)] = n;

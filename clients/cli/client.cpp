@@ -86,7 +86,7 @@ Result<std::unique_ptr<Client>> Client::connect(const CommonOptions& o) {
   b.subscribe(c->channel(tunesim::channels::kTuning), [self](const transport::ReceivedMessage& m) { self->on_tuning(m); });
   b.subscribe(c->channel(tunesim::channels::kEvents), [self](const transport::ReceivedMessage& m) { self->on_events(m); });
   b.subscribe(c->channel(tunesim::channels::kFrame), [self](const transport::ReceivedMessage& m) { self->on_frame(m); });
-  if (std::string err = b.start(); !err.empty()) return error(err);
+  if (auto started = b.start(); !started) return started.error();
   return c;
 }
 
@@ -225,7 +225,7 @@ Client::SendOutcome Client::send_until(std::unique_lock<std::mutex>& lock, const
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   while (true) {
     lock.unlock();
-    std::string perr = bus_->publish(ch, bytes.data(), bytes.size());
+    std::string perr = bus_->publish(ch, bytes.data(), bytes.size()).message();
     lock.lock();
     ++*attempts;
     if (!perr.empty()) {
@@ -324,7 +324,7 @@ std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg,
   const std::vector<uint8_t> bytes = transport::encode_message(msg);
   const std::string ch = channel(tunesim::channels::kInput);
   if (!wait_ack) {
-    *error = bus_->publish(ch, bytes.data(), bytes.size());
+    *error = bus_->publish(ch, bytes.data(), bytes.size()).message();
     if (!error->empty()) return std::nullopt;
     AckResult a;
     a.ok = true;

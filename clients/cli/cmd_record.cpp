@@ -163,7 +163,7 @@ void add_record_command(CLI::App& app, CommonOptions& o, Commands& out) {
     }
     rec->log.metadata("tunesim", {{"instance", o.instance}, {"transport", bus->kind()}, {"endpoint", bus->endpoint()},
                                   {"channels", a->channels}});
-    if (auto e = bus->start(); !e.empty()) return report_error(cmd, e, kExitTransport, o.json);
+    if (auto e = bus->start(); !e) return report_error(cmd, e.message(), kExitTransport, o.json);
     install_stop_signals();
     const auto t0 = std::chrono::steady_clock::now();
     while (!stop_requested()) {

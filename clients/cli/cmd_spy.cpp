@@ -128,7 +128,7 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
       if (j && channel != detail && !o.json) j = empty;  // keep memory small when not shown
       stats.add(channel, m.receive_time_ns, m.size, type, j ? &*j : nullptr, derr);
     });
-    err = bus->start();
+    err = bus->start().message();
     if (!err.empty()) return report_error(cmd, err, kExitTransport, o.json);
     install_stop_signals();
 

@@ -16,15 +16,15 @@ Error range_error(const std::string& field, double v, const std::string& range) 
 bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 }  // namespace
 
-bool decode_input(const uint8_t* data, size_t size, tunesim::input_t& out) {
+Result<void> decode_input(const uint8_t* data, size_t size, tunesim::input_t& out) {
   return transport::decode_message(data, size, out);
 }
 
-bool decode_request(const uint8_t* data, size_t size, tunesim::request_t& out) {
+Result<void> decode_request(const uint8_t* data, size_t size, tunesim::request_t& out) {
   return transport::decode_message(data, size, out);
 }
 
-bool decode_frame_request(const uint8_t* data, size_t size, tunesim::frame_request_t& out) {
+Result<void> decode_frame_request(const uint8_t* data, size_t size, tunesim::frame_request_t& out) {
   return transport::decode_message(data, size, out);
 }
 

@@ -18,11 +18,11 @@ namespace tunesim::app {
 constexpr size_t kMaxClientIdChars = tunesim::request_t::MAX_CLIENT_ID_CHARS;
 constexpr size_t kMaxEventsPerTick = 255;  // what one tick's history record holds
 
-// Decoders: false for undecodable, truncated or trailing bytes, or a length beyond the schema's
+// Decoders: an Error for undecodable, truncated or trailing bytes, or a length beyond the schema's
 // limit (counted as malformed); all go through transport::decode_message's checked path.
-bool decode_input(const uint8_t* data, size_t size, tunesim::input_t& out);
-bool decode_request(const uint8_t* data, size_t size, tunesim::request_t& out);
-bool decode_frame_request(const uint8_t* data, size_t size, tunesim::frame_request_t& out);
+Result<void> decode_input(const uint8_t* data, size_t size, tunesim::input_t& out);
+Result<void> decode_request(const uint8_t* data, size_t size, tunesim::request_t& out);
+Result<void> decode_frame_request(const uint8_t* data, size_t size, tunesim::frame_request_t& out);
 
 Result<void> validate_client_id(const std::string& message, const std::string& client_id);
 // Values are checked only where value_mask selects them; events always.

@@ -122,7 +122,7 @@ Result<void> Server::init() {
 }
 
 Result<void> Server::start() {
-  if (auto e = bus_->start(); !e.empty()) return error(e);
+  if (auto e = bus_->start(); !e) return e;
   publish_tuning();
   sim_stop_ = false;
   sim_thread_ = std::thread([this] {

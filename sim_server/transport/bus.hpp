@@ -9,6 +9,8 @@
 #include <string>
 #include <string_view>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::transport {
 
 // One received message; data is valid only during the handler call.
@@ -26,8 +28,8 @@ using SubscriptionId = int;
 class Bus {
  public:
   virtual ~Bus() = default;
-  // Thread-safe. Empty on success, else why it failed.
-  virtual std::string publish(std::string_view channel, const void* data, size_t size) = 0;
+  // Thread-safe. The Error says why it failed.
+  virtual Result<void> publish(std::string_view channel, const void* data, size_t size) = 0;
   // Thread-safe; handlers run on the bus thread, one message at a time, in arrival order.
   virtual SubscriptionId subscribe(const std::string& channel, Handler handler) = 0;
   // pattern: ECMAScript regex that must match the whole channel name (as LCM does).
@@ -36,8 +38,8 @@ class Bus {
   // Bounds the messages waiting for this subscription's handler; beyond it the transport drops
   // new arrivals (LCM: per subscription; DDS: reader history, shared by its QoS class). > 0.
   virtual void set_queue_capacity(SubscriptionId id, int messages) {}
-  // Starts the receive thread. Empty on success, else why it failed.
-  virtual std::string start() = 0;
+  // Starts the receive thread; the Error says why it failed.
+  virtual Result<void> start() = 0;
   // Stops and joins the receive thread (returns within ~100 ms); no handler runs afterwards.
   virtual void stop() = 0;
   virtual std::string kind() const = 0;      // "lcm" or "dds"

@@ -177,13 +177,16 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
   return ok;
 }
 
-std::string DdsBus::publish(std::string_view channel, const void* data, size_t size) {
+Result<void> DdsBus::publish(std::string_view channel, const void* data, size_t size) {
   const int c = static_cast<int>(dds_qos_class_for_channel(channel));
-  if (participant_ <= 0 || topics_[c] <= 0) return "dds: not connected";
-  if (size > 0xffffffffu) return "dds: message too large";
+  if (participant_ <= 0 || topics_[c] <= 0) return error("dds: not connected");
+  if (size > 0xffffffffu) return error("dds: message too large");
   const std::string ch(channel);
-  std::string error;
-  if (publish_typed(ch, data, size, &error)) return error;
+  std::string typed_error;
+  if (publish_typed(ch, data, size, &typed_error)) {
+    if (!typed_error.empty()) return error(std::move(typed_error));
+    return {};
+  }
   // Not a well-formed message of the channel's type (or no type): the bytes as they are.
   dds_entity_t writer;
   {
@@ -195,7 +198,7 @@ std::string DdsBus::publish(std::string_view channel, const void* data, size_t s
     }
     writer = writers_[c];
   }
-  if (writer < 0) return dds_error("create writer", writer);
+  if (writer < 0) return error(dds_error("create writer", writer));
   tunesim_dds_Envelope e{};
   e.channel = const_cast<char*>(ch.c_str());
   e.payload._maximum = static_cast<uint32_t>(size);
@@ -203,8 +206,8 @@ std::string DdsBus::publish(std::string_view channel, const void* data, size_t s
   e.payload._buffer = static_cast<uint8_t*>(const_cast<void*>(data));
   e.payload._release = false;
   const dds_return_t rc = dds_write(writer, &e);
-  if (rc != DDS_RETCODE_OK) return write_error(ch, rc);
-  return "";
+  if (rc != DDS_RETCODE_OK) return error(write_error(ch, rc));
+  return {};
 }
 
 void DdsBus::ensure_reader(DdsQosClass c) {
@@ -317,9 +320,9 @@ void DdsBus::unsubscribe(SubscriptionId id) {
   ++generation_;
 }
 
-std::string DdsBus::start() {
-  if (participant_ <= 0) return "dds: not connected";
-  if (thread_.joinable()) return "";
+Result<void> DdsBus::start() {
+  if (participant_ <= 0) return error("dds: not connected");
+  if (thread_.joinable()) return {};
   stop_ = false;
   dds_set_guardcondition(guard_, false);
   thread_ = std::thread([this] { run(); });
@@ -327,7 +330,7 @@ std::string DdsBus::start() {
     dds_set_guardcondition(control_guard_, false);
     control_thread_ = std::thread([this] { run_control(); });
   }
-  return "";
+  return {};
 }
 
 void DdsBus::stop() {

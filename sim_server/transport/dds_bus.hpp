@@ -55,11 +55,11 @@ class DdsBus final : public Bus {
   DdsBus(int domain_id, std::string* error, const std::string& interface_address = "",
          DdsControlOptions control = {});
   ~DdsBus() override;
-  std::string publish(std::string_view channel, const void* data, size_t size) override;
+  Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
   SubscriptionId subscribe_pattern(const std::string& pattern, Handler handler) override;
   void unsubscribe(SubscriptionId id) override;
-  std::string start() override;
+  Result<void> start() override;
   void stop() override;
   std::string kind() const override { return "dds"; }
   // Printed after kind(), so logs read "dds domain 201".

@@ -197,16 +197,16 @@ LcmBus::~LcmBus() {
   }
 }
 
-std::string lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size) {
-  if (!lcm) return "lcm: not connected";
+Result<void> lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size) {
+  if (!lcm) return error("lcm: not connected");
   const std::string ch(channel);
-  if (size > static_cast<size_t>(INT32_MAX)) return "lcm: message too large";
+  if (size > static_cast<size_t>(INT32_MAX)) return error("lcm: message too large");
   if (lcm_publish(lcm, ch.c_str(), data, static_cast<unsigned int>(size)) != 0)
-    return "lcm: publish on '" + ch + "' failed";
-  return "";
+    return error("lcm: publish on '" + ch + "' failed");
+  return {};
 }
 
-std::string LcmBus::publish(std::string_view channel, const void* data, size_t size) {
+Result<void> LcmBus::publish(std::string_view channel, const void* data, size_t size) {
   return lcm_publish_checked(lcm_, channel, data, size);
 }
 
@@ -306,13 +306,13 @@ void LcmBus::set_queue_capacity(SubscriptionId id, int messages) {
   if (lcm_sub && messages > 0) lcm_subscription_set_queue_capacity(lcm_sub, messages);
 }
 
-std::string LcmBus::start() {
-  if (!lcm_) return "lcm: not connected";
-  if (thread_.joinable()) return "";
+Result<void> LcmBus::start() {
+  if (!lcm_) return error("lcm: not connected");
+  if (thread_.joinable()) return {};
   stop_ = false;
   thread_ = std::thread([this] { run(); });
   if (reader_) reader_->start();
-  return "";
+  return {};
 }
 
 void LcmBus::stop() {

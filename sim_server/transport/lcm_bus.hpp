@@ -25,7 +25,7 @@ std::string lcm_url_for_port(int port);
 std::string default_lcm_url();
 
 // lcm_publish with the checks and error text every LCM bus gives (LcmBus, LcmPublisher).
-std::string lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size);
+Result<void> lcm_publish_checked(lcm_t* lcm, std::string_view channel, const void* data, size_t size);
 
 class LcmControlReader;
 
@@ -53,12 +53,12 @@ class LcmBus final : public Bus {
   LcmBus(const std::string& url, std::string* error, bool allow_remote = false);
   LcmBus(const std::string& url, std::string* error, LcmBusOptions options);
   ~LcmBus() override;
-  std::string publish(std::string_view channel, const void* data, size_t size) override;
+  Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
   SubscriptionId subscribe_pattern(const std::string& pattern, Handler handler) override;
   void unsubscribe(SubscriptionId id) override;
   void set_queue_capacity(SubscriptionId id, int messages) override;
-  std::string start() override;
+  Result<void> start() override;
   void stop() override;
   std::string kind() const override { return "lcm"; }
   std::string endpoint() const override { return url_; }

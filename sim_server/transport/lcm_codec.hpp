@@ -1,6 +1,6 @@
 #pragma once
 // Typed encode / decode of lcm-gen message types to and from bus bytes. decode never throws:
-// truncated, oversized or corrupt bytes (including absurd array counts) give false.
+// truncated, oversized or corrupt bytes (including absurd array counts) give an Error.
 // Every decode of received bytes goes through decode_message: the generated decoders trust
 // their length fields (a string length of 0x80000000 makes them copy 2 GiB; an array count
 // makes them allocate before checking), so the encoding is walked against the schema first
@@ -24,36 +24,36 @@ std::vector<uint8_t> encode_message(const T& msg) {
   return bytes;
 }
 
-// True when bytes hold exactly one well-formed T (fingerprint, every field, no trailing bytes).
-// On false, error (if given) says which field and value made it malformed.
+// Fills out when bytes hold exactly one well-formed T (fingerprint, every field, no trailing
+// bytes); else the Error says which field and value made it malformed, and out may be partly
+// written. Result<void> filling the caller's T, not Result<T>: lcm-gen types keep their fixed
+// arrays inline (auth_tag[32], the wheels of state_t), which a move copies, so Result<T> would add
+// a copy of every received message on the receive threads; the caller also keeps choosing where
+// the message lives (a reused member, a stack object).
 template <class T>
-bool decode_message(const uint8_t* data, size_t size, T& out, std::string* error = nullptr) {
-  if (data == nullptr || size < 8 || size > static_cast<size_t>(INT32_MAX)) {
-    if (error) *error = std::to_string(size) + " bytes: outside [8, 2^31)";
-    return false;
-  }
+Result<void> decode_message(const uint8_t* data, size_t size, T& out) {
+  if (data == nullptr || size < 8 || size > static_cast<size_t>(INT32_MAX))
+    return error(std::to_string(size) + " bytes: outside [8, 2^31)");
   static const int type_index = msgs::tunesim_schema().type_index(T::getTypeName());
-  if (!msgs::tunesim_schema().check_index(type_index, data, size, error)) return false;
+  if (std::string e; !msgs::tunesim_schema().check_index(type_index, data, size, &e)) return error(std::move(e));
   try {
-    const int n = out.decode(data, 0, static_cast<int>(size));
-    if (n != static_cast<int>(size) && error) *error = "generated decoder rejected the bytes";
-    return n == static_cast<int>(size);
+    if (out.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size))
+      return error("generated decoder rejected the bytes");
+    return {};
   } catch (...) {  // bad_alloc: the check bounds every length, so this is memory exhaustion
-    if (error) *error = "out of memory while decoding";
-    return false;
+    return error("out of memory while decoding");
   }
 }
 template <class T>
-bool decode_message(const ReceivedMessage& m, T& out, std::string* error = nullptr) {
-  return decode_message(m.data, m.size, out, error);
+Result<void> decode_message(const ReceivedMessage& m, T& out) {
+  return decode_message(m.data, m.size, out);
 }
 
 // Encodes and publishes msg; the error says why the bus refused it.
 template <class T>
 Result<void> publish_message(Bus& bus, std::string_view channel, const T& msg) {
   const std::vector<uint8_t> bytes = encode_message(msg);
-  if (std::string e = bus.publish(channel, bytes.data(), bytes.size()); !e.empty()) return error(std::move(e));
-  return {};
+  return bus.publish(channel, bytes.data(), bytes.size());
 }
 
 }  // namespace tunesim::transport

@@ -19,7 +19,7 @@ LcmPublisher::~LcmPublisher() {
   if (lcm_) lcm_destroy(lcm_);
 }
 
-std::string LcmPublisher::publish(std::string_view channel, const void* data, size_t size) {
+Result<void> LcmPublisher::publish(std::string_view channel, const void* data, size_t size) {
   return lcm_publish_checked(lcm_, channel, data, size);
 }
 

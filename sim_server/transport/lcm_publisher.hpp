@@ -20,11 +20,11 @@ class LcmPublisher final : public Bus {
   // Empty *error on success; the bus is unusable otherwise.
   LcmPublisher(const std::string& url, std::string* error);
   ~LcmPublisher() override;
-  std::string publish(std::string_view channel, const void* data, size_t size) override;
+  Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string&, Handler) override { return -1; }
   SubscriptionId subscribe_pattern(const std::string&, Handler) override { return -1; }
   void unsubscribe(SubscriptionId) override {}
-  std::string start() override { return ""; }
+  Result<void> start() override { return {}; }
   void stop() override {}
   std::string kind() const override { return "lcm"; }
   std::string endpoint() const override { return url_; }

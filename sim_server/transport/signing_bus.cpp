@@ -8,7 +8,7 @@ namespace tunesim::transport {
 SigningBus::SigningBus(std::unique_ptr<Bus> inner, const AuthKey& key, bool ordered)
     : inner_(std::move(inner)), auth_(key), ordered_(ordered) {}
 
-std::string SigningBus::publish(std::string_view channel, const void* data, size_t size) {
+Result<void> SigningBus::publish(std::string_view channel, const void* data, size_t size) {
   std::vector<uint8_t> bytes(size);
   if (size > 0) std::memcpy(bytes.data(), data, size);
   std::unique_lock<std::mutex> lock(publish_mutex_, std::defer_lock);

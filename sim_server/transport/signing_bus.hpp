@@ -16,7 +16,7 @@ class SigningBus final : public Bus {
   // several threads publish (a client's receiver rejects nothing, but a server's replay window
   // would reject a counter overtaken by a later one). Servers publish unordered (no lock).
   SigningBus(std::unique_ptr<Bus> inner, const AuthKey& key, bool ordered);
-  std::string publish(std::string_view channel, const void* data, size_t size) override;
+  Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override {
     return inner_->subscribe(channel, std::move(handler));
   }
@@ -24,7 +24,7 @@ class SigningBus final : public Bus {
     return inner_->subscribe_pattern(pattern, std::move(handler));
   }
   void unsubscribe(SubscriptionId id) override { inner_->unsubscribe(id); }
-  std::string start() override { return inner_->start(); }
+  Result<void> start() override { return inner_->start(); }
   void stop() override { inner_->stop(); }
   std::string kind() const override { return inner_->kind(); }
   std::string endpoint() const override { return inner_->endpoint(); }

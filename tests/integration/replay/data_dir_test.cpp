@@ -39,15 +39,16 @@ class DataDirTest : public ServerTest {
     ASSERT_NE(it, bytes.end());
     *(it + static_cast<long>(before.size())) = 0;
     tunesim::request_t decoded;
-    std::string err;
-    ASSERT_FALSE(transport::decode_message(bytes.data(), bytes.size(), decoded, &err));
+    const auto decoded_r = transport::decode_message(bytes.data(), bytes.size(), decoded);
+    ASSERT_FALSE(decoded_r.ok());
+    const std::string err = decoded_r.message();
     EXPECT_NE(err.find("request_t.text contains a NUL byte at character " + std::to_string(before.size())),
               std::string::npos) << err;
 
     const auto st0 = c().status();
     ASSERT_TRUE(st0.has_value());
     const size_t replies = c().count(c().replies_);
-    ASSERT_EQ(c().bus().publish(c().channel(channels::kRequest), bytes.data(), bytes.size()), "");
+    ASSERT_EQ(c().bus().publish(c().channel(channels::kRequest), bytes.data(), bytes.size()).message(), "");
     std::optional<tunesim::status_t> st1;
     for (const auto deadline = Clock::now() + 8000ms; Clock::now() < deadline;) {
       st1 = c().status();

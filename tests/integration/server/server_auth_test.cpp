@@ -80,13 +80,13 @@ class AuthTest : public ServerTest {
     EXPECT_TRUE(made.ok()) << made.error().message;
     if (!made) return nullptr;
     std::unique_ptr<transport::Bus> bus = std::move(*made);
-    EXPECT_EQ(bus->start(), "");
+    EXPECT_EQ(bus->start().message(), "");
     return bus;
   }
   // Sends a few copies (DDS may lose the first messages of a new writer).
   void Send(transport::Bus& bus, std::string_view name, const std::vector<uint8_t>& bytes, int copies = 3) {
     for (int i = 0; i < copies; ++i) {
-      bus.publish(c().channel(name), bytes.data(), bytes.size());
+      (void)bus.publish(c().channel(name), bytes.data(), bytes.size());
       std::this_thread::sleep_for(20ms);
     }
   }
@@ -119,12 +119,12 @@ TEST_P(AuthTest, UntaggedWrongKeyTamperedAndReplayedControlChangesNothing) {
   legit_in.value_mask = tunesim::input_t::THROTTLE;
   legit_in.throttle = 0.25;
   const auto legit_in_bytes = signed_bytes(legit_in, test_key());
-  raw->publish(c().channel(channels::kInput), legit_in_bytes.data(), legit_in_bytes.size());
+  (void)raw->publish(c().channel(channels::kInput), legit_in_bytes.data(), legit_in_bytes.size());
   ASSERT_TRUE(c().wait_ack(legit_in.seq).value_or(tunesim::input_ack_t{}).ok);
   auto legit_step = c().make_request(R::STEP);
   legit_step.count = 1;
   const auto legit_step_bytes = signed_bytes(legit_step, test_key());
-  raw->publish(c().channel(channels::kRequest), legit_step_bytes.data(), legit_step_bytes.size());
+  (void)raw->publish(c().channel(channels::kRequest), legit_step_bytes.data(), legit_step_bytes.size());
   ASSERT_TRUE(c().wait_for<tunesim::reply_t>(
       c().replies_, [&](const auto& r) { return r.request_id == legit_step.request_id && r.ok; }, 3000ms));
 
@@ -218,7 +218,7 @@ TEST_P(AuthTest, MessageCapturedBeforeARestartIsRefusedAfterIt) {
   auto step = c().make_request(R::STEP);
   step.count = 5;
   const auto captured = signed_bytes(step, test_key());
-  raw->publish(c().channel(channels::kRequest), captured.data(), captured.size());
+  (void)raw->publish(c().channel(channels::kRequest), captured.data(), captured.size());
   ASSERT_TRUE(c().wait_for<tunesim::reply_t>(
       c().replies_, [&](const auto& r) { return r.request_id == step.request_id && r.ok; }, 3000ms))
       << "the captured STEP was not accepted the first time";
@@ -327,7 +327,7 @@ TEST(ForgedServer, CliRefusesRepliesAndStateWithoutAValidTag) {
       (void)transport::publish_message(*b, channels::name(channels::kDefaultInstance, channels::kReply), rep);
       ++answered;
     });
-    ASSERT_EQ(bus->start(), "");
+    ASSERT_EQ(bus->start().message(), "");
     std::atomic<bool> stop{false};
     std::thread states([&] {
       tunesim::state_t s{};

@@ -71,9 +71,9 @@ TEST_P(BadInputTest, BadInputsAreRejectedNamingTheFieldAndStateIsUnaffected) {
       {},
       transport::encode_message(seventeen),
   };
-  for (const auto& j : junk) c().bus().publish(c().channel(channels::kInput), j.data(), j.size());
-  for (const auto& j : junk) c().bus().publish(c().channel(channels::kRequest), j.data(), j.size());
-  for (const auto& j : junk) c().bus().publish(c().channel(channels::kFrameRequest), j.data(), j.size());
+  for (const auto& j : junk) (void)c().bus().publish(c().channel(channels::kInput), j.data(), j.size());
+  for (const auto& j : junk) (void)c().bus().publish(c().channel(channels::kRequest), j.data(), j.size());
+  for (const auto& j : junk) (void)c().bus().publish(c().channel(channels::kFrameRequest), j.data(), j.size());
 
   // Bad requests name the field.
   struct ReqCase {

@@ -28,14 +28,14 @@ constexpr std::string_view kOutbound[] = {channels::kState,    channels::kStatus
 bool decodes_on(std::string_view channel, const Bytes& b) {
   if (channel == channels::kInput) {
     tunesim::input_t m;
-    return transport::decode_message(b.data(), b.size(), m);
+    return transport::decode_message(b.data(), b.size(), m).ok();
   }
   if (channel == channels::kRequest) {
     tunesim::request_t m;
-    return transport::decode_message(b.data(), b.size(), m);
+    return transport::decode_message(b.data(), b.size(), m).ok();
   }
   tunesim::frame_request_t m;
-  return transport::decode_message(b.data(), b.size(), m);
+  return transport::decode_message(b.data(), b.size(), m).ok();
 }
 
 // The REQUEST of the report, from the current encoding: client_id "attack1", and the bytes end
@@ -152,7 +152,7 @@ class MalformedTest : public ServerTest {
       return false;
     }
     raw_ = std::move(*made);
-    const std::string err = raw_->start();
+    const std::string err = raw_->start().message();
     EXPECT_EQ(err, "");
     return err.empty();
   }
@@ -165,7 +165,7 @@ class MalformedTest : public ServerTest {
     const auto deadline = Clock::now() + 10s;
     const Bytes probe = {0};
     while (Clock::now() < deadline) {
-      for (std::string_view ch : kInbound) raw_->publish(c().channel(ch), probe.data(), probe.size());
+      for (std::string_view ch : kInbound) (void)raw_->publish(c().channel(ch), probe.data(), probe.size());
       std::this_thread::sleep_for(200ms);
       const auto now = c().status();
       bool all = now.has_value();
@@ -182,7 +182,7 @@ class MalformedTest : public ServerTest {
   // bus is open, else signed by the client's bus (well-formed messages then pass the tag check).
   void Send(std::string_view name, const Bytes& b) {
     transport::Bus& bus = raw_ ? *raw_ : c().bus();
-    bus.publish(c().channel(name), b.data(), b.size());
+    (void)bus.publish(c().channel(name), b.data(), b.size());
     if (++sent_ % 50 == 0) std::this_thread::sleep_for(3ms);
   }
   // The next STATUS whose malformed counts reach want (they only grow); nullopt after timeout.
@@ -224,8 +224,9 @@ TEST_P(MalformedTest, HostileBytesAreCountedPerChannelAndChangeNothing) {
   const Bytes crash_whole = crash_request(true);
   for (const Bytes* b : {&crash, &crash_whole}) {
     tunesim::request_t m;
-    std::string err;
-    ASSERT_FALSE(transport::decode_message(b->data(), b->size(), m, &err));
+    const auto decoded_r = transport::decode_message(b->data(), b->size(), m);
+    ASSERT_FALSE(decoded_r.ok());
+    const std::string err = decoded_r.message();
     EXPECT_NE(err.find("request_t.text length = -2147483648"), std::string::npos) << err;
   }
   ASSERT_TRUE(OpenRawBus());

@@ -280,9 +280,9 @@ TEST(SigningBus, PublishedBytesVerifyWithFreshCountersOverRealLcm) {
     got.emplace_back(msg.data, msg.data + msg.size);
     cv.notify_all();
   });
-  ASSERT_EQ(sender.start(), "");
+  ASSERT_EQ(sender.start().message(), "");
   const std::vector<uint8_t> bytes = sample_input();
-  for (int i = 0; i < 2; ++i) ASSERT_EQ(sender.publish("AUTH_UNIT", bytes.data(), bytes.size()), "");
+  for (int i = 0; i < 2; ++i) ASSERT_EQ(sender.publish("AUTH_UNIT", bytes.data(), bytes.size()).message(), "");
   std::unique_lock<std::mutex> lock(m);
   ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(3), [&] { return got.size() >= 2; }));
   MessageAuth auth(key_of(5));

@@ -58,7 +58,7 @@ class BusTest : public ::testing::TestWithParam<std::string> {};
 // Publishes until the receiver got n messages (DDS discovery takes a moment), at most 5 s.
 void publish_until(Bus& bus, Inbox& box, const std::string& ch, const std::vector<uint8_t>& bytes, size_t n) {
   for (int i = 0; i < 50 && box.size() < n; ++i) {
-    ASSERT_EQ(bus.publish(ch, bytes.data(), bytes.size()), "");
+    ASSERT_EQ(bus.publish(ch, bytes.data(), bytes.size()).message(), "");
     box.wait_count(n, 100ms);
   }
 }
@@ -69,12 +69,12 @@ TEST_P(BusTest, ExactSubscriptionDeliversTheBytesOfItsChannelOnly) {
   ASSERT_TRUE(pub && sub);
   Inbox box;
   ASSERT_GE(sub->subscribe("TUNESIM/t0/REPLY", box.handler()), 0);
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   const std::vector<uint8_t> bytes = {0, 1, 2, 250, 255, 7};
   publish_until(*pub, box, "TUNESIM/t0/REPLY", bytes, 1);
   ASSERT_GE(box.size(), 1u);
-  pub->publish("TUNESIM/t0/OTHER", bytes.data(), bytes.size());
-  pub->publish("TUNESIM/t0/REPLY_X", bytes.data(), bytes.size());
+  (void)pub->publish("TUNESIM/t0/OTHER", bytes.data(), bytes.size());
+  (void)pub->publish("TUNESIM/t0/REPLY_X", bytes.data(), bytes.size());
   // Delivery marker: a REPLY sent after them. Once it is here, so is anything sent before it
   // (LCM: one socket, in order; DDS: the other topics have no reader here at all).
   const std::vector<uint8_t> marker = {77};
@@ -94,13 +94,13 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
   ASSERT_TRUE(pub && sub);
   Inbox box;
   ASSERT_GE(sub->subscribe_pattern("TUNESIM/p1/.*", box.handler()), 0);
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   const std::vector<uint8_t> bytes(3000, 0x5a);  // more than one small datagram's worth
   publish_until(*pub, box, "TUNESIM/p1/EVENTS", bytes, 1);
   ASSERT_GE(box.size(), 1u);
   for (const char* ch : {"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST", "TUNESIM/other/STATE",
                          "XTUNESIM/p1/STATE"})
-    pub->publish(ch, bytes.data(), bytes.size());
+    (void)pub->publish(ch, bytes.data(), bytes.size());
   // Delivery marker: a matching channel published after the others (see the exact test).
   const std::vector<uint8_t> marker(3000, 0x6b);
   auto marker_seen = [&] {
@@ -110,7 +110,7 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
     return false;
   };
   for (int i = 0; i < 50 && !marker_seen(); ++i) {
-    ASSERT_EQ(pub->publish("TUNESIM/p1/MARK", marker.data(), marker.size()), "");
+    ASSERT_EQ(pub->publish("TUNESIM/p1/MARK", marker.data(), marker.size()).message(), "");
     box.wait_count(box.size() + 1, 100ms);
   }
   ASSERT_TRUE(marker_seen());
@@ -138,13 +138,13 @@ TEST_P(BusTest, UnsubscribeStopsDeliveryAndStopIsPrompt) {
   const int id = sub->subscribe("TUNESIM/u2/INPUT", box.handler());
   Inbox marks;  // a channel that stays subscribed
   ASSERT_GE(sub->subscribe("TUNESIM/u2/MARK", marks.handler()), 0);
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   const std::vector<uint8_t> bytes = {42};
   publish_until(*pub, box, "TUNESIM/u2/INPUT", bytes, 1);
   ASSERT_GE(box.size(), 1u);
   sub->unsubscribe(id);
   const size_t n = box.size();
-  for (int i = 0; i < 5; ++i) pub->publish("TUNESIM/u2/INPUT", bytes.data(), bytes.size());
+  for (int i = 0; i < 5; ++i) (void)pub->publish("TUNESIM/u2/INPUT", bytes.data(), bytes.size());
   // Delivery marker on the channel still subscribed, sent after the five (see the exact test).
   publish_until(*pub, marks, "TUNESIM/u2/MARK", bytes, 1);
   ASSERT_GE(marks.size(), 1u);
@@ -160,13 +160,13 @@ TEST_P(BusTest, ManyMessagesArriveInOrder) {
   ASSERT_TRUE(pub && sub);
   Inbox box;
   sub->subscribe("TUNESIM/m3/INPUT_ACK", box.handler());
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   const std::vector<uint8_t> hello = {0};
   publish_until(*pub, box, "TUNESIM/m3/INPUT_ACK", hello, 1);
   const size_t base = box.size();
   for (uint32_t i = 0; i < 2000; ++i) {
     std::vector<uint8_t> b = {uint8_t(i >> 24), uint8_t(i >> 16), uint8_t(i >> 8), uint8_t(i)};
-    pub->publish("TUNESIM/m3/INPUT_ACK", b.data(), b.size());
+    (void)pub->publish("TUNESIM/m3/INPUT_ACK", b.data(), b.size());
     if (i % 100 == 99) std::this_thread::sleep_for(2ms);  // pacing: the receive buffer, not a wait
   }
   auto numbered = [&] {  // the 4-byte messages since base
@@ -203,13 +203,13 @@ TEST(DdsBus, LateJoinerGetsTheLastStatusAndTuning) {
   s.tick = 2;
   ASSERT_TRUE(publish_message(*pub, "TUNESIM/late/STATUS", s).ok());
   const std::vector<uint8_t> tuning = {9, 9, 9};
-  ASSERT_EQ(pub->publish("TUNESIM/late/TUNING", tuning.data(), tuning.size()), "");
+  ASSERT_EQ(pub->publish("TUNESIM/late/TUNING", tuning.data(), tuning.size()).message(), "");
   // Late by construction: the writers hold these samples once publish has returned.
   auto late = make("dds", 5);
   Inbox status_box, tuning_box;
   late->subscribe("TUNESIM/late/STATUS", status_box.handler());
   late->subscribe("TUNESIM/late/TUNING", tuning_box.handler());
-  ASSERT_EQ(late->start(), "");
+  ASSERT_EQ(late->start().message(), "");
   ASSERT_TRUE(status_box.wait_count(1, 5000ms)) << "late joiner did not get STATUS";
   ASSERT_TRUE(tuning_box.wait_count(1, 5000ms)) << "late joiner did not get TUNING";
   std::lock_guard<std::mutex> lock(status_box.m);

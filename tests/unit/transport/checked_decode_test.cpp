@@ -29,7 +29,9 @@ void put_be32(Bytes& b, size_t at, uint32_t v) {
 }
 template <class T>
 bool dec(const Bytes& b, T& out, std::string* err) {
-  return decode_message(b.data(), b.size(), out, err);
+  const Result<void> r = decode_message(b.data(), b.size(), out);
+  *err = r.message();
+  return r.ok();
 }
 uint32_t get_be32(const Bytes& b, size_t at) {
   if (at + 4 > b.size()) return 0xdeadbeefu;
@@ -67,8 +69,9 @@ TEST(CheckedDecode, TheEightyByteRequestThatCrashedTheDaemonIsRejected) {
   put_be32(whole, text_at, 0x80000000u);
   for (const Bytes* b : {&crash, &whole}) {
     tunesim::request_t out;
-    std::string err;
-    EXPECT_FALSE(decode_message(b->data(), b->size(), out, &err)) << b->size();
+    const auto decoded_r = decode_message(b->data(), b->size(), out);
+    EXPECT_FALSE(decoded_r.ok()) << b->size();
+    const std::string err = decoded_r.message();
     EXPECT_NE(err.find("request_t.text length = -2147483648"), std::string::npos) << err;
   }
 }
@@ -202,8 +205,9 @@ TEST(CheckedDecode, EveryTruncationOfAStateIsRejectedAndTheWholeOneDecodes) {
 TEST(CheckedDecode, WrongFingerprintNamesBothTypes) {
   const Bytes b = encode_message(tunesim::state_t{});
   tunesim::input_t out;
-  std::string err;
-  EXPECT_FALSE(decode_message(b.data(), b.size(), out, &err));
+  const auto decoded_r = decode_message(b.data(), b.size(), out);
+  EXPECT_FALSE(decoded_r.ok());
+  const std::string err = decoded_r.message();
   EXPECT_NE(err.find("is not tunesim.input_t's"), std::string::npos) << err;
 }
 

@@ -60,7 +60,7 @@ TEST(DdsControlReader, FlooderIsLimitedPerWriterAndAQuietWritersSamplesAllArrive
     std::lock_guard<std::mutex> lock(m);
     ++got[in.client_id];
   }), 0);
-  ASSERT_EQ(server.start(), "");
+  ASSERT_EQ(server.start().message(), "");
   auto count = [&](const std::string& key, std::map<std::string, int64_t>& table) {
     std::lock_guard<std::mutex> lock(m);
     return table[key];
@@ -68,8 +68,8 @@ TEST(DdsControlReader, FlooderIsLimitedPerWriterAndAQuietWritersSamplesAllArrive
   // Discovery: until a probe of each writer has arrived (probes are not counted below).
   for (int i = 0; i < 100 && (count("probe-f", got) == 0 || count("probe-g", got) == 0); ++i) {
     const auto pf = input_of("probe-f", i), pg = input_of("probe-g", i);
-    flooder.publish(kInput, pf.data(), pf.size());
-    good.publish(kInput, pg.data(), pg.size());
+    (void)flooder.publish(kInput, pf.data(), pf.size());
+    (void)good.publish(kInput, pg.data(), pg.size());
     std::this_thread::sleep_for(50ms);
   }
   ASSERT_GT(count("probe-f", got), 0);
@@ -86,7 +86,7 @@ TEST(DdsControlReader, FlooderIsLimitedPerWriterAndAQuietWritersSamplesAllArrive
   std::thread flood([&] {
     for (int64_t i = 0; flooding; ++i) {
       const auto b = input_of("flood", i);
-      if (flooder.publish(kInput, b.data(), b.size()).empty())
+      if (flooder.publish(kInput, b.data(), b.size()).ok())
         ++flood_sent;
       else
         ++flood_failed;  // the writer's history stayed full for its blocking time
@@ -95,7 +95,7 @@ TEST(DdsControlReader, FlooderIsLimitedPerWriterAndAQuietWritersSamplesAllArrive
   constexpr int kGood = 30;  // 0.3 s at 100 Hz
   for (int i = 0; i < kGood; ++i) {
     const auto b = input_of("good", i);
-    ASSERT_EQ(good.publish(kInput, b.data(), b.size()), "");
+    ASSERT_EQ(good.publish(kInput, b.data(), b.size()).message(), "");
     std::this_thread::sleep_for(10ms);
   }
   flooding = false;

@@ -121,7 +121,7 @@ std::map<std::string, Bytes> one_of_each() {
 void Discover(Bus& pub, Inbox& box, const std::string& probe_channel) {
   const Bytes probe = {9};
   for (int i = 0; i < 100 && box.of(probe_channel).empty(); ++i) {
-    pub.publish(probe_channel, probe.data(), probe.size());
+    (void)pub.publish(probe_channel, probe.data(), probe.size());
     box.wait(probe_channel, 1, 100ms);
   }
   ASSERT_FALSE(box.of(probe_channel).empty()) << "the buses never discovered each other";
@@ -136,7 +136,7 @@ TEST(DdsTypedBus, EveryChannelsMessageArrivesByteForByteOnItsTypedTopic) {
   for (const auto& [name, bytes] : msgs) sub->subscribe("TUNESIM/ty/" + name, exact.handler());
   sub->subscribe("TUNESIM/ty/PROBE", exact.handler());
   ASSERT_GE(sub->subscribe_pattern("TUNESIM/ty/.*", pattern.handler()), 0);
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   Discover(*pub, exact, "TUNESIM/ty/PROBE");
 
   // A plain DDS reader of the C type on the channel's topic: what DDS-native tools see.
@@ -152,7 +152,7 @@ TEST(DdsTypedBus, EveryChannelsMessageArrivesByteForByteOnItsTypedTopic) {
     for (const auto& [name, bytes] : msgs) {
       if (!exact.of("TUNESIM/ty/" + name).empty() && !pattern.of("TUNESIM/ty/" + name).empty()) continue;
       all = false;
-      ASSERT_EQ(pub->publish("TUNESIM/ty/" + name, bytes.data(), bytes.size()), "");
+      ASSERT_EQ(pub->publish("TUNESIM/ty/" + name, bytes.data(), bytes.size()).message(), "");
     }
     if (all) break;
     std::this_thread::sleep_for(100ms);
@@ -168,7 +168,7 @@ TEST(DdsTypedBus, EveryChannelsMessageArrivesByteForByteOnItsTypedTopic) {
   bool seen = false;
   for (int i = 0; i < 50 && !seen; ++i) {
     const Bytes& st = msgs.at("STATE");
-    pub->publish("TUNESIM/ty/STATE", st.data(), st.size());
+    (void)pub->publish("TUNESIM/ty/STATE", st.data(), st.size());
     std::this_thread::sleep_for(50ms);
     void* samples[4] = {nullptr};
     dds_sample_info_t infos[4];
@@ -198,12 +198,12 @@ TEST(DdsTypedBus, FirstMessageOfANewChannelWriterIsDelivered) {
   const auto msgs = one_of_each();
   for (const char* name : {"REPLY", "INPUT_ACK", "EVENTS", "REQUEST"}) sub->subscribe(std::string("TUNESIM/fw/") + name, box.handler());
   sub->subscribe("TUNESIM/fw/PROBE", box.handler());
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   Discover(*pub, box, "TUNESIM/fw/PROBE");
   for (const char* name : {"REPLY", "INPUT_ACK", "EVENTS", "REQUEST"}) {
     const std::string ch = std::string("TUNESIM/fw/") + name;
     const Bytes& b = msgs.at(name);
-    ASSERT_EQ(pub->publish(ch, b.data(), b.size()), "");  // once
+    ASSERT_EQ(pub->publish(ch, b.data(), b.size()).message(), "");  // once
     EXPECT_TRUE(box.wait(ch, 1, 3000ms)) << "the first " << name << " on a new writer was lost";
   }
 }
@@ -216,14 +216,14 @@ TEST(DdsTypedBus, SignedMessagesStillVerifyAfterTheTrip) {
   ASSERT_TRUE(pub && sub);
   Inbox box;
   sub->subscribe("TUNESIM/sg/INPUT", box.handler());
-  ASSERT_EQ(sub->start(), "");
+  ASSERT_EQ(sub->start().message(), "");
   tunesim::input_t in{};
   in.client_id = "signer";
   in.event_count = 1;
   in.events = {2};
   const Bytes bytes = encode_message(in);
   for (int i = 0; i < 50 && box.of("TUNESIM/sg/INPUT").empty(); ++i) {
-    pub->publish("TUNESIM/sg/INPUT", bytes.data(), bytes.size());
+    (void)pub->publish("TUNESIM/sg/INPUT", bytes.data(), bytes.size());
     box.wait("TUNESIM/sg/INPUT", 1, 100ms);
   }
   const auto got = box.of("TUNESIM/sg/INPUT");

@@ -224,7 +224,7 @@ TEST(LcmBusChannelFilter, AClientSocketDropsInTheKernelWhatItDoesNotSubscribe) {
   }
   Inbox box;
   ASSERT_GT(bus.subscribe("T/A", box.handler()), 0);
-  ASSERT_EQ(bus.start(), "");
+  ASSERT_EQ(bus.start().message(), "");
   const int64_t drops0 = kernel_drops(inode);
   ASSERT_GE(drops0, 0);
   lcm_t* lcm = lcm_create(lcm_url_for_port(port).c_str());
@@ -432,7 +432,7 @@ TEST(LcmBusBatched, RoutesItsBatchedChannelsToTheReaderAndTheRestToLcm) {
   const int in_sub = bus.subscribe("T/IN", in.handler());
   ASSERT_GT(in_sub, 0);
   ASSERT_GT(bus.subscribe("T/OTHER", other.handler()), 0);
-  ASSERT_EQ(bus.start(), "");
+  ASSERT_EQ(bus.start().message(), "");
   lcm_t* lcm = lcm_create(lcm_url_for_port(port).c_str());
   const std::vector<uint8_t> a = {1, 2, 3}, big(70000, 9);
   lcm_publish(lcm, "T/IN", a.data(), a.size());

@@ -77,7 +77,7 @@ TEST(LcmPublisherBus, DeliversLargeMessagesAndOpensNoReceiveSocket) {
   ASSERT_TRUE(publisher);
   EXPECT_EQ(udp_sockets_on_port(kPort), sockets_before) << "a publish-only bus must not get a copy of the group's traffic";
   EXPECT_EQ(publisher->subscribe("TUNESIM/t/FRAME", [](const ReceivedMessage&) {}), -1);
-  EXPECT_EQ(publisher->start(), "");
+  EXPECT_EQ(publisher->start().message(), "");
 
   std::mutex m;
   std::condition_variable cv;
@@ -89,13 +89,13 @@ TEST(LcmPublisherBus, DeliversLargeMessagesAndOpensNoReceiveSocket) {
                                   cv.notify_all();
                                 }),
             0);
-  ASSERT_EQ(receiver->start(), "");
+  ASSERT_EQ(receiver->start().message(), "");
   // 200 KB: four LCM fragments, the size of a large PNG frame.
   std::vector<uint8_t> frame(200000);
   for (size_t i = 0; i < frame.size(); ++i) frame[i] = static_cast<uint8_t>(i * 7 + i / 251);
   bool arrived = false;
   for (int i = 0; i < 20 && !arrived; ++i) {
-    ASSERT_EQ(publisher->publish("TUNESIM/t/FRAME", frame.data(), frame.size()), "");
+    ASSERT_EQ(publisher->publish("TUNESIM/t/FRAME", frame.data(), frame.size()).message(), "");
     std::unique_lock<std::mutex> lock(m);
     arrived = cv.wait_for(lock, 200ms, [&] { return !got.empty(); });
   }
@@ -124,7 +124,7 @@ TEST(LcmBusThreads, ReceiveThreadsAreBatchAndTheCreatorKeepsItsPolicy) {
   auto made = make_bus(o);
   ASSERT_TRUE(made.ok()) << made.error().message;
   std::unique_ptr<Bus> bus = std::move(*made);
-  ASSERT_EQ(bus->start(), "");
+  ASSERT_EQ(bus->start().message(), "");
   std::this_thread::sleep_for(50ms);  // the dispatch thread lowers itself as it starts
   int new_threads = 0;
   for (const auto& [tid, policy] : thread_policies()) {
