@@ -10,9 +10,9 @@
 // every ReplaySystem call (Result<ReplayDone>); DataDir; TuningService and the daemon's
 // init / start; server options (a std::vector<Error>, every problem reported); input values
 // (physics/input.hpp) and set_parameter (tuning); frame parameters (render); the key file,
-// make_bus / make_publisher_bus and publish_message (transport); the CLI's option, request,
-// input and script parsers, make_bus, client_key and Client::connect. A caller that only
-// forwards text reads message() (Result<void>) or error().message.
+// make_bus / make_publisher_bus, Bus::publish / start, decode_message (transport); the CLI's
+// parsers, make_bus, client_key, Client::connect. Left (README "Errors at the boundaries"):
+// Client's request / send_input / fetch_frame, RunResult::error, GL set-up, replay helpers.
 #include <cassert>
 #include <optional>
 #include <string>
