@@ -300,6 +300,7 @@ void Server::handle_load(const tunesim::request_t& r) {
       }
       const ReplayDone& o = *adopted;
       sync_tuning_in_force(loop, "replay file " + r.text + " at tick " + std::to_string(loop.world().tick));
+      note_replay_mode(loop);
       request_state_publish();
       nlohmann::ordered_json j;
       j["tick"] = o.tick;
@@ -361,6 +362,7 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
     const ReplayDone& o = *result;
     if (r.kind == R::REVERT || r.kind == R::REPLAY || r.kind == R::TAKEOVER)
       sync_tuning_in_force(loop, std::string(request_kind_name(r.kind)) + " to tick " + std::to_string(loop.world().tick));
+    note_replay_mode(loop);
     request_state_publish();
     nlohmann::ordered_json j;
     j["tick"] = o.tick;
@@ -376,6 +378,11 @@ bool Server::handle_replay_request(const tunesim::request_t& r) {
   });
   return true;
 }
+
+// The mode the bus threads read (StatusReporter::replaying) changes before the reply goes out, not
+// at the end of the update: a client that sends a retune as soon as TAKEOVER is answered must
+// find the server live, not be refused as if it still replayed.
+void Server::note_replay_mode(SimLoop& loop) { status_.note_update(loop.world().tick, replay_mode_on_sim_thread()); }
 
 int8_t Server::replay_mode_on_sim_thread() const {
   if (!replay_ || !replay_->system) return 0;

@@ -145,6 +145,7 @@ class Server final : public TickPublisher {
   bool handle_replay_request(const tunesim::request_t& r);  // true when r is a replay kind
   void handle_frame_request(const tunesim::frame_request_t& r);
   int8_t replay_mode_on_sim_thread() const;
+  void note_replay_mode(SimLoop& loop);  // sim thread: publish the replay mode to the bus threads now
   // Sim thread: the replay summary JSON that STATUS carries (history range, memory, budget).
   std::string replay_summary_json() const;
   void stop_replay();  // after the sim thread stopped: flush the journal
