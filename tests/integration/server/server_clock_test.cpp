@@ -85,7 +85,11 @@ TEST_P(ServerTest, StepAdvancesExactlyNTicks) {
   EXPECT_EQ(stepped.tick, t + 37);
   auto j = nlohmann::json::parse(stepped.payload_json);
   EXPECT_EQ(j["count"].get<int64_t>(), 37);
-  auto repeated = NextState();  // published after the STEP's reply: no tick ran on since
+  // A STATE published at or after the last stepped tick shows that tick: no tick ran on since.
+  // (Over DDS a STATE of an earlier tick may still arrive after the reply: another topic.)
+  const size_t seen = c().count(c().states_);
+  auto repeated = c().wait_for<tunesim::state_t>(
+      c().states_, [&](const tunesim::state_t& s) { return s.tick >= t + 37; }, 3000ms, seen);
   ASSERT_TRUE(repeated);
   EXPECT_EQ(repeated->tick, t + 37);
   EXPECT_EQ(Simple(R::GET_STATUS).tick, t + 37);
