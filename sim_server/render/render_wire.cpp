@@ -81,6 +81,17 @@ struct Body {
     for (int i = 0; i < 3; ++i) v[i] = get<double>(field);
     return v;
   }
+  // An enum stored as one byte, checked against its last value: `fallback` when out of range.
+  template <typename E>
+  E enum_byte(const char* field, E last, E fallback) {
+    const uint8_t v = get<uint8_t>(field);
+    if (v > static_cast<uint8_t>(last)) {
+      fail(std::string(field) + " = " + std::to_string(v) + " is outside the allowed range [0, " +
+           std::to_string(static_cast<uint8_t>(last)) + "]");
+      return fallback;
+    }
+    return static_cast<E>(v);
+  }
   // Empty when every field was read and nothing is left over.
   std::string end(const char* what) {
     if (!r.error().empty()) return std::string(what) + ": " + r.error();
@@ -94,16 +105,8 @@ FrameParams get_params(Body& b) {
   FrameParams p;
   p.width = b.get<int32_t>("params.width");
   p.height = b.get<int32_t>("params.height");
-  const uint8_t camera = b.get<uint8_t>("params.camera");
-  if (camera > static_cast<uint8_t>(CameraKind::Free))
-    b.fail("params.camera = " + std::to_string(camera) + " is outside the allowed range [0, 3]");
-  else
-    p.camera = static_cast<CameraKind>(camera);
-  const uint8_t format = b.get<uint8_t>("params.format");
-  if (format > static_cast<uint8_t>(FrameFormat::RawRgba))
-    b.fail("params.format = " + std::to_string(format) + " is outside the allowed range [0, 1]");
-  else
-    p.format = static_cast<FrameFormat>(format);
+  p.camera = b.enum_byte("params.camera", CameraKind::Free, p.camera);
+  p.format = b.enum_byte("params.format", FrameFormat::RawRgba, p.format);
   p.orbit_angle_rad = b.get<double>("params.orbit_angle_rad");
   p.eye_m = b.vec3("params.eye_m");
   p.target_m = b.vec3("params.target_m");
@@ -222,11 +225,7 @@ std::string decode_result(std::span<const uint8_t> body, Reply& out) {
   r.tick = b.get<uint64_t>("tick");
   r.width = b.get<int32_t>("width");
   r.height = b.get<int32_t>("height");
-  const uint8_t format = b.get<uint8_t>("format");
-  if (format > static_cast<uint8_t>(FrameFormat::RawRgba))
-    b.fail("format = " + std::to_string(format) + " is outside the allowed range [0, 1]");
-  else
-    r.format = static_cast<FrameFormat>(format);
+  r.format = b.enum_byte("format", FrameFormat::RawRgba, r.format);
   r.render_ms = b.get<double>("render_ms");
   b.bytes("bytes", kMaxBodyBytes, r.bytes);
   return b.end("RESULT");
