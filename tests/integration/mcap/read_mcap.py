@@ -53,6 +53,7 @@ def main():
         for md in reader.iter_metadata():
             out["metadata"][md.name] = dict(md.metadata)
         validators = {}
+        official_validators = {}  # schema id -> (validator of Foxglove's schema, same structure?)
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             out["schemas"][schema.name] = schema.encoding
             c = out["channels"].setdefault(channel.topic, {
@@ -67,8 +68,8 @@ def main():
                 validators[schema.id] = cls(s)
                 if schema.name in official:
                     o = official[schema.name]
-                    validators[("official", schema.id)] = jsonschema.validators.validator_for(o)(o)
-                    validators[("matches", schema.id)] = structure(s) == structure(o)
+                    official_validators[schema.id] = (jsonschema.validators.validator_for(o)(o),
+                                                      structure(s) == structure(o))
             c["count"] += 1
             if message.log_time < c["last_log_time"]:
                 c["log_times_ascending"] = False
@@ -76,9 +77,10 @@ def main():
             if message.publish_time != message.log_time:
                 c["publish_equals_log"] = False
             doc = json.loads(message.data)
-            if ("official", schema.id) in validators:
-                c["official_schema_matches"] = validators[("matches", schema.id)]
-                failed = any(True for _ in validators[("official", schema.id)].iter_errors(doc))
+            if schema.id in official_validators:
+                validator, matches = official_validators[schema.id]
+                c["official_schema_matches"] = matches
+                failed = any(True for _ in validator.iter_errors(doc))
                 c["official_invalid"] = c.get("official_invalid", 0) + int(failed)
             errors = list(validators[schema.id].iter_errors(doc))
             if errors:
