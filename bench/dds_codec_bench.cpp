@@ -46,7 +46,7 @@ void ToSample(benchmark::State& st, const char* channel, std::vector<uint8_t> by
   const transport::DdsType& type = *transport::dds_type_for_channel(channel);
   void* sample = dds_alloc(type.sample_size);
   for (auto _ : st) {
-    const bool ok = transport::dds_sample_from_lcm(type, bytes.data(), bytes.size(), sample, nullptr);
+    const bool ok = transport::dds_sample_from_lcm(type, bytes.data(), bytes.size(), sample).ok();
     benchmark::DoNotOptimize(ok);
     transport::dds_free_sample_contents(type, sample);
   }
@@ -57,7 +57,7 @@ void ToSample(benchmark::State& st, const char* channel, std::vector<uint8_t> by
 void ToLcm(benchmark::State& st, const char* channel, std::vector<uint8_t> bytes) {
   const transport::DdsType& type = *transport::dds_type_for_channel(channel);
   void* sample = dds_alloc(type.sample_size);
-  transport::dds_sample_from_lcm(type, bytes.data(), bytes.size(), sample, nullptr);
+  (void)transport::dds_sample_from_lcm(type, bytes.data(), bytes.size(), sample);
   std::vector<uint8_t> out;
   for (auto _ : st) {
     transport::dds_sample_to_lcm(type, sample, &out);

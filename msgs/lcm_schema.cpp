@@ -334,11 +334,16 @@ struct Checker {
   const uint8_t* p;
   size_t size;
   size_t pos = 0;
-  std::string* err;
+  Error* err;
 
   size_t remaining() const { return size - pos; }
   bool fail(const std::string& what) {
-    *err = what;
+    *err = error(what);
+    return false;
+  }
+  // A length or size out of its range: the parts too, for callers that report them apart.
+  bool fail_range(const std::string& what, const std::string& field, int64_t value, const std::string& range) {
+    *err = Error{what, field, std::to_string(value), range};
     return false;
   }
   bool truncated(const std::string& field, size_t need) {
@@ -357,10 +362,13 @@ struct Checker {
     for (int64_t k = 0; k < count; ++k) {
       if (remaining() < 4) return truncated(field + " length", 4);
       const int64_t len = read_int(4);  // counts the terminating NUL
-      if (len < 1) return fail(field + " length = " + std::to_string(len) + " out of range [1, 2^31) (counts the NUL)");
+      if (len < 1)
+        return fail_range(field + " length = " + std::to_string(len) + " out of range [1, 2^31) (counts the NUL)",
+                          field + " length", len, "[1, 2^31)");
       if (static_cast<uint64_t>(len) > remaining())
-        return fail(field + " length = " + std::to_string(len) + " exceeds the " + std::to_string(remaining()) +
-                    " bytes that remain");
+        return fail_range(field + " length = " + std::to_string(len) + " exceeds the " + std::to_string(remaining()) +
+                              " bytes that remain",
+                          field + " length", len, "[1, " + std::to_string(remaining()) + "]");
       // LCM strings are C strings: lcm-gen's decoder keeps bytes after an embedded NUL (and any
       // last byte), its encoder stops at the first NUL, so such a string would not survive a
       // round trip (and a path would be cut short). Both are malformed.
@@ -370,8 +378,9 @@ struct Checker {
         return fail(field + " contains a NUL byte at character " +
                     std::to_string(static_cast<const uint8_t*>(nul) - chars));
       if (max_chars >= 0 && len - 1 > max_chars)
-        return fail(field + " length = " + std::to_string(len - 1) + " characters out of range [0, " +
-                    std::to_string(max_chars) + "]");
+        return fail_range(field + " length = " + std::to_string(len - 1) + " characters out of range [0, " +
+                              std::to_string(max_chars) + "]",
+                          field + " length", len - 1, "[0, " + std::to_string(max_chars) + "]");
       pos += static_cast<size_t>(len);
     }
     return true;
@@ -416,7 +425,8 @@ struct Checker {
         const int64_t v = read_int(each);
         const int64_t hi = m.max_value >= 0 ? m.max_value : std::numeric_limits<int32_t>::max();
         if (v < 0 || v > hi)
-          return fail(field + " = " + std::to_string(v) + " out of range [0, " + std::to_string(hi) + "]");
+          return fail_range(field + " = " + std::to_string(v) + " out of range [0, " + std::to_string(hi) + "]", field,
+                            v, "[0, " + std::to_string(hi) + "]");
         slots[m.slot] = v;
         continue;
       }
@@ -428,38 +438,29 @@ struct Checker {
 
 }  // namespace
 
-bool LcmSchema::check_index(int type_index, const uint8_t* data, size_t size, std::string* error) const {
-  std::string local;
-  std::string* err = error ? error : &local;
-  if (type_index < 0 || static_cast<size_t>(type_index) >= compiled_.size()) {
-    *err = "unknown message type";
-    return false;
-  }
+Result<void> LcmSchema::check_index(int type_index, const uint8_t* data, size_t size) const {
+  if (type_index < 0 || static_cast<size_t>(type_index) >= compiled_.size()) return error("unknown message type");
   const Compiled& st = compiled_[static_cast<size_t>(type_index)];
-  if (data == nullptr || size < 8) {
-    *err = st.full_name + ": " + std::to_string(size) + " bytes, shorter than the 8-byte fingerprint";
-    return false;
-  }
+  if (data == nullptr || size < 8)
+    return error(st.full_name + ": " + std::to_string(size) + " bytes, shorter than the 8-byte fingerprint");
   uint64_t fp = 0;
   for (size_t k = 0; k < 8; ++k) fp = (fp << 8) | data[k];
   if (fp != st.fingerprint) {
     char buf[80];
     std::snprintf(buf, sizeof buf, "fingerprint 0x%016llx is not %s's 0x%016llx", static_cast<unsigned long long>(fp),
                   st.full_name.c_str(), static_cast<unsigned long long>(st.fingerprint));
-    *err = buf;
-    return false;
+    return error(buf);
   }
-  Checker c{compiled_, data, size, 8, err};
-  if (!c.structure(st, st.full_name, 0)) return false;
-  if (c.pos != size) {
-    *err = st.full_name + ": " + std::to_string(size - c.pos) + " trailing bytes after " + std::to_string(c.pos);
-    return false;
-  }
-  return true;
+  Error err;
+  Checker c{compiled_, data, size, 8, &err};
+  if (!c.structure(st, st.full_name, 0)) return err;
+  if (c.pos != size)
+    return error(st.full_name + ": " + std::to_string(size - c.pos) + " trailing bytes after " + std::to_string(c.pos));
+  return {};
 }
 
-bool LcmSchema::check(const std::string& type_name, const uint8_t* data, size_t size, std::string* error) const {
-  return check_index(type_index(type_name), data, size, error);
+Result<void> LcmSchema::check(const std::string& type_name, const uint8_t* data, size_t size) const {
+  return check_index(type_index(type_name), data, size);
 }
 
 std::optional<uint64_t> LcmSchema::fingerprint(const std::string& full_name) const {
@@ -591,30 +592,26 @@ struct Decoder {
 
 }  // namespace
 
-std::optional<nlohmann::ordered_json> LcmSchema::decode(const uint8_t* data, size_t size, std::string* type_name,
-                                                std::string* error, size_t max_bytes_shown) const {
-  std::string local;
-  std::string* err = error ? error : &local;
+Result<nlohmann::ordered_json> LcmSchema::decode(const uint8_t* data, size_t size, std::string* type_name,
+                                                 size_t max_bytes_shown) const {
+  std::string err;
   Reader r{data, size};
-  if (!r.need(8, err)) return std::nullopt;
+  if (!r.need(8, &err)) return error(err);
   uint64_t fp = r.be(8);
   const LcmStruct* st = find_by_fingerprint(fp);
   if (!st) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(fp));
-    *err = std::string("unknown fingerprint ") + buf;
-    return std::nullopt;
+    return error(std::string("unknown fingerprint ") + buf);
   }
   if (type_name) *type_name = st->full_name;
-  if (!check(st->full_name, data, size, err)) return std::nullopt;  // the one checked path first
-  Decoder d{*this, r, err, max_bytes_shown};
+  if (auto checked = check(st->full_name, data, size); !checked) return checked.error();  // the one checked path first
+  Decoder d{*this, r, &err, max_bytes_shown};
   nlohmann::ordered_json out;
-  if (!d.structure(*st, out)) return std::nullopt;
-  if (r.pos != size) {
-    *err = std::to_string(size - r.pos) + " trailing bytes after a " + st->full_name + " of " +
-           std::to_string(r.pos) + " bytes";
-    return std::nullopt;
-  }
+  if (!d.structure(*st, out)) return error(err);
+  if (r.pos != size)
+    return error(std::to_string(size - r.pos) + " trailing bytes after a " + st->full_name + " of " +
+                 std::to_string(r.pos) + " bytes");
   return out;
 }
 

@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::msgs {
 
 struct LcmDimension {
@@ -62,17 +64,19 @@ class LcmSchema {
   // its fingerprint, every string length (>= 1, within the remaining bytes and the schema's
   // limit; NUL-terminated, no NUL inside), every array size (>= 0, within the schema's limit, and the elements fit in the
   // remaining bytes), no trailing bytes. Never reads outside [data, data + size) and never
-  // allocates in proportion to a length field. On failure error names the field and the value.
-  bool check(const std::string& type_name, const uint8_t* data, size_t size, std::string* error) const;
+  // allocates in proportion to a length field. The error names the field and the value (and
+  // in Error::field / value / range, for a length or size out of its range).
+  Result<void> check(const std::string& type_name, const uint8_t* data, size_t size) const;
   // Index for check_index (-1 when unknown); resolve once, check many times.
   int type_index(const std::string& type_name) const;
-  bool check_index(int type_index, const uint8_t* data, size_t size, std::string* error) const;
+  Result<void> check_index(int type_index, const uint8_t* data, size_t size) const;
 
-  // Decodes a whole encoded message (fingerprint first). On failure returns nullopt and sets
-  // error to what went wrong (unknown fingerprint, truncated at byte N, trailing bytes).
-  // Byte arrays longer than max_bytes_shown are summarised as {"bytes": n}.
-  std::optional<nlohmann::ordered_json> decode(const uint8_t* data, size_t size, std::string* type_name,
-                                       std::string* error, size_t max_bytes_shown = 64) const;
+  // Decodes a whole encoded message (fingerprint first); *type_name (may be null) gets its type
+  // once the fingerprint is known. The error says what went wrong (unknown fingerprint,
+  // truncated at byte N, trailing bytes). Byte arrays longer than max_bytes_shown are
+  // summarised as {"bytes": n}.
+  Result<nlohmann::ordered_json> decode(const uint8_t* data, size_t size, std::string* type_name,
+                                        size_t max_bytes_shown = 64) const;
 
  private:
   uint64_t compute_hash(const std::string& full_name, std::vector<std::string>& parents) const;

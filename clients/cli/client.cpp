@@ -117,11 +117,11 @@ std::string Client::auth_error() {
   return auth_error_;
 }
 
-std::string Client::timeout_error(const std::string& what) const {
+Error Client::timeout_error(const std::string& what) const {
   if (opts_.insecure)
-    return what + " (with --insecure nothing is signed: a server that checks authentication ignores it)";
-  if (auth_error_.empty()) return what;
-  return auth_error_ + "; " + what + " (every answer was refused)";
+    return error(what + " (with --insecure nothing is signed: a server that checks authentication ignores it)");
+  if (auth_error_.empty()) return error(what);
+  return error(auth_error_ + "; " + what + " (every answer was refused)");
 }
 
 void Client::on_reply(const transport::ReceivedMessage& m) {
@@ -216,35 +216,31 @@ void Client::on_frame(const transport::ReceivedMessage& m) {
   cv_.notify_all();
 }
 
-Client::SendOutcome Client::send_until(std::unique_lock<std::mutex>& lock, const std::string& ch,
-                                      const std::vector<uint8_t>& bytes, double timeout_s, double interval_s,
-                                      double max_interval_s, const std::function<bool()>& answered,
-                                      const std::function<bool()>& resend_now, int* attempts,
-                                      std::string* publish_error) {
+Result<bool> Client::send_until(std::unique_lock<std::mutex>& lock, const std::string& ch,
+                                const std::vector<uint8_t>& bytes, double timeout_s, double interval_s,
+                                double max_interval_s, const std::function<bool()>& answered,
+                                const std::function<bool()>& resend_now, int* attempts) {
   const Clock::time_point deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   while (true) {
     lock.unlock();
-    std::string perr = bus_->publish(ch, bytes.data(), bytes.size()).message();
+    Result<void> published = bus_->publish(ch, bytes.data(), bytes.size());
     lock.lock();
     ++*attempts;
-    if (!perr.empty()) {
-      *publish_error = perr;
-      return SendOutcome::PublishFailed;
-    }
+    if (!published) return published.error();
     const Clock::time_point resend_at = std::min(
         deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(interval_s)));
     bool resend = false;
     if (cv_.wait_until(lock, resend_at, [&] { return answered() || (resend_now && (resend = resend_now())); })) {
-      if (!resend) return SendOutcome::Answered;
+      if (!resend) return true;
       continue;  // e.g. a corrupt frame: ask again at once
     }
-    if (Clock::now() >= deadline) return SendOutcome::Timeout;
+    if (Clock::now() >= deadline) return false;
     interval_s = std::min(max_interval_s, interval_s * 2);
   }
 }
 
-std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string* error, double timeout_s) {
+Result<ReplyResult> Client::request(const RequestSpec& spec, double timeout_s) {
   tunesim::request_t r{};
   r.client_id = opts_.client_id;
   r.request_id = next_request_id_++;
@@ -259,8 +255,8 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   r.overwrite = spec.overwrite;
   const auto t0 = Clock::now();
   int attempts = 0;
-  std::optional<tunesim::reply_t> rep = send_request(r, error, timeout_s, &attempts);
-  if (!rep) return std::nullopt;
+  Result<tunesim::reply_t> rep = send_request(r, timeout_s, &attempts);
+  if (!rep) return rep.error();
   ReplyResult out;
   out.ok = rep->ok;
   out.error = rep->error;
@@ -275,36 +271,35 @@ std::optional<ReplyResult> Client::request(const RequestSpec& spec, std::string*
   return out;
 }
 
-std::optional<tunesim::reply_t> Client::send_request(const tunesim::request_t& r, std::string* error, double timeout_s,
-                                                     int* attempts_out) {
+Result<tunesim::reply_t> Client::send_request(const tunesim::request_t& r, double timeout_s, int* attempts_out) {
   if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   if (r.client_id != opts_.client_id) {
-    *error = "request_t.client_id = '" + r.client_id + "': only this client's id '" + opts_.client_id +
-             "' gets its replies awaited";
-    return std::nullopt;
+    return Error{"request_t.client_id = '" + r.client_id + "': only this client's id '" + opts_.client_id +
+                     "' gets its replies awaited",
+                 "request_t.client_id", r.client_id, "'" + opts_.client_id + "'"};
   }
   const std::vector<uint8_t> bytes = transport::encode_message(r);
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
   PendingGuard pending(pending_requests_, r.request_id);
-  SendOutcome sent = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s, opts_.retry_interval_s, 1.0,
-                                [&] { return replies_.count(r.request_id) > 0; }, nullptr, &attempts, error);
+  Result<bool> answered = send_until(lock, channel(tunesim::channels::kRequest), bytes, timeout_s,
+                                     opts_.retry_interval_s, 1.0, [&] { return replies_.count(r.request_id) > 0; },
+                                     nullptr, &attempts);
   if (attempts_out) *attempts_out = attempts;
-  if (sent == SendOutcome::PublishFailed) return std::nullopt;
-  if (sent == SendOutcome::Timeout) {
+  if (!answered) return answered.error();
+  if (!*answered) {
     const auto kind = static_cast<RequestKind>(r.kind);
-    *error = timeout_error(std::string("timeout: no reply to ") + to_string(kind) + " (request " +
-                           std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
-                           std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
-                           " instance '" + opts_.instance + "'; is tunesim-server running?");
-    return std::nullopt;
+    return timeout_error(std::string("timeout: no reply to ") + to_string(kind) + " (request " +
+                         std::to_string(r.request_id) + ") within " + decimal_text(timeout_s) + " s after " +
+                         std::to_string(attempts) + " attempts on " + bus_->kind() + " " + bus_->endpoint() +
+                         " instance '" + opts_.instance + "'; is tunesim-server running?");
   }
   tunesim::reply_t rep = std::move(replies_[r.request_id]);
   replies_.erase(r.request_id);
   return rep;
 }
 
-std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, std::string* error, double timeout_s) {
+Result<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, double timeout_s) {
   tunesim::input_t msg{};
   msg.client_id = opts_.client_id;
   msg.seq = next_seq_++;
@@ -315,17 +310,15 @@ std::optional<AckResult> Client::send_input(const InputSpec& in, bool wait_ack, 
   msg.handbrake = in.handbrake.value_or(0);
   msg.event_count = static_cast<int32_t>(in.events.size());
   msg.events = in.events;
-  return send_input_message(msg, wait_ack, error, timeout_s);
+  return send_input_message(msg, wait_ack, timeout_s);
 }
 
-std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg, bool wait_ack, std::string* error,
-                                                    double timeout_s) {
+Result<AckResult> Client::send_input_message(const tunesim::input_t& msg, bool wait_ack, double timeout_s) {
   if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   const std::vector<uint8_t> bytes = transport::encode_message(msg);
   const std::string ch = channel(tunesim::channels::kInput);
   if (!wait_ack) {
-    *error = bus_->publish(ch, bytes.data(), bytes.size()).message();
-    if (!error->empty()) return std::nullopt;
+    if (Result<void> sent = bus_->publish(ch, bytes.data(), bytes.size()); !sent) return sent.error();
     AckResult a;
     a.ok = true;
     a.seq = msg.seq;
@@ -333,23 +326,22 @@ std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg,
     return a;
   }
   if (msg.client_id != opts_.client_id) {
-    *error = "input_t.client_id = '" + msg.client_id + "': only this client's id '" + opts_.client_id +
-             "' gets its acknowledgements awaited";
-    return std::nullopt;
+    return Error{"input_t.client_id = '" + msg.client_id + "': only this client's id '" + opts_.client_id +
+                     "' gets its acknowledgements awaited",
+                 "input_t.client_id", msg.client_id, "'" + opts_.client_id + "'"};
   }
   const auto t0 = Clock::now();
   int attempts = 0;
   std::unique_lock<std::mutex> lock(mutex_);
   PendingGuard pending(pending_inputs_, msg.seq);
-  SendOutcome sent = send_until(lock, ch, bytes, timeout_s, opts_.retry_interval_s, 1.0,
-                                [&] { return acks_.count(msg.seq) > 0; }, nullptr, &attempts, error);
-  if (sent == SendOutcome::PublishFailed) return std::nullopt;
-  if (sent == SendOutcome::Timeout) {
-    *error = timeout_error("timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
-                           decimal_text(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
-                           bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance +
-                           "'; is tunesim-server running?");
-    return std::nullopt;
+  Result<bool> answered = send_until(lock, ch, bytes, timeout_s, opts_.retry_interval_s, 1.0,
+                                     [&] { return acks_.count(msg.seq) > 0; }, nullptr, &attempts);
+  if (!answered) return answered.error();
+  if (!*answered) {
+    return timeout_error("timeout: no acknowledgement of input seq " + std::to_string(msg.seq) + " within " +
+                         decimal_text(timeout_s) + " s after " + std::to_string(attempts) + " attempts on " +
+                         bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance +
+                         "'; is tunesim-server running?");
   }
   tunesim::input_ack_t a = acks_[msg.seq];
   if (attempts > 1 && is_repeat_rejection(a)) {
@@ -361,10 +353,9 @@ std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg,
     a = acks_[msg.seq];
     if (is_repeat_rejection(a)) {
       acks_.erase(msg.seq);
-      *error = timeout_error("input seq " + std::to_string(msg.seq) + " reached the server (a resend was refused as a "
-                             "repeat) but its acknowledgement did not arrive within " + decimal_text(timeout_s) +
-                             " s: whether it was applied is unknown (see `tunesim status` or STATE)");
-      return std::nullopt;
+      return timeout_error("input seq " + std::to_string(msg.seq) + " reached the server (a resend was refused as a "
+                           "repeat) but its acknowledgement did not arrive within " + decimal_text(timeout_s) +
+                           " s: whether it was applied is unknown (see `tunesim status` or STATE)");
     }
   }
   acks_.erase(msg.seq);
@@ -378,7 +369,7 @@ std::optional<AckResult> Client::send_input_message(const tunesim::input_t& msg,
   return out;
 }
 
-std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std::string* error, double timeout_s) {
+Result<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, double timeout_s) {
   if (timeout_s <= 0) timeout_s = opts_.timeout_s;
   req.client_id = opts_.client_id;
   req.request_id = next_request_id_++;
@@ -389,7 +380,7 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
   PendingGuard pending(pending_frames_, req.request_id);
   int bad_seen = 0;
   // Rendering takes a while: resend after a generous silence, or at once after a corrupt frame.
-  SendOutcome sent = send_until(
+  Result<bool> answered = send_until(
       lock, channel(tunesim::channels::kFrameRequest), bytes, timeout_s, std::max(0.5, opts_.retry_interval_s), 2.0,
       [&] { return frames_.count(req.request_id) > 0; },
       [&] {
@@ -398,15 +389,15 @@ std::optional<FrameResult> Client::fetch_frame(tunesim::frame_request_t req, std
         bad_seen = bad;
         return true;
       },
-      &attempts, error);
-  if (sent == SendOutcome::PublishFailed) return std::nullopt;
-  if (sent == SendOutcome::Timeout) {
-    *error = timeout_error("timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
-                           decimal_text(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
-                           std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " +
-                           bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance + "'");
+      &attempts);
+  if (!answered) return answered.error();
+  if (!*answered) {
+    Error e = timeout_error("timeout: no valid frame for request " + std::to_string(req.request_id) + " within " +
+                            decimal_text(timeout_s) + " s after " + std::to_string(attempts) + " attempts (" +
+                            std::to_string(bad_frames_[req.request_id]) + " failed the crc32 check) on " +
+                            bus_->kind() + " " + bus_->endpoint() + " instance '" + opts_.instance + "'");
     bad_frames_.erase(req.request_id);
-    return std::nullopt;
+    return e;
   }
   FrameResult out;
   out.frame = std::move(frames_[req.request_id]);

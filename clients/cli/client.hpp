@@ -85,22 +85,21 @@ class Client {
   transport::Bus& bus() { return *bus_; }
 
   // Sends the request and waits for its reply, resending on silence until timeout_s.
-  // nullopt + *error on timeout (or publish failure). A reply with ok=false is returned as is.
-  std::optional<ReplyResult> request(const RequestSpec& r, std::string* error, double timeout_s = -1);
+  // The error says why no reply came (timeout, publish failure); a reply with ok=false (the
+  // server refused) is a value, with the server's reason in ReplyResult::error.
+  Result<ReplyResult> request(const RequestSpec& r, double timeout_s = -1);
 
   // Publishes an input; waits for the acknowledgement when wait_ack. The seq is new per call;
   // an unacknowledged input is resent with the same seq until timeout.
-  std::optional<AckResult> send_input(const InputSpec& in, bool wait_ack, std::string* error,
-                                      double timeout_s = -1);
+  // As for request: an acknowledgement with ok=false is a value, no acknowledgement an error.
+  Result<AckResult> send_input(const InputSpec& in, bool wait_ack, double timeout_s = -1);
 
   // The same two for callers that choose the ids themselves (tests of repeats, stale seqs, other
   // clients' ids): the message is sent exactly as built, signed as every message is. A request
   // must carry this client's id (only its replies are awaited); its raw reply is returned. An
   // input may carry any id when !wait_ack.
-  std::optional<tunesim::reply_t> send_request(const tunesim::request_t& r, std::string* error, double timeout_s = -1,
-                                               int* attempts = nullptr);
-  std::optional<AckResult> send_input_message(const tunesim::input_t& msg, bool wait_ack, std::string* error,
-                                              double timeout_s = -1);
+  Result<tunesim::reply_t> send_request(const tunesim::request_t& r, double timeout_s = -1, int* attempts = nullptr);
+  Result<AckResult> send_input_message(const tunesim::input_t& msg, bool wait_ack, double timeout_s = -1);
   int64_t next_seq();
 
   // Sees, on the bus thread, every message on this client's channels that passes the
@@ -110,7 +109,7 @@ class Client {
   void set_observer(Observer observer);
 
   // Fetches one frame, checking crc32 and size; resends (same request id) on loss or a bad CRC.
-  std::optional<FrameResult> fetch_frame(tunesim::frame_request_t req, std::string* error, double timeout_s = -1);
+  Result<FrameResult> fetch_frame(tunesim::frame_request_t req, double timeout_s = -1);
   int64_t next_request_id() { return next_request_id_++; }
 
   // STATE: the latest one, or wait for one newer than after_tick (after_tick = -1: any).
@@ -133,18 +132,17 @@ class Client {
 
  private:
   Client(CommonOptions o, std::unique_ptr<transport::Bus> bus);
-  enum class SendOutcome { Answered, Timeout, PublishFailed };
-  // Publishes bytes on ch, then waits (mutex_ held via lock) until answered(); resends after
-  // interval_s (doubling up to max_interval_s), or at once when resend_now() (may be null),
-  // until timeout_s. Counts sends in *attempts; a publish failure sets *publish_error.
-  SendOutcome send_until(std::unique_lock<std::mutex>& lock, const std::string& ch, const std::vector<uint8_t>& bytes,
-                         double timeout_s, double interval_s, double max_interval_s,
-                         const std::function<bool()>& answered, const std::function<bool()>& resend_now,
-                         int* attempts, std::string* publish_error);
+  // Publishes bytes on ch, then waits (mutex_ held via lock) until answered(): true; resends
+  // after interval_s (doubling up to max_interval_s), or at once when resend_now() (may be null),
+  // until timeout_s: false. Counts sends in *attempts; the error is a publish failure.
+  Result<bool> send_until(std::unique_lock<std::mutex>& lock, const std::string& ch, const std::vector<uint8_t>& bytes,
+                          double timeout_s, double interval_s, double max_interval_s,
+                          const std::function<bool()>& answered, const std::function<bool()>& resend_now,
+                          int* attempts);
   // False (and remembers why, when remember) when m lacks a valid tag; true with --insecure.
   bool authentic(const transport::ReceivedMessage& m, const char* what, bool remember = true);
   void observe(const transport::ReceivedMessage& m);  // hands m to the observer, if any
-  std::string timeout_error(const std::string& what) const;  // mutex_ held
+  Error timeout_error(const std::string& what) const;  // mutex_ held
   void on_reply(const transport::ReceivedMessage& m);
   void on_ack(const transport::ReceivedMessage& m);
   void on_state(const transport::ReceivedMessage& m);

@@ -44,93 +44,71 @@ void add_frame_options(CLI::App* app, FrameArgs& f) {
   app->add_option("--height", f.height_m, "Chase / orbit: eye height above the car, metres [0.1, 200] (default chase 3, orbit 4)");
 }
 
-bool parse_vec3(const std::string& field, const std::string& text, double out[3], std::string* error) {
+// Reads "x,y,z" into out; the error names the option and the value.
+Result<void> parse_vec3(const std::string& field, const std::string& text, double out[3]) {
   std::stringstream ss(text);
   std::string part;
   int n = 0;
   while (std::getline(ss, part, ',')) {
     if (n == 3) break;
     auto v = parse_double_field(field, part);
-    if (!v) {
-      *error = v.error().message;
-      return false;
-    }
+    if (!v) return v.error();
     out[n++] = *v;
   }
-  if (n != 3 || std::getline(ss, part, ',')) {
-    *error = field + " = '" + text + "' is not x,y,z";
-    return false;
-  }
-  return true;
+  if (n != 3 || std::getline(ss, part, ','))
+    return Error{field + " = '" + text + "' is not x,y,z", field, text, "x,y,z"};
+  return {};
 }
 
 // Builds the request; the error names the option, the value and the allowed range.
-std::optional<tunesim::frame_request_t> build_request(const FrameArgs& f, std::string* error) {
+Result<tunesim::frame_request_t> build_request(const FrameArgs& f) {
   tunesim::frame_request_t r{};
   if (f.camera == "chase") r.camera = tunesim::frame_request_t::CAMERA_CHASE;
   else if (f.camera == "orbit") r.camera = tunesim::frame_request_t::CAMERA_ORBIT;
   else if (f.camera == "top" || f.camera == "top-down") r.camera = tunesim::frame_request_t::CAMERA_TOP_DOWN;
   else if (f.camera == "free") r.camera = tunesim::frame_request_t::CAMERA_FREE;
-  else {
-    *error = "camera = '" + f.camera + "' is not one of chase, orbit, top, free";
-    return std::nullopt;
-  }
+  else
+    return Error{"camera = '" + f.camera + "' is not one of chase, orbit, top, free", "camera", f.camera,
+                 "chase, orbit, top, free"};
   if (f.format == "png") r.format = tunesim::frame_request_t::FORMAT_PNG;
   else if (f.format == "rgba") r.format = tunesim::frame_request_t::FORMAT_RAW_RGBA;
-  else {
-    *error = "format = '" + f.format + "' is not one of png, rgba";
-    return std::nullopt;
-  }
+  else return Error{"format = '" + f.format + "' is not one of png, rgba", "format", f.format, "png, rgba"};
   size_t x = f.size.find('x');
-  if (x == std::string::npos) {
-    *error = "size = '" + f.size + "' is not WIDTHxHEIGHT";
-    return std::nullopt;
-  }
+  if (x == std::string::npos)
+    return Error{"size = '" + f.size + "' is not WIDTHxHEIGHT", "size", f.size, "WIDTHxHEIGHT"};
   using F = tunesim::frame_request_t;
   auto w = parse_int_field("width", f.size.substr(0, x), F::MIN_WIDTH, F::MAX_WIDTH);
+  if (!w) return w.error();
   auto h = parse_int_field("height", f.size.substr(x + 1), F::MIN_HEIGHT, F::MAX_HEIGHT);
-  for (const Result<int64_t>* side : {&w, &h})
-    if (auto* e = side->if_error()) {
-      *error = e->message;
-      return std::nullopt;
-    }
+  if (!h) return h.error();
   r.width = static_cast<int32_t>(*w);
   r.height = static_cast<int32_t>(*h);
-  if (!std::isfinite(f.orbit_angle_rad)) {
-    *error = "orbit-angle is not finite";
-    return std::nullopt;
-  }
+  if (!std::isfinite(f.orbit_angle_rad))
+    return Error{"orbit-angle is not finite", "orbit-angle", std::to_string(f.orbit_angle_rad), "finite"};
   r.orbit_angle_rad = f.orbit_angle_rad;
-  if (!parse_vec3("eye", f.eye, r.eye_m, error) || !parse_vec3("target", f.target, r.target_m, error))
-    return std::nullopt;
+  if (auto eye = parse_vec3("eye", f.eye, r.eye_m); !eye) return eye.error();
+  if (auto target = parse_vec3("target", f.target, r.target_m); !target) return target.error();
   if (r.camera == tunesim::frame_request_t::CAMERA_FREE && r.eye_m[0] == r.target_m[0] &&
-      r.eye_m[1] == r.target_m[1] && r.eye_m[2] == r.target_m[2]) {
-    *error = "target = '" + f.target + "' must differ from eye";
-    return std::nullopt;
-  }
+      r.eye_m[1] == r.target_m[1] && r.eye_m[2] == r.target_m[2])
+    return Error{"target = '" + f.target + "' must differ from eye", "target", f.target, "not the eye"};
   r.hud = !f.no_hud;
   r.legend = f.legend;
-  if (f.distance_m != 0 && !(f.distance_m >= 1 && f.distance_m <= 500)) {
-    *error = "distance = " + std::to_string(f.distance_m) + " is out of range [1, 500] m";
-    return std::nullopt;
-  }
-  if (f.height_m != 0 && !(f.height_m >= 0.1 && f.height_m <= 200)) {
-    *error = "height = " + std::to_string(f.height_m) + " is out of range [0.1, 200] m";
-    return std::nullopt;
-  }
+  if (f.distance_m != 0 && !(f.distance_m >= 1 && f.distance_m <= 500))
+    return Error{"distance = " + std::to_string(f.distance_m) + " is out of range [1, 500] m", "distance",
+                 std::to_string(f.distance_m), "[1, 500] m"};
+  if (f.height_m != 0 && !(f.height_m >= 0.1 && f.height_m <= 200))
+    return Error{"height = " + std::to_string(f.height_m) + " is out of range [0.1, 200] m", "height",
+                 std::to_string(f.height_m), "[0.1, 200] m"};
   r.camera_distance_m = f.distance_m;
   r.camera_height_m = f.height_m;
   return r;
 }
 
-bool write_file(const std::string& path, const std::vector<uint8_t>& bytes, std::string* error) {
+Result<void> write_file(const std::string& path, const std::vector<uint8_t>& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out) {
-    *error = "output = '" + path + "' cannot be written";
-    return false;
-  }
-  return true;
+  if (!out) return Error{"output = '" + path + "' cannot be written", "output", path, "a writable file"};
+  return {};
 }
 
 nlohmann::json frame_json(const FrameResult& r, const std::string& path) {
@@ -155,15 +133,15 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       const std::string cmd = "frame";
       std::string err = finish_common_options(o).message();
       if (!err.empty()) return report_error(cmd, err, kExitUsage, o.json);
-      auto req = build_request(*f, &err);
-      if (!req) return report_error(cmd, err, kExitUsage, o.json);
+      auto req = build_request(*f);
+      if (!req) return report_error(cmd, req.error().message, kExitUsage, o.json);
       int code = 0;
       auto client = connect_or_report(cmd, o, &code);
       if (!client) return code;
-      auto r = client->fetch_frame(*req, &err, std::max(o.timeout_s, 5.0));
-      if (!r) return report_error(cmd, err, kExitTimeout, o.json);
+      auto r = client->fetch_frame(*req, std::max(o.timeout_s, 5.0));
+      if (!r) return report_error(cmd, r.error().message, kExitTimeout, o.json);
       if (!r->frame.ok) return report_error(cmd, "server error: " + r->frame.error, kExitFailed, o.json);
-      if (!write_file(*path, r->frame.data, &err)) return report_error(cmd, err, kExitFailed, o.json);
+      if (auto w = write_file(*path, r->frame.data); !w) return report_error(cmd, w.error().message, kExitFailed, o.json);
       if (o.json) {
         nlohmann::json j = frame_json(*r, *path);
         j["ok"] = true;
@@ -219,8 +197,8 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
                                      "1, " + std::to_string(tunesim::request_t::MAX_STEP_COUNT) + "]",
                             kExitUsage, o.json);
       int64_t total = s->count > 0 ? s->count : static_cast<int64_t>(std::ceil(s->seconds * s->fps));
-      auto req = build_request(*f, &err);
-      if (!req) return report_error(cmd, err, kExitUsage, o.json);
+      auto req = build_request(*f);
+      if (!req) return report_error(cmd, req.error().message, kExitUsage, o.json);
       std::error_code ec;
       std::filesystem::create_directories(s->dir, ec);
       if (ec) return report_error(cmd, "dir = '" + s->dir + "' cannot be created: " + ec.message(), kExitFailed, o.json);
@@ -238,8 +216,8 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
       if (s->every_ticks > 0) {
         RequestSpec pause;
         pause.kind = RequestKind::Pause;
-        auto rep = client->request(pause, &err);
-        if (!rep) return report_error(cmd, "pause: " + err, kExitTimeout, o.json);
+        auto rep = client->request(pause);
+        if (!rep) return report_error(cmd, "pause: " + rep.error().message, kExitTimeout, o.json);
         if (!rep->ok) return report_error(cmd, "pause: server error: " + rep->error, kExitFailed, o.json);
         expected_tick = rep->tick;
       }
@@ -248,8 +226,10 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
           RequestSpec step;
           step.kind = RequestKind::Step;
           step.count = s->every_ticks;
-          auto rep = client->request(step, &err);
-          if (!rep) return report_error(cmd, "frame " + std::to_string(i) + ": step: " + err, kExitTimeout, o.json);
+          auto rep = client->request(step);
+          if (!rep)
+            return report_error(cmd, "frame " + std::to_string(i) + ": step: " + rep.error().message, kExitTimeout,
+                                o.json);
           if (!rep->ok)
             return report_error(cmd, "frame " + std::to_string(i) + ": step: server error: " + rep->error, kExitFailed,
                                 o.json);
@@ -257,8 +237,8 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
         } else if (s->every_ticks == 0) {
           std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * i));
         }
-        auto r = client->fetch_frame(*req, &err, std::max(o.timeout_s, 5.0));
-        if (!r) return report_error(cmd, "frame " + std::to_string(i) + ": " + err, kExitTimeout, o.json);
+        auto r = client->fetch_frame(*req, std::max(o.timeout_s, 5.0));
+        if (!r) return report_error(cmd, "frame " + std::to_string(i) + ": " + r.error().message, kExitTimeout, o.json);
         if (!r->frame.ok)
           return report_error(cmd, "frame " + std::to_string(i) + ": server error: " + r->frame.error, kExitFailed,
                               o.json);
@@ -270,7 +250,7 @@ void add_frame_commands(CLI::App& app, CommonOptions& o, Commands& out) {
         char name[64];
         std::snprintf(name, sizeof name, "frame_%06lld.%s", static_cast<long long>(i), ext);
         std::string path = (std::filesystem::path(s->dir) / name).string();
-        if (!write_file(path, r->frame.data, &err)) return report_error(cmd, err, kExitFailed, o.json);
+        if (auto w = write_file(path, r->frame.data); !w) return report_error(cmd, w.error().message, kExitFailed, o.json);
         retries += r->attempts - 1;
         crc_failures += r->crc_failures;
         latencies.push_back(r->latency_ms);

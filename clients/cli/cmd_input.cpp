@@ -51,8 +51,8 @@ void add_input_command(CLI::App& app, CommonOptions& o, Commands& out) {
     int code = 0;
     auto client = connect_or_report(cmd, o, &code);
     if (!client) return code;
-    auto ack = client->send_input(in, !a->no_wait, &err);
-    if (!ack) return report_error(cmd, err, kExitTimeout, o.json);
+    auto ack = client->send_input(in, !a->no_wait);
+    if (!ack) return report_error(cmd, ack.error().message, kExitTimeout, o.json);
     if (o.json) {
       nlohmann::json j{{"ok", ack->ok}, {"command", cmd}, {"seq", ack->seq}, {"attempts", ack->attempts}};
       if (!a->no_wait) {

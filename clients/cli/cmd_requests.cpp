@@ -19,8 +19,8 @@ int run_words(const std::string& command, const std::vector<std::string>& words,
   int code = 0;
   auto client = connect_or_report(command, o, &code);
   if (!client) return code;
-  auto reply = client->request(*spec, &err);
-  if (!reply) return report_error(command, err, kExitTimeout, o.json);
+  auto reply = client->request(*spec);
+  if (!reply) return report_error(command, reply.error().message, kExitTimeout, o.json);
   return print_reply(command, *reply, o.json);
 }
 

@@ -119,14 +119,13 @@ void add_spy_command(CLI::App& app, CommonOptions& o, Commands& out) {
     std::mutex mutex;
     SpyStats stats;
     bus->subscribe_pattern(pattern, [&](const transport::ReceivedMessage& m) {
-      std::string type, derr;
+      std::string type;
       // Payloads can be large (frames): only decode fields of the detail channel.
       std::string channel(m.channel);
-      std::optional<nlohmann::ordered_json> j = schema.decode(m.data, m.size, &type, &derr, 64);
+      Result<nlohmann::ordered_json> j = schema.decode(m.data, m.size, &type, 64);
       std::lock_guard<std::mutex> lock(mutex);
-      nlohmann::ordered_json empty = nlohmann::ordered_json::object();
-      if (j && channel != detail && !o.json) j = empty;  // keep memory small when not shown
-      stats.add(channel, m.receive_time_ns, m.size, type, j ? &*j : nullptr, derr);
+      if (j && channel != detail && !o.json) *j = nlohmann::ordered_json::object();  // keep memory small when not shown
+      stats.add(channel, m.receive_time_ns, m.size, type, j ? &*j : nullptr, j ? std::string() : j.error().message);
     });
     err = bus->start().message();
     if (!err.empty()) return report_error(cmd, err, kExitTransport, o.json);

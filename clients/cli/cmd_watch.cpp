@@ -44,8 +44,7 @@ void add_watch_command(CLI::App& app, CommonOptions& o, Commands& out) {
       std::string why = "is tunesim-server running?";
       RequestSpec status;
       status.kind = RequestKind::GetStatus;
-      std::string rerr;
-      if (auto r = client->request(status, &rerr, 1.0); r && r->ok) {
+      if (auto r = client->request(status, 1.0); r && r->ok) {
         const nlohmann::json& p = r->payload;
         bool paused = p.is_object() && p.contains("paused") &&
                       (p["paused"].is_boolean() ? p["paused"].get<bool>() : p["paused"] != 0);

@@ -42,8 +42,7 @@ Result<void> finish_common_options(CommonOptions& o) {
     return Error{"dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, 230]", "dds-domain",
                  std::to_string(o.dds_domain), "[0, 230]"};
   if (o.transport == "dds" && !o.dds_interface.empty())
-    if (auto e = transport::validate_dds_interface(o.dds_interface); !e.empty())
-      return Error{e, "dds-interface", o.dds_interface, "an IPv4 address of this host"};
+    if (auto valid = transport::validate_dds_interface(o.dds_interface); !valid) return valid;
   if (!std::isfinite(o.timeout_s) || o.timeout_s <= 0 || o.timeout_s > 3600) {
     std::ostringstream v;
     v << o.timeout_s;

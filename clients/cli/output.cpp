@@ -68,10 +68,10 @@ int print_reply(const std::string& command, const ReplyResult& r, bool json) {
 }
 
 nlohmann::ordered_json message_to_json(const std::vector<uint8_t>& encoded) {
-  std::string type, err;
-  auto j = msgs::tunesim_schema().decode(encoded.data(), encoded.size(), &type, &err);
-  if (!j) return nlohmann::ordered_json{{"decode_error", err}};
-  return *j;
+  std::string type;
+  auto j = msgs::tunesim_schema().decode(encoded.data(), encoded.size(), &type);
+  if (!j) return nlohmann::ordered_json{{"decode_error", j.error().message}};
+  return std::move(*j);
 }
 
 }  // namespace tunesim::cli

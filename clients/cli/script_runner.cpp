@@ -133,7 +133,6 @@ class Runner {
 
   bool run_step(const ScriptStep& step) {
     if (step.at_tick && !wait_for_tick(step, result_.origin_tick + *step.at_tick, std::nullopt)) return false;
-    std::string err;
     switch (step.kind) {
       case StepKind::Track:
         track_path_ = opts_.track_override.empty() ? step.text : opts_.track_override;
@@ -145,8 +144,8 @@ class Runner {
         return true;
       case StepKind::Input:
       case StepKind::Event: {
-        auto ack = client_.send_input(step.input, true, &err);
-        if (!ack) return fail(step, err, kExitTimeout);
+        auto ack = client_.send_input(step.input, true);
+        if (!ack) return fail(step, ack.error().message, kExitTimeout);
         if (!ack->ok) return fail(step, "input rejected: " + ack->error, kExitFailed);
         echo("input applied at tick " + std::to_string(ack->applied_tick));
         record(step, {{"step", step.kind == StepKind::Input ? "input" : "event"},
@@ -158,8 +157,8 @@ class Runner {
       case StepKind::Request: {
         std::string name;
         for (const std::string& w : step.request_words) name += (name.empty() ? "" : " ") + w;
-        auto reply = client_.request(step.request, &err);
-        if (!reply) return fail(step, err, kExitTimeout);
+        auto reply = client_.request(step.request);
+        if (!reply) return fail(step, reply.error().message, kExitTimeout);
         nlohmann::json j = reply_to_json(name, *reply);
         j["step"] = "request";
         if (!reply->ok) {
@@ -189,8 +188,8 @@ class Runner {
           return fail(step, "timeout: no STATE for expect", kExitTimeout);
         const auto m = client_.latest_state_message();
         const tunesim::state_t* s = &m->state;
-        auto v = json_path_number(message_to_json(m->encoded), step.text, &err);
-        if (!v) return fail(step, err, kExitFailed);
+        auto v = json_path_number(message_to_json(m->encoded), step.text);
+        if (!v) return fail(step, v.error().message, kExitFailed);
         bool pass = compare(*v, step.op, step.value);
         char buf[256];
         std::snprintf(buf, sizeof buf, "expect %s %s %g: %s = %.9g at tick %lld", step.text.c_str(),
@@ -290,8 +289,9 @@ class Runner {
       in.brake = v.brake;
       in.steer = v.steer;
       in.handbrake = v.handbrake;
-      auto sent = client_.send_input(in, false, &error);
+      auto sent = client_.send_input(in, false);
       if (!sent) {
+        error = sent.error().message;
         code = kExitTransport;
         break;
       }
@@ -304,8 +304,8 @@ class Runner {
     release.brake = 1;
     release.steer = 0;
     release.handbrake = 0;
-    std::string rerr;
-    client_.send_input(release, true, &rerr);
+    // Best effort: the drive's own outcome is what the step reports.
+    (void)client_.send_input(release, true);
     last_summary_ = summary;
     nlohmann::json sj = summary.to_json();
     sj["track"] = loaded_track_path_;

@@ -45,36 +45,34 @@ std::string state_panel(const tunesim::state_t& s) {
   return out;
 }
 
-std::optional<double> json_path_number(const nlohmann::ordered_json& root, const std::string& path, std::string* error) {
+Result<double> json_path_number(const nlohmann::ordered_json& root, const std::string& path) {
+  auto fail = [&](const std::string& why, const std::string& range) {
+    return Error{"field = '" + path + "'" + why, "field", path, range};
+  };
   const nlohmann::ordered_json* j = &root;
   size_t i = 0;
   while (i < path.size()) {
     if (path[i] == '.') { ++i; continue; }
     if (path[i] == '[') {
       size_t close = path.find(']', i);
-      if (close == std::string::npos) { *error = "field = '" + path + "': missing ']'"; return std::nullopt; }
+      if (close == std::string::npos) return fail(": missing ']'", "NAME, NAME[INDEX], NAME.NAME");
       size_t idx = std::strtoul(path.substr(i + 1, close - i - 1).c_str(), nullptr, 10);
-      if (!j->is_array() || idx >= j->size()) {
-        *error = "field = '" + path + "': index " + std::to_string(idx) + " out of range";
-        return std::nullopt;
-      }
+      if (!j->is_array() || idx >= j->size())
+        return fail(": index " + std::to_string(idx) + " out of range",
+                    j->is_array() ? "[0, " + std::to_string(j->size()) + ")" : "an array");
       j = &(*j)[idx];
       i = close + 1;
       continue;
     }
     size_t end = path.find_first_of(".[", i);
     std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
-    if (!j->is_object() || !j->contains(key)) {
-      *error = "field = '" + path + "': no member '" + key + "'";
-      return std::nullopt;
-    }
+    if (!j->is_object() || !j->contains(key)) return fail(": no member '" + key + "'", "a member of the message");
     j = &(*j)[key];
     i = end == std::string::npos ? path.size() : end;
   }
   if (j->is_boolean()) return j->get<bool>() ? 1.0 : 0.0;
   if (j->is_number()) return j->get<double>();
-  *error = "field = '" + path + "' is not a number or boolean";
-  return std::nullopt;
+  return fail(" is not a number or boolean", "a number or boolean");
 }
 
 }  // namespace tunesim::cli

@@ -29,31 +29,27 @@ std::string octal_mode(mode_t m) {
 }
 
 // mkdir -p with 0700 for the directories it creates.
-bool make_parents(const std::string& path, std::string* error) {
+Result<void> make_parents(const std::string& path) {
   for (size_t pos = 1; (pos = path.find('/', pos)) != std::string::npos; ++pos) {
     const std::string dir = path.substr(0, pos);
-    if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
-      *error = "key file '" + path + "': cannot create directory '" + dir + "': " + std::strerror(errno);
-      return false;
-    }
+    if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+      return error("key file '" + path + "': cannot create directory '" + dir + "': " + std::strerror(errno));
   }
-  return true;
+  return {};
 }
 
-bool create_key(const std::string& path, std::string* error) {
-  if (!make_parents(path, error)) return false;
+Result<void> create_key(const std::string& path) {
+  if (auto made = make_parents(path); !made) return made;
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
   if (fd < 0) {
-    if (errno == EEXIST) return true;  // someone else made it first: read theirs
-    *error = "key file '" + path + "': cannot create: " + std::strerror(errno);
-    return false;
+    if (errno == EEXIST) return {};  // someone else made it first: read theirs
+    return error("key file '" + path + "': cannot create: " + std::strerror(errno));
   }
   AuthKey key;
   if (RAND_bytes(key.bytes.data(), static_cast<int>(key.bytes.size())) != 1) {
     ::close(fd);
     ::unlink(path.c_str());
-    *error = "key file '" + path + "': the system random generator failed";
-    return false;
+    return error("key file '" + path + "': the system random generator failed");
   }
   static const char* hex = "0123456789abcdef";
   std::string text;
@@ -63,12 +59,11 @@ bool create_key(const std::string& path, std::string* error) {
   }
   text.push_back('\n');
   const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
+  const int write_errno = errno;
   ::close(fd);
-  if (!ok) {
-    ::unlink(path.c_str());
-    *error = "key file '" + path + "': cannot write: " + std::strerror(errno);
-  }
-  return ok;
+  if (ok) return {};
+  ::unlink(path.c_str());
+  return error("key file '" + path + "': cannot write: " + std::strerror(write_errno));
 }
 
 int hex_value(char c) {
@@ -109,8 +104,8 @@ Result<AuthKey> load_key_file(const std::string& path, bool create_if_missing, b
   if (fd < 0 && errno == ENOENT && create_if_missing) {
     struct stat before {};
     const bool existed = ::lstat(path.c_str(), &before) == 0;
-    std::string create_error;
-    if (!create_key(path, &create_error)) return fail(create_error);
+    // The same text, with the key file as the field (as every error of this function).
+    if (auto made = create_key(path); !made) return fail(made.error().message);
     if (created) *created = !existed;
     fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
   }

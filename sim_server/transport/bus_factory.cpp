@@ -17,8 +17,7 @@ Result<void> validate_transport_options(const TransportOptions& o) {
                  std::to_string(o.dds_domain), range};
   }
   if (o.transport == "dds" && !o.dds_interface.empty())
-    if (auto e = validate_dds_interface(o.dds_interface); !e.empty())
-      return Error{e, "dds-interface", o.dds_interface, "an IPv4 address of this host"};
+    if (auto valid = validate_dds_interface(o.dds_interface); !valid) return valid;
   if (o.transport == "lcm" && !o.lcm_url.empty() && o.lcm_url.find("://") == std::string::npos)
     return Error{"lcm-url = '" + o.lcm_url + "' is not a URL (e.g. udpm://239.255.76.67:7667?ttl=0)", "lcm-url",
                  o.lcm_url, "an LCM URL"};
@@ -32,28 +31,25 @@ Result<void> validate_transport_options(const TransportOptions& o) {
 
 Result<std::unique_ptr<Bus>> make_bus(const TransportOptions& o) {
   if (auto v = validate_transport_options(o); !v) return v.error();
-  std::string err;
-  {
-    std::unique_ptr<Bus> bus;
-    if (o.transport == "lcm")
-    {
-      LcmBusOptions lcm;
-      lcm.allow_remote = o.allow_remote;
-      lcm.batched_channels = o.lcm_batched_channels;
-      lcm.on_drop = o.on_transport_drop;
-      bus = std::make_unique<LcmBus>(o.lcm_url, &err, std::move(lcm));
-    }
-    else
-    {
-      DdsControlOptions control;  // the same channels, each writer limited (DdsBus)
-      control.channels = o.lcm_batched_channels;
-      control.on_drop = o.on_transport_drop;
-      bus = std::make_unique<DdsBus>(o.dds_domain, &err, o.dds_interface, std::move(control));
-    }
-    if (err.empty() && o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
-    if (err.empty()) return bus;
+  std::unique_ptr<Bus> bus;
+  if (o.transport == "lcm") {
+    LcmBusOptions lcm;
+    lcm.allow_remote = o.allow_remote;
+    lcm.batched_channels = o.lcm_batched_channels;
+    lcm.on_drop = o.on_transport_drop;
+    auto opened = LcmBus::open(o.lcm_url, std::move(lcm));
+    if (!opened) return opened.error();
+    bus = std::move(*opened);
+  } else {
+    DdsControlOptions control;  // the same channels, each writer limited (DdsBus)
+    control.channels = o.lcm_batched_channels;
+    control.on_drop = o.on_transport_drop;
+    auto opened = DdsBus::open(o.dds_domain, o.dds_interface, std::move(control));
+    if (!opened) return opened.error();
+    bus = std::move(*opened);
   }
-  return error(err);
+  if (o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
+  return bus;
 }
 
 }  // namespace tunesim::transport

@@ -73,20 +73,26 @@ dds_qos_t* make_qos(DdsQosClass c, int64_t blocking_ns = DDS_MSECS(50)) {
 }
 }  // namespace
 
-DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_address, DdsControlOptions control)
-    : domain_id_(domain_id), control_(std::move(control)) {
-  auto fail = [&](std::string msg) {
-    if (error) *error = std::move(msg);
-  };
+DdsBus::DdsBus(int domain_id, DdsControlOptions control) : domain_id_(domain_id), control_(std::move(control)) {}
+
+Result<std::unique_ptr<DdsBus>> DdsBus::open(int domain_id, const std::string& interface_address,
+                                             DdsControlOptions control) {
   if (domain_id < 0 || domain_id > kMaxDdsDomain) {
-    fail("dds: domain = " + std::to_string(domain_id) + " out of range [0, " + std::to_string(kMaxDdsDomain) + "]");
-    return;
+    const std::string range = "[0, " + std::to_string(kMaxDdsDomain) + "]";
+    return Error{"dds: domain = " + std::to_string(domain_id) + " out of range " + range, "dds-domain",
+                 std::to_string(domain_id), range};
   }
+  std::unique_ptr<DdsBus> bus(new DdsBus(domain_id, std::move(control)));
+  if (auto opened = bus->init(interface_address); !opened) return opened.error();
+  return bus;
+}
+
+Result<void> DdsBus::init(const std::string& interface_address) {
+  const int domain_id = domain_id_;
   if (!tunesim_dds_type_guard_active()) {
     // Without it any participant on the domain can crash this process (dds_type_guard.h).
-    fail("dds: the guard against foreign type objects (dds_type_guard.c) does not interpose libddsc's "
-         "ddsi_xt_validate; link with tunesim_transport's export options");
-    return;
+    return error("dds: the guard against foreign type objects (dds_type_guard.c) does not interpose libddsc's "
+                 "ddsi_xt_validate; link with tunesim_transport's export options");
   }
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (uri == nullptr || *uri == '\0') {
@@ -98,37 +104,31 @@ DdsBus::DdsBus(int domain_id, std::string* error, const std::string& interface_a
   }
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
   if (participant_ < 0) {
-    fail(dds_error("create participant", participant_));
+    const dds_return_t rc = participant_;
     participant_ = 0;
-    return;
+    return error(dds_error("create participant", rc));
   }
   for (int i = 0; i < kDdsQosClassCount; ++i) {
     const auto c = static_cast<DdsQosClass>(i);
     dds_qos_t* q = make_qos(c);
     topics_[i] = dds_create_topic(participant_, &tunesim_dds_Envelope_desc, dds_topic_name(c), q, nullptr);
     if (topics_[i] < 0) {
-      fail(dds_error("create topic", topics_[i]));
       dds_delete_qos(q);
-      return;
+      return error(dds_error("create topic", topics_[i]));
     }
     dds_delete_qos(q);  // its writer comes with the first message that needs it
   }
   waitset_ = dds_create_waitset(participant_);
   guard_ = dds_create_guardcondition(participant_);
-  if (waitset_ < 0 || guard_ < 0) {
-    fail("dds: cannot create waitset");
-    return;
-  }
+  if (waitset_ < 0 || guard_ < 0) return error("dds: cannot create waitset");
   dds_waitset_attach(waitset_, guard_, guard_);
   if (!control_.channels.empty()) {
     control_waitset_ = dds_create_waitset(participant_);
     control_guard_ = dds_create_guardcondition(participant_);
-    if (control_waitset_ < 0 || control_guard_ < 0) {
-      fail("dds: cannot create the control waitset");
-      return;
-    }
+    if (control_waitset_ < 0 || control_guard_ < 0) return error("dds: cannot create the control waitset");
     dds_waitset_attach(control_waitset_, control_guard_, control_guard_);
   }
+  return {};
 }
 
 DdsBus::~DdsBus() {
@@ -150,7 +150,7 @@ DdsBus::TypedChannel* DdsBus::typed_channel(const std::string& channel) {
   return &tc;
 }
 
-bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t size, std::string* error) {
+Result<bool> DdsBus::publish_typed(const std::string& channel, const void* data, size_t size) {
   dds_entity_t writer = 0;
   const DdsType* type = nullptr;
   {
@@ -167,14 +167,12 @@ bool DdsBus::publish_typed(const std::string& channel, const void* data, size_t 
     type = tc->type;
   }
   void* sample = dds_alloc(type->sample_size);  // zeroed
-  const bool ok = dds_sample_from_lcm(*type, static_cast<const uint8_t*>(data), size, sample, nullptr);
-  if (ok) {
-    const dds_return_t rc = dds_write(writer, sample);
-    if (rc != DDS_RETCODE_OK) *error = write_error(channel, rc);
-  }
+  const bool well_formed = dds_sample_from_lcm(*type, static_cast<const uint8_t*>(data), size, sample).ok();
+  const dds_return_t rc = well_formed ? dds_write(writer, sample) : DDS_RETCODE_OK;
   dds_free_sample_contents(*type, sample);
   dds_free(sample);
-  return ok;
+  if (rc != DDS_RETCODE_OK) return error(write_error(channel, rc));
+  return well_formed;
 }
 
 Result<void> DdsBus::publish(std::string_view channel, const void* data, size_t size) {
@@ -182,11 +180,9 @@ Result<void> DdsBus::publish(std::string_view channel, const void* data, size_t 
   if (participant_ <= 0 || topics_[c] <= 0) return error("dds: not connected");
   if (size > 0xffffffffu) return error("dds: message too large");
   const std::string ch(channel);
-  std::string typed_error;
-  if (publish_typed(ch, data, size, &typed_error)) {
-    if (!typed_error.empty()) return error(std::move(typed_error));
-    return {};
-  }
+  Result<bool> typed = publish_typed(ch, data, size);
+  if (!typed) return typed.error();
+  if (*typed) return {};
   // Not a well-formed message of the channel's type (or no type): the bytes as they are.
   dds_entity_t writer;
   {

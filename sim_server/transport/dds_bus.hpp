@@ -50,10 +50,10 @@ struct DdsControlOptions {
 
 class DdsBus final : public Bus {
  public:
-  // domain_id in [0, 230]. Empty *error on success; the bus is unusable otherwise.
+  // The bus (not started) on domain_id in [0, 230], or why it cannot be opened.
   // interface_address: empty = host-local (dds_config.hpp); CYCLONEDDS_URI, when set, wins.
-  DdsBus(int domain_id, std::string* error, const std::string& interface_address = "",
-         DdsControlOptions control = {});
+  static Result<std::unique_ptr<DdsBus>> open(int domain_id, const std::string& interface_address = "",
+                                              DdsControlOptions control = {});
   ~DdsBus() override;
   Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
@@ -89,7 +89,11 @@ class DdsBus final : public Bus {
   void ensure_discovery_reader();
   void take_discovered();
   void take_typed(const std::string& channel, int32_t reader);
-  bool publish_typed(const std::string& channel, const void* data, size_t size, std::string* error);
+  DdsBus(int domain_id, DdsControlOptions control);
+  Result<void> init(const std::string& interface_address);  // participant, topics, waitsets
+  // True: written on the channel's typed topic; false: the channel has no type or the bytes are
+  // not a well-formed message of it (send them in an Envelope); the error: DDS refused the write.
+  Result<bool> publish_typed(const std::string& channel, const void* data, size_t size);
   void run();
   void run_control();
   // receive_time_ns 0: now.

@@ -22,10 +22,11 @@ std::string dds_interface_config_xml(const std::string& ipv4_address) {
          "</Domain></CycloneDDS>";
 }
 
-std::string validate_dds_interface(const std::string& address) {
+Result<void> validate_dds_interface(const std::string& address) {
   in_addr a{};
-  if (inet_pton(AF_INET, address.c_str(), &a) == 1) return "";
-  return "dds-interface = '" + address + "' is not an IPv4 address of this host's interface (e.g. 192.168.1.20)";
+  if (inet_pton(AF_INET, address.c_str(), &a) == 1) return {};
+  return Error{"dds-interface = '" + address + "' is not an IPv4 address of this host's interface (e.g. 192.168.1.20)",
+               "dds-interface", address, "an IPv4 address of this host"};
 }
 
 }  // namespace tunesim::transport

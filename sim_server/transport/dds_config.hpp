@@ -10,6 +10,8 @@
 // that exits right after its reply) would otherwise hold a stopping daemon 1 s per writer.
 #include <string>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::transport {
 
 constexpr int kDefaultDdsDomain = 0;
@@ -18,7 +20,7 @@ constexpr int kMaxDdsDomain = 230;  // DDSI port mapping limit
 std::string dds_loopback_config_xml();
 std::string dds_interface_config_xml(const std::string& ipv4_address);
 
-// Empty when address is a dotted IPv4 address; else names the option, the value and the form.
-std::string validate_dds_interface(const std::string& address);
+// Ok when address is a dotted IPv4 address; else names the option, the value and the form.
+Result<void> validate_dds_interface(const std::string& address);
 
 }  // namespace tunesim::transport

@@ -47,7 +47,7 @@ struct FromLcm {
   const uint8_t* p;
   size_t size;
   size_t pos = 0;
-  std::string* err;
+  Error* err;
 
   // prefix + "." + m.name names the field; built only for an error message.
   bool element(const DdsMember& m, uint8_t* dst, const std::string& prefix) {
@@ -63,7 +63,9 @@ struct FromLcm {
     }
     const size_t n = scalar_bytes(m.kind);
     if (m.kind == DdsKind::BOOL && p[pos] > 1) {
-      *err = prefix + "." + m.name + " = " + std::to_string(p[pos]) + " is not a boolean (0 or 1)";
+      const std::string field = prefix + "." + m.name;
+      *err = Error{field + " = " + std::to_string(p[pos]) + " is not a boolean (0 or 1)", field, std::to_string(p[pos]),
+                   "0 or 1"};
       return false;
     }
     uint64_t v = 0;
@@ -184,13 +186,12 @@ struct ToLcm {
 
 }  // namespace
 
-bool dds_sample_from_lcm(const DdsType& type, const uint8_t* data, size_t size, void* sample, std::string* error) {
-  std::string local;
-  std::string* err = error ? error : &local;
-  const msgs::LcmSchema& schema = msgs::tunesim_schema();
-  if (!schema.check(type.lcm_name, data, size, err)) return false;
-  FromLcm r{dds_types(), data, size, 8, err};
-  return r.structure(type, static_cast<uint8_t*>(sample), type.lcm_name);
+Result<void> dds_sample_from_lcm(const DdsType& type, const uint8_t* data, size_t size, void* sample) {
+  if (auto checked = msgs::tunesim_schema().check(type.lcm_name, data, size); !checked) return checked;
+  Error err;
+  FromLcm r{dds_types(), data, size, 8, &err};
+  if (!r.structure(type, static_cast<uint8_t*>(sample), type.lcm_name)) return err;
+  return {};
 }
 
 void dds_free_sample_contents(const DdsType& type, void* sample) { free_contents(dds_types(), type, sample); }

@@ -9,14 +9,15 @@
 #include <vector>
 
 #include "sim_server/transport/dds_types.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::transport {
 
 // Fills *sample (zeroed memory of type.sample_size bytes, from dds_alloc) from a well-formed
 // encoding of type: the bytes are first checked against the schema (msgs/lcm_schema.hpp);
-// booleans must be 0 or 1 (any other byte would not survive the trip). On false the sample may
-// hold partial data: release it with dds_free_sample_contents either way. error says why.
-bool dds_sample_from_lcm(const DdsType& type, const uint8_t* data, size_t size, void* sample, std::string* error);
+// booleans must be 0 or 1 (any other byte would not survive the trip). On an error the sample
+// may hold partial data: release it with dds_free_sample_contents either way.
+Result<void> dds_sample_from_lcm(const DdsType& type, const uint8_t* data, size_t size, void* sample);
 
 // Releases what dds_sample_from_lcm allocated inside *sample (not the sample itself).
 void dds_free_sample_contents(const DdsType& type, void* sample);

@@ -103,9 +103,6 @@ int open_receive_socket_as_batch(lcm_t* lcm) {
 }
 }  // namespace
 
-LcmBus::LcmBus(const std::string& url, std::string* error, bool allow_remote)
-    : LcmBus(url, error, LcmBusOptions{allow_remote, {}, 4000, 200, {}}) {}
-
 namespace {
 // LCM does not expose its receive socket (lcm_get_fileno gives the notification pipe of its
 // read thread), so the socket is found as the one AF_INET UDP socket bound to the URL's port
@@ -117,20 +114,24 @@ std::mutex& socket_discovery_mutex() {
 }
 }  // namespace
 
-LcmBus::LcmBus(const std::string& url, std::string* error, LcmBusOptions options)
-    : url_(url.empty() ? default_lcm_url() : url), options_(std::move(options)) {
+LcmBus::LcmBus(std::string url, LcmBusOptions options) : url_(std::move(url)), options_(std::move(options)) {}
+
+Result<std::unique_ptr<LcmBus>> LcmBus::open(const std::string& url, LcmBusOptions options) {
+  std::unique_ptr<LcmBus> bus(new LcmBus(url.empty() ? default_lcm_url() : url, std::move(options)));
+  if (auto opened = bus->init(); !opened) return opened.error();
+  return bus;
+}
+
+Result<void> LcmBus::init() {
   std::lock_guard<std::mutex> discovery(socket_discovery_mutex());
   lcm_ = lcm_create(url_.c_str());
-  if (lcm_ == nullptr) {
-    if (error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
-    return;
-  }
+  if (lcm_ == nullptr) return Error{"lcm: cannot create LCM instance for URL '" + url_ + "'", "lcm-url", url_, "an LCM URL"};
   const int port = udpm_url_port(url_);
   const auto before = port >= 0 ? udp_sockets_bound_to(port) : std::vector<std::pair<int, ino_t>>{};
   // The udpm provider opens its receive socket on first use: make it exist now (its thread a
   // batch thread), then filter it.
   const bool opened = open_receive_socket_as_batch(lcm_) >= 0;
-  if (port < 0) return;
+  if (port < 0) return {};
   int found = 0;
   for (const auto& [fd, inode] : udp_sockets_bound_to(port)) {
     bool old = false;
@@ -147,7 +148,7 @@ LcmBus::LcmBus(const std::string& url, std::string* error, LcmBusOptions options
     std::lock_guard<std::mutex> lock(filter_mutex_);
     refresh_channel_filter();
   } else if (err.empty() && !options_.allow_remote) {
-    err = restrict_lcm_to_local_sources(port);  // every socket on the port: no channel filter
+    err = restrict_lcm_to_local_sources(port).message();  // every socket on the port: no channel filter
   }
   if (err.empty() && !options_.batched_channels.empty() && udpm_url_group(url_) != 0) {
     LcmControlReaderOptions r;
@@ -158,19 +159,17 @@ LcmBus::LcmBus(const std::string& url, std::string* error, LcmBusOptions options
     r.source_rate_hz = options_.batched_source_rate_hz;
     r.source_burst = options_.batched_source_burst;
     r.on_drop = options_.on_drop;
-    std::string reader_err;
-    reader_ = std::make_unique<LcmControlReader>(std::move(r), &reader_err);
-    if (!reader_err.empty()) err = reader_err;
+    auto reader = LcmControlReader::open(std::move(r));
+    if (reader) reader_ = std::move(*reader);
+    else err = reader.error().message;
   }
-  if (!err.empty()) {
-    reader_.reset();
-    lcm_destroy(lcm_);
-    lcm_ = nullptr;
-    if (error)
-      *error = options_.allow_remote ? "lcm: " + err
-                                     : "lcm: cannot restrict '" + url_ + "' to datagrams from this host (" + err +
-                                           "); pass --allow-remote to accept other hosts";
-  }
+  if (err.empty()) return {};
+  reader_.reset();
+  lcm_destroy(lcm_);
+  lcm_ = nullptr;
+  if (options_.allow_remote) return error("lcm: " + err);
+  return error("lcm: cannot restrict '" + url_ + "' to datagrams from this host (" + err +
+               "); pass --allow-remote to accept other hosts");
 }
 
 void LcmBus::refresh_channel_filter() {
@@ -181,9 +180,9 @@ void LcmBus::refresh_channel_filter() {
   spec.mode = pattern_subscriptions_ > 0 ? LcmFilterSpec::Mode::kAcceptAll : LcmFilterSpec::Mode::kKeepChannels;
   for (const auto& [channel, count] : exact_channels_)
     if (count > 0) spec.channels.push_back(channel);
-  if (attach_lcm_filter(recv_fd_, spec).empty()) return;
+  if (attach_lcm_filter(recv_fd_, spec)) return;
   spec.mode = LcmFilterSpec::Mode::kAcceptAll;  // e.g. a channel name LCM itself would refuse
-  attach_lcm_filter(recv_fd_, spec);
+  (void)attach_lcm_filter(recv_fd_, spec);  // failing, LCM's queue still carries every message
 }
 
 LcmBus::~LcmBus() {

@@ -49,9 +49,8 @@ struct LcmBusOptions {
 // a pattern subscription (spy, record) lets everything through.
 class LcmBus final : public Bus {
  public:
-  // Empty *error on success; the bus is unusable otherwise.
-  LcmBus(const std::string& url, std::string* error, bool allow_remote = false);
-  LcmBus(const std::string& url, std::string* error, LcmBusOptions options);
+  // The bus on url (empty: default_lcm_url()), not started, or why it cannot be opened.
+  static Result<std::unique_ptr<LcmBus>> open(const std::string& url, LcmBusOptions options = {});
   ~LcmBus() override;
   Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string& channel, Handler handler) override;
@@ -66,6 +65,8 @@ class LcmBus final : public Bus {
   struct Subscription;
 
  private:
+  LcmBus(std::string url, LcmBusOptions options);
+  Result<void> init();  // creates the LCM instance, finds and filters its receive socket
   void run();
   SubscriptionId add_lcm_subscription(const std::string& pattern, Handler handler, const std::string& exact_channel);
   void refresh_channel_filter();  // under filter_mutex_

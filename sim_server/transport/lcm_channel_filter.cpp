@@ -116,13 +116,13 @@ std::vector<sock_filter> build_lcm_filter(const LcmFilterSpec& spec) {
   return prog;
 }
 
-std::string attach_lcm_filter(int fd, const LcmFilterSpec& spec) {
+Result<void> attach_lcm_filter(int fd, const LcmFilterSpec& spec) {
   std::vector<sock_filter> prog = build_lcm_filter(spec);
-  if (prog.empty()) return "invalid socket filter (a channel name of 0 or more than 63 chars?)";
+  if (prog.empty()) return error("invalid socket filter (a channel name of 0 or more than 63 chars?)");
   sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
   if (setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &fprog, sizeof fprog) != 0)
-    return std::string("SO_ATTACH_FILTER failed: ") + std::strerror(errno);
-  return "";
+    return error(std::string("SO_ATTACH_FILTER failed: ") + std::strerror(errno));
+  return {};
 }
 
 std::vector<std::pair<int, ino_t>> udp_sockets_bound_to(int port) {

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::transport {
 
 constexpr size_t kMaxBlockedSources = 64;
@@ -38,8 +40,8 @@ struct LcmFilterSpec {
 // The program; empty when the spec is invalid (a channel of 0 or > 63 chars, too many
 // addresses, or a program longer than BPF_MAXINSNS).
 std::vector<sock_filter> build_lcm_filter(const LcmFilterSpec& spec);
-// Replaces fd's socket filter; empty on success, else why not.
-std::string attach_lcm_filter(int fd, const LcmFilterSpec& spec);
+// Replaces fd's socket filter, or says why not.
+Result<void> attach_lcm_filter(int fd, const LcmFilterSpec& spec);
 
 // AF_INET UDP sockets of this process bound to port: (fd, inode) pairs. The inode names a
 // socket for its whole life, so two listings taken around the creation of one socket tell

@@ -35,7 +35,7 @@ Result<void> decode_message(const uint8_t* data, size_t size, T& out) {
   if (data == nullptr || size < 8 || size > static_cast<size_t>(INT32_MAX))
     return error(std::to_string(size) + " bytes: outside [8, 2^31)");
   static const int type_index = msgs::tunesim_schema().type_index(T::getTypeName());
-  if (std::string e; !msgs::tunesim_schema().check_index(type_index, data, size, &e)) return error(std::move(e));
+  if (auto checked = msgs::tunesim_schema().check_index(type_index, data, size); !checked) return checked;
   try {
     if (out.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size))
       return error("generated decoder rejected the bytes");

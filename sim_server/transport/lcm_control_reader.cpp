@@ -36,23 +36,21 @@ std::string channel_reason_suffix(const std::string& channel) {
   return slash == std::string::npos ? channel : channel.substr(slash + 1);
 }
 
-LcmControlReader::LcmControlReader(LcmControlReaderOptions options, std::string* error) : options_(std::move(options)) {
-  const std::string e = open_socket();
-  if (e.empty()) return;
-  if (error) *error = "lcm control reader: " + e;
-  if (fd_ >= 0) close(fd_);
-  fd_ = -1;
+Result<std::unique_ptr<LcmControlReader>> LcmControlReader::open(LcmControlReaderOptions options) {
+  std::unique_ptr<LcmControlReader> reader(new LcmControlReader(std::move(options)));
+  if (auto opened = reader->open_socket(); !opened) return error("lcm control reader: " + opened.error().message);
+  return reader;  // the destructor closes a socket left half set up
 }
 
-std::string LcmControlReader::open_socket() {
-  auto sys_error = [](const std::string& what) { return what + ": " + std::strerror(errno); };
+Result<void> LcmControlReader::open_socket() {
+  auto sys_error = [](const std::string& what) { return error(what + ": " + std::strerror(errno)); };
   if (options_.channels.empty() || options_.source_rate_hz <= 0 || options_.source_burst < 1 || options_.max_sources < 1)
-    return "invalid options (no channel, or a rate, burst or source count below its minimum)";
+    return error("invalid options (no channel, or a rate, burst or source count below its minimum)");
   fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd_ < 0) return sys_error("socket");
   // The filter first, so nothing else is ever queued on this socket.
   if (options_.local_sources_only) local_addresses_ = local_ipv4_addresses();
-  if (auto e = attach_lcm_filter(fd_, filter_spec()); !e.empty()) return e;
+  if (auto attached = attach_lcm_filter(fd_, filter_spec()); !attached) return attached;
   const int one = 1;
   if (setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0) return sys_error("SO_REUSEADDR");
   if (setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) != 0) return sys_error("SO_TIMESTAMPNS");
@@ -68,7 +66,7 @@ std::string LcmControlReader::open_socket() {
   mreq.imr_multiaddr.s_addr = htonl(options_.group_address);
   mreq.imr_interface.s_addr = htonl(INADDR_ANY);
   if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) return sys_error("IP_ADD_MEMBERSHIP");
-  return "";
+  return {};
 }
 
 LcmFilterSpec LcmControlReader::filter_spec() const {
@@ -167,7 +165,7 @@ void LcmControlReader::run() {
       const int64_t now = monotonic_ns();
       const size_t before = blocked_.size();
       for (auto it = blocked_.begin(); it != blocked_.end();) it = it->second <= now ? blocked_.erase(it) : std::next(it);
-      if (blocked_.size() != before) attach_lcm_filter(fd_, filter_spec());
+      if (blocked_.size() != before) (void)attach_lcm_filter(fd_, filter_spec());  // as below
     }
     pollfd p{fd_, POLLIN, 0};
     if (poll(&p, 1, blocked_.empty() ? 50 : 10) <= 0) continue;
@@ -240,7 +238,7 @@ void LcmControlReader::run() {
       for (const Sub& s : *subs)
         if (s.channel == msg.channel) s.handler(msg);
     }
-    if (filter_changed) attach_lcm_filter(fd_, filter_spec());  // cannot fail: the same program with <= 64 senders more
+    if (filter_changed) (void)attach_lcm_filter(fd_, filter_spec());  // cannot fail: the same program with <= 64 senders more
     if (!options_.on_drop) continue;
     for (size_t c = 0; c < nch; ++c) {
       if (rate_limited[c] > 0) options_.on_drop(rate_limited_reason[c], rate_limited[c]);

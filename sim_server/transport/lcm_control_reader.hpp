@@ -57,8 +57,8 @@ struct LcmControlReaderOptions {
 
 class LcmControlReader {
  public:
-  // Empty *error on success.
-  LcmControlReader(LcmControlReaderOptions options, std::string* error);
+  // The reader with its socket bound, joined and filtered (not started), or why not.
+  static Result<std::unique_ptr<LcmControlReader>> open(LcmControlReaderOptions options);
   ~LcmControlReader();
   LcmControlReader(const LcmControlReader&) = delete;
   LcmControlReader& operator=(const LcmControlReader&) = delete;
@@ -88,7 +88,8 @@ class LcmControlReader {
     std::string channel;
     Handler handler;
   };
-  std::string open_socket();  // empty on success
+  explicit LcmControlReader(LcmControlReaderOptions options) : options_(std::move(options)) {}
+  Result<void> open_socket();
   LcmFilterSpec filter_spec() const;  // channels, sources, and the senders in blocked_
   void attach_filter();       // the channel filter with the blocked senders of blocked_
   void run();

@@ -9,10 +9,12 @@
 
 namespace tunesim::transport {
 
-LcmPublisher::LcmPublisher(const std::string& url, std::string* error) : url_(url.empty() ? default_lcm_url() : url) {
+Result<std::unique_ptr<LcmPublisher>> LcmPublisher::open(const std::string& url) {
+  std::unique_ptr<LcmPublisher> p(new LcmPublisher(url.empty() ? default_lcm_url() : url));
   // lcm_create opens only the send socket; the udpm receive socket waits for a subscription.
-  lcm_ = lcm_create(url_.c_str());
-  if (!lcm_ && error) *error = "lcm: cannot create LCM instance for URL '" + url_ + "'";
+  p->lcm_ = lcm_create(p->url_.c_str());
+  if (!p->lcm_) return Error{"lcm: cannot create LCM instance for URL '" + p->url_ + "'", "lcm-url", p->url_, "an LCM URL"};
+  return p;
 }
 
 LcmPublisher::~LcmPublisher() {
@@ -26,9 +28,9 @@ Result<void> LcmPublisher::publish(std::string_view channel, const void* data, s
 Result<std::unique_ptr<Bus>> make_publisher_bus(const TransportOptions& o) {
   if (auto v = validate_transport_options(o); !v) return v.error();
   if (o.transport != "lcm") return std::unique_ptr<Bus>();
-  std::string err;
-  std::unique_ptr<Bus> bus = std::make_unique<LcmPublisher>(o.lcm_url, &err);
-  if (!err.empty()) return error(err);
+  auto publisher = LcmPublisher::open(o.lcm_url);
+  if (!publisher) return publisher.error();
+  std::unique_ptr<Bus> bus = std::move(*publisher);
   if (o.sign_key) bus = std::make_unique<SigningBus>(std::move(bus), *o.sign_key, o.sign_ordered);
   return bus;
 }

@@ -17,8 +17,8 @@ namespace tunesim::transport {
 
 class LcmPublisher final : public Bus {
  public:
-  // Empty *error on success; the bus is unusable otherwise.
-  LcmPublisher(const std::string& url, std::string* error);
+  // The publisher on url (empty: default_lcm_url()), or why LCM refused it.
+  static Result<std::unique_ptr<LcmPublisher>> open(const std::string& url);
   ~LcmPublisher() override;
   Result<void> publish(std::string_view channel, const void* data, size_t size) override;
   SubscriptionId subscribe(const std::string&, Handler) override { return -1; }
@@ -30,6 +30,7 @@ class LcmPublisher final : public Bus {
   std::string endpoint() const override { return url_; }
 
  private:
+  explicit LcmPublisher(std::string url) : url_(std::move(url)) {}
   std::string url_;
   lcm_t* lcm_ = nullptr;
 };

@@ -76,7 +76,7 @@ std::vector<uint32_t> local_ipv4_addresses() {
   return out;
 }
 
-std::string restrict_lcm_to_local_sources(int port) {
+Result<void> restrict_lcm_to_local_sources(int port) {
   // Accept if the IPv4 source (network header offset 12) is one of ours or in 127.0.0.0/8.
   // 0.0.0.0 too: multicast sent on a loopback-only route leaves with no source address, and
   // the kernel drops such a source arriving from any real interface (martian), so only this
@@ -95,7 +95,7 @@ std::string restrict_lcm_to_local_sources(int port) {
   sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
 
   DIR* dir = opendir("/proc/self/fd");
-  if (!dir) return std::string("cannot list /proc/self/fd: ") + std::strerror(errno);
+  if (!dir) return tunesim::error(std::string("cannot list /proc/self/fd: ") + std::strerror(errno));
   int attached = 0;
   std::string error;
   while (dirent* e = readdir(dir)) {
@@ -118,8 +118,8 @@ std::string restrict_lcm_to_local_sources(int port) {
       error = std::string("SO_ATTACH_FILTER failed: ") + std::strerror(errno);
   }
   closedir(dir);
-  if (attached > 0) return "";
-  return error.empty() ? "no UDP socket bound to port " + std::to_string(port) + " found" : error;
+  if (attached > 0) return {};
+  return tunesim::error(error.empty() ? "no UDP socket bound to port " + std::to_string(port) + " found" : error);
 }
 
 }  // namespace tunesim::transport

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::transport {
 
 // Port of a udpm:// URL (default 7667); -1 for other providers or an unparsable port.
@@ -22,8 +24,7 @@ bool udpm_url_leaves_host(const std::string& url);
 // This host's IPv4 interface addresses in host byte order (loopback range not included).
 std::vector<uint32_t> local_ipv4_addresses();
 
-// Attaches the filter to every matching socket; empty on success (at least one socket),
-// else why not.
-std::string restrict_lcm_to_local_sources(int port);
+// Attaches the filter to every matching socket (at least one), or says why not.
+Result<void> restrict_lcm_to_local_sources(int port);
 
 }  // namespace tunesim::transport

@@ -47,8 +47,10 @@ class [[nodiscard]] Result {
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
   const Error& error() const { assert(!ok()); return std::get<1>(v_); }
-  // The Error, or null on success: `if (auto* e = r.if_error()) return e->message;`
-  const Error* if_error() const { return ok() ? nullptr : &std::get<1>(v_); }
+  // The Error, or null on success: `if (auto* e = r.if_error()) return e->message;`. Not on a
+  // temporary (`f().if_error()` would point into it once the statement ends).
+  const Error* if_error() const& { return ok() ? nullptr : &std::get<1>(v_); }
+  const Error* if_error() const&& = delete;
 
  private:
   std::variant<T, Error> v_;
@@ -63,7 +65,8 @@ class [[nodiscard]] Result<void> {
   bool ok() const { return !e_.has_value(); }
   explicit operator bool() const { return ok(); }
   const Error& error() const { assert(!ok()); return *e_; }
-  const Error* if_error() const { return e_ ? &*e_ : nullptr; }
+  const Error* if_error() const& { return e_ ? &*e_ : nullptr; }
+  const Error* if_error() const&& = delete;
   // The message, empty on success (for replies and logs that carry "" for ok).
   std::string message() const { return e_ ? e_->message : std::string(); }
 

@@ -61,7 +61,7 @@ void mutate(const DdsType& type, void* sample, const uint8_t* mut) {
 void check_round_trip(const DdsType& type, const std::vector<uint8_t>& bytes) {
   void* again = dds_alloc(type.sample_size);
   std::vector<uint8_t> back;
-  if (dds_sample_from_lcm(type, bytes.data(), bytes.size(), again, nullptr)) {
+  if (dds_sample_from_lcm(type, bytes.data(), bytes.size(), again)) {
     dds_sample_to_lcm(type, again, &back);
     if (back != bytes) std::abort();
   }
@@ -82,8 +82,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (size_t t = 0; t < table.count; ++t) {
     const DdsType& type = table.types[t];
     void* sample = dds_alloc(type.sample_size);  // zeroed, as the bus allocates it
-    std::string error;
-    if (dds_sample_from_lcm(type, lcm, lcm_size, sample, &error)) {
+    const tunesim::Result<void> filled = dds_sample_from_lcm(type, lcm, lcm_size, sample);
+    if (filled) {
       std::vector<uint8_t> out;
       if (!mutating) {
         dds_sample_to_lcm(type, sample, &out);
@@ -93,7 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         dds_sample_to_lcm(type, sample, &out);
         check_round_trip(type, out);
       }
-    } else if (error.empty()) {
+    } else if (filled.error().message.empty()) {
       std::abort();  // a refusal always says why (the bus logs and counts it)
     }
     dds_free_sample_contents(type, sample);

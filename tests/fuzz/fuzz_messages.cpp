@@ -52,8 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   accepted += try_type<reply_t>(data, size);
   accepted += try_type<tuning_t>(data, size);
   accepted += try_type<frame_t>(data, size);
-  std::string type, err;
-  const bool spy_ok = msgs::tunesim_schema().decode(data, size, &type, &err, 64).has_value();
+  std::string type;
+  const bool spy_ok = msgs::tunesim_schema().decode(data, size, &type, 64).ok();
   // event_t and wheel_t are embedded types: spy decodes them too, no channel carries them alone.
   if (spy_ok != (accepted == 1) && type != "tunesim.event_t" && type != "tunesim.wheel_t") std::abort();
   if (accepted > 1) std::abort();  // fingerprints are distinct

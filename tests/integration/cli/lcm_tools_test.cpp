@@ -99,8 +99,8 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
       for (const LogEvent& e : parse_lcm_log(read_text_file(log_path), &perr)) {
         if (e.channel != state_channel) continue;
         ++states;
-        std::string type, derr;
-        auto j = msgs::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type, &derr);
+        std::string type;
+        auto j = msgs::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type);
         throttle |= j && (*j)["throttle"].get<double>() == 0.5;
       }
     }
@@ -123,10 +123,10 @@ TEST(LcmTools, LoggerRecordsAndLogplayerPlaysBackOurTraffic) {
   for (const LogEvent& e : events) {
     ++per_channel[e.channel];
     if (e.channel.rfind(channels::kPrefix, 0) != 0) continue;  // e.g. LCM_SELF_TEST from lcm_create
-    std::string type, derr;
-    auto j = msgs::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type, &derr);
+    std::string type;
+    auto j = msgs::tunesim_schema().decode(reinterpret_cast<const uint8_t*>(e.data.data()), e.data.size(), &type);
     if (!j) {
-      ADD_FAILURE() << "undecodable " << e.channel << " (" << e.data.size() << " bytes): " << derr;
+      ADD_FAILURE() << "undecodable " << e.channel << " (" << e.data.size() << " bytes): " << j.error().message;
       continue;
     }
     if (e.channel == state_channel) {

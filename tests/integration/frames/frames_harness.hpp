@@ -131,19 +131,17 @@ class FrameClient {
 
   // Client::fetch_frame: sends r (with the client's id and a fresh request id) until a FRAME for
   // it passes the crc / size check, or timeout. Error replies are returned as they are.
-  std::optional<FetchedFrame> fetch(const tunesim::frame_request_t& r, std::chrono::milliseconds timeout = 10000ms) {
-    std::string err;
-    return client_->fetch_frame(r, &err, std::chrono::duration<double>(timeout).count());
+  Result<FetchedFrame> fetch(const tunesim::frame_request_t& r, std::chrono::milliseconds timeout = 10000ms) {
+    return client_->fetch_frame(r, std::chrono::duration<double>(timeout).count());
   }
 
   // Client::request: sends a request until its reply arrives.
-  std::optional<cli::ReplyResult> request(cli::RequestKind kind, int64_t count = 0,
-                                          std::chrono::milliseconds timeout = 8000ms) {
+  Result<cli::ReplyResult> request(cli::RequestKind kind, int64_t count = 0,
+                                   std::chrono::milliseconds timeout = 8000ms) {
     cli::RequestSpec r;
     r.kind = kind;
     r.count = count;
-    std::string err;
-    return client_->request(r, &err, std::chrono::duration<double>(timeout).count());
+    return client_->request(r, std::chrono::duration<double>(timeout).count());
   }
 
   std::optional<tunesim::state_t> state_at(int64_t tick, std::chrono::milliseconds timeout = 3000ms) {
@@ -164,7 +162,7 @@ class FrameClient {
     return std::nullopt;
   }
   // Waits until the server answers a GET_STATUS request (started and subscribed).
-  bool wait_ready() { return request(cli::RequestKind::GetStatus, 0, 15000ms).has_value(); }
+  bool wait_ready() { return request(cli::RequestKind::GetStatus, 0, 15000ms).ok(); }
 
  private:
   std::string error_;

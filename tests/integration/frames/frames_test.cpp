@@ -81,7 +81,7 @@ TEST_F(FramesTest, ChaseFrameShowsTheCarAtTheTickItReports) {
   Start(0, {"--paused"});
   const tunesim::state_t state = PauseAt(800);
   auto f = client_->fetch(FrameClient::chase());
-  ASSERT_TRUE(f.has_value()) << "no frame; see " << log_;
+  ASSERT_TRUE(f) << "no frame (" << f.error().message << "); see " << log_;
   ASSERT_TRUE(f->frame.ok) << f->frame.error;
   EXPECT_EQ(f->frame.tick, state.tick);
   EXPECT_EQ(int(f->frame.format), int(tunesim::frame_request_t::FORMAT_PNG));
@@ -130,7 +130,7 @@ TEST_F(FramesTest, SkyIsRedOrangeNearTheSunAndBlueVioletAwayFromIt) {
   r.eye_m[0] = 0, r.eye_m[1] = 0, r.eye_m[2] = 30;
   for (int i = 0; i < 3; ++i) r.target_m[i] = r.eye_m[i] + 100 * sun[i];
   auto near_sun = client_->fetch(r);
-  ASSERT_TRUE(near_sun.has_value());
+  ASSERT_TRUE(near_sun) << near_sun.error().message;
   DecodedImage a = Decode(*near_sun);
   ASSERT_TRUE(a.ok);
   for (int dx : {-60, 0, 60}) {
@@ -140,7 +140,7 @@ TEST_F(FramesTest, SkyIsRedOrangeNearTheSunAndBlueVioletAwayFromIt) {
   const Vec3 away = Vec3(-sun.x(), -sun.y(), 0.9).normalized();
   for (int i = 0; i < 3; ++i) r.target_m[i] = r.eye_m[i] + 100 * away[i];
   auto far = client_->fetch(r);
-  ASSERT_TRUE(far.has_value());
+  ASSERT_TRUE(far) << far.error().message;
   DecodedImage b = Decode(*far);
   ASSERT_TRUE(b.ok);
   int blue = 0, total = 0;
@@ -203,7 +203,7 @@ TEST_F(FramesTest, BadRequestsGetAnErrorNamingTheField) {
   cases.push_back({r, "camera_height_m"});
   for (const Case& c : cases) {
     auto f = client_->fetch(c.r);
-    ASSERT_TRUE(f.has_value()) << c.field;
+    ASSERT_TRUE(f) << c.field << ": " << f.error().message;
     EXPECT_FALSE(f->frame.ok) << c.field;
     EXPECT_NE(f->frame.error.find(c.field), std::string::npos) << f->frame.error;
     EXPECT_EQ(f->frame.size, 0);
@@ -231,7 +231,7 @@ TEST_F(FramesTest, RawRgbaFrameHasWidthTimesHeightTimesFourBytes) {
 TEST_F(FramesTest, FramesTravelOverDdsToo) {
   Start(6, {"--paused"}, "dds");
   auto f = client_->fetch(FrameClient::chase(320, 180), 20000ms);
-  ASSERT_TRUE(f.has_value()) << "no frame over DDS; see " << log_;
+  ASSERT_TRUE(f) << "no frame over DDS (" << f.error().message << "); see " << log_;
   DecodedImage img = Decode(*f);
   EXPECT_EQ(img.width, 320);
   EXPECT_EQ(img.height, 180);
@@ -323,16 +323,16 @@ TEST_F(FramesTest, AKilledRendererGivesAnErrorFrameAndTheNextFrameWorks) {
   const pid_t first = wait_for_renderer(server, -1, 10s);
   ASSERT_GT(first, 0) << "no tunesim-renderer child of the server";
   auto warm = client_->fetch(FrameClient::chase(), 10000ms);
-  ASSERT_TRUE(warm && warm->frame.ok) << (warm ? warm->frame.error : "no reply");
+  ASSERT_TRUE(warm && warm->frame.ok) << (warm ? warm->frame.error : warm.error().message);
 
   // Stopped, the renderer keeps the next request pending; then it is killed.
   ASSERT_EQ(::kill(first, SIGSTOP), 0);
-  std::optional<FetchedFrame> during;
+  Result<FetchedFrame> during = tunesim::error("not fetched");
   std::thread fetcher([&] { during = client_->fetch(FrameClient::chase(), 5000ms); });
   std::this_thread::sleep_for(500ms);
   ASSERT_EQ(::kill(first, SIGKILL), 0);
   fetcher.join();
-  ASSERT_TRUE(during.has_value()) << "no FRAME for the request the killed renderer held";
+  ASSERT_TRUE(during) << "no FRAME for the request the killed renderer held: " << during.error().message;
   EXPECT_FALSE(during->frame.ok);
   EXPECT_NE(during->frame.error.find("renderer process was killed by signal 9"), std::string::npos) << during->frame.error;
 
@@ -351,14 +351,14 @@ TEST_F(FramesTest, AKilledRendererGivesAnErrorFrameAndTheNextFrameWorks) {
   const pid_t second = wait_for_renderer(server, first, 15s);
   EXPECT_GT(second, 0);
   EXPECT_NE(second, first);
-  std::optional<FetchedFrame> next;
+  Result<FetchedFrame> next = tunesim::error("not fetched");
   const auto deadline = Clock::now() + 20s;
   while (Clock::now() < deadline) {
     next = client_->fetch(FrameClient::chase(), 5000ms);
     if (next && next->frame.ok) break;
     std::this_thread::sleep_for(200ms);
   }
-  ASSERT_TRUE(next && next->frame.ok) << (next ? next->frame.error : "no reply");
+  ASSERT_TRUE(next && next->frame.ok) << (next ? next->frame.error : next.error().message);
   DecodedImage img = Decode(*next);
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 360);

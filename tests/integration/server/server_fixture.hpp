@@ -28,8 +28,8 @@ class ServerTest : public ::testing::TestWithParam<std::string> {
 
   tunesim::reply_t Request(tunesim::request_t r) {
     auto rep = c().request(r);
-    EXPECT_TRUE(rep.has_value()) << "no reply to request kind " << r.kind;
-    return rep.value_or(tunesim::reply_t{});
+    EXPECT_TRUE(rep) << "no reply to request kind " << r.kind << ": " << rep.error().message;
+    return rep ? *rep : tunesim::reply_t{};
   }
   tunesim::reply_t Simple(int32_t kind) { return Request(c().make_request(kind)); }
   tunesim::reply_t Step(int64_t n) {

@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include <tunesim/events_t.hpp>
 #include <tunesim/frame_request_t.hpp>
 #include <tunesim/frame_t.hpp>
@@ -187,9 +189,9 @@ class TestClient {
     r.factor = 1.0;
     return r;
   }
-  // Sends r as built (resent on silence) until its reply arrives or timeout.
-  std::optional<tunesim::reply_t> request(const tunesim::request_t& r, std::chrono::milliseconds timeout = 8000ms) {
-    if (r.client_id == client_id()) return client_->send_request(r, &last_error_, seconds(timeout));
+  // Sends r as built (resent on silence) until its reply arrives; the error says why none came.
+  Result<tunesim::reply_t> request(const tunesim::request_t& r, std::chrono::milliseconds timeout = 8000ms) {
+    if (r.client_id == client_id()) return client_->send_request(r, seconds(timeout));
     // Another client's id (a test of hostile ids): no real client sends one, so the Client does
     // not await its reply; published signed on the Client's bus and looked for in the inbox.
     const auto deadline = Clock::now() + timeout;
@@ -198,16 +200,16 @@ class TestClient {
       auto rep = wait_for<tunesim::reply_t>(
           replies_, [&](const tunesim::reply_t& x) { return x.client_id == r.client_id && x.request_id == r.request_id; },
           250ms);
-      if (rep) return rep;
+      if (rep) return *rep;
     }
-    return std::nullopt;
+    return tunesim::error("no reply to request " + std::to_string(r.request_id) + " of client '" + r.client_id +
+                          "' within " + std::to_string(timeout.count()) + " ms");
   }
-  std::optional<tunesim::reply_t> simple(int32_t kind) { return request(make_request(kind)); }
+  Result<tunesim::reply_t> simple(int32_t kind) { return request(make_request(kind)); }
   // Waits until the server answers (discovery done on DDS).
   bool wait_ready(std::chrono::milliseconds timeout = 10000ms) {
-    return request(make_request(tunesim::request_t::GET_STATUS), timeout).has_value();
+    return request(make_request(tunesim::request_t::GET_STATUS), timeout).ok();
   }
-  const std::string& last_error() const { return last_error_; }  // why the last own request got no reply
 
   tunesim::input_t make_input() {
     tunesim::input_t in{};
@@ -215,8 +217,12 @@ class TestClient {
     in.seq = client_->next_seq();
     return in;
   }
-  // Publishes in as built, once; its acknowledgement arrives in acks_ (wait_ack).
-  void send_input(const tunesim::input_t& in) { client_->send_input_message(in, false, &last_error_); }
+  // Publishes in as built, once; its acknowledgement arrives in acks_ (wait_ack). A publish
+  // failure fails the test (a test that sends expects its message to leave).
+  void send_input(const tunesim::input_t& in) {
+    auto sent = client_->send_input_message(in, false);
+    EXPECT_TRUE(sent.ok()) << sent.error().message;
+  }
   std::optional<tunesim::input_ack_t> wait_ack(int64_t seq, std::chrono::milliseconds timeout = 3000ms) {
     return wait_for<tunesim::input_ack_t>(
         acks_, [&](const tunesim::input_ack_t& a) { return a.client_id == client_id() && a.seq == seq; }, timeout);
@@ -257,7 +263,7 @@ class TestClient {
   std::map<std::string, std::function<void(const transport::ReceivedMessage&)>, std::less<>> routes_;  // by channel
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::string error_, last_error_;
+  std::string error_;
   std::unique_ptr<cli::Client> client_;  // last: destroyed (bus stopped) first
 };
 

@@ -22,8 +22,8 @@ class ManoeuvreRequestTest : public ServerTest {
     auto r = c().make_request(tunesim::request_t::RUN_MANOEUVRE);
     r.text = name;
     auto rep = c().request(r, 60000ms);
-    EXPECT_TRUE(rep.has_value()) << "no reply to RUN_MANOEUVRE " << name;
-    return rep.value_or(tunesim::reply_t{});
+    EXPECT_TRUE(rep) << "no reply to RUN_MANOEUVRE " << name << ": " << rep.error().message;
+    return rep ? *rep : tunesim::reply_t{};
   }
   // The STATE at `tick` (published by STEP while paused), encoded, authentication trailer zeroed.
   Bytes StateBytesAt(int64_t tick) {

@@ -76,24 +76,24 @@ class ClientAck : public ::testing::TestWithParam<Original> {
 TEST_P(ClientAck, TheOriginalAckDecidesNeverTheRepeatRefusal) {
   InputSpec in;
   in.throttle = 0.5;
-  std::string err;
-  const std::optional<AckResult> ack = client_->send_input(in, true, &err, 1.0);
+  const Result<AckResult> ack = client_->send_input(in, true, 1.0);
   switch (GetParam()) {
     case Original::NotApplied:
-      ASSERT_TRUE(ack) << err;
+      ASSERT_TRUE(ack) << ack.error().message;
       EXPECT_FALSE(ack->ok) << "a refused input was reported applied (applied_tick " << ack->applied_tick << ")";
       EXPECT_NE(ack->error.find("not applied"), std::string::npos) << ack->error;
       break;
     case Original::AppliedAt42:
     case Original::BeforeTheRepeat:
-      ASSERT_TRUE(ack) << err;
+      ASSERT_TRUE(ack) << ack.error().message;
       EXPECT_TRUE(ack->ok) << ack->error;
       EXPECT_EQ(ack->applied_tick, 42);
       EXPECT_GE(ack->attempts, 2);
       break;
     case Original::Lost:
-      EXPECT_FALSE(ack) << "ok = " << ack->ok << ", applied_tick " << ack->applied_tick;
-      EXPECT_NE(err.find("whether it was applied is unknown"), std::string::npos) << err;
+      ASSERT_FALSE(ack) << "ok = " << ack->ok << ", applied_tick " << ack->applied_tick;
+      EXPECT_NE(ack.error().message.find("whether it was applied is unknown"), std::string::npos)
+          << ack.error().message;
       break;
   }
 }

@@ -52,11 +52,12 @@ TEST(LcmSchema, ReportsSyntaxErrorsWithLine) {
 TEST(LcmSchema, RejectsTruncatedAndUnknownMessages) {
   const LcmSchema& s = tunesim_schema();
   std::vector<uint8_t> junk(16, 0xAB);
-  std::string err;
-  EXPECT_FALSE(s.decode(junk.data(), junk.size(), nullptr, &err).has_value());
-  EXPECT_NE(err.find("unknown fingerprint"), std::string::npos);
-  EXPECT_FALSE(s.decode(junk.data(), 3, nullptr, &err).has_value());
-  EXPECT_NE(err.find("truncated"), std::string::npos);
+  auto unknown = s.decode(junk.data(), junk.size(), nullptr);
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.error().message.find("unknown fingerprint"), std::string::npos);
+  auto truncated = s.decode(junk.data(), 3, nullptr);
+  ASSERT_FALSE(truncated);
+  EXPECT_NE(truncated.error().message.find("truncated"), std::string::npos);
 }
 
 TEST(LcmSchema, FingerprintsMatchGeneratedTypes) {
@@ -79,9 +80,9 @@ TEST(LcmSchema, DecodesStateFieldsByName) {
   st.wheels[3].suspension_compression = 0.4;
   st.gear = 3;
   std::vector<uint8_t> b = encode(st);
-  std::string type, err;
-  auto j = tunesim_schema().decode(b.data(), b.size(), &type, &err);
-  ASSERT_TRUE(j) << err;
+  std::string type;
+  auto j = tunesim_schema().decode(b.data(), b.size(), &type);
+  ASSERT_TRUE(j) << j.error().message;
   EXPECT_EQ(type, "tunesim.state_t");
   EXPECT_EQ((*j)["tick"].get<int64_t>(), 1234);
   EXPECT_DOUBLE_EQ((*j)["position_m"][2].get<double>(), 0.75);
@@ -89,10 +90,11 @@ TEST(LcmSchema, DecodesStateFieldsByName) {
   EXPECT_DOUBLE_EQ((*j)["wheels"][3]["suspension_compression"].get<double>(), 0.4);
   EXPECT_EQ((*j)["gear"].get<int>(), 3);
   // One byte short is truncated, one byte extra is trailing: both undecodable.
-  EXPECT_FALSE(tunesim_schema().decode(b.data(), b.size() - 1, nullptr, &err));
+  EXPECT_FALSE(tunesim_schema().decode(b.data(), b.size() - 1, nullptr));
   b.push_back(0);
-  EXPECT_FALSE(tunesim_schema().decode(b.data(), b.size(), nullptr, &err));
-  EXPECT_NE(err.find("trailing"), std::string::npos);
+  auto trailing = tunesim_schema().decode(b.data(), b.size(), nullptr);
+  ASSERT_FALSE(trailing);
+  EXPECT_NE(trailing.error().message.find("trailing"), std::string::npos);
 }
 
 TEST(LcmSchema, SummarisesLargeByteArrays) {
@@ -101,9 +103,8 @@ TEST(LcmSchema, SummarisesLargeByteArrays) {
   f.size = 1000;
   f.data.assign(1000, 7);
   std::vector<uint8_t> b = encode(f);
-  std::string err;
-  auto j = tunesim_schema().decode(b.data(), b.size(), nullptr, &err, 64);
-  ASSERT_TRUE(j) << err;
+  auto j = tunesim_schema().decode(b.data(), b.size(), nullptr, 64);
+  ASSERT_TRUE(j) << j.error().message;
   EXPECT_EQ((*j)["data"]["bytes"].get<int>(), 1000);
   EXPECT_EQ((*j)["client_id"].get<std::string>(), "c");
 }

@@ -269,9 +269,9 @@ TEST(AuthCounter, StrictlyIncreasingFromTheRealtimeClock) {
 // LCM's in-process provider (memq://): what the signing bus publishes is dispatched by the same
 // LCM instance to its own subscription, bytes as sent, with no socket involved.
 TEST(SigningBus, PublishedBytesVerifyWithFreshCountersOverRealLcm) {
-  std::string err;
-  SigningBus sender(std::make_unique<LcmBus>("memq://", &err), key_of(5), true);
-  ASSERT_EQ(err, "");
+  auto inner = LcmBus::open("memq://");
+  ASSERT_TRUE(inner) << inner.error().message;
+  SigningBus sender(std::move(*inner), key_of(5), true);
   std::mutex m;
   std::condition_variable cv;
   std::vector<std::vector<uint8_t>> got;

@@ -44,9 +44,9 @@ size_t offset_of(const char* type, const char* member, const Bytes& b) {
   return at.value_or(b.size());
 }
 std::string check_error(const char* type, const Bytes& b) {
-  std::string err;
-  EXPECT_FALSE(msgs::tunesim_schema().check(type, b.data(), b.size(), &err));
-  return err;
+  auto checked = msgs::tunesim_schema().check(type, b.data(), b.size());
+  EXPECT_FALSE(checked);
+  return checked ? std::string() : checked.error().message;
 }
 
 // The REQUEST of the crash report: client_id "attack1", and the message ends right after a text

@@ -25,10 +25,14 @@ TEST(DdsConfig, ShippedLoopbackFileIsTheBuiltInConfiguration) {
 }
 
 TEST(DdsConfig, InterfaceAddressMustBeIpv4) {
-  EXPECT_EQ(validate_dds_interface("192.0.2.1"), "");
-  EXPECT_EQ(validate_dds_interface("eth0"),
+  EXPECT_TRUE(validate_dds_interface("192.0.2.1").ok());
+  const auto eth0 = validate_dds_interface("eth0");
+  ASSERT_FALSE(eth0);
+  EXPECT_EQ(eth0.error().message,
             "dds-interface = 'eth0' is not an IPv4 address of this host's interface (e.g. 192.168.1.20)");
-  EXPECT_NE(validate_dds_interface("1.2.3.4\"/><x"), "") << "nothing reaches the XML unchecked";
+  EXPECT_EQ(eth0.error().field, "dds-interface");
+  EXPECT_EQ(eth0.error().value, "eth0");
+  EXPECT_FALSE(validate_dds_interface("1.2.3.4\"/><x").ok()) << "nothing reaches the XML unchecked";
   EXPECT_NE(dds_interface_config_xml("192.0.2.1").find("<NetworkInterface address=\"192.0.2.1\"/>"), std::string::npos);
 }
 

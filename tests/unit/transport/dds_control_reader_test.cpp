@@ -44,13 +44,15 @@ TEST(DdsControlReader, FlooderIsLimitedPerWriterAndAQuietWritersSamplesAllArrive
     std::lock_guard<std::mutex> lock(m);
     drops[reason] += n;
   };
-  std::string err;
-  DdsBus server(kDomain, &err, "", control);
-  ASSERT_EQ(err, "");
-  DdsBus flooder(kDomain, &err);
-  ASSERT_EQ(err, "");
-  DdsBus good(kDomain, &err);
-  ASSERT_EQ(err, "");
+  auto server_bus = DdsBus::open(kDomain, "", control);
+  ASSERT_TRUE(server_bus) << server_bus.error().message;
+  auto flooder_bus = DdsBus::open(kDomain);
+  ASSERT_TRUE(flooder_bus) << flooder_bus.error().message;
+  auto good_bus = DdsBus::open(kDomain);
+  ASSERT_TRUE(good_bus) << good_bus.error().message;
+  DdsBus& server = **server_bus;
+  DdsBus& flooder = **flooder_bus;
+  DdsBus& good = **good_bus;
   ASSERT_GT(server.subscribe(kInput, [&](const ReceivedMessage& msg) {
     tunesim::input_t in;
     if (!decode_message(msg, in)) return;

@@ -106,10 +106,11 @@ struct Builder {
 
 // bytes -> sample -> bytes; the bytes must first be a well-formed message (the builder's own check).
 void ExpectRoundTrip(const DdsType& type, const std::vector<uint8_t>& bytes, const std::string& what) {
-  std::string err;
-  ASSERT_TRUE(msgs::tunesim_schema().check(type.lcm_name, bytes.data(), bytes.size(), &err)) << what << ": " << err;
+  auto checked = msgs::tunesim_schema().check(type.lcm_name, bytes.data(), bytes.size());
+  ASSERT_TRUE(checked) << what << ": " << checked.error().message;
   void* sample = dds_alloc(type.sample_size);
-  ASSERT_TRUE(dds_sample_from_lcm(type, bytes.data(), bytes.size(), sample, &err)) << what << ": " << err;
+  auto filled = dds_sample_from_lcm(type, bytes.data(), bytes.size(), sample);
+  ASSERT_TRUE(filled) << what << ": " << filled.error().message;
   std::vector<uint8_t> back;
   dds_sample_to_lcm(type, sample, &back);
   dds_free_sample_contents(type, sample);
@@ -193,10 +194,10 @@ TEST(DdsSampleCodec, MalformedBytesAndNonBooleanBytesDoNotConvert) {
   ASSERT_NE(in, nullptr);
   Builder b{msgs::tunesim_schema(), std::mt19937_64(1), {5, 2, 100}, {}};
   std::vector<uint8_t> bytes = b.message(in->lcm_name);
-  std::string err;
   void* sample = dds_alloc(in->sample_size);
-  EXPECT_FALSE(dds_sample_from_lcm(*in, bytes.data(), bytes.size() - 1, sample, &err));
-  EXPECT_NE(err.find("tunesim.input_t"), std::string::npos) << err;
+  auto truncated = dds_sample_from_lcm(*in, bytes.data(), bytes.size() - 1, sample);
+  ASSERT_FALSE(truncated);
+  EXPECT_NE(truncated.error().message.find("tunesim.input_t"), std::string::npos) << truncated.error().message;
   dds_free_sample_contents(*in, sample);
   dds_free(sample);
 
@@ -210,8 +211,11 @@ TEST(DdsSampleCodec, MalformedBytesAndNonBooleanBytesDoNotConvert) {
   ASSERT_LE(frame_req[hud_at], 1);
   frame_req[hud_at] = 2;
   sample = dds_alloc(fr->sample_size);
-  EXPECT_FALSE(dds_sample_from_lcm(*fr, frame_req.data(), frame_req.size(), sample, &err));
-  EXPECT_NE(err.find("hud = 2 is not a boolean"), std::string::npos) << err;
+  auto not_bool = dds_sample_from_lcm(*fr, frame_req.data(), frame_req.size(), sample);
+  ASSERT_FALSE(not_bool);
+  EXPECT_NE(not_bool.error().message.find("hud = 2 is not a boolean"), std::string::npos) << not_bool.error().message;
+  EXPECT_EQ(not_bool.error().field, "tunesim.frame_request_t.hud");
+  EXPECT_EQ(not_bool.error().value, "2");
   dds_free_sample_contents(*fr, sample);
   dds_free(sample);
 }
@@ -228,17 +232,23 @@ TEST(DdsSampleCodec, ASampleWhoseCountDisagreesWithItsSequenceIsMalformedBytes) 
   s.event_count = 5;
   std::vector<uint8_t> bytes;
   dds_sample_to_lcm(*in, &s, &bytes);
-  std::string err;
-  EXPECT_FALSE(msgs::tunesim_schema().check(in->lcm_name, bytes.data(), bytes.size(), &err));
-  EXPECT_NE(err.find("tunesim.input_t."), std::string::npos) << err;
+  auto inconsistent = msgs::tunesim_schema().check(in->lcm_name, bytes.data(), bytes.size());
+  ASSERT_FALSE(inconsistent);
+  EXPECT_NE(inconsistent.error().message.find("tunesim.input_t."), std::string::npos) << inconsistent.error().message;
   s.event_count = 2;  // consistent: well-formed
   dds_sample_to_lcm(*in, &s, &bytes);
-  EXPECT_TRUE(msgs::tunesim_schema().check(in->lcm_name, bytes.data(), bytes.size(), &err)) << err;
+  auto consistent = msgs::tunesim_schema().check(in->lcm_name, bytes.data(), bytes.size());
+  EXPECT_TRUE(consistent) << consistent.error().message;
   s.event_count = 17;  // beyond the schema's [0, 16]
   s.events._length = 0;
   dds_sample_to_lcm(*in, &s, &bytes);
-  EXPECT_FALSE(msgs::tunesim_schema().check(in->lcm_name, bytes.data(), bytes.size(), &err));
-  EXPECT_NE(err.find("event_count = 17 out of range [0, 16]"), std::string::npos) << err;
+  auto too_many = msgs::tunesim_schema().check(in->lcm_name, bytes.data(), bytes.size());
+  ASSERT_FALSE(too_many);
+  EXPECT_NE(too_many.error().message.find("event_count = 17 out of range [0, 16]"), std::string::npos)
+      << too_many.error().message;
+  EXPECT_EQ(too_many.error().field, "tunesim.input_t.event_count");
+  EXPECT_EQ(too_many.error().value, "17");
+  EXPECT_EQ(too_many.error().range, "[0, 16]");
 }
 
 }  // namespace

@@ -151,11 +151,11 @@ TEST(LcmChannelFilter, KeepsOnlyTheChannelsItNames) {
   spec.local_addresses = local_ipv4_addresses();
   spec.mode = LcmFilterSpec::Mode::kKeepChannels;
   spec.channels = {"T/A"};
-  ASSERT_EQ(attach_lcm_filter(keep, spec), "");
+  ASSERT_TRUE(attach_lcm_filter(keep, spec).ok());
   spec.keep_all_fragments = false;
-  ASSERT_EQ(attach_lcm_filter(keep_first, spec), "");
+  ASSERT_TRUE(attach_lcm_filter(keep_first, spec).ok());
   spec.mode = LcmFilterSpec::Mode::kDropChannels;
-  ASSERT_EQ(attach_lcm_filter(drop, spec), "");
+  ASSERT_TRUE(attach_lcm_filter(drop, spec).ok());
   publish_mix(port);
   // "T/AB" and "T/" must not pass as "T/A": the NUL after the name is compared too.
   EXPECT_EQ(drain(keep), (std::vector<std::string>{"short T/A", "frag0 T/A", "frag1 ", "frag0 T/B", "frag1 "}));
@@ -165,11 +165,11 @@ TEST(LcmChannelFilter, KeepsOnlyTheChannelsItNames) {
   EXPECT_EQ(drain(all).size(), 10u);  // no filter: everything
   spec.mode = LcmFilterSpec::Mode::kKeepChannels;
   spec.channels = {};
-  ASSERT_EQ(attach_lcm_filter(keep, spec), "");  // no channel: nothing at all
+  ASSERT_TRUE(attach_lcm_filter(keep, spec).ok());  // no channel: nothing at all
   publish_mix(port);
   EXPECT_TRUE(drain(keep).empty());
   spec.channels = {std::string(64, 'x')};
-  EXPECT_NE(attach_lcm_filter(keep, spec), "");
+  EXPECT_FALSE(attach_lcm_filter(keep, spec).ok());
   for (int fd : {keep, keep_first, drop, all}) close(fd);
 }
 
@@ -211,9 +211,9 @@ struct Inbox {
 TEST(LcmBusChannelFilter, AClientSocketDropsInTheKernelWhatItDoesNotSubscribe) {
   const int port = 7931;
   const auto before = udp_sockets_bound_to(port);
-  std::string err;
-  LcmBus bus(lcm_url_for_port(port), &err);
-  ASSERT_EQ(err, "");
+  auto opened = LcmBus::open(lcm_url_for_port(port));
+  ASSERT_TRUE(opened) << opened.error().message;
+  LcmBus& bus = **opened;
   const auto after = udp_sockets_bound_to(port);
   ASSERT_EQ(after.size(), before.size() + 1);
   ino_t inode = 0;  // the bus's socket: the one that is new
@@ -272,9 +272,9 @@ TEST(LcmControlReader, DeliversLcmsShortMessagesOnItsChannelsAndCountsFragmentsA
   o.port = port;
   o.channels = {"T/A", "T/C"};
   o.on_drop = drops.fn();
-  std::string err;
-  LcmControlReader reader(o, &err);
-  ASSERT_EQ(err, "");
+  auto opened = LcmControlReader::open(o);
+  ASSERT_TRUE(opened) << opened.error().message;
+  LcmControlReader& reader = **opened;
   Inbox box;
   ASSERT_GT(reader.subscribe("T/A", box.handler()), 0);
   ASSERT_EQ(reader.subscribe("T/B", box.handler()), -1);  // not one of its channels
@@ -322,9 +322,9 @@ TEST(LcmControlReader, RateLimitsEachSenderWhileBehindSoAnotherSenderGetsThrough
   o.source_burst = 10;
   o.block_s = 0;  // the bucket alone (the kernel block: the next test)
   o.on_drop = drops.fn();
-  std::string err;
-  LcmControlReader reader(o, &err);
-  ASSERT_EQ(err, "");
+  auto opened = LcmControlReader::open(o);
+  ASSERT_TRUE(opened) << opened.error().message;
+  LcmControlReader& reader = **opened;
   std::mutex m;
   std::map<uint8_t, int> per_sender;
   std::condition_variable cv;
@@ -376,9 +376,9 @@ TEST(LcmControlReader, BlocksASenderOverItsBucketInTheKernelForAWhile) {
   o.source_burst = 10;
   o.block_s = 0.5;
   o.on_drop = drops.fn();
-  std::string err;
-  LcmControlReader reader(o, &err);
-  ASSERT_EQ(err, "");
+  auto opened = LcmControlReader::open(o);
+  ASSERT_TRUE(opened) << opened.error().message;
+  LcmControlReader& reader = **opened;
   struct stat st {};
   ASSERT_EQ(fstat(reader.fd(), &st), 0);
   std::mutex m;
@@ -425,9 +425,9 @@ TEST(LcmBusBatched, RoutesItsBatchedChannelsToTheReaderAndTheRestToLcm) {
   LcmBusOptions o;
   o.batched_channels = {"T/IN"};
   o.on_drop = drops.fn();
-  std::string err;
-  LcmBus bus(lcm_url_for_port(port), &err, o);
-  ASSERT_EQ(err, "");
+  auto opened = LcmBus::open(lcm_url_for_port(port), o);
+  ASSERT_TRUE(opened) << opened.error().message;
+  LcmBus& bus = **opened;
   Inbox in, other;
   const int in_sub = bus.subscribe("T/IN", in.handler());
   ASSERT_GT(in_sub, 0);
