@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   o.track_toml = text.str();
   o.track_origin = track_path;
   tunesim::RenderProcess renderer(o);
-  if (auto e = renderer.start(); !e.empty()) {
+  if (std::string e = renderer.start().message(); !e.empty()) {
     std::fprintf(stderr, "error: %s\n", e.c_str());
     return 1;
   }
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
   std::vector<double> local_us;
   {
     tunesim::FrameService local(*track);
-    if (auto e = local.start(); !e.empty()) std::fprintf(stderr, "in-process: %s\n", e.c_str());
+    if (std::string e = local.start().message(); !e.empty()) std::fprintf(stderr, "in-process: %s\n", e.c_str());
     for (int i = 0; i < requests; ++i) {
       auto done = std::make_shared<std::promise<bool>>();
       auto result = done->get_future();

@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
     if (png_filter == n) options.png.filter = f;
   Renderer renderer(options);
   const auto init_t0 = std::chrono::steady_clock::now();
-  if (std::string e = renderer.init(); !e.empty()) {
+  if (std::string e = renderer.init().message(); !e.empty()) {
     std::cerr << "error: " << e << "\n";
     return 1;
   }

@@ -287,8 +287,8 @@ int main(int argc, char** argv) {
       } else {
         bool decoded = true;
         if (f.format == tunesim::frame_request_t::FORMAT_PNG) {
-          tunesim::DecodedImage img = tunesim::decode_png(f.data.data(), f.data.size());
-          decoded = img.ok && img.width == w && img.height == h;
+          const auto img = tunesim::decode_png(f.data.data(), f.data.size());
+          decoded = img && img->width == w && img->height == h;
         }
         if (decoded) {
           ++ok;

@@ -73,7 +73,7 @@ std::string Server::init_frames() {
   } else {
     frames_->service = std::make_unique<FrameService>(*track_);
   }
-  frames_->start_error = frames_->service->start();
+  frames_->start_error = frames_->service->start().message();
   if (!frames_->start_error.empty()) {
     frames_->start_error = "frames: renderer unavailable: " + frames_->start_error;
     frames_->service.reset();

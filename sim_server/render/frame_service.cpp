@@ -73,9 +73,9 @@ struct FrameService::Impl {
   std::deque<Rejection> rejections;  // answered on the render thread, ahead of jobs
   bool started = false;
   bool stopping = false;
-  std::string start_error;
+  Result<void> start_result;
 
-  void run(std::promise<std::string> ready);
+  void run(std::promise<Result<void>> ready);
   void run_encoder();
   // Render thread: hands a drawn frame to the encoder (waits while it has kMaxEncoding).
   void hand_to_encoder(Encoding e);
@@ -111,14 +111,14 @@ void FrameService::Impl::run_encoder() {
   }
 }
 
-void FrameService::Impl::run(std::promise<std::string> ready) {
+void FrameService::Impl::run(std::promise<Result<void>> ready) {
   pthread_setname_np(pthread_self(), "tunesim-render");
   // Per-thread on Linux; threads created from here on (llvmpipe's) inherit it. Best effort.
   lower_this_thread(options);
   Renderer renderer(options.renderer);
-  std::string error = renderer.init();
-  if (error.empty()) renderer.set_scene(geometry);
-  ready.set_value(error);
+  const Result<void> init = renderer.init();
+  if (init) renderer.set_scene(geometry);
+  ready.set_value(init);
   for (;;) {
     Job job;
     Rejection rejection;
@@ -141,11 +141,11 @@ void FrameService::Impl::run(std::promise<std::string> ready) {
     if (have_rejection) {
       if (rejection.done) rejection.done(std::move(rejection.result));
     } else if (have_job) {
-      if (!error.empty()) {
+      if (auto* e = init.if_error()) {
         FrameResult r;
         r.tick = job.world.tick;
         r.format = job.params.format;
-        r.error = "renderer unavailable: " + error;
+        r.error = "renderer unavailable: " + e->message;
         if (job.done) job.done(std::move(r));
       } else if (options.pipeline_encode && job.params.format == FrameFormat::Png) {
         std::vector<uint8_t> buffer;
@@ -197,22 +197,22 @@ FrameService::FrameService(const Track& track, const FrameServiceOptions& option
 
 FrameService::~FrameService() { stop(); }
 
-std::string FrameService::start() {
+Result<void> FrameService::start() {
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
-    if (impl_->started) return impl_->start_error;
+    if (impl_->started) return impl_->start_result;
     impl_->started = true;
     impl_->stopping = false;
   }
-  std::promise<std::string> ready;
-  std::future<std::string> result = ready.get_future();
+  std::promise<Result<void>> ready;
+  std::future<Result<void>> result = ready.get_future();
   impl_->encode_stopping = false;
   impl_->encode_thread = std::thread([this] { impl_->run_encoder(); });
   impl_->thread = std::thread([this, p = std::move(ready)]() mutable { impl_->run(std::move(p)); });
-  std::string error = result.get();
+  Result<void> started = result.get();
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->start_error = error;
-  return error;
+  impl_->start_result = started;
+  return started;
 }
 
 void FrameService::stop() {

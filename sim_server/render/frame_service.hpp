@@ -59,8 +59,8 @@ struct FrameServiceOptions;  // sim_server/render/frame_service_options.hpp
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
-  // Empty on success, else a clear error (no OSMesa, no renderer program, ...).
-  virtual std::string start() = 0;
+  // The Error says why not (no OSMesa, no renderer program, ...).
+  virtual Result<void> start() = 0;
   virtual void stop() = 0;
   // Non-blocking and cheap for the caller (the sim thread): the world is copied, nothing more.
   // done runs exactly once per request, on a thread of the source while it runs.
@@ -75,9 +75,9 @@ class FrameService : public FrameSource {
   explicit FrameService(const Track& track);
   FrameService(const Track& track, const FrameServiceOptions& options);
   ~FrameService() override;
-  // Creates the OSMesa context and compiles shaders on the render thread. Empty on success,
-  // else a clear error (no OSMesa, context creation failed, shader error).
-  std::string start() override;
+  // Creates the OSMesa context and compiles shaders on the render thread. The Error says why
+  // not (no OSMesa, context creation failed, shader error).
+  Result<void> start() override;
   void stop() override;
   // Non-blocking; the world is copied. done runs on a render-side thread, never the caller's
   // (the render thread, or the PNG encoding thread when pipelined; refusals too: invalid

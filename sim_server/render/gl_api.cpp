@@ -4,13 +4,14 @@
 
 #include <map>
 #include <mutex>
+#include <optional>
 
 namespace tunesim {
 
-std::string load_osmesa(const std::string& library_name, const OsMesaApi** api) {
+Result<void> load_osmesa(const std::string& library_name, const OsMesaApi** api) {
   static std::mutex mutex;
   static std::map<std::string, OsMesaApi> loaded;  // by requested name
-  static std::map<std::string, std::string> failures;
+  static std::map<std::string, Error> failures;
   std::lock_guard<std::mutex> lock(mutex);
   if (auto it = loaded.find(library_name); it != loaded.end()) {
     *api = &it->second;
@@ -31,9 +32,10 @@ std::string load_osmesa(const std::string& library_name, const OsMesaApi** api) 
       tried += std::string(tried.empty() ? "" : "; ") + dlerror();
     }
   }
-  std::string error;
+  const std::string shown = library_name.empty() ? std::string("libOSMesa") : library_name;
+  std::optional<Error> error;
   if (!a.library) {
-    error = "OSMesa library not available (install libosmesa6): " + tried;
+    error = Error{"OSMesa library not available (install libosmesa6): " + tried, "osmesa_library", shown, ""};
   } else {
     a.create_context_attribs = reinterpret_cast<decltype(a.create_context_attribs)>(
         dlsym(a.library, "OSMesaCreateContextAttribs"));
@@ -43,26 +45,27 @@ std::string load_osmesa(const std::string& library_name, const OsMesaApi** api) 
     a.get_proc_address =
         reinterpret_cast<decltype(a.get_proc_address)>(dlsym(a.library, "OSMesaGetProcAddress"));
     if (!a.create_context_attribs || !a.make_current || !a.destroy_context || !a.get_proc_address)
-      error = "OSMesa library '" + (library_name.empty() ? std::string("libOSMesa") : library_name) +
-              "' lacks OSMesaCreateContextAttribs/MakeCurrent/DestroyContext/GetProcAddress (need Mesa >= 12)";
+      error = Error{"OSMesa library '" + shown +
+                        "' lacks OSMesaCreateContextAttribs/MakeCurrent/DestroyContext/GetProcAddress (need Mesa >= 12)",
+                    "osmesa_library", shown, "Mesa >= 12"};
   }
-  if (!error.empty()) {
-    failures[library_name] = error;
-    return error;
+  if (error) {
+    failures[library_name] = *error;
+    return *error;
   }
   auto [it, inserted] = loaded.emplace(library_name, a);
   *api = &it->second;
   return {};
 }
 
-std::string load_gl_functions(const OsMesaApi& osmesa, GlApi* gl) {
+Result<void> load_gl_functions(const OsMesaApi& osmesa, GlApi* gl) {
   std::string missing;
 #define TUNESIM_GL_LOAD(type, name)                                              \
   gl->name = reinterpret_cast<type>(osmesa.get_proc_address("gl" #name));        \
   if (!gl->name) missing += std::string(missing.empty() ? "" : ", ") + "gl" #name;
   TUNESIM_GL_FUNCTIONS(TUNESIM_GL_LOAD)
 #undef TUNESIM_GL_LOAD
-  if (!missing.empty()) return "OpenGL functions missing from OSMesa: " + missing;
+  if (!missing.empty()) return error("OpenGL functions missing from OSMesa: " + missing);
   return {};
 }
 

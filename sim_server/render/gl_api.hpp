@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim {
 
 #define TUNESIM_GL_FUNCTIONS(X)                                                          \
@@ -66,10 +68,10 @@ struct OsMesaApi {
 };
 
 // Loads libOSMesa (library_name, or the default libOSMesa.so.8 / libOSMesa.so when empty) once
-// per process. Returns empty on success, else why it failed (library or symbol missing).
-std::string load_osmesa(const std::string& library_name, const OsMesaApi** api);
-// Resolves every GL entry point; call with a context current. Empty on success, else the
-// names of the missing functions.
-std::string load_gl_functions(const OsMesaApi& osmesa, GlApi* gl);
+// per process. The Error says why it failed (library or symbol missing; field: the library).
+Result<void> load_osmesa(const std::string& library_name, const OsMesaApi** api);
+// Resolves every GL entry point; call with a context current. The Error names the missing
+// functions.
+Result<void> load_gl_functions(const OsMesaApi& osmesa, GlApi* gl);
 
 }  // namespace tunesim

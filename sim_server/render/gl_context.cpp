@@ -12,9 +12,9 @@ GlContext::~GlContext() {
   if (context_ && osmesa_) osmesa_->destroy_context(context_);
 }
 
-std::string GlContext::create(const GlContextOptions& options) {
+Result<void> GlContext::create(const GlContextOptions& options) {
   if (context_) return {};
-  if (std::string e = load_osmesa(options.osmesa_library, &osmesa_); !e.empty()) return e;
+  if (auto r = load_osmesa(options.osmesa_library, &osmesa_); !r) return r;
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,
                          OSMESA_DEPTH_BITS, 24,
                          OSMESA_STENCIL_BITS, 0,
@@ -25,18 +25,18 @@ std::string GlContext::create(const GlContextOptions& options) {
                          0};
   context_ = osmesa_->create_context_attribs(attribs, nullptr);
   if (!context_)
-    return "OSMesa could not create an OpenGL " + std::to_string(options.gl_major) + "." +
-           std::to_string(options.gl_minor) + " core profile context (OSMesaCreateContextAttribs failed)";
+    return error("OSMesa could not create an OpenGL " + std::to_string(options.gl_major) + "." +
+                 std::to_string(options.gl_minor) + " core profile context (OSMesaCreateContextAttribs failed)");
   buffer_.assign(kBufferPx * kBufferPx * 4, 0);
   if (!make_current()) {
     osmesa_->destroy_context(context_);
     context_ = nullptr;
-    return "OSMesaMakeCurrent failed for the new context";
+    return error("OSMesaMakeCurrent failed for the new context");
   }
-  if (std::string e = load_gl_functions(*osmesa_, &gl_); !e.empty()) {
+  if (auto r = load_gl_functions(*osmesa_, &gl_); !r) {
     osmesa_->destroy_context(context_);
     context_ = nullptr;
-    return e;
+    return r;
   }
   return {};
 }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sim_server/render/gl_api.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -21,8 +22,8 @@ class GlContext {
   GlContext(const GlContext&) = delete;
   GlContext& operator=(const GlContext&) = delete;
 
-  // Loads OSMesa, creates the context, makes it current and loads GL. Empty on success.
-  std::string create(const GlContextOptions& options);
+  // Loads OSMesa, creates the context, makes it current and loads GL. The Error says why not.
+  Result<void> create(const GlContextOptions& options);
   // Makes the context current on the calling thread. False if not created or it failed.
   bool make_current();
   bool valid() const { return context_ != nullptr; }

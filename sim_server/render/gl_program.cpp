@@ -8,9 +8,9 @@ namespace tunesim {
 
 namespace {
 
-std::string compile(const GlApi& gl, GLenum kind, const char* file, GLuint* out) {
+Result<void> compile(const GlApi& gl, GLenum kind, const char* file, GLuint* out) {
   const char* text = shader_source(file);
-  if (!text) return std::string("shader file not embedded: ") + file;
+  if (!text) return Error{std::string("shader file not embedded: ") + file, "shader", file, ""};
   GLuint s = gl.CreateShader(kind);
   gl.ShaderSource(s, 1, &text, nullptr);
   gl.CompileShader(s);
@@ -22,7 +22,7 @@ std::string compile(const GlApi& gl, GLenum kind, const char* file, GLuint* out)
     std::vector<char> log(static_cast<size_t>(len > 1 ? len : 1), '\0');
     gl.GetShaderInfoLog(s, static_cast<GLsizei>(log.size()), nullptr, log.data());
     gl.DeleteShader(s);
-    return std::string("shader ") + file + " failed to compile: " + log.data();
+    return Error{std::string("shader ") + file + " failed to compile: " + log.data(), "shader", file, ""};
   }
   *out = s;
   return {};
@@ -30,12 +30,12 @@ std::string compile(const GlApi& gl, GLenum kind, const char* file, GLuint* out)
 
 }  // namespace
 
-std::string GlProgram::build(const GlApi& gl, const char* vertex_file, const char* fragment_file) {
+Result<void> GlProgram::build(const GlApi& gl, const char* vertex_file, const char* fragment_file) {
   GLuint vs = 0, fs = 0;
-  if (std::string e = compile(gl, GL_VERTEX_SHADER, vertex_file, &vs); !e.empty()) return e;
-  if (std::string e = compile(gl, GL_FRAGMENT_SHADER, fragment_file, &fs); !e.empty()) {
+  if (auto r = compile(gl, GL_VERTEX_SHADER, vertex_file, &vs); !r) return r;
+  if (auto r = compile(gl, GL_FRAGMENT_SHADER, fragment_file, &fs); !r) {
     gl.DeleteShader(vs);
-    return e;
+    return r;
   }
   GLuint p = gl.CreateProgram();
   gl.AttachShader(p, vs);
@@ -51,7 +51,8 @@ std::string GlProgram::build(const GlApi& gl, const char* vertex_file, const cha
     std::vector<char> log(static_cast<size_t>(len > 1 ? len : 1), '\0');
     gl.GetProgramInfoLog(p, static_cast<GLsizei>(log.size()), nullptr, log.data());
     gl.DeleteProgram(p);
-    return std::string("program ") + vertex_file + " + " + fragment_file + " failed to link: " + log.data();
+    const std::string files = std::string(vertex_file) + " + " + fragment_file;
+    return Error{"program " + files + " failed to link: " + log.data(), "program", files, ""};
   }
   id_ = p;
   return {};

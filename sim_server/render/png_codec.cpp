@@ -81,18 +81,14 @@ int filter_flags(PngFilter f) {
 
 }  // namespace
 
-std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, const PngEncodeOptions& options,
-                                std::string* error) {
+Result<std::vector<uint8_t>> encode_png(const uint8_t* rgba, int width, int height, const PngEncodeOptions& options) {
   std::vector<uint8_t> out;
   ErrorText err;
   thread_local EncodeArena arena;
   arena.used = 0;  // the previous encode on this thread has destroyed its png struct
   png_structp png =
       png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning, &arena, arena_malloc, arena_free);
-  if (!png) {
-    if (error) *error = "png_create_write_struct failed";
-    return {};
-  }
+  if (!png) return error("png_create_write_struct failed");
   png_infop info = png_create_info_struct(png);
   // Everything the longjmp may skip over lives outside this frame or is trivially destructible.
   std::vector<png_bytep> rows(static_cast<size_t>(height));
@@ -100,8 +96,7 @@ std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, cons
   WriteSink sink{&out};
   if (!info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    if (error) *error = std::string("PNG encoding failed: ") + err.text;
-    return {};
+    return error(std::string("PNG encoding failed: ") + err.text);
   }
   out.reserve(static_cast<size_t>(width) * height);
   png_set_write_fn(png, &sink, write_bytes, flush_nothing);
@@ -131,27 +126,19 @@ std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, cons
   return out;
 }
 
-DecodedImage decode_png(const uint8_t* bytes, size_t size) {
+Result<DecodedImage> decode_png(const uint8_t* bytes, size_t size) {
   DecodedImage img;
-  if (size < 8 || png_sig_cmp(bytes, 0, 8) != 0) {
-    img.error = "not a PNG file (bad signature)";
-    return img;
-  }
+  if (size < 8 || png_sig_cmp(bytes, 0, 8) != 0) return error("not a PNG file (bad signature)");
   ErrorText err;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
-  if (!png) {
-    img.error = "png_create_read_struct failed";
-    return img;
-  }
+  if (!png) return error("png_create_read_struct failed");
   png_infop info = png_create_info_struct(png);
   ReadSource src{bytes, size, 0};
   std::vector<png_bytep> rows;
   if (!info || setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
-    img.ok = false;
     img.rgba.clear();
-    img.error = std::string("PNG decoding failed: ") + err.text;
-    return img;
+    return error(std::string("PNG decoding failed: ") + err.text);
   }
   png_set_read_fn(png, &src, read_bytes);
   png_read_info(png, info);
@@ -167,8 +154,8 @@ DecodedImage decode_png(const uint8_t* bytes, size_t size) {
   png_read_update_info(png, info);
   if (w == 0 || h == 0 || w > 16384 || h > 16384 || png_get_rowbytes(png, info) != w * 4) {
     png_destroy_read_struct(&png, &info, nullptr);
-    img.error = "unsupported PNG size or layout";
-    return img;
+    return Error{"unsupported PNG size or layout", "size", std::to_string(w) + "x" + std::to_string(h),
+                 "[1, 16384]x[1, 16384], 8-bit"};
   }
   img.rgba.resize(static_cast<size_t>(w) * h * 4);
   rows.resize(h);
@@ -176,7 +163,6 @@ DecodedImage decode_png(const uint8_t* bytes, size_t size) {
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
-  img.ok = true;
   img.width = static_cast<int>(w);
   img.height = static_cast<int>(h);
   return img;

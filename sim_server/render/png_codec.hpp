@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim {
 
 enum class PngFilter : uint8_t { None = 0, Sub = 1, Up = 2, Paeth = 4, All = 5 };
@@ -15,19 +17,16 @@ struct PngEncodeOptions {
   bool run_length = false;     // zlib Z_RLE strategy (measured slower than level 1 here)
 };
 
-// rgba: width * height * 4 bytes, rows top to bottom. Returns the PNG file bytes; empty (and
-// error set) when libpng fails.
-std::vector<uint8_t> encode_png(const uint8_t* rgba, int width, int height, const PngEncodeOptions& options,
-                                std::string* error = nullptr);
+// rgba: width * height * 4 bytes, rows top to bottom. Returns the PNG file bytes, or libpng's
+// error.
+Result<std::vector<uint8_t>> encode_png(const uint8_t* rgba, int width, int height, const PngEncodeOptions& options);
 
 struct DecodedImage {
-  bool ok = false;
-  std::string error;
   int width = 0, height = 0;
   std::vector<uint8_t> rgba;  // width * height * 4, rows top to bottom
 };
 
 // Decodes any 8-bit PNG into RGBA; a clear error for truncated or non-PNG bytes.
-DecodedImage decode_png(const uint8_t* bytes, size_t size);
+Result<DecodedImage> decode_png(const uint8_t* bytes, size_t size);
 
 }  // namespace tunesim

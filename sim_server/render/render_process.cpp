@@ -55,26 +55,26 @@ bool write_all(int fd, const uint8_t* p, size_t n) {
 }
 
 // Reads exactly n bytes. deadline: give up then (nullopt = wait as long as it takes, but check
-// `alive` once a second so a hung child is noticed). Empty on success, else why.
-std::string read_exact(int fd, uint8_t* p, size_t n, Clock::time_point deadline,
+// `alive` once a second so a hung child is noticed). The Error says why (kClosed: the child's end closed).
+Result<void> read_exact(int fd, uint8_t* p, size_t n, Clock::time_point deadline,
                        const std::function<std::string()>& still_waiting) {
   while (n > 0) {
     pollfd pfd{fd, POLLIN, 0};
     const int r = ::poll(&pfd, 1, 1000);
     if (r < 0 && errno == EINTR) continue;
-    if (r < 0) return std::string("poll failed: ") + std::strerror(errno);
+    if (r < 0) return error(std::string("poll failed: ") + std::strerror(errno));
     if (r == 0) {
-      if (Clock::now() >= deadline) return "sent nothing before the deadline";
+      if (Clock::now() >= deadline) return error("sent nothing before the deadline");
       if (still_waiting) {
-        if (auto e = still_waiting(); !e.empty()) return e;
+        if (auto e = still_waiting(); !e.empty()) return error(e);
       }
       continue;
     }
     const ssize_t got = ::recv(fd, p, n, 0);
     if (got < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-    if (got < 0 && errno == ECONNRESET) return kClosed;  // it died with a job unread
-    if (got < 0) return std::string("read failed: ") + std::strerror(errno);
-    if (got == 0) return kClosed;
+    if (got < 0 && errno == ECONNRESET) return error(kClosed);  // it died with a job unread
+    if (got < 0) return error(std::string("read failed: ") + std::strerror(errno));
+    if (got == 0) return error(kClosed);
     p += got;
     n -= static_cast<size_t>(got);
   }
@@ -149,7 +149,7 @@ struct RenderProcess::Impl {
   }
 
   // Starts a child and waits for its READY. On success *out holds it.
-  std::string spawn(std::shared_ptr<Child>* out);
+  Result<void> spawn(std::shared_ptr<Child>* out);
   void run_sender();
   void run_receiver();
   // Reads RESULTs from c until it fails; returns why.
@@ -159,13 +159,14 @@ struct RenderProcess::Impl {
   void bury(const std::shared_ptr<Child>& c, const std::string& reason);
 };
 
-std::string RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
+Result<void> RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
   const std::string program = options.program.empty() ? default_renderer_program() : options.program;
   if (program.empty() || ::access(program.c_str(), X_OK) != 0)
-    return "renderer program '" + program + "' is not an executable file (it is built beside tunesim-server)";
+    return Error{"renderer program '" + program + "' is not an executable file (it is built beside tunesim-server)",
+                 "program", program, "an executable file"};
   int sv[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
-    return std::string("socketpair failed: ") + std::strerror(errno);
+    return error(std::string("socketpair failed: ") + std::strerror(errno));
   auto c = std::make_shared<Child>();
   c->fd = sv[0];
   if (sv[1] == kChildSocketFd) {  // dup2 onto itself would leave close-on-exec set
@@ -196,7 +197,7 @@ std::string RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
   ::close(sv[1]);
-  if (rc != 0) return "cannot start renderer program '" + program + "': " + std::strerror(rc);
+  if (rc != 0) return Error{"cannot start renderer program '" + program + "': " + std::strerror(rc), "program", program, ""};
   c->pid = pid;
   {
     std::lock_guard<std::mutex> lock(mutex);
@@ -211,7 +212,7 @@ std::string RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
     }
     std::lock_guard<std::mutex> lock(mutex);
     stats.pid = -1;
-    return "renderer process: " + why;
+    return error("renderer process: " + why);
   };
   render_wire::Setup setup;
   setup.world_image_bytes = image.bytes();
@@ -228,14 +229,15 @@ std::string RenderProcess::Impl::spawn(std::shared_ptr<Child>* out) {
   };
   uint8_t head[render_wire::kHeaderBytes];
   render_wire::Header h;
-  if (auto e = read_exact(c->fd, head, sizeof head, deadline, stopping_now); !e.empty())
-    return fail(e + " (no READY within " + std::to_string(int(options.start_timeout_s)) + " s)");
-  if (auto e = render_wire::decode_header(head, h); !e.empty()) return fail(e);
+  if (auto r = read_exact(c->fd, head, sizeof head, deadline, stopping_now); auto* e = r.if_error())
+    return fail(e->message + " (no READY within " + std::to_string(int(options.start_timeout_s)) + " s)");
+  if (auto r = render_wire::decode_header(head, h); auto* e = r.if_error()) return fail(e->message);
   if (h.type != render_wire::MessageType::Ready) return fail("sent message type " + std::to_string(int(h.type)) + " before READY");
   buf.assign(h.body_bytes, 0);
-  if (auto e = read_exact(c->fd, buf.data(), buf.size(), deadline, stopping_now); !e.empty()) return fail(e);
+  if (auto r = read_exact(c->fd, buf.data(), buf.size(), deadline, stopping_now); auto* e = r.if_error())
+    return fail(e->message);
   render_wire::Ready ready;
-  if (auto e = render_wire::decode_ready(buf, ready); !e.empty()) return fail(e);
+  if (auto r = render_wire::decode_ready(buf, ready); auto* e = r.if_error()) return fail(e->message);
   if (ready.protocol_version != render_wire::kProtocolVersion || ready.world_image_bytes != image.bytes())
     return fail("is from another build (protocol " + std::to_string(ready.protocol_version) + ", world image " +
                 std::to_string(ready.world_image_bytes) + " bytes; this daemon: protocol " +
@@ -297,9 +299,10 @@ std::string RenderProcess::Impl::serve(const std::shared_ptr<Child>& c) {
   for (;;) {
     uint8_t head[render_wire::kHeaderBytes];
     render_wire::Header h;
-    if (auto e = read_exact(c->fd, head, sizeof head, Clock::time_point::max(), still_waiting); !e.empty()) return e;
+    if (auto r = read_exact(c->fd, head, sizeof head, Clock::time_point::max(), still_waiting); auto* e = r.if_error())
+      return e->message;
     last_byte = Clock::now();
-    std::string invalid = render_wire::decode_header(head, h);
+    std::string invalid = render_wire::decode_header(head, h).message();
     if (invalid.empty() && h.type != render_wire::MessageType::Result)
       invalid = "message type " + std::to_string(int(h.type)) + " where a RESULT belongs";
     if (!invalid.empty()) {
@@ -311,10 +314,11 @@ std::string RenderProcess::Impl::serve(const std::shared_ptr<Child>& c) {
       return "sent an invalid message: " + invalid;
     }
     body.resize(h.body_bytes);
-    if (auto e = read_exact(c->fd, body.data(), body.size(), Clock::time_point::max(), still_waiting); !e.empty()) return e;
+    if (auto r = read_exact(c->fd, body.data(), body.size(), Clock::time_point::max(), still_waiting); auto* e = r.if_error())
+      return e->message;
     last_byte = Clock::now();
     render_wire::Reply reply;
-    invalid = render_wire::decode_result(body, reply);
+    invalid = render_wire::decode_result(body, reply).message();
     Pending p;
     bool found = false;
     {
@@ -327,7 +331,7 @@ std::string RenderProcess::Impl::serve(const std::shared_ptr<Child>& c) {
           p = std::move(it->second);
           pending.erase(it);
           found = true;
-          invalid = render_wire::check_result(reply.result, p.expected);
+          invalid = render_wire::check_result(reply.result, p.expected).message();
         }
       }
       if (!invalid.empty()) ++stats.invalid_results;
@@ -377,7 +381,7 @@ void RenderProcess::Impl::run_receiver() {
       if (stopping) return;
     }
     std::shared_ptr<Child> fresh;
-    const std::string e = spawn(&fresh);
+    const std::string e = spawn(&fresh).message();
     if (!e.empty() && options.on_warning) options.on_warning("frames: restart failed: " + e);
     std::lock_guard<std::mutex> lock(mutex);
     if (!e.empty()) {
@@ -446,13 +450,13 @@ RenderProcess::RenderProcess(RenderProcessOptions options) : impl_(std::make_uni
 
 RenderProcess::~RenderProcess() { stop(); }
 
-std::string RenderProcess::start() {
+Result<void> RenderProcess::start() {
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
-    if (impl_->started) return "";
+    if (impl_->started) return {};
   }
   std::shared_ptr<Child> c;
-  if (auto e = impl_->spawn(&c); !e.empty()) return e;
+  if (auto r = impl_->spawn(&c); !r) return r;
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     impl_->child = c;
@@ -462,7 +466,7 @@ std::string RenderProcess::start() {
   }
   impl_->sender = std::thread([this] { impl_->run_sender(); });
   impl_->receiver = std::thread([this] { impl_->run_receiver(); });
-  return "";
+  return {};
 }
 
 void RenderProcess::stop() {

@@ -49,9 +49,9 @@ class RenderProcess : public FrameSource {
  public:
   explicit RenderProcess(RenderProcessOptions options);
   ~RenderProcess() override;
-  // Starts the child and waits for its READY. Empty on success, else why (no program, no
-  // OSMesa in the child, track rejected, timeout).
-  std::string start() override;
+  // Starts the child and waits for its READY. The Error says why not (no program, no OSMesa in
+  // the child, track rejected, timeout).
+  Result<void> start() override;
   void stop() override;
   void request(const World& world, const FrameOverlay& overlay, const FrameParams& params,
                std::function<void(FrameResult)> done) override;

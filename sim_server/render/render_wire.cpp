@@ -1,6 +1,7 @@
 #include "sim_server/render/render_wire.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "sim_server/replay/byte_io.hpp"
 #include "sim_server/replay/world_processors.hpp"
@@ -47,11 +48,11 @@ void put_params(ByteWriter& w, const FrameParams& p) {
 struct Body {
   explicit Body(std::span<const uint8_t> b) : r(b.data(), b.size(), 0) {}
   ByteReader r;
-  std::string error;
+  std::optional<Error> error;
 
-  bool ok() const { return error.empty() && r.error().empty(); }
-  void fail(const std::string& why) {
-    if (error.empty()) error = why;
+  bool ok() const { return !error && r.error().empty(); }
+  void fail(Error why) {
+    if (!error) error = std::move(why);
   }
   template <class T>
   T get(const char* field) {
@@ -61,7 +62,7 @@ struct Body {
   }
   bool flag(const char* field) {
     const uint8_t b = get<uint8_t>(field);
-    if (b > 1) fail(std::string(field) + " = " + std::to_string(b) + " is not a bool (0 or 1)");
+    if (b > 1) fail(Error{std::string(field) + " = " + std::to_string(b) + " is not a bool (0 or 1)", field, std::to_string(b), "0 or 1"});
     return b == 1;
   }
   std::string text(const char* field, uint32_t max_len) {
@@ -72,7 +73,9 @@ struct Body {
   void bytes(const char* field, uint32_t max_len, std::vector<uint8_t>& out) {
     const uint32_t n = get<uint32_t>(field);
     if (!ok()) return;
-    if (n > max_len) return fail(std::string(field) + ": length " + std::to_string(n) + " exceeds " + std::to_string(max_len));
+    if (n > max_len)
+      return fail(Error{std::string(field) + ": length " + std::to_string(n) + " exceeds " + std::to_string(max_len), field,
+                        std::to_string(n), "[0, " + std::to_string(max_len) + "]"});
     const uint8_t* p = r.take(n, field);
     if (p) out.assign(p, p + n);
   }
@@ -86,17 +89,19 @@ struct Body {
   E enum_byte(const char* field, E last, E fallback) {
     const uint8_t v = get<uint8_t>(field);
     if (v > static_cast<uint8_t>(last)) {
-      fail(std::string(field) + " = " + std::to_string(v) + " is outside the allowed range [0, " +
-           std::to_string(static_cast<uint8_t>(last)) + "]");
+      const std::string range = "[0, " + std::to_string(static_cast<uint8_t>(last)) + "]";
+      fail(Error{std::string(field) + " = " + std::to_string(v) + " is outside the allowed range " + range, field,
+                 std::to_string(v), range});
       return fallback;
     }
     return static_cast<E>(v);
   }
-  // Empty when every field was read and nothing is left over.
-  std::string end(const char* what) {
-    if (!r.error().empty()) return std::string(what) + ": " + r.error();
-    if (!error.empty()) return std::string(what) + ": " + error;
-    if (r.remaining() != 0) return std::string(what) + ": " + std::to_string(r.remaining()) + " bytes after the last field";
+  // Ok when every field was read and nothing is left over; the message starts with what.
+  Result<void> end(const char* what) {
+    if (!r.error().empty()) return tunesim::error(std::string(what) + ": " + r.error());
+    if (error) return Error{std::string(what) + ": " + error->message, error->field, error->value, error->range};
+    if (r.remaining() != 0)
+      return tunesim::error(std::string(what) + ": " + std::to_string(r.remaining()) + " bytes after the last field");
     return {};
   }
 };
@@ -170,23 +175,27 @@ void encode_result(uint64_t request_id, const FrameResult& r, std::vector<uint8_
   finish(at, out);
 }
 
-std::string decode_header(std::span<const uint8_t> bytes, Header& out) {
+Result<void> decode_header(std::span<const uint8_t> bytes, Header& out) {
   if (bytes.size() < kHeaderBytes)
-    return "message header: " + std::to_string(bytes.size()) + " bytes, needs " + std::to_string(kHeaderBytes);
+    return Error{"message header: " + std::to_string(bytes.size()) + " bytes, needs " + std::to_string(kHeaderBytes),
+                 "header", std::to_string(bytes.size()), std::to_string(kHeaderBytes) + " bytes"};
   const uint8_t type = bytes[0];
   if (type < static_cast<uint8_t>(MessageType::Setup) || type > static_cast<uint8_t>(MessageType::Result))
-    return "message header: type = " + std::to_string(type) + " is outside the allowed range [1, 4]";
+    return Error{"message header: type = " + std::to_string(type) + " is outside the allowed range [1, 4]", "type",
+                 std::to_string(type), "[1, 4]"};
   uint32_t n = 0;
   for (int i = 0; i < 4; ++i) n |= uint32_t(bytes[1 + i]) << (8 * i);
-  if (n > kMaxBodyBytes)
-    return "message header: body length = " + std::to_string(n) + " is outside the allowed range [0, " +
-           std::to_string(kMaxBodyBytes) + "]";
+  if (n > kMaxBodyBytes) {
+    const std::string range = "[0, " + std::to_string(kMaxBodyBytes) + "]";
+    return Error{"message header: body length = " + std::to_string(n) + " is outside the allowed range " + range,
+                 "body length", std::to_string(n), range};
+  }
   out.type = static_cast<MessageType>(type);
   out.body_bytes = n;
   return {};
 }
 
-std::string decode_setup(std::span<const uint8_t> body, Setup& out) {
+Result<void> decode_setup(std::span<const uint8_t> body, Setup& out) {
   Body b(body);
   out.protocol_version = b.get<uint32_t>("protocol_version");
   out.world_image_bytes = b.get<uint64_t>("world_image_bytes");
@@ -194,11 +203,12 @@ std::string decode_setup(std::span<const uint8_t> body, Setup& out) {
   out.track_toml = b.text("track_toml", kMaxTrackBytes);
   out.max_queue_depth = b.get<uint32_t>("max_queue_depth");
   if (b.ok() && (out.max_queue_depth < 1 || out.max_queue_depth > 64))
-    b.fail("max_queue_depth = " + std::to_string(out.max_queue_depth) + " is outside the allowed range [1, 64]");
+    b.fail(Error{"max_queue_depth = " + std::to_string(out.max_queue_depth) + " is outside the allowed range [1, 64]",
+                 "max_queue_depth", std::to_string(out.max_queue_depth), "[1, 64]"});
   return b.end("SETUP");
 }
 
-std::string decode_ready(std::span<const uint8_t> body, Ready& out) {
+Result<void> decode_ready(std::span<const uint8_t> body, Ready& out) {
   Body b(body);
   out.protocol_version = b.get<uint32_t>("protocol_version");
   out.world_image_bytes = b.get<uint64_t>("world_image_bytes");
@@ -206,7 +216,7 @@ std::string decode_ready(std::span<const uint8_t> body, Ready& out) {
   return b.end("READY");
 }
 
-std::string decode_job(std::span<const uint8_t> body, Job& out) {
+Result<void> decode_job(std::span<const uint8_t> body, Job& out) {
   Body b(body);
   out.request_id = b.get<uint64_t>("request_id");
   out.params = get_params(b);
@@ -216,7 +226,7 @@ std::string decode_job(std::span<const uint8_t> body, Job& out) {
   return b.end("JOB");
 }
 
-std::string decode_result(std::span<const uint8_t> body, Reply& out) {
+Result<void> decode_result(std::span<const uint8_t> body, Reply& out) {
   Body b(body);
   out.request_id = b.get<uint64_t>("request_id");
   FrameResult& r = out.result;
@@ -231,46 +241,57 @@ std::string decode_result(std::span<const uint8_t> body, Reply& out) {
   return b.end("RESULT");
 }
 
-std::string check_result(const FrameResult& r, const Expected& e) {
+Result<void> check_result(const FrameResult& r, const Expected& e) {
   const FrameParams& p = e.params;
+  auto size_text = [](int64_t w, int64_t h) { return std::to_string(w) + "x" + std::to_string(h); };
   if (!r.ok) {  // its tick is not used (an error FRAME carries tick -1)
-    if (r.error.empty()) return "an error reply without a message";
-    if (!r.bytes.empty()) return "an error reply with " + std::to_string(r.bytes.size()) + " frame bytes";
+    if (r.error.empty()) return Error{"an error reply without a message", "error", "", "a message"};
+    if (!r.bytes.empty())
+      return Error{"an error reply with " + std::to_string(r.bytes.size()) + " frame bytes", "bytes",
+                   std::to_string(r.bytes.size()), "0"};
     return {};
   }
   if (r.tick != e.tick)
-    return "tick = " + std::to_string(r.tick) + ", the request was for tick " + std::to_string(e.tick);
+    return Error{"tick = " + std::to_string(r.tick) + ", the request was for tick " + std::to_string(e.tick), "tick",
+                 std::to_string(r.tick), std::to_string(e.tick)};
   if (r.width != p.width || r.height != p.height)
-    return "size = " + std::to_string(r.width) + "x" + std::to_string(r.height) + ", asked " +
-           std::to_string(p.width) + "x" + std::to_string(p.height);
-  if (p.width < 1 || p.width > kMaxFrameWidth || p.height < 1 || p.height > kMaxFrameHeight)
-    return "asked size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " is outside [1, " +
-           std::to_string(kMaxFrameWidth) + "]x[1, " + std::to_string(kMaxFrameHeight) + "]";
+    return Error{"size = " + size_text(r.width, r.height) + ", asked " + size_text(p.width, p.height), "size",
+                 size_text(r.width, r.height), size_text(p.width, p.height)};
+  if (p.width < 1 || p.width > kMaxFrameWidth || p.height < 1 || p.height > kMaxFrameHeight) {
+    const std::string range = "[1, " + std::to_string(kMaxFrameWidth) + "]x[1, " + std::to_string(kMaxFrameHeight) + "]";
+    return Error{"asked size " + size_text(p.width, p.height) + " is outside " + range, "params.size",
+                 size_text(p.width, p.height), range};
+  }
   if (r.format != p.format)
-    return "format = " + std::to_string(int(r.format)) + ", asked " + std::to_string(int(p.format));
+    return Error{"format = " + std::to_string(int(r.format)) + ", asked " + std::to_string(int(p.format)), "format",
+                 std::to_string(int(r.format)), std::to_string(int(p.format))};
   if (!std::isfinite(r.render_ms) || r.render_ms < 0 || r.render_ms > 1e7)
-    return "render_ms = " + std::to_string(r.render_ms) + " is outside the allowed range [0, 1e7]";
+    return Error{"render_ms = " + std::to_string(r.render_ms) + " is outside the allowed range [0, 1e7]", "render_ms",
+                 std::to_string(r.render_ms), "[0, 1e7]"};
   const size_t rgba = size_t(p.width) * size_t(p.height) * 4;
   if (r.format == FrameFormat::RawRgba) {
     if (r.bytes.size() != rgba)
-      return "bytes = " + std::to_string(r.bytes.size()) + ", a raw frame of that size has " + std::to_string(rgba);
+      return Error{"bytes = " + std::to_string(r.bytes.size()) + ", a raw frame of that size has " + std::to_string(rgba),
+                   "bytes", std::to_string(r.bytes.size()), std::to_string(rgba)};
     return {};
   }
   // PNG: signature, then IHDR (length 13) with width and height (big-endian).
   static constexpr uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   constexpr size_t kIhdrEnd = 8 + 4 + 4 + 8;
-  if (r.bytes.size() < kIhdrEnd || r.bytes.size() > rgba + kPngSlackBytes)
-    return "PNG bytes = " + std::to_string(r.bytes.size()) + " is outside the allowed range [" + std::to_string(kIhdrEnd) +
-           ", " + std::to_string(rgba + kPngSlackBytes) + "]";
+  if (r.bytes.size() < kIhdrEnd || r.bytes.size() > rgba + kPngSlackBytes) {
+    const std::string range = "[" + std::to_string(kIhdrEnd) + ", " + std::to_string(rgba + kPngSlackBytes) + "]";
+    return Error{"PNG bytes = " + std::to_string(r.bytes.size()) + " is outside the allowed range " + range, "bytes",
+                 std::to_string(r.bytes.size()), range};
+  }
   const uint8_t* b = r.bytes.data();
   for (int i = 0; i < 8; ++i)
-    if (b[i] != kSignature[i]) return "PNG bytes do not start with the PNG signature";
+    if (b[i] != kSignature[i]) return Error{"PNG bytes do not start with the PNG signature", "bytes", "", ""};
   if (big_endian_u32(b + 8) != 13 || b[12] != 'I' || b[13] != 'H' || b[14] != 'D' || b[15] != 'R')
-    return "PNG bytes do not start with an IHDR chunk";
+    return Error{"PNG bytes do not start with an IHDR chunk", "bytes", "", ""};
   const uint32_t w = big_endian_u32(b + 16), h = big_endian_u32(b + 20);
   if (w != uint32_t(p.width) || h != uint32_t(p.height))
-    return "PNG header size = " + std::to_string(w) + "x" + std::to_string(h) + ", asked " + std::to_string(p.width) +
-           "x" + std::to_string(p.height);
+    return Error{"PNG header size = " + size_text(w, h) + ", asked " + size_text(p.width, p.height), "PNG header size",
+                 size_text(w, h), size_text(p.width, p.height)};
   return {};
 }
 
@@ -283,13 +304,14 @@ void WorldImage::save(const World& world, std::vector<uint8_t>& out) const {
   for (size_t i = 0; i < registry_.size(); ++i) registry_.at(i).save(world, out);
 }
 
-std::string WorldImage::load(std::span<const uint8_t> image, World& world) const {
+Result<void> WorldImage::load(std::span<const uint8_t> image, World& world) const {
   if (image.size() != bytes_)
-    return "world image = " + std::to_string(image.size()) + " bytes, this build's is " + std::to_string(bytes_);
+    return Error{"world image = " + std::to_string(image.size()) + " bytes, this build's is " + std::to_string(bytes_),
+                 "world image", std::to_string(image.size()), std::to_string(bytes_) + " bytes"};
   size_t at = 0;
   for (size_t i = 0; i < registry_.size(); ++i) {
     const size_t n = registry_.at(i).byte_size();
-    if (auto e = registry_.at(i).load(image.subspan(at, n), world); !e.empty()) return e;
+    if (auto e = registry_.at(i).load(image.subspan(at, n), world); !e.empty()) return Error{e, registry_.at(i).name(), "", ""};
     at += n;
   }
   return {};

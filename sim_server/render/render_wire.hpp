@@ -20,6 +20,7 @@
 
 #include "sim_server/render/frame_service.hpp"
 #include "sim_server/replay/snapshot_processor.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::render_wire {
 
@@ -73,22 +74,22 @@ void encode_job(uint64_t request_id, const FrameParams& params, const FrameOverl
                 std::span<const uint8_t> world_image, std::vector<uint8_t>& out);
 void encode_result(uint64_t request_id, const FrameResult& r, std::vector<uint8_t>& out);
 
-// Decoders: empty on success, else what is wrong (field, value, allowed range). A body must be
+// Decoders: the Error says what is wrong (message, field, value, allowed range). A body must be
 // consumed exactly.
-std::string decode_header(std::span<const uint8_t> bytes, Header& out);
-std::string decode_setup(std::span<const uint8_t> body, Setup& out);
-std::string decode_ready(std::span<const uint8_t> body, Ready& out);
-std::string decode_job(std::span<const uint8_t> body, Job& out);
-std::string decode_result(std::span<const uint8_t> body, Reply& out);
+Result<void> decode_header(std::span<const uint8_t> bytes, Header& out);
+Result<void> decode_setup(std::span<const uint8_t> body, Setup& out);
+Result<void> decode_ready(std::span<const uint8_t> body, Ready& out);
+Result<void> decode_job(std::span<const uint8_t> body, Job& out);
+Result<void> decode_result(std::span<const uint8_t> body, Reply& out);
 
 // What the daemon asked for, to hold a RESULT to it.
 struct Expected {
   uint64_t tick = 0;
   FrameParams params;
 };
-// Empty when r answers e: an error reply with a message (and no bytes), or a frame of the asked
+// Ok when r answers e: an error reply with a message (and no bytes), or a frame of the asked
 // size, format and tick whose bytes are width * height * 4 (RGBA) or a PNG whose header says that size.
-std::string check_result(const FrameResult& r, const Expected& e);
+Result<void> check_result(const FrameResult& r, const Expected& e);
 
 // The world as bytes: every registered snapshot component's image, back to back.
 class WorldImage {
@@ -96,8 +97,8 @@ class WorldImage {
   WorldImage();
   size_t bytes() const { return bytes_; }
   void save(const World& world, std::vector<uint8_t>& out) const;  // appends bytes() bytes
-  // Empty on success; else names the component and why (size, a bool byte not 0 / 1).
-  std::string load(std::span<const uint8_t> image, World& world) const;
+  // The Error names the component and why (size, a bool byte not 0 / 1).
+  Result<void> load(std::span<const uint8_t> image, World& world) const;
 
  private:
   SnapshotRegistry registry_;

@@ -64,7 +64,7 @@ Renderer::~Renderer() {
   gpu_->context.make_current();
 }
 
-bool Renderer::ready() const { return gpu_ && init_error_.empty(); }
+bool Renderer::ready() const { return gpu_ && init_.ok(); }
 
 std::string Renderer::gl_description() const { return gpu_ ? gpu_->context.description() : "no context"; }
 
@@ -157,12 +157,12 @@ std::string gl_error_text(GLenum e) {
 
 }  // namespace
 
-std::string Renderer::init() {
-  if (gpu_) return init_error_;
-  if (std::string e = validate_sky_params(options_.sky); !e.empty()) return init_error_ = e;
+Result<void> Renderer::init() {
+  if (gpu_) return init_;
+  if (auto r = validate_sky_params(options_.sky); !r) return init_ = r;
   gpu_ = std::make_unique<Gpu>();
   Gpu& g = *gpu_;
-  if (std::string e = g.context.create(options_.context); !e.empty()) return init_error_ = e;
+  if (auto r = g.context.create(options_.context); !r) return init_ = r;
   const GlApi& gl = g.gl();
   struct ProgramSpec {
     GlProgram* program;
@@ -177,7 +177,7 @@ std::string Renderer::init() {
       {&g.line, "line.vert.glsl", "line.frag.glsl"},
   };
   for (const auto& s : specs)
-    if (std::string e = s.program->build(gl, s.vs, s.fs); !e.empty()) return init_error_ = e;
+    if (auto r = s.program->build(gl, s.vs, s.fs); !r) return init_ = r;
 
   gl.GenVertexArrays(1, &g.empty_vao);
   upload_primitive(gl, make_unit_box(), &g.box);
@@ -190,9 +190,9 @@ std::string Renderer::init() {
   g.sky = options_.sky;
   g.sky_dirty = true;
   gl.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
-  if (GLenum e = gl.GetError(); e != GL_NO_ERROR) return init_error_ = gl_error_text(e) + " during renderer set-up";
-  init_error_.clear();
-  return {};
+  if (GLenum e = gl.GetError(); e != GL_NO_ERROR) return init_ = error(gl_error_text(e) + " during renderer set-up");
+  init_ = {};
+  return init_;
 }
 
 void Renderer::set_scene(const SceneGeometry& geometry) {
@@ -210,8 +210,8 @@ void Renderer::set_scene(const SceneGeometry& geometry) {
   upload_surface(gl, geometry.ground, &gpu_->ground);
 }
 
-std::string Renderer::set_sky(const SkyParams& sky) {
-  if (std::string e = validate_sky_params(sky); !e.empty()) return e;
+Result<void> Renderer::set_sky(const SkyParams& sky) {
+  if (auto r = validate_sky_params(sky); !r) return r;
   if (!gpu_) {
     options_.sky = sky;
     return {};
@@ -316,7 +316,7 @@ FrameResult Renderer::render_pixels(const World& world, const FrameOverlay& over
     return r;
   }
   if (!ready()) {
-    r.error = "renderer unavailable: " + init_error_;
+    r.error = "renderer unavailable: " + init_.message();
     return r;
   }
   Gpu& g = *gpu_;
@@ -489,16 +489,15 @@ void Renderer::encode_frame(FrameResult& r, FrameFormat format, const PngEncodeO
                             std::vector<uint8_t>* spare_rgba) {
   if (!r.ok || format == FrameFormat::RawRgba || r.format != FrameFormat::RawRgba) return;
   const auto t0 = std::chrono::steady_clock::now();
-  std::string e;
-  std::vector<uint8_t> bytes = encode_png(r.bytes.data(), r.width, r.height, png, &e);
+  Result<std::vector<uint8_t>> bytes = encode_png(r.bytes.data(), r.width, r.height, png);
   if (spare_rgba) spare_rgba->swap(r.bytes);
-  if (bytes.empty()) {
+  if (auto* e = bytes.if_error()) {
     r.ok = false;
-    r.error = e;
+    r.error = e->message;
     r.bytes.clear();
     return;
   }
-  r.bytes = std::move(bytes);
+  r.bytes = std::move(*bytes);
   r.format = FrameFormat::Png;
   r.render_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -41,16 +41,16 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Creates the context, compiles the shaders, uploads the primitive meshes. Empty on success,
-  // else a clear error (no OSMesa, context creation failed, shader error).
-  std::string init();
+  // Creates the context, compiles the shaders, uploads the primitive meshes. The Error says why
+  // not (no OSMesa, context creation failed, shader error).
+  Result<void> init();
   bool ready() const;
   std::string gl_description() const;
 
   // Uploads the static scene (track, ground, blockers). Without one, only the sky is drawn.
   void set_scene(const SceneGeometry& geometry);
   // Validated; the cube map is redrawn at the next frame only if the parameters changed.
-  std::string set_sky(const SkyParams& sky);
+  Result<void> set_sky(const SkyParams& sky);
   const SkyParams& sky() const;
   uint64_t sky_renders() const;  // times the cube map was drawn
   const RenderPhaseTimes& last_phase_times() const { return phases_; }
@@ -76,7 +76,7 @@ class Renderer {
   RendererOptions options_;
   std::unique_ptr<Gpu> gpu_;
   std::unique_ptr<SceneGeometry> scene_;
-  std::string init_error_ = "renderer not initialised";
+  Result<void> init_ = error("renderer not initialised");
   RenderPhaseTimes phases_;
   std::vector<uint8_t> spare_rgba_;  // render(): the last frame's RGBA buffer, drawn into next
 };

@@ -11,14 +11,14 @@ Vec3 sun_direction(const SkyParams& p) {
 }
 
 namespace {
-std::string range_error(const char* field, double value, const char* range) {
-  std::ostringstream s;
-  s << field << " = " << value << " is out of range " << range;
-  return s.str();
+Error range_error(const char* field, double value, const char* range) {
+  std::ostringstream v;
+  v << value;
+  return Error{std::string(field) + " = " + v.str() + " is out of range " + range, field, v.str(), range};
 }
 }  // namespace
 
-std::string validate_sky_params(const SkyParams& p) {
+Result<void> validate_sky_params(const SkyParams& p) {
   if (!std::isfinite(p.sun_azimuth_rad)) return range_error("sky.sun_azimuth_rad", p.sun_azimuth_rad, "(finite)");
   if (!(p.sun_elevation_rad >= -0.5 && p.sun_elevation_rad <= 1.5))
     return range_error("sky.sun_elevation_rad", p.sun_elevation_rad, "[-0.5, 1.5]");

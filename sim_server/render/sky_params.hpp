@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sim_server/core/math.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -20,7 +21,7 @@ struct SkyParams {
 
 // Unit vector towards the centre of the sun.
 Vec3 sun_direction(const SkyParams& p);
-// Empty when valid; otherwise names the field, the value and the allowed range.
-std::string validate_sky_params(const SkyParams& p);
+// The Error names the field, the value and the allowed range.
+Result<void> validate_sky_params(const SkyParams& p);
 
 }  // namespace tunesim

@@ -29,7 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::span<const uint8_t> in(data + 1, size - 1);
   while (in.size() >= rw::kHeaderBytes) {
     rw::Header h;
-    if (!rw::decode_header(in.first(rw::kHeaderBytes), h).empty()) return 0;
+    if (!rw::decode_header(in.first(rw::kHeaderBytes), h)) return 0;
     if (h.body_bytes > rw::kMaxBodyBytes) std::abort();
     in = in.subspan(rw::kHeaderBytes);
     if (in.size() < h.body_bytes) return 0;
@@ -38,16 +38,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::vector<uint8_t> again;
     if (h.type == rw::MessageType::Ready) {
       rw::Ready ready;
-      if (rw::decode_ready(body, ready).empty()) {
+      if (rw::decode_ready(body, ready)) {
         if (ready.error.size() > rw::kMaxErrorBytes) std::abort();
         rw::encode_ready(ready, again);
       }
     } else if (h.type == rw::MessageType::Result) {
       rw::Reply reply;
-      if (!rw::decode_result(body, reply).empty()) continue;
+      if (!rw::decode_result(body, reply)) continue;
       if (reply.result.error.size() > rw::kMaxErrorBytes) std::abort();
       rw::encode_result(reply.request_id, reply.result, again);
-      if (rw::check_result(reply.result, expected).empty() && reply.result.ok) {
+      if (rw::check_result(reply.result, expected) && reply.result.ok) {
         const tunesim::FrameResult& r = reply.result;
         const tunesim::FrameParams& p = expected.params;
         const size_t rgba = size_t(p.width) * size_t(p.height) * 4;
@@ -60,8 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } else {
       rw::Setup setup;
       rw::Job job;
-      if (h.type == rw::MessageType::Setup && rw::decode_setup(body, setup).empty()) rw::encode_setup(setup, again);
-      if (h.type == rw::MessageType::Job && rw::decode_job(body, job).empty())
+      if (h.type == rw::MessageType::Setup && rw::decode_setup(body, setup)) rw::encode_setup(setup, again);
+      if (h.type == rw::MessageType::Job && rw::decode_job(body, job))
         rw::encode_job(job.request_id, job.params, job.overlay, job.world_image, again);
     }
     // What decoded re-encodes to the very bytes it came from.

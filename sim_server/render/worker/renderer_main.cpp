@@ -69,7 +69,7 @@ bool read_exact(uint8_t* p, size_t n) {
 bool read_message(render_wire::Header& h, std::vector<uint8_t>& body) {
   uint8_t head[render_wire::kHeaderBytes];
   if (!read_exact(head, sizeof head)) return false;
-  if (auto e = render_wire::decode_header(head, h); !e.empty()) fail(e);
+  if (auto r = render_wire::decode_header(head, h); auto* e = r.if_error()) fail(e->message);
   body.resize(h.body_bytes);
   return read_exact(body.data(), body.size());
 }
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
   if (!read_message(h, body)) return 0;
   if (h.type != render_wire::MessageType::Setup) fail("first message is not SETUP");
   render_wire::Setup setup;
-  if (auto e = render_wire::decode_setup(body, setup); !e.empty()) fail(e);
+  if (auto r = render_wire::decode_setup(body, setup); auto* e = r.if_error()) fail(e->message);
   const render_wire::WorldImage image;
   render_wire::Ready ready;
   ready.world_image_bytes = image.bytes();
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
     FrameServiceOptions options;
     options.max_queue_depth = setup.max_queue_depth;  // the daemon bounds what it sends
     service = std::make_unique<FrameService>(*track, options);
-    ready.error = service->start();
+    ready.error = service->start().message();
   }
   if (ready.error.empty()) lower_this_process();
   std::vector<uint8_t> out;
@@ -140,17 +140,17 @@ int main(int argc, char** argv) {
     if (!read_message(h, body)) break;
     if (h.type != render_wire::MessageType::Job) fail("message type " + std::to_string(int(h.type)) + " where a JOB belongs");
     render_wire::Job job;
-    if (auto e = render_wire::decode_job(body, job); !e.empty()) fail(e);
+    if (auto r = render_wire::decode_job(body, job); auto* e = r.if_error()) fail(e->message);
     const uint64_t id = job.request_id;
     auto reply = [id](FrameResult r) {
       std::vector<uint8_t> m;
       render_wire::encode_result(id, r, m);
       send_message(m);
     };
-    if (auto e = image.load(job.world_image, world); !e.empty()) {
+    if (auto loaded = image.load(job.world_image, world); auto* e = loaded.if_error()) {
       FrameResult r;
       r.format = job.params.format;
-      r.error = "frames: renderer: " + e;
+      r.error = "frames: renderer: " + e->message;
       reply(std::move(r));
       continue;
     }

@@ -55,9 +55,9 @@ class FramesTest : public ::testing::Test {
   void StreamAndCheckTheTickRate();
   DecodedImage Decode(const FetchedFrame& f) {
     EXPECT_TRUE(f.frame.ok) << f.frame.error;
-    DecodedImage img = decode_png(f.frame.data.data(), f.frame.data.size());
-    EXPECT_TRUE(img.ok) << img.error;
-    return img;
+    auto img = decode_png(f.frame.data.data(), f.frame.data.size());
+    EXPECT_TRUE(img) << (img ? "" : img.error().message);
+    return img ? *img : DecodedImage{};
   }
 
   Endpoint ep_;
@@ -93,7 +93,7 @@ TEST_F(FramesTest, ChaseFrameShowsTheCarAtTheTickItReports) {
   auto track = load_track_file(std::string(TUNESIM_SOURCE_DIR) + "/data/tracks/gym.toml");
   ASSERT_TRUE(track.ok());
   Renderer renderer;
-  ASSERT_EQ(renderer.init(), "");
+  ASSERT_EQ(renderer.init().message(), "");
   renderer.set_scene(build_scene_geometry(*track));
   const World car_world = world_from_state(state);
   FrameParams chase;
@@ -107,8 +107,9 @@ TEST_F(FramesTest, ChaseFrameShowsTheCarAtTheTickItReports) {
   same.target_m = pose.target_m;
   FrameResult e = renderer.render(empty, {}, same);
   ASSERT_TRUE(e.ok) << e.error;
-  DecodedImage without_car = decode_png(e.bytes.data(), e.bytes.size());
-  ASSERT_TRUE(without_car.ok);
+  auto decoded = decode_png(e.bytes.data(), e.bytes.size());
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  const DecodedImage& without_car = *decoded;
   int differing = 0, centre = 0;
   for (int y = 0; y < 360; ++y)
     for (int x = 0; x < 640; ++x) {
@@ -132,7 +133,7 @@ TEST_F(FramesTest, SkyIsRedOrangeNearTheSunAndBlueVioletAwayFromIt) {
   auto near_sun = client_->fetch(r);
   ASSERT_TRUE(near_sun.has_value());
   DecodedImage a = Decode(*near_sun);
-  ASSERT_TRUE(a.ok);
+  ASSERT_FALSE(a.rgba.empty());
   for (int dx : {-60, 0, 60}) {
     const uint8_t* p = px(a, 320 + dx, 140);
     EXPECT_GT(p[0], p[2] + 40) << "rgb " << int(p[0]) << " " << int(p[1]) << " " << int(p[2]);
@@ -142,7 +143,7 @@ TEST_F(FramesTest, SkyIsRedOrangeNearTheSunAndBlueVioletAwayFromIt) {
   auto far = client_->fetch(r);
   ASSERT_TRUE(far.has_value());
   DecodedImage b = Decode(*far);
-  ASSERT_TRUE(b.ok);
+  ASSERT_FALSE(b.rgba.empty());
   int blue = 0, total = 0;
   for (int y = 0; y < b.height; y += 13)
     for (int x = 0; x < b.width; x += 13) {

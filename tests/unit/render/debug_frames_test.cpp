@@ -35,7 +35,7 @@ class DebugFramesTest : public test::GymRendererSuite {
     FrameResult r = renderer_->render(w, FrameOverlay{}, p);
     EXPECT_TRUE(r.ok) << r.error;
     if (save_as && r.ok) {
-      std::vector<uint8_t> png = encode_png(r.bytes.data(), r.width, r.height, PngEncodeOptions{}, nullptr);
+      const std::vector<uint8_t> png = encode_png(r.bytes.data(), r.width, r.height, PngEncodeOptions{}).value();
       std::ofstream(std::string(TUNESIM_BIN_DIR) + "/../tests/" + save_as, std::ios::binary)
           .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
     }

@@ -45,7 +45,7 @@ struct Collector {
 TEST(FrameService, RendersOnItsOwnThreadAndReportsTheTick) {
   const Track track = test::load_gym();
   FrameService service(track);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   const World w = test::driven_world(track, 400);
   Collector c;
   FrameParams p;
@@ -54,8 +54,9 @@ TEST(FrameService, RendersOnItsOwnThreadAndReportsTheTick) {
   ASSERT_TRUE(c.results[0].ok) << c.results[0].error;
   EXPECT_EQ(c.results[0].tick, 400u);
   EXPECT_NE(c.threads[0], std::this_thread::get_id());
-  DecodedImage img = decode_png(c.results[0].bytes.data(), c.results[0].bytes.size());
-  ASSERT_TRUE(img.ok) << img.error;
+  auto decoded = decode_png(c.results[0].bytes.data(), c.results[0].bytes.size());
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  const DecodedImage& img = *decoded;
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 360);
   EXPECT_GT(c.results[0].render_ms, 0);
@@ -64,7 +65,7 @@ TEST(FrameService, RendersOnItsOwnThreadAndReportsTheTick) {
 TEST(FrameService, TheWorldIsCopiedAtRequestTime) {
   const Track track = test::load_gym();
   FrameService service(track);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   World w = test::driven_world(track, 400);
   const World original = w;
   Collector c;
@@ -97,13 +98,13 @@ TEST(FrameService, ReusedBuffersGiveTheSameBytesAndNoFreshPagesPerFrame) {
   big.height = 720;
   const FrameParams normal;  // 640x360
   Renderer fresh;
-  ASSERT_EQ(fresh.init(), "");
+  ASSERT_EQ(fresh.init().message(), "");
   fresh.set_scene(build_scene_geometry(track));
   const FrameResult expected = fresh.render(w, {}, normal);
   ASSERT_TRUE(expected.ok) << expected.error;
 
   FrameService service(track);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   Collector c;
   const std::vector<FrameParams> order = {normal, big, normal, small, normal, normal};
   for (size_t i = 0; i < order.size(); ++i) {
@@ -112,8 +113,9 @@ TEST(FrameService, ReusedBuffersGiveTheSameBytesAndNoFreshPagesPerFrame) {
   }
   for (size_t i = 0; i < order.size(); ++i) {
     ASSERT_TRUE(c.results[i].ok) << i << ": " << c.results[i].error;
-    const DecodedImage img = decode_png(c.results[i].bytes.data(), c.results[i].bytes.size());
-    ASSERT_TRUE(img.ok) << img.error;
+    auto decoded = decode_png(c.results[i].bytes.data(), c.results[i].bytes.size());
+    ASSERT_TRUE(decoded) << decoded.error().message;
+    const DecodedImage& img = *decoded;
     EXPECT_EQ(img.width, order[i].width);
     EXPECT_EQ(img.height, order[i].height);
     if (order[i].width == normal.width) EXPECT_EQ(c.results[i].bytes, expected.bytes) << "frame " << i;
@@ -155,7 +157,7 @@ TEST(FrameService, AFullQueueRefusesWithoutBlockingAndEveryRequestGetsOneReply) 
   FrameServiceOptions o;
   o.max_queue_depth = 2;
   FrameService service(track, o);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   const World w = test::driven_world(track, 100);
   Collector c;
   FrameParams p;
@@ -187,7 +189,7 @@ TEST(FrameService, AFullQueueRefusesWithoutBlockingAndEveryRequestGetsOneReply) 
 TEST(FrameService, InvalidParamsAreRefusedWithTheFieldNamed) {
   const Track track = test::load_gym();
   FrameService service(track);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   Collector c;
   FrameParams p;
   p.height = 5000;
@@ -203,8 +205,12 @@ TEST(FrameService, StartFailureIsReportedAndRequestsGetErrors) {
   FrameServiceOptions o;
   o.renderer.context.osmesa_library = "libOSMesa-missing.so.1";
   FrameService service(track, o);
-  const std::string e = service.start();
+  const auto started = service.start();
+  ASSERT_FALSE(started);
+  const std::string e = started.error().message;
   EXPECT_NE(e.find("OSMesa"), std::string::npos) << e;
+  EXPECT_EQ(started.error().value, "libOSMesa-missing.so.1");
+  EXPECT_EQ(service.start().message(), e) << "a second start reports the same error";
   Collector c;
   service.request(World{}, {}, FrameParams{}, c.callback());
   ASSERT_TRUE(c.wait(1));
@@ -221,7 +227,7 @@ TEST(FrameService, RequestsBeforeStartOrAfterStopAreAnsweredWithAnError) {
   ASSERT_TRUE(c.wait(1));
   EXPECT_FALSE(c.results[0].ok);
   EXPECT_NE(c.results[0].error.find("not running"), std::string::npos);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   service.stop();
   service.request(World{}, {}, FrameParams{}, c.callback());
   ASSERT_TRUE(c.wait(2));
@@ -231,7 +237,7 @@ TEST(FrameService, RequestsBeforeStartOrAfterStopAreAnsweredWithAnError) {
 TEST(FrameService, StopAnswersWhatIsStillQueued) {
   const Track track = test::load_gym();
   FrameService service(track);
-  ASSERT_EQ(service.start(), "");
+  ASSERT_EQ(service.start().message(), "");
   Collector c;
   FrameParams p;
   p.width = 1920;

@@ -42,7 +42,7 @@ TEST(GroundGeometry, RampsAreTiltedGroundIsFlatAndNeverAboveTheSunkRoad) {
 TEST(GroundRender, TopViewOfTheHairpinEdgeShowsRoadEmbankmentAndGround) {
   const Track track = test::load_gym();
   Renderer renderer;
-  ASSERT_EQ(renderer.init(), "");
+  ASSERT_EQ(renderer.init().message(), "");
   renderer.set_scene(build_scene_geometry(track));
   const World w = make_world(track, test::default_physics());
   FrameParams p;

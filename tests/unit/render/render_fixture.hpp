@@ -50,7 +50,7 @@ class GymRendererSuite : public ::testing::Test {
   static void SetUpTestSuite() {
     track_ = new Track(load_gym());
     renderer_ = new Renderer();
-    init_error_ = new std::string(renderer_->init());
+    init_error_ = new std::string(renderer_->init().message());
     if (init_error_->empty()) renderer_->set_scene(build_scene_geometry(*track_));
   }
   static void TearDownTestSuite() {

@@ -57,10 +57,10 @@ TEST(RenderProcess, FramesFromTheChildAreByteForByteThoseOfAnInProcessRenderer) 
   const Track track = test::load_gym();
   const World w = test::driven_world(track, 2000);
   RenderProcess child(real_renderer());
-  ASSERT_EQ(child.start(), "");
+  ASSERT_EQ(child.start().message(), "");
   EXPECT_GT(child.stats().pid, 0);
   FrameService local(track);
-  ASSERT_EQ(local.start(), "");
+  ASSERT_EQ(local.start().message(), "");
   for (FrameFormat format : {FrameFormat::Png, FrameFormat::RawRgba}) {
     FrameParams p;
     p.format = format;
@@ -86,7 +86,7 @@ TEST(RenderProcess, AKilledChildFailsWhatItHeldAndIsReplaced) {
   RenderProcessOptions o = real_renderer();
   o.on_warning = [&](const std::string&) { ++warnings; };
   RenderProcess child(o);
-  ASSERT_EQ(child.start(), "");
+  ASSERT_EQ(child.start().message(), "");
   ASSERT_TRUE(render_one(child, w, FrameParams{}).ok);
   const int first = child.stats().pid;
   ASSERT_EQ(::kill(first, SIGSTOP), 0);  // holds the next request
@@ -125,7 +125,7 @@ TEST_P(MisbehavingRenderer, EveryBadResultIsRefusedCountedAndTheChildRestartedAF
   o.max_restarts = 2;
   o.on_invalid_result = [&](const std::string&) { ++invalid; };
   RenderProcess child(o);
-  ASSERT_EQ(child.start(), "");
+  ASSERT_EQ(child.start().message(), "");
   // Each request is answered with an error; the child is replaced after each, until the
   // restarts are used up: then requests are answered at once with the reason.
   FrameParams p;
@@ -160,7 +160,11 @@ TEST(RenderProcess, AMissingProgramIsAClearStartError) {
   RenderProcessOptions o = real_renderer();
   o.program = "/nonexistent/tunesim-renderer";
   RenderProcess child(o);
-  EXPECT_NE(child.start().find("'/nonexistent/tunesim-renderer' is not an executable file"), std::string::npos);
+  const auto started = child.start();
+  ASSERT_FALSE(started);
+  EXPECT_NE(started.error().message.find("'/nonexistent/tunesim-renderer' is not an executable file"), std::string::npos);
+  EXPECT_EQ(started.error().field, "program");
+  EXPECT_EQ(started.error().value, "/nonexistent/tunesim-renderer");
   const FrameResult r = render_one(child, World{}, FrameParams{});
   EXPECT_NE(r.error.find("not running"), std::string::npos);
 }

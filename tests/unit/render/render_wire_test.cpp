@@ -17,7 +17,7 @@ namespace rw = render_wire;
 
 std::span<const uint8_t> body_of(const std::vector<uint8_t>& m) {
   rw::Header h;
-  EXPECT_EQ(rw::decode_header(m, h), "");
+  EXPECT_EQ(rw::decode_header(m, h).message(), "");
   EXPECT_EQ(h.body_bytes + rw::kHeaderBytes, m.size());
   return std::span<const uint8_t>(m).subspan(rw::kHeaderBytes);
 }
@@ -46,7 +46,7 @@ TEST(RenderWire, AJobCarriesEveryFrameParameterAndTheWorldBitForBit) {
   ASSERT_EQ(world_bytes.size(), image.bytes());
   rw::encode_job(77, p, o, world_bytes, m);
   rw::Job j;
-  ASSERT_EQ(rw::decode_job(body_of(m), j), "");
+  ASSERT_EQ(rw::decode_job(body_of(m), j).message(), "");
   EXPECT_EQ(j.request_id, 77u);
   EXPECT_EQ(j.params.width, 321);
   EXPECT_EQ(j.params.height, 123);
@@ -63,7 +63,13 @@ TEST(RenderWire, AJobCarriesEveryFrameParameterAndTheWorldBitForBit) {
   EXPECT_TRUE(j.overlay.replaying);
 
   World back;  // a fresh world: everything must come from the image
-  ASSERT_EQ(image.load(j.world_image, back), "");
+  ASSERT_EQ(image.load(j.world_image, back).message(), "");
+  // An image of another size is refused, naming the sizes.
+  const auto short_image = image.load(std::span<const uint8_t>(j.world_image).first(10), back);
+  ASSERT_FALSE(short_image);
+  EXPECT_NE(short_image.error().message.find("world image = 10 bytes"), std::string::npos);
+  EXPECT_EQ(short_image.error().field, "world image");
+  EXPECT_EQ(short_image.error().value, "10");
   SnapshotRegistry registry;
   register_world_processors(registry);
   Snapshot a, b;
@@ -86,31 +92,45 @@ TEST(RenderWire, AResultRoundTripsAndTruncatedOrPaddedBodiesAreRefused) {
   std::vector<uint8_t> m;
   rw::encode_result(9, r, m);
   rw::Reply back;
-  ASSERT_EQ(rw::decode_result(body_of(m), back), "");
+  ASSERT_EQ(rw::decode_result(body_of(m), back).message(), "");
   EXPECT_EQ(back.request_id, 9u);
   EXPECT_EQ(back.result.tick, 42u);
   EXPECT_EQ(back.result.bytes, r.bytes);
   EXPECT_EQ(back.result.render_ms, 3.5);
   auto body = body_of(m);
   rw::Reply x;
-  EXPECT_NE(rw::decode_result(body.first(body.size() - 1), x), "");
+  EXPECT_NE(rw::decode_result(body.first(body.size() - 1), x).message(), "");
   std::vector<uint8_t> padded(body.begin(), body.end());
   padded.push_back(0);
-  EXPECT_NE(rw::decode_result(padded, x).find("1 bytes after the last field"), std::string::npos);
+  EXPECT_NE(rw::decode_result(padded, x).message().find("1 bytes after the last field"), std::string::npos);
   // ok is a bool byte: 2 is refused, naming the field.
   std::vector<uint8_t> bad_ok(body.begin(), body.end());
   bad_ok[8] = 2;
-  EXPECT_NE(rw::decode_result(bad_ok, x).find("ok = 2"), std::string::npos);
+  const auto bad = rw::decode_result(bad_ok, x);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("RESULT: ok = 2"), std::string::npos);
+  EXPECT_EQ(bad.error().field, "ok");
+  EXPECT_EQ(bad.error().value, "2");
+  EXPECT_EQ(bad.error().range, "0 or 1");
 }
 
 TEST(RenderWire, HeadersOfUnknownTypeOrOverlongBodiesAreRefused) {
   rw::Header h;
   const uint8_t unknown[5] = {9, 0, 0, 0, 0};
-  EXPECT_NE(rw::decode_header(unknown, h).find("type = 9"), std::string::npos);
+  const auto type = rw::decode_header(unknown, h);
+  ASSERT_FALSE(type);
+  EXPECT_NE(type.error().message.find("type = 9"), std::string::npos);
+  EXPECT_EQ(type.error().field, "type");
+  EXPECT_EQ(type.error().value, "9");
+  EXPECT_EQ(type.error().range, "[1, 4]");
   const uint8_t huge[5] = {4, 0xff, 0xff, 0xff, 0xff};
-  EXPECT_NE(rw::decode_header(huge, h).find("body length = 4294967295"), std::string::npos);
+  const auto length = rw::decode_header(huge, h);
+  ASSERT_FALSE(length);
+  EXPECT_NE(length.error().message.find("body length = 4294967295"), std::string::npos);
+  EXPECT_EQ(length.error().value, "4294967295");
+  EXPECT_EQ(length.error().range, "[0, " + std::to_string(rw::kMaxBodyBytes) + "]");
   const uint8_t shorter[3] = {4, 0, 0};
-  EXPECT_NE(rw::decode_header(shorter, h), "");
+  EXPECT_NE(rw::decode_header(shorter, h).message(), "");
 }
 
 TEST(RenderWire, CheckResultHoldsAFrameToWhatWasAsked) {
@@ -126,27 +146,32 @@ TEST(RenderWire, CheckResultHoldsAFrameToWhatWasAsked) {
   good.height = 8;
   good.format = FrameFormat::RawRgba;
   good.bytes.assign(16 * 8 * 4, 0);
-  EXPECT_EQ(rw::check_result(good, e), "");
+  EXPECT_EQ(rw::check_result(good, e).message(), "");
 
-  auto refused = [&](FrameResult r, const char* what) {
-    const std::string why = rw::check_result(r, e);
+  // field: the Error's field, when the check names one.
+  auto refused = [&](FrameResult r, const char* what, const char* field = nullptr, const char* value = nullptr) {
+    const auto checked = rw::check_result(r, e);
+    ASSERT_FALSE(checked) << "should be refused: " << what;
+    const std::string why = checked.error().message;
     EXPECT_NE(why.find(what), std::string::npos) << "'" << why << "' should name " << what;
+    if (field) EXPECT_EQ(checked.error().field, field) << why;
+    if (value) EXPECT_EQ(checked.error().value, value) << why;
   };
   FrameResult r = good;
   r.tick = 11;
-  refused(r, "tick = 11");
+  refused(r, "tick = 11", "tick", "11");
   r = good;
   r.width = 32;
-  refused(r, "size = 32x8");
+  refused(r, "size = 32x8", "size", "32x8");
   r = good;
   r.format = FrameFormat::Png;
-  refused(r, "format");
+  refused(r, "format", "format", "0");
   r = good;
   r.bytes.pop_back();
-  refused(r, "bytes = 511");
+  refused(r, "bytes = 511", "bytes", "511");
   r = good;
   r.render_ms = -1;
-  refused(r, "render_ms");
+  refused(r, "render_ms", "render_ms");
   r = FrameResult{};
   refused(r, "without a message");
   r.error = "no";
@@ -160,13 +185,13 @@ TEST(RenderWire, CheckResultHoldsAFrameToWhatWasAsked) {
   FrameResult p = good;
   p.format = FrameFormat::Png;
   p.bytes.assign(png16x8, png16x8 + 24);
-  EXPECT_EQ(rw::check_result(p, e), "");
+  EXPECT_EQ(rw::check_result(p, e).message(), "");
   FrameResult q = p;
   q.bytes[1] = 'Q';
   refused(q, "signature");
   q = p;
   q.bytes[23] = 9;
-  refused(q, "PNG header size = 16x9");
+  refused(q, "PNG header size = 16x9", "PNG header size", "16x9");
   q = p;
   q.bytes.resize(16 * 8 * 4 + rw::kPngSlackBytes + 1);
   refused(q, "PNG bytes =");

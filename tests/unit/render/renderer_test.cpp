@@ -23,9 +23,9 @@ class RendererTest : public test::GymRendererSuite {
       std::ofstream(std::string(TUNESIM_BIN_DIR) + "/../tests/" + dump_name, std::ios::binary)
           .write(reinterpret_cast<const char*>(r.bytes.data()), static_cast<std::streamsize>(r.bytes.size()));
     }
-    DecodedImage img = decode_png(r.bytes.data(), r.bytes.size());
-    EXPECT_TRUE(img.ok) << img.error;
-    return img;
+    auto img = decode_png(r.bytes.data(), r.bytes.size());
+    EXPECT_TRUE(img) << (img ? "" : img.error().message);
+    return img ? *img : DecodedImage{};
   }
 };
 
@@ -44,7 +44,7 @@ TEST_F(RendererTest, SkyIsRedOrangeNearTheSunAndBlueVioletAwayFromIt) {
   const Vec3 eye(0, 0, 30);
   // Looking straight at the sun: the centre and a ring around it are red/orange.
   DecodedImage at_sun = render_png(w, free_camera(eye, sun), "sky_at_sun.png");
-  ASSERT_TRUE(at_sun.ok);
+  ASSERT_FALSE(at_sun.rgba.empty());
   const int cx = at_sun.width / 2, cy = at_sun.height / 2;
   for (int dx : {-60, 0, 60}) {
     const uint8_t* p = pixel(at_sun, cx + dx, cy - 40);
@@ -53,7 +53,7 @@ TEST_F(RendererTest, SkyIsRedOrangeNearTheSunAndBlueVioletAwayFromIt) {
   // Looking up and away from the sun: blue/violet.
   const Vec3 away = Vec3(-sun.x(), -sun.y(), 0.9).normalized();
   DecodedImage far = render_png(w, free_camera(eye, away), "sky_away.png");
-  ASSERT_TRUE(far.ok);
+  ASSERT_FALSE(far.rgba.empty());
   int blue = 0, total = 0;
   for (int y = 0; y < far.height; y += 17)
     for (int x = 0; x < far.width; x += 17) {
@@ -133,8 +133,9 @@ TEST_F(RendererTest, RawRgbaHasTheRequestedSizeAndMatchesThePng) {
   p.format = FrameFormat::Png;
   FrameResult png = renderer_->render(w, {}, p);
   ASSERT_TRUE(png.ok) << png.error;
-  DecodedImage img = decode_png(png.bytes.data(), png.bytes.size());
-  ASSERT_TRUE(img.ok) << img.error;
+  auto decoded = decode_png(png.bytes.data(), png.bytes.size());
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  const DecodedImage& img = *decoded;
   EXPECT_EQ(img.width, 321);
   EXPECT_EQ(img.height, 123);
   ASSERT_EQ(img.rgba.size(), raw.bytes.size());
@@ -174,9 +175,10 @@ TEST_F(RendererTest, SmallestAndLargestSizesRender) {
     p.height = ht;
     FrameResult r = renderer_->render(w, {}, p);
     ASSERT_TRUE(r.ok) << r.error;
-    DecodedImage img = decode_png(r.bytes.data(), r.bytes.size());
-    EXPECT_EQ(img.width, wd);
-    EXPECT_EQ(img.height, ht);
+    auto img = decode_png(r.bytes.data(), r.bytes.size());
+    ASSERT_TRUE(img) << img.error().message;
+    EXPECT_EQ(img->width, wd);
+    EXPECT_EQ(img->height, ht);
   }
 }
 
@@ -230,16 +232,21 @@ TEST_F(RendererTest, SkyCubeMapIsRenderedOnlyWhenItsParametersChange) {
   EXPECT_EQ(renderer_->sky_renders(), before);
   SkyParams sky = renderer_->sky();
   const SkyParams original = sky;
-  EXPECT_EQ(renderer_->set_sky(sky), "");
+  EXPECT_EQ(renderer_->set_sky(sky).message(), "");
   ASSERT_TRUE(renderer_->render(w, {}, p).ok);
   EXPECT_EQ(renderer_->sky_renders(), before) << "same parameters must not redraw the cube map";
   sky.cloud_cover = 0.9;
-  EXPECT_EQ(renderer_->set_sky(sky), "");
+  EXPECT_EQ(renderer_->set_sky(sky).message(), "");
   ASSERT_TRUE(renderer_->render(w, {}, p).ok);
   EXPECT_EQ(renderer_->sky_renders(), before + 1);
   sky.star_density = 2;
-  EXPECT_NE(renderer_->set_sky(sky).find("sky.star_density = 2"), std::string::npos);
-  EXPECT_EQ(renderer_->set_sky(original), "");
+  const auto refused = renderer_->set_sky(sky);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("sky.star_density = 2"), std::string::npos);
+  EXPECT_EQ(refused.error().field, "sky.star_density");
+  EXPECT_EQ(refused.error().value, "2");
+  EXPECT_EQ(refused.error().range, "[0, 1]");
+  EXPECT_EQ(renderer_->set_sky(original).message(), "");
 }
 
 TEST_F(RendererTest, HudChangesWithPausedAndReplaying) {
@@ -261,8 +268,12 @@ TEST(RendererStart, MissingOsMesaLibraryIsAClearError) {
   RendererOptions o;
   o.context.osmesa_library = "libOSMesa-does-not-exist.so.99";
   Renderer r(o);
-  const std::string e = r.init();
+  const auto init = r.init();
+  ASSERT_FALSE(init);
+  const std::string e = init.error().message;
   EXPECT_NE(e.find("OSMesa library not available"), std::string::npos) << e;
+  EXPECT_EQ(init.error().field, "osmesa_library");
+  EXPECT_EQ(init.error().value, "libOSMesa-does-not-exist.so.99");
   EXPECT_FALSE(r.ready());
   FrameResult f = r.render(World{}, {}, FrameParams{});
   EXPECT_FALSE(f.ok);
@@ -275,7 +286,7 @@ TEST(RendererStart, UnsupportedGlVersionIsAClearError) {
   o.context.gl_major = 9;
   o.context.gl_minor = 9;
   Renderer r(o);
-  const std::string e = r.init();
+  const std::string e = r.init().message();
   EXPECT_NE(e.find("9.9 core profile"), std::string::npos) << e;
   EXPECT_FALSE(r.render(World{}, {}, FrameParams{}).ok);
 }

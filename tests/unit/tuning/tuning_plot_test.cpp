@@ -188,8 +188,9 @@ TEST(TuningPlot, ToolWritesAPngOfTheAskedSizeThatIsNotBlank) {
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream f(png, std::ios::binary);
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  const DecodedImage img = decode_png(bytes.data(), bytes.size());
-  ASSERT_TRUE(img.ok) << img.error;
+  const auto decoded = decode_png(bytes.data(), bytes.size());
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  const DecodedImage& img = *decoded;
   EXPECT_EQ(img.width, 900);
   EXPECT_EQ(img.height, 700);
   // Not blank: the grey level varies (a white page has variance 0; lines, fills and text give far more).
