@@ -50,14 +50,15 @@ struct Breakdown {
 Breakdown breakdown(const ManoeuvreSetup& s, const PhysicsParams& physics, int count) {
   Breakdown b;
   std::vector<InputValues> inputs;
-  const RunResult recorded = run_manoeuvre(s.manoeuvre, s.track, physics, nullptr, &inputs);
+  // The shipped manoeuvres start where the track allows (value() asserts it).
+  const Trace recorded = run_manoeuvre(s.manoeuvre, s.track, physics, nullptr, &inputs).value();
   b.ticks = inputs.size();
   // The observations the driver saw: the same ticks replayed (step_world is deterministic).
   std::vector<DriverObservation> seen;
   double start_speed = 0;
   {
     World w = make_world(s.track, physics);
-    place_car(s.manoeuvre, s.track, w, start_speed);
+    start_speed = place_car(s.manoeuvre, s.track, w).value();
     TickInputs in;
     TickReport report;
     for (const InputValues& v : inputs) {
@@ -70,13 +71,12 @@ Breakdown breakdown(const ManoeuvreSetup& s, const PhysicsParams& physics, int c
   std::vector<double> full, ticks, driver, metrics;
   for (int i = 0; i < count; ++i) {
     full.push_back(cpu_s_of([&] {
-      const RunResult r = run_manoeuvre(s.manoeuvre, s.track, physics);
-      metrics_json(s.manoeuvre.name, compute_metrics(s.manoeuvre, r.trace, physics));
+      const Trace r = run_manoeuvre(s.manoeuvre, s.track, physics).value();
+      metrics_json(s.manoeuvre.name, compute_metrics(s.manoeuvre, r, physics));
     }));
     ticks.push_back(cpu_s_of([&] {
       World w = make_world(s.track, physics);
-      double speed = 0;
-      place_car(s.manoeuvre, s.track, w, speed);
+      (void)place_car(s.manoeuvre, s.track, w);
       TickInputs in;
       TickReport report;
       for (const InputValues& v : inputs) {
@@ -93,7 +93,7 @@ Breakdown breakdown(const ManoeuvreSetup& s, const PhysicsParams& physics, int c
         (void)keep;
       }));
     }
-    metrics.push_back(cpu_s_of([&] { metrics_json(s.manoeuvre.name, compute_metrics(s.manoeuvre, recorded.trace, physics)); }));
+    metrics.push_back(cpu_s_of([&] { metrics_json(s.manoeuvre.name, compute_metrics(s.manoeuvre, recorded, physics)); }));
   }
   b.full_s = median(full);
   b.ticks_s = median(ticks);
@@ -137,11 +137,11 @@ int main(int argc, char** argv) {
   double sim_s = 0;
   const double wall0 = seconds(CLOCK_MONOTONIC), cpu0 = seconds(CLOCK_THREAD_CPUTIME_ID);
   for (int i = 0; i < count; ++i) {
-    const RunResult r = run_manoeuvre(s.manoeuvre, s.track, solved.physics);
-    const std::string m = metrics_json(s.manoeuvre.name, compute_metrics(s.manoeuvre, r.trace, solved.physics));
+    const Trace r = run_manoeuvre(s.manoeuvre, s.track, solved.physics).value();
+    const std::string m = metrics_json(s.manoeuvre.name, compute_metrics(s.manoeuvre, r, solved.physics));
     if (i == 0) first = m;
     identical = identical && m == first;
-    sim_s = r.trace.samples.empty() ? 0 : r.trace.samples.back().t_s;
+    sim_s = r.samples.empty() ? 0 : r.samples.back().t_s;
   }
   const double wall = seconds(CLOCK_MONOTONIC) - wall0, cpu = seconds(CLOCK_THREAD_CPUTIME_ID) - cpu0;
   nlohmann::ordered_json j;

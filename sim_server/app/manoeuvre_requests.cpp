@@ -87,20 +87,21 @@ void Server::handle_manoeuvre_request(const tunesim::request_t& r) {
         return;
       }
       const ManoeuvreSetup& s = *setup;
-      const RunResult run = run_manoeuvre(s.manoeuvre, s.track, world->params, &manoeuvres_->cancel);
-      if (!run.error.empty()) {
+      const Result<Trace> ran = run_manoeuvre(s.manoeuvre, s.track, world->params, &manoeuvres_->cancel);
+      if (auto* e = ran.if_error()) {
         stats_.reasons.add("rejected.RUN_MANOEUVRE");
         ++stats_.rejected;
-        reply_error(r, "RUN_MANOEUVRE: " + r.text + ": " + run.error);
+        reply_error(r, "RUN_MANOEUVRE: " + r.text + ": " + e->message);
         return;
       }
+      const Trace& trace = *ran;
       nlohmann::ordered_json j;
       j["manoeuvre"] = s.manoeuvre.name;
       j["track"] = s.track.description().name;
       j["tuning_tick"] = world->tick;
-      j["simulated_s"] = run.trace.samples.empty() ? 0.0 : run.trace.samples.back().t_s;
+      j["simulated_s"] = trace.samples.empty() ? 0.0 : trace.samples.back().t_s;
       j["metrics"] = nlohmann::ordered_json::object();
-      for (const auto& [name, value] : compute_metrics(s.manoeuvre, run.trace, world->params))
+      for (const auto& [name, value] : compute_metrics(s.manoeuvre, trace, world->params))
         j["metrics"][name] = std::isfinite(value) ? nlohmann::ordered_json(value) : nlohmann::ordered_json();
       reply_ok(r, static_cast<int64_t>(world->tick), j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     });

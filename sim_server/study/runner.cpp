@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <sstream>
 
 #include "sim_server/core/det_math.hpp"
 #include "sim_server/core/world_step.hpp"
@@ -27,7 +28,15 @@ InputValues scheduled_inputs(const std::vector<InputKey>& keys, double t_s) {
   return held;
 }
 
-std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& speed) {
+namespace {
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+Result<double> place_car(const Manoeuvre& m, const Track& track, World& w) {
   const ManoeuvreStart& s = m.start;
   double heading = 0, curvature = 0;
   if (s.at == StartAt::Centreline) {
@@ -37,16 +46,19 @@ std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& 
     w.car = car_at_rest(w.params, track, track.surface(s.u_m, s.v_m).position_m, heading);
     if (s.design_speed_multiple > 0) {
       if (std::abs(c.curvature_per_m) < 1e-9 || std::abs(c.bank_rad) < 1e-6)
-        return "start.design_speed_multiple needs start.u_m on a banked arc (the design speed sqrt(g R tan(bank)) is undefined "
-               "where the curvature or the bank is 0)";
+        return Error{"start.design_speed_multiple needs start.u_m on a banked arc (the design speed sqrt(g R tan(bank)) is "
+                     "undefined where the curvature or the bank is 0)",
+                     "start.design_speed_multiple", number_text(s.design_speed_multiple), "0 unless start.u_m is on a banked arc"};
     }
   } else {
     const Vec3 fwd = w.car.chassis.orientation * Vec3::UnitX();
     heading = det::atan2(fwd.y(), fwd.x());
     curvature = track.centreline(0).curvature_per_m;
-    if (s.design_speed_multiple > 0) return "start.design_speed_multiple needs start.at = \"centreline\" on a banked arc";
+    if (s.design_speed_multiple > 0)
+      return Error{"start.design_speed_multiple needs start.at = \"centreline\" on a banked arc", "start.design_speed_multiple",
+                   number_text(s.design_speed_multiple), "0 unless start.at = \"centreline\""};
   }
-  speed = s.speed_m_per_s;
+  double speed = s.speed_m_per_s;
   if (s.design_speed_multiple > 0) {
     const CentrelineSample c = track.centreline(s.u_m);
     speed = s.design_speed_multiple * std::sqrt(9.81 * det::tan(std::abs(c.bank_rad)) / std::abs(c.curvature_per_m));
@@ -59,7 +71,7 @@ std::string place_car(const Manoeuvre& m, const Track& track, World& w, double& 
   w.car.chassis.velocity_m_per_s = speed * fwd;
   if (s.match_curvature) w.car.chassis.angular_velocity_rad_per_s = Vec3(0, 0, speed * curvature);
   for (auto& wheel : w.car.wheels) wheel.spin_rad_per_s = speed / w.params.tyre.radius_m;
-  return "";
+  return speed;
 }
 
 DriverSettings follower_settings(const Manoeuvre& m, const PhysicsParams& params, double start_speed_m_per_s) {
@@ -73,19 +85,18 @@ DriverSettings follower_settings(const Manoeuvre& m, const PhysicsParams& params
   return settings;
 }
 
-RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
-                        const std::atomic<bool>* cancel, std::vector<InputValues>* inputs) {
-  RunResult out;
+Result<Trace> run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
+                            const std::atomic<bool>* cancel, std::vector<InputValues>* inputs) {
   World w = make_world(track, params);
-  double start_speed = 0;
-  out.error = place_car(m, track, w, start_speed);
-  if (!out.error.empty()) return out;
+  const Result<double> placed = place_car(m, track, w);
+  if (auto* e = placed.if_error()) return *e;
+  const double start_speed = *placed;
 
   std::optional<PathFollower> follower;
   if (m.driver.mode == DriverMode::PathFollower) follower.emplace(track, follower_settings(m, params, start_speed));
   const double hold_speed = m.driver.target_speed_m_per_s >= 0 ? m.driver.target_speed_m_per_s : start_speed;
 
-  Trace& tr = out.trace;
+  Trace tr;
   tr.tick_dt_s = params.tick_dt_s;
   tr.start_height_m = w.car.chassis.position_m.z();
   tr.start_speed_m_per_s = start_speed;
@@ -98,8 +109,7 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
   double distance = 0;
   for (uint64_t tick = 0; tick < max_ticks; ++tick) {
     if (cancel && (tick & 1023) == 0 && cancel->load(std::memory_order_relaxed)) {
-      out.error = "cancelled";
-      return out;
+      return error("cancelled");
     }
     const double t_s = static_cast<double>(tick) * params.tick_dt_s;
     if (follower) {
@@ -153,7 +163,7 @@ RunResult run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsPar
   }
   tr.damper_clamp_ticks = w.car.counters.damper_clamp_hits;
   tr.newton_failures = w.car.counters.newton_failures;
-  return out;
+  return tr;
 }
 
 }  // namespace tunesim

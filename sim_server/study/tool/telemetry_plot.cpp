@@ -6,7 +6,7 @@
 
 namespace tunesim {
 
-std::string plot_telemetry(const std::string& png_path, const std::string& title, const std::vector<TelemetryRun>& runs) {
+Result<void> plot_telemetry(const std::string& png_path, const std::string& title, const std::vector<TelemetryRun>& runs) {
   using plot::quoted;
   plot::GnuplotJob job;
   job.width_px = 1200;

@@ -5,10 +5,11 @@
 #include <vector>
 
 #include "sim_server/study/report.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
-// Empty on success, else what failed (gnuplot missing, cannot write the file, ...).
-std::string plot_telemetry(const std::string& png_path, const std::string& title, const std::vector<TelemetryRun>& runs);
+// The Error says what failed (gnuplot missing, cannot write the file, ...).
+Result<void> plot_telemetry(const std::string& png_path, const std::string& title, const std::vector<TelemetryRun>& runs);
 
 }  // namespace tunesim

@@ -92,13 +92,13 @@ int main(int argc, char** argv) {
   std::vector<Trace> traces;
   std::vector<NamedRun> runs;
   for (size_t k = 0; k < tunings.size(); ++k) {
-    RunResult r = run_manoeuvre(setup.manoeuvre, setup.track, physics[k]);
-    if (!r.error.empty()) {
-      std::cerr << "error: " << manoeuvre_arg << ": " << r.error << "\n";
+    Result<Trace> r = run_manoeuvre(setup.manoeuvre, setup.track, physics[k]);
+    if (auto* e = r.if_error()) {
+      std::cerr << "error: " << manoeuvre_arg << ": " << e->message << "\n";
       return kExitRun;
     }
-    runs.push_back({tunings[k], compute_metrics(setup.manoeuvre, r.trace, physics[k])});
-    traces.push_back(std::move(r.trace));
+    runs.push_back({tunings[k], compute_metrics(setup.manoeuvre, *r, physics[k])});
+    traces.push_back(std::move(*r));
   }
 
   std::vector<TelemetryRun> telemetry;
@@ -112,8 +112,8 @@ int main(int argc, char** argv) {
     }
   }
   if (!plot_path.empty()) {
-    if (const std::string e = plot_telemetry(plot_path, setup.manoeuvre.name, telemetry); !e.empty()) {
-      std::cerr << "error: --plot " << plot_path << ": " << e << "\n";
+    if (const auto plotted = plot_telemetry(plot_path, setup.manoeuvre.name, telemetry); auto* e = plotted.if_error()) {
+      std::cerr << "error: --plot " << plot_path << ": " << e->message << "\n";
       return kExitRun;
     }
   }

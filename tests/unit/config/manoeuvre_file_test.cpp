@@ -86,8 +86,19 @@ TEST(ManoeuvreFile, AStartTheTrackCannotGiveIsARunError) {
   auto s = testing::shipped("launch");
   s.manoeuvre.start.at = StartAt::Centreline;
   s.manoeuvre.start.design_speed_multiple = 2;  // flat ground has no bank
-  EXPECT_NE(run_manoeuvre(s.manoeuvre, s.track, testing::default_physics()).error.find("start.design_speed_multiple"),
-            std::string::npos);
+  const auto run = run_manoeuvre(s.manoeuvre, s.track, testing::default_physics());
+  ASSERT_FALSE(run);
+  EXPECT_NE(run.error().message.find("start.design_speed_multiple needs start.u_m on a banked arc"), std::string::npos);
+  EXPECT_EQ(run.error().field, "start.design_speed_multiple");
+  EXPECT_EQ(run.error().value, "2");
+}
+
+TEST(ManoeuvreFile, ACancelledRunIsTheErrorCancelled) {
+  const auto s = testing::shipped("launch");
+  const std::atomic<bool> cancel{true};  // polled at tick 0
+  const auto run = run_manoeuvre(s.manoeuvre, s.track, testing::default_physics(), &cancel);
+  ASSERT_FALSE(run);
+  EXPECT_EQ(run.error().message, "cancelled");
 }
 
 // Keys: step to throttle 1 at 1 s, ramp linearly to steer 0.5 by 3 s, step brake at 4 s.

@@ -37,9 +37,9 @@ struct Evaluated {
 };
 
 inline Evaluated evaluate(const ManoeuvreSetup& s, const PhysicsParams& p) {
-  RunResult r = run_manoeuvre(s.manoeuvre, s.track, p);
-  EXPECT_EQ(r.error, "");
-  Evaluated e{std::move(r.trace), {}};
+  Result<Trace> r = run_manoeuvre(s.manoeuvre, s.track, p);
+  EXPECT_TRUE(r) << r.error().message;
+  Evaluated e{r ? std::move(*r) : Trace{}, {}};
   e.metrics = compute_metrics(s.manoeuvre, e.trace, p);
   return e;
 }

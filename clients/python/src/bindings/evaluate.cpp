@@ -54,40 +54,31 @@ class SetupCache {
   std::map<std::string, Result<ManoeuvreSetup>> cache_;
 };
 
-EvalResult evaluate_one(const EvalJob& job, SetupCache& setups, double rate_hz) {
+Result<EvalResult> evaluate_one(const EvalJob& job, SetupCache& setups, double rate_hz) {
   EvalResult out;
   const auto& setup_or = setups.get(job.manoeuvre);
-  if (auto* e = setup_or.if_error()) {
-    out.error = e->message;
-    return out;
-  }
+  if (auto* e = setup_or.if_error()) return *e;
   const ManoeuvreSetup& setup = *setup_or;
   out.manoeuvre = setup.manoeuvre.name;
-  const ResolvedTuning tuning = resolve_tuning(job.tuning);
-  if (!tuning.error.empty()) {
-    out.error = tuning.error;
-    return out;
-  }
-  const PhysicsParams& physics = tuning.solved.physics;
-  RunResult r = run_manoeuvre(setup.manoeuvre, setup.track, physics);
-  if (!r.error.empty()) {
-    out.error = job.manoeuvre + ": " + r.error;
-    return out;
-  }
-  out.metrics = compute_metrics(setup.manoeuvre, r.trace, physics);
-  out.simulated_s = r.trace.samples.empty() ? 0.0 : r.trace.samples.back().t_s;
+  const auto tuning = resolve_tuning(job.tuning);
+  if (auto* e = tuning.if_error()) return *e;
+  const PhysicsParams& physics = tuning->solved.physics;
+  const Result<Trace> r = run_manoeuvre(setup.manoeuvre, setup.track, physics);
+  if (auto* e = r.if_error()) return Error{job.manoeuvre + ": " + e->message, e->field, e->value, e->range};
+  out.metrics = compute_metrics(setup.manoeuvre, *r, physics);
+  out.simulated_s = r->samples.empty() ? 0.0 : r->samples.back().t_s;
   if (rate_hz > 0) {
     out.has_telemetry = true;
-    out.telemetry = resample(r.trace, physics, rate_hz);
+    out.telemetry = resample(*r, physics, rate_hz);
   }
   return out;
 }
 
 }  // namespace
 
-std::vector<EvalResult> evaluate_batch(const std::vector<EvalJob>& jobs, const std::string& manoeuvre_dir,
-                                       double rate_hz, int threads) {
-  std::vector<EvalResult> results(jobs.size());
+std::vector<Result<EvalResult>> evaluate_batch(const std::vector<EvalJob>& jobs, const std::string& manoeuvre_dir,
+                                               double rate_hz, int threads) {
+  std::vector<Result<EvalResult>> results(jobs.size(), Result<EvalResult>(EvalResult{}));
   SetupCache setups(manoeuvre_dir);
   std::atomic<size_t> next{0};
   auto work = [&] {

@@ -26,7 +26,6 @@ struct Telemetry {
 };
 
 struct EvalResult {
-  std::string error;          // empty on success: the manoeuvre, tuning or start error otherwise
   std::string manoeuvre;      // the manoeuvre's name
   MetricValues metrics;       // NaN where undefined
   double simulated_s = 0;     // sim time of the last tick
@@ -34,9 +33,10 @@ struct EvalResult {
   Telemetry telemetry;
 };
 
-// rate_hz <= 0: no telemetry. threads >= 1 runs the jobs on that many threads; the results do not
-// depend on it (each run is a pure function of its job).
-std::vector<EvalResult> evaluate_batch(const std::vector<EvalJob>& jobs, const std::string& manoeuvre_dir,
+// One result per job, or its Error (the manoeuvre, tuning or start error). rate_hz <= 0: no
+// telemetry. threads >= 1 runs the jobs on that many threads; the results do not depend on it
+// (each run is a pure function of its job).
+std::vector<Result<EvalResult>> evaluate_batch(const std::vector<EvalJob>& jobs, const std::string& manoeuvre_dir,
                                        double rate_hz, int threads);
 
 }  // namespace tunesim::py

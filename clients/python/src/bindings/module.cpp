@@ -47,12 +47,13 @@ nb::dict metrics_dict(const MetricValues& metrics) {
   return d;
 }
 
-nb::dict result_dict(EvalResult& r) {
+nb::dict result_dict(Result<EvalResult>& evaluated) {
   nb::dict d;
-  if (!r.error.empty()) {
-    d["error"] = r.error;
+  if (auto* e = evaluated.if_error()) {
+    d["error"] = e->message;
     return d;
   }
+  EvalResult& r = *evaluated;
   d["manoeuvre"] = r.manoeuvre;
   d["metrics"] = metrics_dict(r.metrics);
   d["simulated_s"] = r.simulated_s;
@@ -155,14 +156,15 @@ NB_MODULE(_core, m) {
   }, "Every metric a manoeuvre may report, with what it measures.");
 
   m.def("tuning_report", [](const std::string& file, const Assignments& assignments, double dt_s, bool force) {
-    const ResolvedTuning t = resolve_tuning(make_spec(file, assignments, dt_s, force));
-    if (!t.error.empty()) throw std::invalid_argument(t.error);
-    return tuning_report_json(t);
+    const auto t = resolve_tuning(make_spec(file, assignments, dt_s, force));
+    if (auto* e = t.if_error()) throw std::invalid_argument(e->message);
+    return tuning_report_json(*t);
   }, "file"_a, "assignments"_a, "dt_s"_a, "force"_a, "The solver's report (JSON text) of a tuning; ValueError names key, value and range.");
   m.def("tuning_toml", [](const std::string& file, const Assignments& assignments) {
-    const ResolvedTuning t = resolve_tuning(make_spec(file, assignments, kDefaultTickDtS, true));
-    if (!t.error.empty() && t.solved.errors.empty()) throw std::invalid_argument(t.error);
-    return tuning_to_toml(t.designer);
+    // The designer values as given: a tuning the solver refuses is still written out.
+    const auto designer = resolve_designer(make_spec(file, assignments, kDefaultTickDtS, true));
+    if (auto* e = designer.if_error()) throw std::invalid_argument(e->message);
+    return tuning_to_toml(*designer);
   }, "file"_a, "assignments"_a, "A tuning as a designer TOML document (what tunesim-tune and the daemon read).");
 
   m.def("evaluate_batch",
@@ -172,13 +174,13 @@ NB_MODULE(_core, m) {
           batch.reserve(jobs.size());
           for (const auto& [manoeuvre, file, assignments, dt_s, force] : jobs)
             batch.push_back({manoeuvre, make_spec(file, assignments, dt_s, force)});
-          std::vector<EvalResult> results;
+          std::vector<Result<EvalResult>> results;
           {
             nb::gil_scoped_release release;
             results = evaluate_batch(batch, manoeuvre_dir, rate_hz, threads);
           }
           nb::list out;
-          for (EvalResult& r : results) out.append(result_dict(r));
+          for (Result<EvalResult>& r : results) out.append(result_dict(r));
           return out;
         },
         "jobs"_a, "manoeuvre_dir"_a, "rate_hz"_a, "threads"_a,

@@ -93,16 +93,16 @@ Track load_track(const std::string& path) {
   return std::move(*t);
 }
 
-const PhysicsParams& solved_or_throw(const ResolvedTuning& t) {
-  if (!t.error.empty()) throw std::invalid_argument(t.error);
-  return t.solved.physics;
+ResolvedTuning resolved_or_throw(Result<ResolvedTuning> t) {
+  if (auto* e = t.if_error()) throw std::invalid_argument(e->message);
+  return std::move(*t);
 }
 
 }  // namespace
 
 SimCore::SimCore(const std::string& track_path, const TuningSpec& tuning)
-    : track_(load_track(track_path)), tuning_(resolve_tuning(tuning)) {
-  world_ = make_world(track_, solved_or_throw(tuning_));
+    : track_(load_track(track_path)), tuning_(resolved_or_throw(resolve_tuning(tuning))) {
+  world_ = make_world(track_, tuning_.solved.physics);
   pending_.values = world_.input;
   register_world_processors(registry_);
 }
@@ -126,8 +126,8 @@ void SimCore::queue_event(InputEvent event) {
 }
 
 void SimCore::retune(const TuningSpec& spec) {
-  ResolvedTuning next = resolve_tuning(spec);
-  pending_.tuning = solved_or_throw(next);
+  ResolvedTuning next = resolved_or_throw(resolve_tuning(spec));
+  pending_.tuning = next.solved.physics;
   tuning_ = std::move(next);
 }
 

@@ -8,39 +8,59 @@
 namespace tunesim::py {
 
 namespace {
-void append(std::string& joined, const std::string& line) {
-  if (!joined.empty()) joined += "; ";
-  joined += line;
-}
+// The problems joined by "; " behind origin; field, value and range are the first problem's.
+class Problems {
+ public:
+  void add(const std::string& message, const std::string& field, const std::string& value, const std::string& range) {
+    if (joined_.message.empty()) joined_ = Error{message, field, value, range};
+    else joined_.message += "; " + message;
+  }
+  bool any() const { return !joined_.message.empty(); }
+  Error with_origin(const std::string& origin) const {
+    Error e = joined_;
+    e.message = origin + e.message;
+    return e;
+  }
+
+ private:
+  Error joined_;
+};
+
+// The file loader's messages name the file already; the rest are prefixed with their origin.
+std::string origin_of(const TuningSpec& spec) { return (spec.file.empty() ? std::string("tuning") : spec.file) + ": "; }
 }  // namespace
 
-ResolvedTuning resolve_tuning(const TuningSpec& spec) {
-  ResolvedTuning out;
-  out.designer = default_designer_params();
+Result<DesignerParams> resolve_designer(const TuningSpec& spec) {
+  DesignerParams designer = default_designer_params();
   if (!spec.file.empty()) {
     auto r = load_tuning_file(spec.file);
-    if (auto* e = r.if_error()) {
-      out.error = e->message;
-      return out;
-    }
-    out.designer = *r;
+    if (auto* e = r.if_error()) return *e;
+    designer = *r;
   }
-  // The file loader's messages name the file already; the rest are prefixed with their origin.
-  const std::string origin = (spec.file.empty() ? std::string("tuning") : spec.file) + ": ";
+  Problems problems;
   for (const auto& [key, value] : spec.assignments)
-    if (auto set = set_parameter(out.designer, key, value); !set) append(out.error, set.error().message);
-  if (out.error.empty()) {
-    if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
-      for (const auto& e : dt_errors) append(out.error, e.message);
-    } else {
-      out.solved = solve(out.designer, spec.dt_s, spec.force);
-      if (!out.solved.ok) {
-        for (const auto& e : out.solved.errors) append(out.error, e.message);
-        if (out.error.empty()) out.error = "tuning rejected by the solver";
-      }
+    if (auto set = set_parameter(designer, key, value); auto* e = set.if_error())
+      problems.add(e->message, e->field, e->value, e->range);
+  if (problems.any()) return problems.with_origin(origin_of(spec));
+  return designer;
+}
+
+Result<ResolvedTuning> resolve_tuning(const TuningSpec& spec) {
+  auto designer = resolve_designer(spec);
+  if (auto* e = designer.if_error()) return *e;
+  ResolvedTuning out;
+  out.designer = std::move(*designer);
+  Problems problems;
+  if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
+    for (const auto& e : dt_errors) problems.add(e.message, e.parameter, e.value, e.allowed);
+  } else {
+    out.solved = solve(out.designer, spec.dt_s, spec.force);
+    if (!out.solved.ok) {
+      for (const auto& e : out.solved.errors) problems.add(e.message, e.parameter, e.value, e.allowed);
+      if (!problems.any()) problems.add("tuning rejected by the solver", "", "", "");
     }
   }
-  if (!out.error.empty()) out.error = origin + out.error;
+  if (problems.any()) return problems.with_origin(origin_of(spec));
   return out;
 }
 

@@ -2,13 +2,15 @@
 // A tuning as the Python package takes it, turned into solved physics by the same code the
 // daemon uses: a designer TOML file (load_tuning_file), then `key=value` assignments on top
 // (set_parameter, as SET_TUNING's assignments), then the solver. Errors carry the daemon's
-// text: each problem names the key, the value and the allowed range, joined by "; ".
+// text: each problem names the key, the value and the allowed range, joined by "; " (the
+// Error's field, value and range are the first problem's).
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "sim_server/tuning/designer_params.hpp"
 #include "sim_server/tuning/solver.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::py {
 
@@ -20,11 +22,15 @@ struct TuningSpec {
 };
 
 struct ResolvedTuning {
-  std::string error;      // empty on success; names the file (or "tuning"), key, value and range
   DesignerParams designer;
-  SolveResult solved;     // ok when error is empty
+  SolveResult solved;     // solved.ok
 };
 
-ResolvedTuning resolve_tuning(const TuningSpec& spec);
+// The designer parameters: the file (or the defaults), then the assignments. The Error names the
+// file (or "tuning"), key, value and range.
+Result<DesignerParams> resolve_designer(const TuningSpec& spec);
+// resolve_designer, then the solver at spec.dt_s; the Error as resolve_designer's, or the
+// solver's problems.
+Result<ResolvedTuning> resolve_tuning(const TuningSpec& spec);
 
 }  // namespace tunesim::py
