@@ -91,7 +91,7 @@ struct Recorder {
       return;
     }
     nlohmann::ordered_json j;
-    if (!mcap_log::lcm_message_json(msgs::tunesim_schema(), m.data, m.size, j).empty()) {
+    if (!mcap_log::lcm_message_json(msgs::tunesim_schema(), m.data, m.size, j)) {
       ++refused[name];
       return;
     }

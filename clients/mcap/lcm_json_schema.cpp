@@ -64,11 +64,11 @@ ojson lcm_json_schema(const msgs::LcmSchema& schema, const std::string& type_nam
   return s;
 }
 
-std::string lcm_message_json(const msgs::LcmSchema& schema, const uint8_t* data, size_t size, ojson& out,
-                             std::string* type_name) {
+Result<void> lcm_message_json(const msgs::LcmSchema& schema, const uint8_t* data, size_t size, ojson& out,
+                              std::string* type_name) {
   std::string err;
   auto j = schema.decode(data, size, type_name, &err, std::numeric_limits<size_t>::max());
-  if (!j) return err;
+  if (!j) return error(err);
   for (const std::string& k : transport_only_members()) j->erase(k);
   out = std::move(*j);
   return {};

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "msgs/lcm_schema.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::mcap_log {
 
@@ -20,8 +21,8 @@ const std::set<std::string>& transport_only_members();
 nlohmann::ordered_json lcm_json_schema(const msgs::LcmSchema& schema, const std::string& type_name);
 
 // The encoded message as JSON (checked first; byte arrays in full), without the transport-only
-// members. Empty on success, else what is wrong with the bytes; *type_name gets its type.
-std::string lcm_message_json(const msgs::LcmSchema& schema, const uint8_t* data, size_t size,
+// members, into out. The Error says what is wrong with the bytes; *type_name gets its type.
+Result<void> lcm_message_json(const msgs::LcmSchema& schema, const uint8_t* data, size_t size,
                              nlohmann::ordered_json& out, std::string* type_name = nullptr);
 
 }  // namespace tunesim::mcap_log

@@ -170,7 +170,7 @@ std::string McapLog::write_lcm(int channel, const uint8_t* data, size_t size, ui
   if (!open_ || channel < 0 || static_cast<size_t>(channel) >= channels_.size()) return "no such channel";
   ojson j;
   std::string type;
-  if (auto err = lcm_message_json(schema_, data, size, j, &type); !err.empty()) return err;
+  if (auto r = lcm_message_json(schema_, data, size, j, &type); auto* e = r.if_error()) return e->message;
   if (type != channels_[static_cast<size_t>(channel)].lcm_type)
     return "a " + type + " on a channel of " + channels_[static_cast<size_t>(channel)].lcm_type;
   return write_json(channel, j, time_ns);

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -59,49 +60,53 @@ std::string quoted(const std::string& s) {
   return out + "'";
 }
 
-std::string run_gnuplot(const GnuplotJob& job, const std::string& png_path) {
-  if (job.width_px < 16 || job.width_px > 10000 || job.height_px < 16 || job.height_px > 10000)
-    return "plot size " + std::to_string(job.width_px) + "x" + std::to_string(job.height_px) +
-           " is out of range: width and height must be in [16, 10000] pixels";
-  if (png_path.empty()) return "no output file given for the plot";
+Result<void> run_gnuplot(const GnuplotJob& job, const std::string& png_path) {
+  if (job.width_px < 16 || job.width_px > 10000 || job.height_px < 16 || job.height_px > 10000) {
+    const std::string size = std::to_string(job.width_px) + "x" + std::to_string(job.height_px);
+    return Error{"plot size " + size + " is out of range: width and height must be in [16, 10000] pixels", "plot size",
+                 size, "[16, 10000]x[16, 10000]"};
+  }
+  if (png_path.empty()) return error("no output file given for the plot");
   std::error_code ec;
   const fs::path out = fs::absolute(png_path, ec);
-  if (ec) return "cannot write " + png_path + ": " + ec.message();
+  if (ec) return Error{"cannot write " + png_path + ": " + ec.message(), "output", png_path, ""};
   // Open it first, so that a missing directory or a denied write is reported as such.
   const bool existed = fs::exists(out, ec);
   if (FILE* f = std::fopen(out.c_str(), "ab")) {
     std::fclose(f);
   } else {
-    return "cannot write " + png_path + ": " + std::strerror(errno);
+    return Error{"cannot write " + png_path + ": " + std::strerror(errno), "output", png_path, ""};
   }
   char dir_template[] = "/tmp/tunesim-plot-XXXXXX";
-  if (!mkdtemp(dir_template)) return "cannot create a temporary directory for the plot data";
+  if (!mkdtemp(dir_template)) return error("cannot create a temporary directory for the plot data");
   const fs::path dir(dir_template);
-  std::string error;
+  std::optional<Error> failed;
   for (const auto& [name, contents] : job.data_files) {
     if (name.empty() || name.find('/') != std::string::npos || name == "plot.gp" || name == "gnuplot.err") {
-      error = "plot data file name '" + name + "' is not a bare file name";
+      failed = Error{"plot data file name '" + name + "' is not a bare file name", "data file name", name,
+                     "a bare file name (no '/'), not plot.gp or gnuplot.err"};
       break;
     }
     std::ofstream f(dir / name, std::ios::binary);
     f << contents;
     if (!f) {
-      error = "cannot write the plot data file " + (dir / name).string();
+      failed = error("cannot write the plot data file " + (dir / name).string());
       break;
     }
   }
-  if (error.empty()) {
+  if (!failed) {
     std::ostringstream g;
     g << "set terminal pngcairo size " << job.width_px << "," << job.height_px << " noenhanced font 'sans,9'\n"
       << "set output " << quoted(out.string()) << "\n"
       << job.script << "\nunset output\n";
     std::ofstream(dir / "plot.gp") << g.str();
-    error = exec_gnuplot(dir, dir / "plot.gp", dir / "gnuplot.err");
+    if (std::string e = exec_gnuplot(dir, dir / "plot.gp", dir / "gnuplot.err"); !e.empty()) failed = error(e);
   }
-  if (error.empty() && (fs::file_size(out, ec) == 0 || ec)) error = "gnuplot wrote nothing to " + png_path;
-  if (!error.empty() && !existed) fs::remove(out, ec);
+  if (!failed && (fs::file_size(out, ec) == 0 || ec)) failed = error("gnuplot wrote nothing to " + png_path);
+  if (failed && !existed) fs::remove(out, ec);
   fs::remove_all(dir, ec);
-  return error;
+  if (failed) return *failed;
+  return {};
 }
 
 }  // namespace tunesim::plot

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim::plot {
 
 struct GnuplotJob {
@@ -18,9 +20,9 @@ struct GnuplotJob {
 // A gnuplot single-quoted string literal ('' inside).
 std::string quoted(const std::string& s);
 
-// Writes png_path (relative to the caller's working directory, or absolute). Empty on success,
-// else what failed: the output cannot be written (naming the path and why), gnuplot missing,
-// gnuplot's error message.
-std::string run_gnuplot(const GnuplotJob& job, const std::string& png_path);
+// Writes png_path (relative to the caller's working directory, or absolute). The Error says what
+// failed: the output cannot be written (naming the path and why), gnuplot missing, gnuplot's
+// error message.
+Result<void> run_gnuplot(const GnuplotJob& job, const std::string& png_path);
 
 }  // namespace tunesim::plot

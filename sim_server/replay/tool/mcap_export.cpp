@@ -41,9 +41,10 @@ std::string num(double v) {
   return b;
 }
 
-std::string check_rate(const char* field, double hz) {
+Result<void> check_rate(const char* field, double hz) {
   if (std::isfinite(hz) && hz > 0 && hz <= kMaxRateHz) return {};
-  return std::string(field) + " = " + num(hz) + " is not allowed: must be in (0, " + num(kMaxRateHz) + "] Hz";
+  const std::string range = "(0, " + num(kMaxRateHz) + "] Hz";
+  return Error{std::string(field) + " = " + num(hz) + " is not allowed: must be in " + range, field, num(hz), range};
 }
 
 // Ticks between two messages at rate_hz: round(1 / (dt * rate)), at least 1 (the daemon's rule).
@@ -52,28 +53,21 @@ uint64_t every_ticks(double tick_dt_s, double rate_hz) {
   return n < 1 ? 1 : static_cast<uint64_t>(n);
 }
 
-std::optional<FrameParams> frame_params(const ExportOptions& o, std::string* error) {
+Result<FrameParams> frame_params(const ExportOptions& o) {
   FrameParams p;
   if (o.camera == "chase") p.camera = CameraKind::Chase;
   else if (o.camera == "orbit") p.camera = CameraKind::Orbit;
   else if (o.camera == "top" || o.camera == "top-down") p.camera = CameraKind::TopDown;
-  else {
-    *error = "camera = '" + o.camera + "' is not one of chase, orbit, top";
-    return std::nullopt;
-  }
+  else return Error{"camera = '" + o.camera + "' is not one of chase, orbit, top", "camera", o.camera, "chase, orbit, top"};
   int w = 0, h = 0;
   char tail = 0;
-  if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2) {
-    *error = "size = '" + o.size + "' is not WIDTHxHEIGHT";
-    return std::nullopt;
-  }
+  if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2)
+    return Error{"size = '" + o.size + "' is not WIDTHxHEIGHT", "size", o.size, "WIDTHxHEIGHT"};
   p.width = w;
   p.height = h;
   p.format = FrameFormat::Png;
-  if (auto v = validate_frame_params(p); !v) {
-    *error = "size = '" + o.size + "': " + v.error().message;
-    return std::nullopt;
-  }
+  if (auto v = validate_frame_params(p); auto* e = v.if_error())
+    return Error{"size = '" + o.size + "': " + e->message, "size", o.size, e->range};
   return p;
 }
 
@@ -112,13 +106,13 @@ CLI::App* add_export_command(CLI::App& app, ExportOptions& o) {
 }
 
 int run_export(const ExportOptions& o) {
-  if (auto e = check_rate("state-rate", o.state_rate_hz); !e.empty()) return fail(o.json, e);
+  if (auto r = check_rate("state-rate", o.state_rate_hz); auto* e = r.if_error()) return fail(o.json, e->message);
   std::optional<FrameParams> fparams;
   if (o.frames) {
-    if (auto e = check_rate("frame-rate", o.frame_rate_hz); !e.empty()) return fail(o.json, e);
-    std::string err;
-    fparams = frame_params(o, &err);
-    if (!fparams) return fail(o.json, err);
+    if (auto r = check_rate("frame-rate", o.frame_rate_hz); auto* e = r.if_error()) return fail(o.json, e->message);
+    auto asked = frame_params(o);
+    if (auto* e = asked.if_error()) return fail(o.json, e->message);
+    fparams = *asked;
   }
 
   SnapshotRegistry registry;
@@ -144,7 +138,7 @@ int run_export(const ExportOptions& o) {
   std::unique_ptr<Renderer> renderer;
   if (fparams) {
     renderer = std::make_unique<Renderer>();
-    if (auto e = renderer->init(); !e.empty()) return fail(o.json, "frames: " + e);
+    if (auto r = renderer->init(); auto* e = r.if_error()) return fail(o.json, "frames: " + e->message);
     renderer->set_scene(build_scene_geometry(track));
   }
 

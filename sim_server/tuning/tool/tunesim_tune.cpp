@@ -339,7 +339,8 @@ int main(int argc, char** argv) {
       error = "--plot-size = '" + plot_size + "' is not WIDTHxHEIGHT (e.g. 1200x900)";
     else
       error = plot_tuning(plot_path, "tunesim-tune " + file + " (tick dt " + format_number(dt_s) + " s)", result,
-                          kGravityMPerS2, width, height);
+                          kGravityMPerS2, width, height)
+                  .message();
     if (!error.empty()) {
       std::cerr << "--plot: " << error << "\n";
       return kExitInvalid;

@@ -179,7 +179,7 @@ plot::GnuplotJob tuning_plot_job(const std::string& title, const SolveResult& r,
   return job;
 }
 
-std::string plot_tuning(const std::string& png_path, const std::string& title, const SolveResult& r,
+Result<void> plot_tuning(const std::string& png_path, const std::string& title, const SolveResult& r,
                         double gravity_m_per_s2, int width_px, int height_px) {
   return plot::run_gnuplot(tuning_plot_job(title, r, gravity_m_per_s2, width_px, height_px), png_path);
 }

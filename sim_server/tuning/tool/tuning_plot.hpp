@@ -25,8 +25,8 @@ StepResponse tuning_step_response(const SolveResult& r, double gravity_m_per_s2)
 plot::GnuplotJob tuning_plot_job(const std::string& title, const SolveResult& r, double gravity_m_per_s2,
                                  int width_px, int height_px);
 
-// Writes the PNG; empty on success, else what failed.
-std::string plot_tuning(const std::string& png_path, const std::string& title, const SolveResult& r,
+// Writes the PNG; the Error says what failed (run_gnuplot's).
+Result<void> plot_tuning(const std::string& png_path, const std::string& title, const SolveResult& r,
                         double gravity_m_per_s2, int width_px, int height_px);
 
 }  // namespace tunesim

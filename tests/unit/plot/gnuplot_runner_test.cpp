@@ -23,7 +23,7 @@ TEST(GnuplotRunner, WritesAPngFromADataFileNamedByItsBareName) {
   job.height_px = 200;
   job.data_files.emplace_back("line.dat", "0 0\n1 1\n2 4\n");
   job.script = "plot 'line.dat' using 1:2 with lines title " + quoted("it's a line");
-  ASSERT_EQ(run_gnuplot(job, png), "");
+  ASSERT_EQ(run_gnuplot(job, png).message(), "");
   std::ifstream f(png, std::ios::binary);
   unsigned char header[24] = {};
   f.read(reinterpret_cast<char*>(header), sizeof header);
@@ -39,17 +39,27 @@ TEST(GnuplotRunner, QuotedDoublesSingleQuotes) { EXPECT_EQ(quoted("it's"), "'it'
 TEST(GnuplotRunner, FailuresNameWhatFailed) {
   GnuplotJob job;
   job.script = "plot x";
-  EXPECT_EQ(run_gnuplot(job, "/nonexistent-dir-tunesim/x.png"),
-            "cannot write /nonexistent-dir-tunesim/x.png: No such file or directory");
+  const auto unwritable = run_gnuplot(job, "/nonexistent-dir-tunesim/x.png");
+  ASSERT_FALSE(unwritable);
+  EXPECT_EQ(unwritable.error().message, "cannot write /nonexistent-dir-tunesim/x.png: No such file or directory");
+  EXPECT_EQ(unwritable.error().field, "output");
+  EXPECT_EQ(unwritable.error().value, "/nonexistent-dir-tunesim/x.png");
   job.width_px = 8;
-  EXPECT_NE(run_gnuplot(job, temp_png("size")).find("width and height must be in [16, 10000]"), std::string::npos);
+  const auto small = run_gnuplot(job, temp_png("size"));
+  ASSERT_FALSE(small);
+  EXPECT_NE(small.error().message.find("width and height must be in [16, 10000]"), std::string::npos);
+  EXPECT_EQ(small.error().value, "8x900");
+  EXPECT_EQ(small.error().range, "[16, 10000]x[16, 10000]");
   job.width_px = 100;
   job.data_files.emplace_back("../escape.dat", "1 1\n");
-  EXPECT_EQ(run_gnuplot(job, temp_png("name")), "plot data file name '../escape.dat' is not a bare file name");
+  const auto escape = run_gnuplot(job, temp_png("name"));
+  ASSERT_FALSE(escape);
+  EXPECT_EQ(escape.error().message, "plot data file name '../escape.dat' is not a bare file name");
+  EXPECT_EQ(escape.error().value, "../escape.dat");
   job.data_files.clear();
   const std::string png = temp_png("bad");
   job.script = "plot 'no_such_file.dat' using 1:2";
-  const std::string e = run_gnuplot(job, png);
+  const std::string e = run_gnuplot(job, png).message();
   EXPECT_NE(e.find("gnuplot failed"), std::string::npos) << e;
   EXPECT_NE(e.find("no_such_file.dat"), std::string::npos) << e;
   EXPECT_FALSE(std::ifstream(png).good()) << "a failed plot leaves no empty file behind";
