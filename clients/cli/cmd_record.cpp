@@ -87,7 +87,7 @@ struct Recorder {
       }
       if (!f.ok || f.format != 0) return;  // only PNG frames are images
       keep(log.write_png(ch, f.data, mcap_log::sim_time_ns(static_cast<uint64_t>(std::max<int64_t>(f.tick, 0)), tick_dt_s),
-                         "tunesim/frame"));
+                         "tunesim/frame").message());
       return;
     }
     nlohmann::ordered_json j;
@@ -106,7 +106,7 @@ struct Recorder {
     } else if (j.contains("tick") && j["tick"].is_number_integer()) {
       tick = j["tick"].get<int64_t>();
     }
-    keep(log.write_json(ch, j, mcap_log::sim_time_ns(static_cast<uint64_t>(std::max<int64_t>(tick, 0)), tick_dt_s)));
+    keep(log.write_json(ch, j, mcap_log::sim_time_ns(static_cast<uint64_t>(std::max<int64_t>(tick, 0)), tick_dt_s)).message());
   }
   void keep(std::string e) {
     if (write_error.empty() && !e.empty()) write_error = std::move(e);
@@ -145,7 +145,7 @@ void add_record_command(CLI::App& app, CommonOptions& o, Commands& out) {
     if (names.empty()) return report_error(cmd, "channels = '' names no channel; one or more of " + known_list(), kExitUsage, o.json);
 
     auto rec = std::make_shared<Recorder>();
-    if (auto e = rec->log.open("output", a->output, a->overwrite); !e.empty()) return report_error(cmd, e, kExitUsage, o.json);
+    if (auto e = rec->log.open("output", a->output, a->overwrite).message(); !e.empty()) return report_error(cmd, e, kExitUsage, o.json);
     if (!o.insecure) {
       auto key = client_key(o);
       if (auto* e = key.if_error()) return report_error(cmd, e->message, kExitTransport, o.json);
@@ -181,7 +181,7 @@ void add_record_command(CLI::App& app, CommonOptions& o, Commands& out) {
       if (rec->refused[n]) refused[n] = rec->refused[n];
     }
     const uint64_t total = rec->log.total_messages();
-    if (auto e = rec->log.close(); !e.empty()) return report_error(cmd, e, kExitFailed, o.json);
+    if (auto e = rec->log.close().message(); !e.empty()) return report_error(cmd, e, kExitFailed, o.json);
     const bool want_state = std::find(names.begin(), names.end(), "STATE") != names.end();
     if (want_state && counts["STATE"] == 0) {
       std::string why = "no STATE on " + channels::name(o.instance, "STATE") + " in " + std::to_string(seconds) +

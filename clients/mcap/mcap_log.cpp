@@ -96,27 +96,29 @@ McapLog::~McapLog() {
   }
 }
 
-std::string McapLog::open(const std::string& field, const std::string& path, bool overwrite) {
+Result<void> McapLog::open(const std::string& field, const std::string& path, bool overwrite) {
   field_ = field;
   path_ = path;
   overwrite_ = overwrite;
   const std::string what = field + " = '" + path + "'";
-  if (path.empty() || path.back() == '/') return what + ": not a file name";
+  // Every refusal names the option (field) and the path (value).
+  const auto fail = [&](const std::string& why) { return Error{what + why, field, path, ""}; };
+  if (path.empty() || path.back() == '/') return fail(": not a file name");
   struct stat st {};
   if (::lstat(path.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) return what + " is a directory";
-    if (!overwrite) return what + " already exists (pass --overwrite to replace it)";
+    if (S_ISDIR(st.st_mode)) return fail(" is a directory");
+    if (!overwrite) return fail(" already exists (pass --overwrite to replace it)");
   }
   const std::string dir = dir_of(path);
   const std::string base = path.substr(path.rfind('/') == std::string::npos ? 0 : path.rfind('/') + 1);
   temp_path_ = dir + "/." + base + "." + std::to_string(::getpid()) + ".tmp";
   const int fd = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0) return what + ": cannot create a file in '" + dir + "': " + std::strerror(errno);
+  if (fd < 0) return fail(": cannot create a file in '" + dir + "': " + std::strerror(errno));
   std::FILE* f = ::fdopen(fd, "wb");
   if (!f) {
     ::close(fd);
     ::unlink(temp_path_.c_str());
-    return what + ": " + std::strerror(errno);
+    return fail(": " + std::string(std::strerror(errno)));
   }
   file_ = std::make_unique<CheckedFile>(f);
   mcap::McapWriterOptions options("");
@@ -166,18 +168,18 @@ void McapLog::metadata(const std::string& name, const std::map<std::string, std:
   (void)writer_->write(m);  // a failed write of the file shows in close()
 }
 
-std::string McapLog::write_lcm(int channel, const uint8_t* data, size_t size, uint64_t time_ns) {
-  if (!open_ || channel < 0 || static_cast<size_t>(channel) >= channels_.size()) return "no such channel";
+Result<void> McapLog::write_lcm(int channel, const uint8_t* data, size_t size, uint64_t time_ns) {
+  if (!open_ || channel < 0 || static_cast<size_t>(channel) >= channels_.size()) return error("no such channel");
   ojson j;
   std::string type;
-  if (auto r = lcm_message_json(schema_, data, size, j, &type); auto* e = r.if_error()) return e->message;
+  if (auto r = lcm_message_json(schema_, data, size, j, &type); !r) return r;
   if (type != channels_[static_cast<size_t>(channel)].lcm_type)
-    return "a " + type + " on a channel of " + channels_[static_cast<size_t>(channel)].lcm_type;
+    return error("a " + type + " on a channel of " + channels_[static_cast<size_t>(channel)].lcm_type);
   return write_json(channel, j, time_ns);
 }
 
-std::string McapLog::write_json(int channel, const ojson& message, uint64_t time_ns) {
-  if (!open_ || channel < 0 || static_cast<size_t>(channel) >= channels_.size()) return "no such channel";
+Result<void> McapLog::write_json(int channel, const ojson& message, uint64_t time_ns) {
+  if (!open_ || channel < 0 || static_cast<size_t>(channel) >= channels_.size()) return error("no such channel");
   Channel& c = channels_[static_cast<size_t>(channel)];
   // Strings from the bus may hold any bytes: invalid UTF-8 becomes U+FFFD instead of throwing.
   const std::string text = message.dump(-1, ' ', false, ojson::error_handler_t::replace);
@@ -188,11 +190,11 @@ std::string McapLog::write_json(int channel, const ojson& message, uint64_t time
   m.publishTime = time_ns;
   m.data = reinterpret_cast<const std::byte*>(text.data());
   m.dataSize = text.size();
-  if (auto s = writer_->write(m); !s.ok()) return field_ + " = '" + path_ + "': " + s.message;
+  if (auto s = writer_->write(m); !s.ok()) return Error{field_ + " = '" + path_ + "': " + s.message, field_, path_, ""};
   return {};
 }
 
-std::string McapLog::write_png(int channel, const std::vector<uint8_t>& png, uint64_t time_ns,
+Result<void> McapLog::write_png(int channel, const std::vector<uint8_t>& png, uint64_t time_ns,
                                const std::string& frame_id) {
   ojson j = {{"timestamp", {{"sec", time_ns / 1000000000ull}, {"nsec", time_ns % 1000000000ull}}},
              {"frame_id", frame_id},
@@ -201,21 +203,22 @@ std::string McapLog::write_png(int channel, const std::vector<uint8_t>& png, uin
   return write_json(channel, j, time_ns);
 }
 
-std::string McapLog::close() {
-  if (!open_) return field_ + " = '" + path_ + "': not open";
+Result<void> McapLog::close() {
+  if (!open_) return Error{field_ + " = '" + path_ + "': not open", field_, path_, ""};
   writer_->close();  // summary, footer; calls file_->end()
   open_ = false;
   const std::string what = field_ + " = '" + path_ + "'";
   if (!file_->error().empty()) {
     ::unlink(temp_path_.c_str());
-    return what + ": write failed: " + file_->error();
+    return Error{what + ": write failed: " + file_->error(), field_, path_, ""};
   }
   const int rc = overwrite_ ? ::rename(temp_path_.c_str(), path_.c_str())
                             : ::renameat2(AT_FDCWD, temp_path_.c_str(), AT_FDCWD, path_.c_str(), RENAME_NOREPLACE);
   if (rc != 0) {
     const int e = errno;
     ::unlink(temp_path_.c_str());
-    return what + (e == EEXIST ? " appeared while writing (pass --overwrite to replace it)" : ": " + std::string(std::strerror(e)));
+    return Error{what + (e == EEXIST ? " appeared while writing (pass --overwrite to replace it)" : ": " + std::string(std::strerror(e))),
+                 field_, path_, ""};
   }
   return {};
 }

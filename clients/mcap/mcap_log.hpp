@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "msgs/lcm_schema.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace mcap {
 class McapWriter;
@@ -38,7 +39,7 @@ class McapLog {
 
   // Creates the temporary file. An existing output is refused unless overwrite. The error
   // names the option (field), the path and the cause.
-  std::string open(const std::string& field, const std::string& path, bool overwrite);
+  Result<void> open(const std::string& field, const std::string& path, bool overwrite);
   // A channel for messages of an LCM type (its schema is written once per type). -1 when the
   // type is unknown.
   int lcm_channel(const std::string& topic, const std::string& lcm_type);
@@ -47,13 +48,13 @@ class McapLog {
   void metadata(const std::string& name, const std::map<std::string, std::string>& values);
 
   // Encoded LCM bytes of the channel's type, written as JSON. Error names what is wrong.
-  std::string write_lcm(int channel, const uint8_t* data, size_t size, uint64_t time_ns);
-  std::string write_json(int channel, const nlohmann::ordered_json& message, uint64_t time_ns);
+  Result<void> write_lcm(int channel, const uint8_t* data, size_t size, uint64_t time_ns);
+  Result<void> write_json(int channel, const nlohmann::ordered_json& message, uint64_t time_ns);
   // PNG bytes as a foxglove.CompressedImage.
-  std::string write_png(int channel, const std::vector<uint8_t>& png, uint64_t time_ns, const std::string& frame_id);
+  Result<void> write_png(int channel, const std::vector<uint8_t>& png, uint64_t time_ns, const std::string& frame_id);
 
   // Finishes the file (summary, footer) and renames it to the output. Error names the path.
-  std::string close();
+  Result<void> close();
   uint64_t messages(int channel) const;
   uint64_t total_messages() const;
   const std::string& path() const { return path_; }

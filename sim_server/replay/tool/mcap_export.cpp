@@ -143,7 +143,7 @@ int run_export(const ExportOptions& o) {
   }
 
   mcap_log::McapLog log;
-  if (auto e = log.open("output", o.output, o.overwrite); !e.empty()) return fail(o.json, e);
+  if (auto r = log.open("output", o.output, o.overwrite); auto* e = r.if_error()) return fail(o.json, e->message);
   const auto topic = [&](const char* name) { return channels::name(o.instance, name); };
   const int ch_state = log.lcm_channel(topic("STATE"), "tunesim.state_t");
   const int ch_input = log.lcm_channel(topic("INPUT"), "tunesim.input_t");
@@ -174,7 +174,7 @@ int run_export(const ExportOptions& o) {
     t.designer_toml = "";  // replay files hold physics parameters, not designer ones
     t.derived_json = app::physics_params_json(w.params, {}, false);
     const auto b = encode(t);
-    check(log.write_lcm(ch_tuning, b.data(), b.size(), mcap_log::sim_time_ns(tick, dt)));
+    check(log.write_lcm(ch_tuning, b.data(), b.size(), mcap_log::sim_time_ns(tick, dt)).message());
   };
   const auto put_state = [&] {
     tunesim::state_t s{};
@@ -183,7 +183,7 @@ int run_export(const ExportOptions& o) {
     extras.tuning_revision = revision;
     app::fill_state(loop, extras, s);
     const auto b = encode(s);
-    check(log.write_lcm(ch_state, b.data(), b.size(), mcap_log::sim_time_ns(w.tick, dt)));
+    check(log.write_lcm(ch_state, b.data(), b.size(), mcap_log::sim_time_ns(w.tick, dt)).message());
   };
   uint64_t frames_written = 0;
   double render_ms = 0;
@@ -194,7 +194,7 @@ int run_export(const ExportOptions& o) {
     if (!f.ok) return check("frames: tick " + std::to_string(w.tick) + ": " + f.error);
     render_ms += f.render_ms;
     ++frames_written;
-    check(log.write_png(ch_frame, f.bytes, mcap_log::sim_time_ns(w.tick, dt), "tunesim/" + o.camera));
+    check(log.write_png(ch_frame, f.bytes, mcap_log::sim_time_ns(w.tick, dt), "tunesim/" + o.camera).message());
   };
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -243,14 +243,14 @@ int run_export(const ExportOptions& o) {
       for (InputEvent e : in.events) m.events.push_back(static_cast<int8_t>(e));
       m.event_count = static_cast<int32_t>(m.events.size());
       const auto b = encode(m);
-      check(log.write_lcm(ch_input, b.data(), b.size(), t_ns));
+      check(log.write_lcm(ch_input, b.data(), b.size(), t_ns).message());
     }
     before = in.values;
     if (!report.events.empty()) {
       tunesim::events_t ev{};
       app::fill_events(w, report, ev);
       const auto b = encode(ev);
-      check(log.write_lcm(ch_events, b.data(), b.size(), t_ns));
+      check(log.write_lcm(ch_events, b.data(), b.size(), t_ns).message());
     }
     if (t % state_every == 0) put_state();
     if (fparams && t % frame_every == 0) put_frame();
@@ -261,7 +261,7 @@ int run_export(const ExportOptions& o) {
                     ": the re-simulation differs from the recording (nothing written; run tunesim-replay verify)",
                 1);
   if (!error.empty()) return fail(o.json, error);
-  if (auto e = log.close(); !e.empty()) return fail(o.json, e);
+  if (auto r = log.close(); auto* e = r.if_error()) return fail(o.json, e->message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   json out = {{"ok", true},

@@ -84,7 +84,7 @@ TEST_F(RendererTest, ChaseViewShowsTheCar) {
   same.target_m = w.car.chassis.position_m + 4.0 * heading + Vec3(0, 0, 0.3);
   DecodedImage without_car = render_png(empty, same, "chase_empty.png");
   DecodedImage with_car_free = render_png(w, same);
-  ASSERT_TRUE(with_car.ok && without_car.ok && with_car_free.ok);
+  ASSERT_FALSE(with_car.rgba.empty() || without_car.rgba.empty() || with_car_free.rgba.empty());
   EXPECT_EQ(with_car.rgba, with_car_free.rgba) << "chase camera is not where it is documented to be";
   int differing = 0, centre_differing = 0;
   for (int y = 0; y < with_car.height; ++y)
