@@ -11,10 +11,10 @@
 // init / start; server options (a std::vector<Error>, every problem reported); input values
 // (physics/input.hpp) and set_parameter (tuning); frame parameters, the renderer process's wire
 // decoders, FrameSource::start, GL set-up, PNG codec (render); run_manoeuvre / place_car
-// (study); gnuplot and the plot tools; the MCAP exporter's options, McapLog, lcm_message_json;
-// the Python binding's tuning and evaluations; the key file, make_bus / make_publisher_bus,
-// Bus::publish / start, decode_message (transport); the CLI's parsers, make_bus, client_key,
-// Client::connect. Left (README "Errors at the boundaries"):
+// (study); gnuplot and the plot tools; the MCAP exporter's options and lcm_message_json; the
+// Python binding's tuning and evaluations; the key file,
+// make_bus / make_publisher_bus, Bus::publish / start, decode_message (transport); the CLI's
+// parsers, make_bus, client_key, Client::connect. Left (README "Errors at the boundaries"):
 // Client's request / send_input / fetch_frame, replay helpers.
 #include <cassert>
 #include <optional>
