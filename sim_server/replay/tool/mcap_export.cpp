@@ -41,9 +41,10 @@ std::string num(double v) {
   return b;
 }
 
-std::string check_rate(const char* field, double hz) {
+Result<void> check_rate(const char* field, double hz) {
   if (std::isfinite(hz) && hz > 0 && hz <= kMaxRateHz) return {};
-  return std::string(field) + " = " + num(hz) + " is not allowed: must be in (0, " + num(kMaxRateHz) + "] Hz";
+  const std::string range = "(0, " + num(kMaxRateHz) + "] Hz";
+  return Error{std::string(field) + " = " + num(hz) + " is not allowed: must be in " + range, field, num(hz), range};
 }
 
 // Ticks between two messages at rate_hz: round(1 / (dt * rate)), at least 1 (the daemon's rule).
@@ -52,28 +53,21 @@ uint64_t every_ticks(double tick_dt_s, double rate_hz) {
   return n < 1 ? 1 : static_cast<uint64_t>(n);
 }
 
-std::optional<FrameParams> frame_params(const ExportOptions& o, std::string* error) {
+Result<FrameParams> frame_params(const ExportOptions& o) {
   FrameParams p;
   if (o.camera == "chase") p.camera = CameraKind::Chase;
   else if (o.camera == "orbit") p.camera = CameraKind::Orbit;
   else if (o.camera == "top" || o.camera == "top-down") p.camera = CameraKind::TopDown;
-  else {
-    *error = "camera = '" + o.camera + "' is not one of chase, orbit, top";
-    return std::nullopt;
-  }
+  else return Error{"camera = '" + o.camera + "' is not one of chase, orbit, top", "camera", o.camera, "chase, orbit, top"};
   int w = 0, h = 0;
   char tail = 0;
-  if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2) {
-    *error = "size = '" + o.size + "' is not WIDTHxHEIGHT";
-    return std::nullopt;
-  }
+  if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2)
+    return Error{"size = '" + o.size + "' is not WIDTHxHEIGHT", "size", o.size, "WIDTHxHEIGHT"};
   p.width = w;
   p.height = h;
   p.format = FrameFormat::Png;
-  if (auto v = validate_frame_params(p); !v) {
-    *error = "size = '" + o.size + "': " + v.error().message;
-    return std::nullopt;
-  }
+  if (auto v = validate_frame_params(p); auto* e = v.if_error())
+    return Error{"size = '" + o.size + "': " + e->message, "size", o.size, e->range};
   return p;
 }
 
@@ -112,13 +106,13 @@ CLI::App* add_export_command(CLI::App& app, ExportOptions& o) {
 }
 
 int run_export(const ExportOptions& o) {
-  if (auto e = check_rate("state-rate", o.state_rate_hz); !e.empty()) return fail(o.json, e);
+  if (auto r = check_rate("state-rate", o.state_rate_hz); auto* e = r.if_error()) return fail(o.json, e->message);
   std::optional<FrameParams> fparams;
   if (o.frames) {
-    if (auto e = check_rate("frame-rate", o.frame_rate_hz); !e.empty()) return fail(o.json, e);
-    std::string err;
-    fparams = frame_params(o, &err);
-    if (!fparams) return fail(o.json, err);
+    if (auto r = check_rate("frame-rate", o.frame_rate_hz); auto* e = r.if_error()) return fail(o.json, e->message);
+    auto asked = frame_params(o);
+    if (auto* e = asked.if_error()) return fail(o.json, e->message);
+    fparams = *asked;
   }
 
   SnapshotRegistry registry;
@@ -144,12 +138,12 @@ int run_export(const ExportOptions& o) {
   std::unique_ptr<Renderer> renderer;
   if (fparams) {
     renderer = std::make_unique<Renderer>();
-    if (auto e = renderer->init(); !e.empty()) return fail(o.json, "frames: " + e);
+    if (auto r = renderer->init(); auto* e = r.if_error()) return fail(o.json, "frames: " + e->message);
     renderer->set_scene(build_scene_geometry(track));
   }
 
   mcap_log::McapLog log;
-  if (auto e = log.open("output", o.output, o.overwrite); !e.empty()) return fail(o.json, e);
+  if (auto r = log.open("output", o.output, o.overwrite); auto* e = r.if_error()) return fail(o.json, e->message);
   const auto topic = [&](const char* name) { return channels::name(o.instance, name); };
   const int ch_state = log.lcm_channel(topic("STATE"), "tunesim.state_t");
   const int ch_input = log.lcm_channel(topic("INPUT"), "tunesim.input_t");
@@ -180,7 +174,7 @@ int run_export(const ExportOptions& o) {
     t.designer_toml = "";  // replay files hold physics parameters, not designer ones
     t.derived_json = app::physics_params_json(w.params, {}, false);
     const auto b = encode(t);
-    check(log.write_lcm(ch_tuning, b.data(), b.size(), mcap_log::sim_time_ns(tick, dt)));
+    check(log.write_lcm(ch_tuning, b.data(), b.size(), mcap_log::sim_time_ns(tick, dt)).message());
   };
   const auto put_state = [&] {
     tunesim::state_t s{};
@@ -189,7 +183,7 @@ int run_export(const ExportOptions& o) {
     extras.tuning_revision = revision;
     app::fill_state(loop, extras, s);
     const auto b = encode(s);
-    check(log.write_lcm(ch_state, b.data(), b.size(), mcap_log::sim_time_ns(w.tick, dt)));
+    check(log.write_lcm(ch_state, b.data(), b.size(), mcap_log::sim_time_ns(w.tick, dt)).message());
   };
   uint64_t frames_written = 0;
   double render_ms = 0;
@@ -200,7 +194,7 @@ int run_export(const ExportOptions& o) {
     if (!f.ok) return check("frames: tick " + std::to_string(w.tick) + ": " + f.error);
     render_ms += f.render_ms;
     ++frames_written;
-    check(log.write_png(ch_frame, f.bytes, mcap_log::sim_time_ns(w.tick, dt), "tunesim/" + o.camera));
+    check(log.write_png(ch_frame, f.bytes, mcap_log::sim_time_ns(w.tick, dt), "tunesim/" + o.camera).message());
   };
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -249,14 +243,14 @@ int run_export(const ExportOptions& o) {
       for (InputEvent e : in.events) m.events.push_back(static_cast<int8_t>(e));
       m.event_count = static_cast<int32_t>(m.events.size());
       const auto b = encode(m);
-      check(log.write_lcm(ch_input, b.data(), b.size(), t_ns));
+      check(log.write_lcm(ch_input, b.data(), b.size(), t_ns).message());
     }
     before = in.values;
     if (!report.events.empty()) {
       tunesim::events_t ev{};
       app::fill_events(w, report, ev);
       const auto b = encode(ev);
-      check(log.write_lcm(ch_events, b.data(), b.size(), t_ns));
+      check(log.write_lcm(ch_events, b.data(), b.size(), t_ns).message());
     }
     if (t % state_every == 0) put_state();
     if (fparams && t % frame_every == 0) put_frame();
@@ -267,7 +261,7 @@ int run_export(const ExportOptions& o) {
                     ": the re-simulation differs from the recording (nothing written; run tunesim-replay verify)",
                 1);
   if (!error.empty()) return fail(o.json, error);
-  if (auto e = log.close(); !e.empty()) return fail(o.json, e);
+  if (auto r = log.close(); auto* e = r.if_error()) return fail(o.json, e->message);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   json out = {{"ok", true},
