@@ -177,11 +177,13 @@ int main(int argc, char** argv) {
     const auto& rec = lr->recording;
     const auto t1 = WallClock::now();
     const double c1 = cpu_seconds();
-    const VerifyResult r = verify_recording(registry, track, rec, {});
+    const auto verified = verify_recording(registry, track, rec, {});
+    if (auto* e = verified.if_error()) std::cerr << "error: " << e->message << "\n";
+    const VerifyResult r = verified.ok() ? *verified : VerifyResult{};
     const double verify_s = seconds_since(t1);
     j["verify_cpu_s"] = cpu_seconds() - c1;
     j["verify_ticks"] = r.ticks_simulated;
-    j["verify_ok"] = r.ok();
+    j["verify_ok"] = verified.ok() && r.matched();
     j["verify_snapshots_compared"] = r.snapshots_compared;
     j["verify_load_s"] = load_s;
     j["verify_s"] = verify_s;

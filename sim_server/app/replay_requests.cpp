@@ -96,8 +96,11 @@ Result<void> check_loaded_physics(const Recording& rec, const SnapshotRegistry& 
                  "header.tick_dt_s", format_number(rec.header.tick_dt_s), format_number(dt_s) + " s"};
   World w{};
   for (const auto& [tick, snap] : rec.keyframes.frames()) {
-    if (auto err = restore_snapshot(registry, snap, w); !err.empty())
-      return error("keyframe at tick " + std::to_string(tick) + ": " + err);
+    if (auto restored = restore_snapshot(registry, snap, w); !restored) {
+      Error e = restored.error();
+      e.message = "keyframe at tick " + std::to_string(tick) + ": " + e.message;
+      return e;
+    }
     if (auto errors = validate_physics(w.params, dt_s); !errors.empty())
       return error("keyframe at tick " + std::to_string(tick) + ": tuning." + first_error(errors));
   }

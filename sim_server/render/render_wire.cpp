@@ -289,7 +289,7 @@ std::string WorldImage::load(std::span<const uint8_t> image, World& world) const
   size_t at = 0;
   for (size_t i = 0; i < registry_.size(); ++i) {
     const size_t n = registry_.at(i).byte_size();
-    if (auto e = registry_.at(i).load(image.subspan(at, n), world); !e.empty()) return e;
+    if (auto e = registry_.at(i).load(image.subspan(at, n), world); !e) return e.error().message;
     at += n;
   }
   return {};

@@ -1,10 +1,14 @@
 #pragma once
 // Little-endian byte writer / bounds-checked reader for replay file chunks. The reader never
-// reads past its end: a failed read sets an error naming the absolute file offset and field.
+// reads past its end: a failed read sets an error naming the absolute file offset and field
+// (the first failure sticks; failure() is it as an Error with that field).
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -48,7 +52,8 @@ class ByteReader {
     uint32_t len;
     if (!get(len, field)) return false;
     if (len > max_len) {
-      fail(field, "length " + std::to_string(len) + " exceeds " + std::to_string(max_len));
+      fail(field, "length " + std::to_string(len) + " exceeds " + std::to_string(max_len), std::to_string(len),
+           "[0, " + std::to_string(max_len) + "]");
       return false;
     }
     const uint8_t* b = take(len, field);
@@ -56,17 +61,21 @@ class ByteReader {
     s.assign(reinterpret_cast<const char*>(b), len);
     return true;
   }
-  void fail(const char* field, const std::string& why) {
-    if (error_.empty()) error_ = "offset " + std::to_string(base_ + pos_) + ": " + field + ": " + why;
+  void fail(const char* field, const std::string& why, std::string value = {}, std::string range = {}) {
+    if (!error_.empty()) return;
+    error_ = "offset " + std::to_string(base_ + pos_) + ": " + field + ": " + why;
+    failure_ = Error{error_, field, std::move(value), std::move(range)};
   }
   uint64_t offset() const { return base_ + pos_; }
   size_t remaining() const { return n_ - pos_; }
   const std::string& error() const { return error_; }
+  const Error& failure() const { return failure_; }
 
  private:
   bool need(size_t n, const char* field) {
     if (pos_ + n <= n_) return true;
-    fail(field, "needs " + std::to_string(n) + " bytes, chunk has " + std::to_string(n_ - pos_) + " left");
+    fail(field, "needs " + std::to_string(n) + " bytes, chunk has " + std::to_string(n_ - pos_) + " left",
+         std::to_string(n_ - pos_) + " bytes left", "at least " + std::to_string(n) + " bytes");
     return false;
   }
   const uint8_t* p_;
@@ -74,6 +83,7 @@ class ByteReader {
   size_t pos_ = 0;
   uint64_t base_;
   std::string error_;
+  Error failure_;
 };
 
 }  // namespace tunesim

@@ -83,13 +83,15 @@ void FieldLayout::save_to(const void* obj, uint8_t* dst) const {
   }
 }
 
-std::string FieldLayout::check(std::span<const uint8_t> image) const {
+Result<void> FieldLayout::check(std::span<const uint8_t> image) const {
   if (image.size() != image_size_)
-    return "image is " + std::to_string(image.size()) + " bytes, expected " + std::to_string(image_size_);
+    return Error{"image is " + std::to_string(image.size()) + " bytes, expected " + std::to_string(image_size_),
+                 "image_bytes", std::to_string(image.size()), std::to_string(image_size_)};
   for (const auto& f : fields_) {
     if (f.type == FieldType::Bool && image[f.image_offset] > 1)
-      return "field " + f.name + " at image offset " + std::to_string(f.image_offset) + ": bool byte is " +
-             std::to_string(image[f.image_offset]) + ", allowed 0 or 1";
+      return Error{"field " + f.name + " at image offset " + std::to_string(f.image_offset) + ": bool byte is " +
+                       std::to_string(image[f.image_offset]) + ", allowed 0 or 1",
+                   f.name, std::to_string(image[f.image_offset]), "0 or 1"};
     // The sim never keeps a non-finite value (a non-finite car is reset within its tick, tunings
     // are validated), so one in an image is a damaged or crafted file.
     const uint8_t* p = image.data() + f.image_offset;
@@ -97,8 +99,9 @@ std::string FieldLayout::check(std::span<const uint8_t> image) const {
                         : f.type == FieldType::F32 ? std::isfinite(read_as<float>(p))
                                                    : true;
     if (!finite)
-      return "field " + f.name + " at image offset " + std::to_string(f.image_offset) + " = " + format(image, f) +
-             ", allowed: a finite number";
+      return Error{"field " + f.name + " at image offset " + std::to_string(f.image_offset) + " = " + format(image, f) +
+                       ", allowed: a finite number",
+                   f.name, format(image, f), "a finite number"};
   }
   return {};
 }

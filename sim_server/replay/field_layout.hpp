@@ -10,6 +10,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "sim_server/util/result.hpp"
+
 namespace tunesim {
 
 enum class FieldType : uint8_t { F64, F32, Bool, I32, U32, U64, U8 };
@@ -48,8 +50,9 @@ class FieldLayout {
   void save(const void* obj, std::vector<uint8_t>& out) const;
   // Writes image_size() bytes to dst.
   void save_to(const void* obj, uint8_t* dst) const;
-  // Empty on success; else names the field and offset of the first invalid value (bool not 0/1).
-  std::string check(std::span<const uint8_t> image) const;
+  // Ok, or an Error naming the field (and its offset), value and allowed values of the first
+  // invalid value: bool byte not 0/1, non-finite number; a wrong size is field "image_bytes".
+  Result<void> check(std::span<const uint8_t> image) const;
   void load(std::span<const uint8_t> image, void* obj) const;  // image already check()ed
   // Exact text of a field's value in an image (%.17g for floating point).
   std::string format(std::span<const uint8_t> image, const FieldEntry& f) const;

@@ -87,13 +87,17 @@ void History::append(const TickInputs& inputs, const TickHash& hash_after) {
   for (size_t i = 0; i < component_count_; ++i) std::memcpy(slot + 4 + 2 * i, &hash_after.components[i], 2);
 }
 
-std::string History::append_encoded(const uint8_t* record, size_t size, const TickHash& hash_after) {
-  if (hash_after.components.size() != component_count_) return "tick hash has the wrong component count";
+Result<void> History::append_encoded(const uint8_t* record, size_t size, const TickHash& hash_after) {
+  if (hash_after.components.size() != component_count_)
+    return Error{"tick hash has the wrong component count", "tick_hash.component_count",
+                 std::to_string(hash_after.components.size()), std::to_string(component_count_)};
   TickInputs in;
-  std::string err;
-  const size_t n = TickCodec::instance().decode(record, size, values_last_, in, err);
-  if (n == 0) return err;
-  if (n != size) return "tick record is " + std::to_string(size) + " bytes, decoded " + std::to_string(n);
+  const Result<size_t> decoded = TickCodec::instance().decode(record, size, values_last_, in);
+  if (!decoded) return decoded.error();
+  const size_t n = *decoded;
+  if (n != size)
+    return Error{"tick record is " + std::to_string(size) + " bytes, decoded " + std::to_string(n), "tick.record_length",
+                 std::to_string(size), std::to_string(n)};
   append(in, hash_after);
   return {};
 }
@@ -121,9 +125,10 @@ History::Cursor History::cursor_at(uint64_t tick) const {
 void History::read(Cursor& c, TickInputs& out) const {
   assert(c.next_tick_ <= last_tick());
   const uint64_t pos = stream_.normalize(c.pos_);
-  std::string err;
-  const size_t n = TickCodec::instance().decode(stream_.at(pos), record_end(pos) - pos, c.values_, out, err);
-  assert(n > 0);
+  // Records in the stream were encoded here or checked by append_encoded: decoding cannot fail.
+  const Result<size_t> decoded = TickCodec::instance().decode(stream_.at(pos), record_end(pos) - pos, c.values_, out);
+  assert(decoded.ok());
+  const size_t n = decoded.ok() ? *decoded : 0;
   c.pos_ = pos + n;
   c.values_ = out.values;
   ++c.next_tick_;

@@ -41,8 +41,8 @@ class History {
   void append(const TickInputs& inputs, const TickHash& hash_after);
   // Encoded bytes of the record the last append() stored.
   const std::vector<uint8_t>& last_record() const { return scratch_; }
-  // Appends an already encoded record (from a file). Returns an error naming the problem.
-  std::string append_encoded(const uint8_t* record, size_t size, const TickHash& hash_after);
+  // Appends an already encoded record (from a file). Ok, or an Error naming the problem.
+  Result<void> append_encoded(const uint8_t* record, size_t size, const TickHash& hash_after);
   // Hash of the state at tick (first_tick <= tick <= last_tick).
   TickHash hash_at(uint64_t tick) const;
   uint32_t whole_hash_at(uint64_t tick) const;

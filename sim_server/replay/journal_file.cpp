@@ -58,15 +58,16 @@ void JournalFile::set_sync(JournalSync policy, int64_t interval_ms) {
   interval_ms_ = interval_ms < 1 ? 1 : interval_ms;
 }
 
-std::string JournalFile::open(const std::string& path) {
+Result<void> JournalFile::open(const std::string& path) {
   close();
   const int create = created_ ? O_TRUNC : O_EXCL;
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | create | O_NOFOLLOW | O_CLOEXEC, 0600);
   if (fd < 0) {
     if (errno == EEXIST)
-      return "journal: " + path + " already exists; an existing journal is never truncated (the daemon moves it "
-             "aside at start)";
-    return "journal: cannot open " + path + ": " + std::strerror(errno);
+      return Error{"journal: " + path + " already exists; an existing journal is never truncated (the daemon moves "
+                   "it aside at start)",
+                   "journal", path, "a path where no file exists"};
+    return Error{"journal: cannot open " + path + ": " + std::strerror(errno), "journal", path, {}};
   }
   if (!created_ && policy_ != JournalSync::Never) {
     // The new directory entry must survive a power loss too.
@@ -101,20 +102,21 @@ void JournalFile::close() {
   if (fd >= 0) ::close(fd);
 }
 
-std::string JournalFile::write(const std::vector<uint8_t>& bytes) {
-  if (fd_ < 0) return "journal: not open";
+Result<void> JournalFile::write(const std::vector<uint8_t>& bytes) {
+  if (fd_ < 0) return error("journal: not open");
   size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      return "journal: write to " + path_ + " failed: " + std::strerror(errno);
+      return Error{"journal: write to " + path_ + " failed: " + std::strerror(errno), "journal", path_, {}};
     }
     done += size_t(n);
   }
   written_ += bytes.size();
   if (policy_ == JournalSync::Every) {
-    if (::fdatasync(fd_) != 0) return "journal: fdatasync of " + path_ + " failed: " + std::strerror(errno);
+    if (::fdatasync(fd_) != 0)
+      return Error{"journal: fdatasync of " + path_ + " failed: " + std::strerror(errno), "journal", path_, {}};
     std::lock_guard<std::mutex> lock(mutex_);
     ++syncs_;
   } else if (policy_ == JournalSync::Interval) {

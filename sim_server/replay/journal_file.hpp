@@ -36,11 +36,11 @@ class JournalFile {
   void set_sync(JournalSync policy, int64_t interval_ms);
   // The first open in a process creates path and refuses one that exists (O_EXCL: see
   // move_existing_journal_aside); later opens start this process's own journal over. Symlinks
-  // are not followed. Empty on success.
-  std::string open(const std::string& path);
+  // are not followed. Ok, or an Error naming the path (field "journal") and the system error.
+  Result<void> open(const std::string& path);
   void close();
   bool is_open() const { return fd_ >= 0; }
-  std::string write(const std::vector<uint8_t>& bytes);  // empty on success
+  Result<void> write(const std::vector<uint8_t>& bytes);  // one whole flush, or the system error
   uint64_t bytes_written() const { return written_; }
   uint64_t syncs() const;  // fdatasync calls that completed
   const std::string& path() const { return path_; }

@@ -4,6 +4,7 @@
 #include <string>
 #include <utility>
 
+#include "sim_server/replay/error_context.hpp"
 #include "sim_server/replay/field_layout.hpp"
 #include "sim_server/replay/snapshot_processor.hpp"
 
@@ -26,8 +27,12 @@ class LayoutProcessor final : public SnapshotProcessor {
   void save(const World& world, std::vector<uint8_t>& out) const override {
     layout_.save(&access_(const_cast<World&>(world)), out);
   }
-  std::string load(std::span<const uint8_t> image, World& world) const override {
-    if (auto err = layout_.check(image); !err.empty()) return "component " + name_ + ": " + err;
+  Result<void> load(std::span<const uint8_t> image, World& world) const override {
+    if (auto checked = layout_.check(image); !checked) {
+      Error e = with_context("component " + name_ + ": ", checked.error());
+      e.field = name_ + "." + e.field;
+      return e;
+    }
     layout_.load(image, &access_(world));
     return {};
   }

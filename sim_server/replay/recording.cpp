@@ -46,19 +46,23 @@ std::vector<ComponentInfo> component_table(const SnapshotRegistry& registry) {
   return t;
 }
 
-std::string check_component_table(const std::vector<ComponentInfo>& file, const SnapshotRegistry& registry) {
+Result<void> check_component_table(const std::vector<ComponentInfo>& file, const SnapshotRegistry& registry) {
   const auto mine = component_table(registry);
   if (file.size() != mine.size())
-    return "components: file has " + std::to_string(file.size()) + " components, this build has " +
-           std::to_string(mine.size());
+    return Error{"components: file has " + std::to_string(file.size()) + " components, this build has " +
+                     std::to_string(mine.size()),
+                 "components", std::to_string(file.size()), std::to_string(mine.size())};
   for (size_t i = 0; i < mine.size(); ++i) {
+    const std::string at = "components[" + std::to_string(i) + "]";
     if (file[i].name != mine[i].name)
-      return "components[" + std::to_string(i) + "]: file has '" + file[i].name + "', this build has '" +
-             mine[i].name + "'";
+      return Error{at + ": file has '" + file[i].name + "', this build has '" + mine[i].name + "'", at + ".name",
+                   file[i].name, mine[i].name};
     if (file[i].byte_size != mine[i].byte_size || file[i].layout_crc != mine[i].layout_crc)
-      return "components[" + std::to_string(i) + "] (" + mine[i].name + "): file layout is " +
-             std::to_string(file[i].byte_size) + " bytes, this build's is " + std::to_string(mine[i].byte_size) +
-             " bytes" + (file[i].layout_crc != mine[i].layout_crc ? " with different fields" : "");
+      return Error{at + " (" + mine[i].name + "): file layout is " + std::to_string(file[i].byte_size) +
+                       " bytes, this build's is " + std::to_string(mine[i].byte_size) + " bytes" +
+                       (file[i].layout_crc != mine[i].layout_crc ? " with different fields" : ""),
+                   at + ".layout", std::to_string(file[i].byte_size) + " bytes",
+                   std::to_string(mine[i].byte_size) + " bytes"};
   }
   return {};
 }

@@ -18,8 +18,8 @@ struct ComponentInfo {
   bool operator==(const ComponentInfo&) const = default;
 };
 std::vector<ComponentInfo> component_table(const SnapshotRegistry& registry);
-// Empty when the file's table matches the registry; else names the first mismatch.
-std::string check_component_table(const std::vector<ComponentInfo>& file, const SnapshotRegistry& registry);
+// Ok when the file's table matches the registry; else an Error naming the first mismatch.
+Result<void> check_component_table(const std::vector<ComponentInfo>& file, const SnapshotRegistry& registry);
 
 struct RecordingHeader {
   uint32_t format_version = kReplayFormatVersion;

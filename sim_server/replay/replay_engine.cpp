@@ -1,5 +1,7 @@
 #include "sim_server/replay/replay_engine.hpp"
 
+#include "sim_server/replay/error_context.hpp"
+
 namespace tunesim {
 
 void apply_fault(const SnapshotRegistry& registry, const FaultInjection* fault, World& world) {
@@ -8,16 +10,19 @@ void apply_fault(const SnapshotRegistry& registry, const FaultInjection* fault, 
   if (c >= 0) registry.at(c).perturb(world, fault->field);
 }
 
-std::string seek(const SnapshotRegistry& registry, const Track& track, const Recording& rec, uint64_t tick,
-                 World& world, KeyframeStore* densify) {
+Result<void> seek(const SnapshotRegistry& registry, const Track& track, const Recording& rec, uint64_t tick,
+                  World& world, KeyframeStore* densify) {
   const History& h = rec.history;
-  if (!h.active() || tick < h.first_tick() || tick > h.last_tick())
-    return "tick: " + std::to_string(tick) + " outside history [" + std::to_string(h.first_tick()) + ", " +
-           std::to_string(h.last_tick()) + "]";
+  if (!h.active() || tick < h.first_tick() || tick > h.last_tick()) {
+    const std::string range = "[" + std::to_string(h.first_tick()) + ", " + std::to_string(h.last_tick()) + "]";
+    return Error{"tick: " + std::to_string(tick) + " outside history " + range, "tick", std::to_string(tick), range};
+  }
   const Snapshot* key = rec.keyframes.at_or_before(tick);
-  if (!key) return "tick: no keyframe at or before " + std::to_string(tick);
+  if (!key)
+    return Error{"tick: no keyframe at or before " + std::to_string(tick), "tick", std::to_string(tick),
+                 "a tick at or after a keyframe"};
   World w = world;
-  if (auto err = restore_snapshot(registry, *key, w); !err.empty()) return err;
+  if (auto restored = restore_snapshot(registry, *key, w); !restored) return restored;
   if (key->tick < tick) {
     History::Cursor c = h.cursor_at(key->tick + 1);
     TickInputs in;
@@ -97,53 +102,43 @@ DesyncReport localise_desync(const SnapshotRegistry& registry, const Track& trac
   return r;
 }
 
-VerifyResult verify_recording(const SnapshotRegistry& registry, const Track& track, const Recording& rec,
-                              const VerifyOptions& opt) {
+Result<VerifyResult> verify_recording(const SnapshotRegistry& registry, const Track& track, const Recording& rec,
+                                      const VerifyOptions& opt) {
   VerifyResult out;
   const History& h = rec.history;
-  if (!h.active()) {
-    out.error = "history is empty";
-    return out;
-  }
+  if (!h.active()) return error("history is empty");
   const uint64_t from = opt.from_tick.value_or(h.first_tick());
   const uint64_t to = opt.to_tick.value_or(h.last_tick());
-  if (from < h.first_tick() || from > h.last_tick()) {
-    out.error = "from_tick: " + std::to_string(from) + " outside history [" + std::to_string(h.first_tick()) +
-                ", " + std::to_string(h.last_tick()) + "]";
-    return out;
-  }
+  const std::string history_range = "[" + std::to_string(h.first_tick()) + ", " + std::to_string(h.last_tick()) + "]";
+  if (from < h.first_tick() || from > h.last_tick())
+    return Error{"from_tick: " + std::to_string(from) + " outside history " + history_range, "from_tick",
+                 std::to_string(from), history_range};
   if (to < from || to > h.last_tick()) {
-    out.error = "to_tick: " + std::to_string(to) + " outside [" + std::to_string(from) + ", " +
-                std::to_string(h.last_tick()) + "]";
-    return out;
+    const std::string range = "[" + std::to_string(from) + ", " + std::to_string(h.last_tick()) + "]";
+    return Error{"to_tick: " + std::to_string(to) + " outside " + range, "to_tick", std::to_string(to), range};
   }
   const Snapshot* key = rec.keyframes.at_or_before(from);
-  if (!key) {
-    out.error = "from_tick: no keyframe at or before " + std::to_string(from);
-    return out;
-  }
+  if (!key)
+    return Error{"from_tick: no keyframe at or before " + std::to_string(from), "from_tick", std::to_string(from),
+                 "a tick at or after a keyframe"};
   World w{};
-  if (auto err = restore_snapshot(registry, *key, w); !err.empty()) {
-    out.error = "keyframe " + std::to_string(key->tick) + ": " + err;
-    return out;
-  }
+  if (auto restored = restore_snapshot(registry, *key, w); !restored)
+    return with_context("keyframe " + std::to_string(key->tick) + ": ", restored.error());
   out.from_tick = key->tick;
   out.to_tick = to;
   // A fault after a tick that is never simulated would pass silently: refuse it.
   if (opt.fault && (opt.fault->tick <= key->tick || opt.fault->tick > to)) {
-    out.error = "inject-desync tick = " + std::to_string(opt.fault->tick) + " is outside the verified ticks: must be in [" +
-                std::to_string(key->tick + 1) + ", " + std::to_string(to) + "] (history [" +
-                std::to_string(h.first_tick()) + ", " + std::to_string(h.last_tick()) + "])";
-    return out;
+    const std::string range = "[" + std::to_string(key->tick + 1) + ", " + std::to_string(to) + "]";
+    return Error{"inject-desync tick = " + std::to_string(opt.fault->tick) + " is outside the verified ticks: must be in " +
+                     range + " (history " + history_range + ")",
+                 "inject-desync", std::to_string(opt.fault->tick), range};
   }
   const FaultInjection* fault = opt.fault ? &*opt.fault : nullptr;
   Snapshot snap;
   if (const SnapshotCrc* crc = h.snapshot_crc_at(w.tick)) {
     take_snapshot(registry, w, snap);
-    if (snap.crc.whole != crc->whole) {
-      out.error = "keyframe " + std::to_string(w.tick) + ": its CRC does not match the snapshot CRC record";
-      return out;
-    }
+    if (snap.crc.whole != crc->whole)
+      return error("keyframe " + std::to_string(w.tick) + ": its CRC does not match the snapshot CRC record");
     ++out.snapshots_compared;
   }
   World last_ok = w;

@@ -10,6 +10,7 @@
 #include "sim_server/core/world_step.hpp"
 #include "sim_server/replay/desync.hpp"
 #include "sim_server/replay/recording.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -17,10 +18,10 @@ namespace tunesim {
 void apply_fault(const SnapshotRegistry& registry, const FaultInjection* fault, World& world);
 
 // world := recorded state at tick: the keyframe at or before tick, then re-simulation.
-// Empty on success; else names the tick and the history range. With densify, the states
+// Ok, or an Error that names the tick and the history range (field "tick"). With densify, the states
 // passed on snapshot ticks whose CRC matches the record are stored there as keyframes, so the
 // next scrub nearby re-simulates less.
-std::string seek(const SnapshotRegistry& registry, const Track& track, const Recording& rec, uint64_t tick,
+Result<void> seek(const SnapshotRegistry& registry, const Track& track, const Recording& rec, uint64_t tick,
                  World& world, KeyframeStore* densify = nullptr);
 
 // Finds the first diverging tick between last_matching (world_at_last_matching is that state)
@@ -34,15 +35,17 @@ struct VerifyOptions {
   std::optional<uint64_t> to_tick;    // default: last tick
   std::optional<FaultInjection> fault;
 };
+// A verification that ran; a desync is a finding, not an error.
 struct VerifyResult {
-  std::string error;                  // could not run (range, keyframe); empty otherwise
   uint64_t from_tick = 0, to_tick = 0;
   uint64_t ticks_simulated = 0;
   uint64_t snapshots_compared = 0;    // CRC records compared (all matched unless desync)
   std::optional<DesyncReport> desync;
-  bool ok() const { return error.empty() && !desync; }
+  bool matched() const { return !desync; }  // every compared CRC matched the record
 };
-VerifyResult verify_recording(const SnapshotRegistry& registry, const Track& track, const Recording& rec,
-                              const VerifyOptions& options);
+// The run, or an Error when it cannot run (from_tick / to_tick / inject-desync out of range,
+// no or a bad keyframe).
+Result<VerifyResult> verify_recording(const SnapshotRegistry& registry, const Track& track, const Recording& rec,
+                                      const VerifyOptions& options);
 
 }  // namespace tunesim

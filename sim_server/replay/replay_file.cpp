@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "sim_server/replay/byte_io.hpp"
+#include "sim_server/replay/error_context.hpp"
 #include "sim_server/replay/tick_codec.hpp"
 
 namespace tunesim {
@@ -40,7 +41,8 @@ bool get_snapshot_images(ByteReader& r, const SnapshotRegistry& registry, Snapsh
   uint32_t n;
   if (!r.get(snap.tick, "keyframe.tick") || !r.get(n, "keyframe.component_count")) return false;
   if (n != registry.size()) {
-    r.fail("keyframe.component_count", std::to_string(n) + ", expected " + std::to_string(registry.size()));
+    r.fail("keyframe.component_count", std::to_string(n) + ", expected " + std::to_string(registry.size()),
+           std::to_string(n), std::to_string(registry.size()));
     return false;
   }
   snap.bytes.clear();
@@ -49,8 +51,10 @@ bool get_snapshot_images(ByteReader& r, const SnapshotRegistry& registry, Snapsh
     uint32_t len;
     if (!r.get(len, "keyframe.image_length")) return false;
     if (len != registry.at(i).byte_size()) {
-      r.fail("keyframe.image_length", std::to_string(len) + " for " + registry.at(i).name() + ", expected " +
-                                          std::to_string(registry.at(i).byte_size()));
+      r.fail("keyframe.image_length",
+             std::to_string(len) + " for " + registry.at(i).name() + ", expected " +
+                 std::to_string(registry.at(i).byte_size()),
+             std::to_string(len), std::to_string(registry.at(i).byte_size()));
       return false;
     }
     const uint8_t* b = r.take(len, "keyframe.image");
@@ -271,8 +275,8 @@ Result<LoadedRecording> read_recording(const std::string& path, const SnapshotRe
 
 namespace {
 
-// What the chunk readers share while a file is parsed. Each reader returns an error (without
-// the file name; empty = ok) and mirrors the append_*_chunk writer of its chunk type.
+// What the chunk readers share while a file is parsed. Each reader returns an Error (without
+// the file name) and mirrors the append_*_chunk writer of its chunk type.
 struct ChunkReading {
   LoadedRecording& out;
   const SnapshotRegistry& registry;
@@ -281,45 +285,64 @@ struct ChunkReading {
   bool have_head = false, have_end = false;
 };
 
-std::string read_head_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+// "offset N: what", with the field, value and allowed range it is about.
+Error at_offset(uint64_t offset, const std::string& what, std::string field = {}, std::string value = {},
+                std::string range = {}) {
+  return Error{"offset " + std::to_string(offset) + ": " + what, std::move(field), std::move(value), std::move(range)};
+}
+
+std::string history_range(const History& h) {
+  return "[" + std::to_string(h.first_tick()) + ", " + std::to_string(h.last_tick()) + "]";
+}
+
+Result<void> read_head_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   Recording& rec = st.out.recording;
   RecordingHeader& h = rec.header;
   const SnapshotRegistry& registry = st.registry;
-  if (st.have_head) return "offset " + std::to_string(off) + ": second HEAD chunk";
+  if (st.have_head) return at_offset(off, "second HEAD chunk", "chunk_type", "HEAD", "one HEAD chunk");
   uint8_t journal = 0;
   uint32_t ncomp = 0;
   r.get(journal, "head.journal") && r.get(h.tick_dt_s, "head.tick_dt_s") &&
       r.get(h.snapshot_interval_ticks, "head.snapshot_interval_ticks") && r.get(h.first_tick, "head.first_tick") &&
       r.str(h.track_name, "head.track_name") && r.str(h.track_toml, "head.track_toml") &&
       r.str(h.build_fingerprint, "head.build_fingerprint") && r.get(ncomp, "head.component_count");
-  if (!r.error().empty()) return r.error();
+  if (!r.error().empty()) return r.failure();
   h.journal = journal != 0;
-  if (ncomp > 1024) return "offset " + std::to_string(r.offset()) + ": head.component_count " + std::to_string(ncomp) + " exceeds 1024";
+  if (ncomp > 1024)
+    return at_offset(r.offset(), "head.component_count " + std::to_string(ncomp) + " exceeds 1024",
+                     "head.component_count", std::to_string(ncomp), "[0, 1024]");
   for (uint32_t i = 0; i < ncomp && r.error().empty(); ++i) {
     ComponentInfo c;
     r.str(c.name, "head.component.name", 256) && r.get(c.byte_size, "head.component.byte_size") &&
         r.get(c.layout_crc, "head.component.layout_crc");
     h.components.push_back(c);
   }
-  if (!r.error().empty()) return r.error();
+  if (!r.error().empty()) return r.failure();
   if (!(h.tick_dt_s > 0 && h.tick_dt_s <= 1))
-    return "offset " + std::to_string(off + 9) + ": head.tick_dt_s " + std::to_string(h.tick_dt_s) + " outside (0, 1]";
+    return at_offset(off + 9, "head.tick_dt_s " + std::to_string(h.tick_dt_s) + " outside (0, 1]", "head.tick_dt_s",
+                     std::to_string(h.tick_dt_s), "(0, 1]");
   if (h.snapshot_interval_ticks < 1 || h.snapshot_interval_ticks > 1000000)
-    return "offset " + std::to_string(off + 17) + ": head.snapshot_interval_ticks " +
-           std::to_string(h.snapshot_interval_ticks) + " outside [1, 1000000]";
-  if (auto err = check_component_table(h.components, registry); !err.empty())
-    return "offset " + std::to_string(off) + ": HEAD " + err;
+    return at_offset(off + 17,
+                     "head.snapshot_interval_ticks " + std::to_string(h.snapshot_interval_ticks) +
+                         " outside [1, 1000000]",
+                     "head.snapshot_interval_ticks", std::to_string(h.snapshot_interval_ticks), "[1, 1000000]");
+  if (auto table = check_component_table(h.components, registry); !table)
+    return with_context("offset " + std::to_string(off) + ": HEAD ", table.error());
   Snapshot start;
-  if (!get_snapshot_images(r, registry, start)) return r.error();
+  if (!get_snapshot_images(r, registry, start)) return r.failure();
   if (start.tick != h.first_tick)
-    return "offset " + std::to_string(off) + ": HEAD keyframe tick " + std::to_string(start.tick) +
-           " differs from head.first_tick " + std::to_string(h.first_tick);
+    return at_offset(off,
+                     "HEAD keyframe tick " + std::to_string(start.tick) + " differs from head.first_tick " +
+                         std::to_string(h.first_tick),
+                     "keyframe.tick", std::to_string(start.tick), std::to_string(h.first_tick));
   World w{};
-  if (auto err = restore_snapshot(registry, start, w); !err.empty())
-    return "offset " + std::to_string(off) + ": HEAD keyframe: " + err;
+  if (auto restored = restore_snapshot(registry, start, w); !restored)
+    return with_context("offset " + std::to_string(off) + ": HEAD keyframe: ", restored.error());
   if (w.tick != start.tick)
-    return "offset " + std::to_string(off) + ": HEAD keyframe of tick " + std::to_string(start.tick) +
-           " holds a world at tick " + std::to_string(w.tick);
+    return at_offset(off,
+                     "HEAD keyframe of tick " + std::to_string(start.tick) + " holds a world at tick " +
+                         std::to_string(w.tick),
+                     "tick.tick", std::to_string(w.tick), std::to_string(start.tick));
   rec.keyframes.set_interval(h.snapshot_interval_ticks);
   rec.keyframes.put(start, true);
   rec.history.reset(h.first_tick, w.input, tick_hash_of(start.crc));
@@ -330,114 +353,138 @@ std::string read_head_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   return {};
 }
 
-std::string read_keyframe_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+Result<void> read_keyframe_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   Recording& rec = st.out.recording;
   uint8_t pinned;
   Snapshot snap;
-  if (!r.get(pinned, "keyframe.pinned") || !get_snapshot_images(r, st.registry, snap)) return r.error();
+  if (!r.get(pinned, "keyframe.pinned") || !get_snapshot_images(r, st.registry, snap)) return r.failure();
   World w{};
-  if (auto err = restore_snapshot(st.registry, snap, w); !err.empty()) return "offset " + std::to_string(off) + ": KEYF: " + err;
+  if (auto restored = restore_snapshot(st.registry, snap, w); !restored)
+    return with_context("offset " + std::to_string(off) + ": KEYF: ", restored.error());
   if (w.tick != snap.tick)
-    return "offset " + std::to_string(off) + ": KEYF of tick " + std::to_string(snap.tick) + " holds a world at tick " +
-           std::to_string(w.tick);
+    return at_offset(off,
+                     "KEYF of tick " + std::to_string(snap.tick) + " holds a world at tick " + std::to_string(w.tick),
+                     "tick.tick", std::to_string(w.tick), std::to_string(snap.tick));
   if (snap.tick < rec.history.first_tick() || snap.tick > rec.history.last_tick())
-    return "offset " + std::to_string(off) + ": KEYF tick " + std::to_string(snap.tick) + " outside history [" +
-           std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]";
+    return at_offset(off,
+                     "KEYF tick " + std::to_string(snap.tick) + " outside history " + history_range(rec.history),
+                     "keyframe.tick", std::to_string(snap.tick), history_range(rec.history));
   rec.keyframes.put(snap, pinned != 0);
   return {};
 }
 
-std::string read_snapshot_crcs_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+Result<void> read_snapshot_crcs_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   History& history = st.out.recording.history;
   uint32_t n, ncomp;
-  if (!r.get(n, "snap.count") || !r.get(ncomp, "snap.component_count")) return r.error();
+  if (!r.get(n, "snap.count") || !r.get(ncomp, "snap.component_count")) return r.failure();
   if (n > 0 && ncomp != st.registry.size())
-    return "offset " + std::to_string(off + 12) + ": snap.component_count " + std::to_string(ncomp) + ", expected " +
-           std::to_string(st.registry.size());
+    return at_offset(off + 12,
+                     "snap.component_count " + std::to_string(ncomp) + ", expected " +
+                         std::to_string(st.registry.size()),
+                     "snap.component_count", std::to_string(ncomp), std::to_string(st.registry.size()));
   for (uint32_t i = 0; i < n; ++i) {
     SnapshotCrc c;
     c.components.resize(ncomp);
-    if (!r.get(c.tick, "snap.tick") || !r.get(c.whole, "snap.whole_crc")) return r.error();
+    if (!r.get(c.tick, "snap.tick") || !r.get(c.whole, "snap.whole_crc")) return r.failure();
     for (auto& v : c.components)
-      if (!r.get(v, "snap.component_crc")) return r.error();
-    if (!history.snapshot_crcs().empty() && c.tick <= history.snapshot_crcs().back().tick)
-      return "offset " + std::to_string(r.offset() - 12 - 4 * ncomp) + ": snap.tick " + std::to_string(c.tick) +
-             " not after the previous record's " + std::to_string(history.snapshot_crcs().back().tick);
+      if (!r.get(v, "snap.component_crc")) return r.failure();
+    if (!history.snapshot_crcs().empty() && c.tick <= history.snapshot_crcs().back().tick) {
+      const uint64_t previous = history.snapshot_crcs().back().tick;
+      return at_offset(r.offset() - 12 - 4 * ncomp,
+                       "snap.tick " + std::to_string(c.tick) + " not after the previous record's " +
+                           std::to_string(previous),
+                       "snap.tick", std::to_string(c.tick), "> " + std::to_string(previous));
+    }
     if (whole_crc(c.components) != c.whole)
-      return "offset " + std::to_string(r.offset() - 4 * ncomp - 4) + ": snap.whole_crc of tick " + std::to_string(c.tick) +
-             " is not the CRC of its component CRCs";
+      return at_offset(r.offset() - 4 * ncomp - 4,
+                       "snap.whole_crc of tick " + std::to_string(c.tick) + " is not the CRC of its component CRCs",
+                       "snap.whole_crc", std::to_string(c.whole), std::to_string(whole_crc(c.components)));
     history.add_snapshot_crc(c);
   }
   return {};
 }
 
-std::string read_tick_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+Result<void> read_tick_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   History& history = st.out.recording.history;
   const TickCodec& codec = TickCodec::instance();
   uint64_t first;
   uint32_t n, ncomp;
-  if (!r.get(first, "tick.first_tick") || !r.get(n, "tick.count") || !r.get(ncomp, "tick.component_count")) return r.error();
+  if (!r.get(first, "tick.first_tick") || !r.get(n, "tick.count") || !r.get(ncomp, "tick.component_count"))
+    return r.failure();
   if (first != history.last_tick() + 1)
-    return "offset " + std::to_string(off + 8) + ": tick.first_tick " + std::to_string(first) + ", expected " +
-           std::to_string(history.last_tick() + 1) + " (ticks must be contiguous)";
+    return at_offset(off + 8,
+                     "tick.first_tick " + std::to_string(first) + ", expected " +
+                         std::to_string(history.last_tick() + 1) + " (ticks must be contiguous)",
+                     "tick.first_tick", std::to_string(first), std::to_string(history.last_tick() + 1));
   if (ncomp != st.registry.size())
-    return "offset " + std::to_string(off + 20) + ": tick.component_count " + std::to_string(ncomp) + ", expected " +
-           std::to_string(st.registry.size());
+    return at_offset(off + 20,
+                     "tick.component_count " + std::to_string(ncomp) + ", expected " +
+                         std::to_string(st.registry.size()),
+                     "tick.component_count", std::to_string(ncomp), std::to_string(st.registry.size()));
   const uint8_t* before = r.take(codec.values_image_size(), "tick.values_before");
-  if (!before) return r.error();
+  if (!before) return r.failure();
   if (uint64_t(n) * (2 + 4 + 2 * uint64_t(ncomp)) > r.remaining())
-    return "offset " + std::to_string(off + 16) + ": tick.count " + std::to_string(n) + " does not fit the chunk's " +
-           std::to_string(r.remaining()) + " remaining bytes";
+    return at_offset(off + 16,
+                     "tick.count " + std::to_string(n) + " does not fit the chunk's " + std::to_string(r.remaining()) +
+                         " remaining bytes",
+                     "tick.count", std::to_string(n),
+                     "[0, " + std::to_string(r.remaining() / (2 + 4 + 2 * uint64_t(ncomp))) + "]");
   std::vector<std::pair<const uint8_t*, uint16_t>> records(n);
   for (uint32_t i = 0; i < n; ++i) {
     uint16_t len;
-    if (!r.get(len, "tick.record_length")) return r.error();
+    if (!r.get(len, "tick.record_length")) return r.failure();
     const uint8_t* b = r.take(len, "tick.record");
-    if (!b) return r.error();
+    if (!b) return r.failure();
     records[i] = {b, len};
   }
   const size_t hash_size = 4 + 2 * size_t(ncomp);
   const uint8_t* hashes = r.take(size_t(n) * hash_size, "tick.hashes");
-  if (!hashes) return r.error();
+  if (!hashes) return r.failure();
   TickHash th;
   th.components.resize(ncomp);
   for (uint32_t i = 0; i < n; ++i) {
     const uint8_t* hp = hashes + i * hash_size;
     std::memcpy(&th.whole, hp, 4);
     for (uint32_t c = 0; c < ncomp; ++c) std::memcpy(&th.components[c], hp + 4 + 2 * c, 2);
-    if (auto err = history.append_encoded(records[i].first, records[i].second, th); !err.empty())
-      return "offset " + std::to_string(records[i].first - st.file) + ": tick " + std::to_string(first + i) + ": " + err;
+    if (auto appended = history.append_encoded(records[i].first, records[i].second, th); !appended)
+      return with_context("offset " + std::to_string(records[i].first - st.file) + ": tick " +
+                              std::to_string(first + i) + ": ",
+                          appended.error());
   }
   return {};
 }
 
-std::string read_cut_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+Result<void> read_cut_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   Recording& rec = st.out.recording;
   uint64_t tick;
-  if (!r.get(tick, "cut.tick")) return r.error();
+  if (!r.get(tick, "cut.tick")) return r.failure();
   if (tick < rec.history.first_tick() || tick > rec.history.last_tick())
-    return "offset " + std::to_string(off + 8) + ": cut.tick " + std::to_string(tick) + " outside history [" +
-           std::to_string(rec.history.first_tick()) + ", " + std::to_string(rec.history.last_tick()) + "]";
+    return at_offset(off + 8, "cut.tick " + std::to_string(tick) + " outside history " + history_range(rec.history),
+                     "cut.tick", std::to_string(tick), history_range(rec.history));
   rec.history.cut_after(tick);
   rec.keyframes.cut_after(tick);
   return {};
 }
 
-std::string read_end_chunk(ByteReader& r, size_t off, ChunkReading& st) {
+Result<void> read_end_chunk(ByteReader& r, size_t off, ChunkReading& st) {
   const History& history = st.out.recording.history;
   uint64_t last, count;
-  if (!r.get(last, "end.last_tick") || !r.get(count, "end.chunk_count")) return r.error();
+  if (!r.get(last, "end.last_tick") || !r.get(count, "end.chunk_count")) return r.failure();
   if (last != history.last_tick())
-    return "offset " + std::to_string(off + 8) + ": end.last_tick " + std::to_string(last) +
-           " but the chunks hold ticks up to " + std::to_string(history.last_tick());
+    return at_offset(off + 8,
+                     "end.last_tick " + std::to_string(last) + " but the chunks hold ticks up to " +
+                         std::to_string(history.last_tick()),
+                     "end.last_tick", std::to_string(last), std::to_string(history.last_tick()));
   if (count != st.chunks)
-    return "offset " + std::to_string(off + 16) + ": end.chunk_count " + std::to_string(count) + " but " +
-           std::to_string(st.chunks) + " chunks precede it";
+    return at_offset(off + 16,
+                     "end.chunk_count " + std::to_string(count) + " but " + std::to_string(st.chunks) +
+                         " chunks precede it",
+                     "end.chunk_count", std::to_string(count), std::to_string(st.chunks));
   st.have_end = true;
   return {};
 }
 
-using ChunkReader = std::string (*)(ByteReader&, size_t, ChunkReading&);
+using ChunkReader = Result<void> (*)(ByteReader&, size_t, ChunkReading&);
 
 ChunkReader chunk_reader(uint32_t type) {
   switch (type) {
@@ -501,7 +548,7 @@ Result<LoadedRecording> parse_recording(const std::vector<uint8_t>& bytes, const
     if (!st.have_head && type != kChunkHead) return fail("offset " + std::to_string(off) + ": first chunk is " + tname + ", expected HEAD");
     const ChunkReader read = chunk_reader(type);
     if (!read) return fail("offset " + std::to_string(off) + ": unknown chunk type " + tname);
-    if (auto err = read(r, off, st); !err.empty()) return fail(err);
+    if (auto chunk = read(r, off, st); !chunk) return with_context(origin + ": ", chunk.error());
     ++st.chunks;
     off += size_t(len) + 12;
   }

@@ -4,6 +4,7 @@
 
 #include "sim_server/replay/replay_engine.hpp"
 #include "sim_server/replay/byte_io.hpp"
+#include "sim_server/replay/error_context.hpp"
 #include "sim_server/replay/journal_file.hpp"
 #include "sim_server/replay/replay_file.hpp"
 #include "sim_server/replay/tick_codec.hpp"
@@ -96,8 +97,8 @@ struct ReplaySystem::Impl {
   static Error error(std::string message) { return tunesim::error(std::move(message)); }
 
   // ---------------------------------------------------------------- journal
-  void journal_fail(const std::string& e) {
-    journal_error = e;
+  void journal_fail(const Error& e) {
+    journal_error = e.message;
     journal.close();
     journal_in_sync = false;
   }
@@ -106,7 +107,7 @@ struct ReplaySystem::Impl {
   void journal_rewrite() {
     journal_in_sync = false;
     if (cfg.journal_path.empty() || !rec.history.active()) return;
-    if (auto err = journal.open(cfg.journal_path); !err.empty()) return journal_fail(err);
+    if (auto opened = journal.open(cfg.journal_path); !opened) return journal_fail(opened.error());
     const History& h = rec.history;
     std::vector<uint8_t> buf;
     RecordingHeader header = rec.header;
@@ -118,7 +119,7 @@ struct ReplaySystem::Impl {
     if (!h.snapshot_crcs().empty()) append_snapshot_crcs_chunk(h.snapshot_crcs(), 0, h.snapshot_crcs().size(), buf);
     for (const auto& [t, snap] : rec.keyframes.frames())
       if (t != h.first_tick()) append_keyframe_chunk(snap, rec.keyframes.pinned(t), buf);
-    if (auto err = journal.write(buf); !err.empty()) return journal_fail(err);
+    if (auto written = journal.write(buf); !written) return journal_fail(written.error());
     journal_crcs_sent = h.snapshot_crcs().size();
     tick_chunk.start(h.last_tick() + 1, h.values_at(h.last_tick()), h.component_count());
     journal_keyframes.clear();
@@ -138,7 +139,7 @@ struct ReplaySystem::Impl {
     journal_buf.insert(journal_buf.end(), journal_keyframes.begin(), journal_keyframes.end());
     journal_keyframes.clear();
     if (!journal_buf.empty())
-      if (auto err = journal.write(journal_buf); !err.empty()) journal_fail(err);
+      if (auto written = journal.write(journal_buf); !written) journal_fail(written.error());
     last_flush_ns = loop.clock().now_ns();
   }
 
@@ -148,7 +149,7 @@ struct ReplaySystem::Impl {
     std::vector<uint8_t> payload, buf;
     ByteWriter(payload).put<uint64_t>(tick);
     append_chunk(kChunkCut, payload, buf);
-    if (auto err = journal.write(buf); !err.empty()) return journal_fail(err);
+    if (auto written = journal.write(buf); !written) return journal_fail(written.error());
     journal_crcs_sent = rec.history.snapshot_crcs().size();
     tick_chunk.start(tick + 1, rec.history.values_at(tick), rec.history.component_count());
   }
@@ -340,8 +341,11 @@ Result<ReplayDone> ReplaySystem::revert(uint64_t tick) {
                    std::to_string(h.last_tick()) + "]");
   if (m.mode == ReplayMode::Recording) m.journal_flush();
   World w = m.loop.world();
-  if (auto err = seek(m.reg, m.loop.track(), m.rec, tick, w, &m.rec.keyframes); !err.empty())
-    return m.error("revert." + err);
+  if (auto sought = seek(m.reg, m.loop.track(), m.rec, tick, w, &m.rec.keyframes); !sought) {
+    Error e = with_context("revert.", sought.error());
+    if (!e.field.empty()) e.field = "revert." + e.field;
+    return e;
+  }
   m.rec.keyframes.enforce_budget(m.cfg.keyframe_budget_bytes);
   m.loop.mutable_world() = w;
   m.enter_replay(h.last_tick());
@@ -445,8 +449,8 @@ Result<ReplayDone> ReplaySystem::adopt(LoadedRecording lr, const std::string& pa
     return m.error("load: " + path + " was recorded on track '" + lr.recording.header.track_name +
                    "' whose track file differs from this server's track '" + m.cfg.track_name + "'");
   World w = m.loop.world();
-  if (auto err = seek(m.reg, m.loop.track(), lr.recording, lr.recording.history.first_tick(), w); !err.empty())
-    return m.error("load: " + err);
+  if (auto sought = seek(m.reg, m.loop.track(), lr.recording, lr.recording.history.first_tick(), w); !sought)
+    return with_context("load: ", sought.error());
   if (m.mode == ReplayMode::Recording) m.journal_flush();
   m.journal.close();
   m.journal_in_sync = false;

@@ -53,13 +53,15 @@ void take_snapshot(const SnapshotRegistry& registry, const World& world, Snapsho
   out.crc.whole = whole_crc(out.crc.components);
 }
 
-std::string restore_snapshot(const SnapshotRegistry& registry, const Snapshot& snap, World& world) {
-  if (snap.offsets.size() != registry.size() + 1)
-    return "snapshot of tick " + std::to_string(snap.tick) + " has " +
-           std::to_string(snap.offsets.empty() ? 0 : snap.offsets.size() - 1) + " components, registry has " +
-           std::to_string(registry.size());
+Result<void> restore_snapshot(const SnapshotRegistry& registry, const Snapshot& snap, World& world) {
+  if (snap.offsets.size() != registry.size() + 1) {
+    const std::string count = std::to_string(snap.offsets.empty() ? 0 : snap.offsets.size() - 1);
+    return Error{"snapshot of tick " + std::to_string(snap.tick) + " has " + count + " components, registry has " +
+                     std::to_string(registry.size()),
+                 "component_count", count, std::to_string(registry.size())};
+  }
   for (size_t i = 0; i < registry.size(); ++i)
-    if (auto err = registry.at(i).load(snap.image(i), world); !err.empty()) return err;
+    if (auto loaded = registry.at(i).load(snap.image(i), world); !loaded) return loaded;
   return {};
 }
 

@@ -34,9 +34,9 @@ struct Snapshot {
 void take_snapshot(const SnapshotRegistry& registry, const World& world, Snapshot& out);
 // Whole CRC from component CRCs.
 uint32_t whole_crc(std::span<const uint32_t> component_crcs);
-// Empty on success; else the first component that fails to load (world unchanged only if the
-// error is in the first component; callers load into a scratch copy).
-std::string restore_snapshot(const SnapshotRegistry& registry, const Snapshot& snap, World& world);
+// Ok, or the Error of the first component that fails to load (world unchanged only if the error
+// is in the first component; callers load into a scratch copy).
+Result<void> restore_snapshot(const SnapshotRegistry& registry, const Snapshot& snap, World& world);
 // Recomputes the CRCs of a snapshot's images (after reading them from a file).
 void compute_crcs(const SnapshotRegistry& registry, Snapshot& snap);
 // Field differences per component, recorded vs replayed.

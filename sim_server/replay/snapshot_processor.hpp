@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sim_server/core/world.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -37,9 +38,9 @@ class SnapshotProcessor {
   virtual const std::vector<std::string>& field_names() const = 0;
   // Appends exactly byte_size() bytes to out.
   virtual void save(const World& world, std::vector<uint8_t>& out) const = 0;
-  // Empty on success; otherwise names the component, the field / offset and why (size, bool
-  // byte not 0/1). The world is left unchanged on error.
-  virtual std::string load(std::span<const uint8_t> image, World& world) const = 0;
+  // Ok, or an Error that names the component, the field / offset and why (size, bool byte not
+  // 0/1, non-finite); its field is "component.field". The world is left unchanged on error.
+  virtual Result<void> load(std::span<const uint8_t> image, World& world) const = 0;
   // Fields whose bit patterns differ between two images of byte_size() bytes.
   virtual std::vector<FieldDiff> diff(std::span<const uint8_t> recorded,
                                       std::span<const uint8_t> replayed) const = 0;
@@ -51,8 +52,8 @@ class SnapshotProcessor {
 // Ordered set of processors; the order is the order of components in snapshots and files.
 class SnapshotRegistry {
  public:
-  // Empty on success; error if the name is empty or already registered.
-  std::string add(std::unique_ptr<SnapshotProcessor> processor);
+  // Ok, or an Error if the processor is null or its name empty or already registered.
+  Result<void> add(std::unique_ptr<SnapshotProcessor> processor);
   size_t size() const { return processors_.size(); }
   const SnapshotProcessor& at(size_t i) const { return *processors_[i]; }
   // Index of the processor with this name, or -1.

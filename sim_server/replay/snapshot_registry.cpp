@@ -2,11 +2,12 @@
 
 namespace tunesim {
 
-std::string SnapshotRegistry::add(std::unique_ptr<SnapshotProcessor> processor) {
-  if (!processor) return "snapshot registry: null processor";
-  if (processor->name().empty()) return "snapshot registry: processor name is empty";
+Result<void> SnapshotRegistry::add(std::unique_ptr<SnapshotProcessor> processor) {
+  if (!processor) return error("snapshot registry: null processor");
+  if (processor->name().empty()) return Error{"snapshot registry: processor name is empty", "name", "", "not empty"};
   if (find(processor->name()) >= 0)
-    return "snapshot registry: component '" + processor->name() + "' is already registered";
+    return Error{"snapshot registry: component '" + processor->name() + "' is already registered", "name",
+                 processor->name(), "a name not yet registered"};
   processors_.push_back(std::move(processor));
   return {};
 }

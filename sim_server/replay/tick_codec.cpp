@@ -59,28 +59,28 @@ void TickCodec::encode(const InputValues& previous, const TickInputs& in, std::v
   out[flags_at] = flags;
 }
 
-size_t TickCodec::decode(const uint8_t* data, size_t size, const InputValues& previous, TickInputs& out,
-                         std::string& error) const {
+Result<size_t> TickCodec::decode(const uint8_t* data, size_t size, const InputValues& previous,
+                                 TickInputs& out) const {
   size_t pos = 0;
-  auto need = [&](size_t n, const char* what) {
-    if (pos + n <= size) return true;
-    error = std::string("tick record byte ") + std::to_string(pos) + ": " + what + " needs " + std::to_string(n) +
-            " bytes, " + std::to_string(size - pos) + " left";
-    return false;
+  auto fits = [&](size_t n) { return pos + n <= size; };
+  auto short_of = [&](size_t n, const char* what, const char* field) {
+    return Error{std::string("tick record byte ") + std::to_string(pos) + ": " + what + " needs " + std::to_string(n) +
+                     " bytes, " + std::to_string(size - pos) + " left",
+                 std::string("tick.record.") + field, std::to_string(size - pos) + " bytes left",
+                 "at least " + std::to_string(n) + " bytes"};
   };
-  if (!need(1, "flags")) return 0;
+  if (!fits(1)) return short_of(1, "flags", "flags");
   const uint8_t flags = data[pos++];
   const auto& fields = values_.fields();
-  if ((flags & ~(kEventsFlag | kTuningFlag)) >> fields.size()) {
-    error = "tick record byte 0: flags " + std::to_string(flags) + " has unknown bits";
-    return 0;
-  }
+  if ((flags & ~(kEventsFlag | kTuningFlag)) >> fields.size())
+    return Error{"tick record byte 0: flags " + std::to_string(flags) + " has unknown bits", "tick.record.flags",
+                 std::to_string(flags), "bits 0-" + std::to_string(fields.size() - 1) + ", 6 and 7"};
   uint8_t cur[64];
   values_.save_to(&previous, cur);
   for (size_t i = 0; i < fields.size(); ++i) {
     if (!(flags & (1u << i))) continue;
     const size_t n = field_type_size(fields[i].type);
-    if (!need(n, "input value")) return 0;
+    if (!fits(n)) return short_of(n, "input value", "value");
     std::memcpy(cur + fields[i].image_offset, data + pos, n);
     pos += n;
   }
@@ -88,26 +88,29 @@ size_t TickCodec::decode(const uint8_t* data, size_t size, const InputValues& pr
   out.events.clear();
   out.tuning.reset();
   if (flags & kEventsFlag) {
-    if (!need(1, "event count")) return 0;
+    if (!fits(1)) return short_of(1, "event count", "event_count");
     const size_t n = data[pos++];
-    if (!need(n, "events")) return 0;
+    if (!fits(n)) return short_of(n, "events", "events");
     for (size_t i = 0; i < n; ++i) {
       const uint8_t e = data[pos + i];
       if (e < kInputEventMin || e > kInputEventMax) {
-        error = "tick record byte " + std::to_string(pos + i) + ": event code " + std::to_string(e) +
-                " outside [" + std::to_string(kInputEventMin) + ", " + std::to_string(kInputEventMax) + "]";
-        return 0;
+        const std::string range = "[" + std::to_string(kInputEventMin) + ", " + std::to_string(kInputEventMax) + "]";
+        return Error{"tick record byte " + std::to_string(pos + i) + ": event code " + std::to_string(e) + " outside " +
+                         range,
+                     "tick.record.event", std::to_string(e), range};
       }
       out.events.push_back(static_cast<InputEvent>(e));
     }
     pos += n;
   }
   if (flags & kTuningFlag) {
-    if (!need(tuning_.image_size(), "tuning")) return 0;
+    if (!fits(tuning_.image_size())) return short_of(tuning_.image_size(), "tuning", "tuning");
     std::span<const uint8_t> img(data + pos, tuning_.image_size());
-    if (auto err = tuning_.check(img); !err.empty()) {
-      error = "tick record byte " + std::to_string(pos) + ": tuning " + err;
-      return 0;
+    if (auto checked = tuning_.check(img); !checked) {
+      Error e = checked.error();
+      e.message = "tick record byte " + std::to_string(pos) + ": tuning " + e.message;
+      e.field = "tick.record.tuning." + e.field;
+      return e;
     }
     PhysicsParams p;
     tuning_.load(img, &p);

@@ -13,6 +13,7 @@
 
 #include "sim_server/physics/tick_inputs.hpp"
 #include "sim_server/replay/field_layout.hpp"
+#include "sim_server/util/result.hpp"
 
 namespace tunesim {
 
@@ -28,10 +29,9 @@ class TickCodec {
 
   // Appends the record of `in` given the values in force before it.
   void encode(const InputValues& previous, const TickInputs& in, std::vector<uint8_t>& out) const;
-  // Decodes one record at data[0..size) into out (values start from `previous`). Returns the
-  // record's length, or 0 with error set (names the byte offset within the record and why).
-  size_t decode(const uint8_t* data, size_t size, const InputValues& previous, TickInputs& out,
-                std::string& error) const;
+  // Decodes one record at data[0..size) into out (values start from `previous`). The record's
+  // length, or an Error that names the byte offset within the record and why.
+  Result<size_t> decode(const uint8_t* data, size_t size, const InputValues& previous, TickInputs& out) const;
 
  private:
   FieldLayout values_;

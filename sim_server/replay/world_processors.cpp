@@ -12,9 +12,9 @@ constexpr std::array<const char*, kWheelCount> kWheelNames = {"fl", "fr", "rl", 
 
 template <class T>
 void add(SnapshotRegistry& r, const char* name, const char* what, FieldLayout layout, T& (*access)(World&)) {
-  const std::string err = r.add(std::make_unique<LayoutProcessor<T>>(name, what, std::move(layout), access));
-  assert(err.empty());
-  (void)err;
+  const Result<void> added = r.add(std::make_unique<LayoutProcessor<T>>(name, what, std::move(layout), access));
+  assert(added.ok());
+  (void)added;
 }
 
 // Fields of a plain struct with for_each_field.

@@ -266,18 +266,19 @@ int verify_file(const std::string& path) {
     return 2;
   }
   const Track& track = *track_or;
-  const VerifyResult r = verify_recording(registry, track, rec, {});
-  if (!r.error.empty()) {
-    std::cerr << "error: " << r.error << "\n";
+  const auto verified = verify_recording(registry, track, rec, {});
+  if (auto* e = verified.if_error()) {
+    std::cerr << "error: " << e->message << "\n";
     return 2;
   }
+  const VerifyResult& r = *verified;
   if (r.desync) {
     std::cerr << "desync: " << r.desync->summary() << "\n";
     return 1;
   }
   World world = make_world(track, PhysicsParams{});
-  if (auto e = seek(registry, track, rec, rec.history.last_tick(), world); !e.empty()) {
-    std::cerr << "error: " << e << "\n";
+  if (auto e = seek(registry, track, rec, rec.history.last_tick(), world); !e) {
+    std::cerr << "error: " << e.error().message << "\n";
     return 2;
   }
   std::cout << build_comment() << "# recorded by: " << rec.header.build_fingerprint << "\n"

@@ -151,12 +151,13 @@ int main(int argc, char** argv) {
   const Track& track = *track_or;
 
   const auto t0 = std::chrono::steady_clock::now();
-  const VerifyResult r = verify_recording(registry, track, lr.recording, opt);
+  const auto verified = verify_recording(registry, track, lr.recording, opt);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!r.error.empty()) return fail(as_json, r.error);
+  if (auto* e = verified.if_error()) return fail(as_json, e->message);
+  const VerifyResult& r = *verified;
 
   const double sim_s = double(r.ticks_simulated) * lr.recording.header.tick_dt_s;
-  out["ok"] = r.ok();
+  out["ok"] = r.matched();
   out["from_tick"] = r.from_tick;
   out["to_tick"] = r.to_tick;
   out["ticks_simulated"] = r.ticks_simulated;
@@ -167,12 +168,12 @@ int main(int argc, char** argv) {
   if (r.desync) out["desync"] = desync_json(*r.desync);
   if (as_json) {
     std::cout << dump(out) << "\n";
-  } else if (r.ok()) {
+  } else if (r.matched()) {
     std::printf("OK: %llu ticks [%llu, %llu] re-simulated, %llu snapshots compared, all CRCs match (%.3f s, %.0fx real time)\n",
                 (unsigned long long)r.ticks_simulated, (unsigned long long)r.from_tick, (unsigned long long)r.to_tick,
                 (unsigned long long)r.snapshots_compared, seconds, seconds > 0 ? sim_s / seconds : 0.0);
   } else {
     std::printf("%s\n", r.desync->summary().c_str());
   }
-  return r.ok() ? 0 : 1;
+  return r.matched() ? 0 : 1;
 }

@@ -139,7 +139,7 @@ int run_export(const ExportOptions& o) {
   ManualClock clock;
   SimLoop loop(World{}, track, clock);
   World& w = loop.mutable_world();
-  if (auto e = seek(registry, track, rec, h.first_tick(), w); !e.empty()) return fail(o.json, o.input + ": " + e);
+  if (auto e = seek(registry, track, rec, h.first_tick(), w); !e) return fail(o.json, o.input + ": " + e.error().message);
 
   std::unique_ptr<Renderer> renderer;
   if (fparams) {

@@ -109,7 +109,7 @@ TEST(McapExport, StateAtTheChosenRateEqualsTheReplayStateAtThoseTicks) {
     EXPECT_FALSE(s.contains("auth_tag"));
     if (i % 10 != 0 && i + 1 != states.size()) continue;  // the replay's state at every 10th message
     World w{};
-    ASSERT_EQ(seek(env.registry, env.track, recording(), tick, w), "");
+    ASSERT_TRUE(seek(env.registry, env.track, recording(), tick, w).ok());
     const ChassisState& c = w.car.chassis;
     for (int k = 0; k < 3; ++k) {
       EXPECT_EQ(s["position_m"][k].get<double>(), c.position_m[k]) << "tick " << tick;

@@ -43,7 +43,7 @@ Recording edited(const std::string& path, const SnapshotRegistry& reg, void (*ed
   Recording out = std::move(lr->recording);
   const uint64_t first = out.history.first_tick();
   World w{};
-  EXPECT_EQ(restore_snapshot(reg, *out.keyframes.find(first), w), "");
+  EXPECT_TRUE(restore_snapshot(reg, *out.keyframes.find(first), w).ok());
   if (edit) edit(w);
   Snapshot s;
   take_snapshot(reg, w, s);

@@ -58,8 +58,10 @@ TEST(HistoryBudget, LongRecordingStaysWithinTheBudgetAndTheKeptRangeReplays) {
   EXPECT_EQ(rec.history.last_tick(), kTicks);
   VerifyOptions opt;
   opt.to_tick = info.first_tick + 5000;
-  const VerifyResult r = verify_recording(Env::get().registry, Env::get().track, rec, opt);
-  EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, rec, opt);
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  const VerifyResult& r = *verified;
+  EXPECT_TRUE(r.matched()) << r.desync->summary();
   // One CRC record per 100 ticks in (first, first + 5000], and one at first when the history
   // starts on a snapshot tick (it may start on a hash segment's keyframe instead).
   EXPECT_EQ(r.snapshots_compared, info.first_tick % 100 == 0 ? 51u : 50u);

@@ -70,6 +70,39 @@ TEST(History, CutAfterDropsTheFutureAndAppendsContinue) {
   EXPECT_EQ(h.hash_at(1235), hash_for(99999, 3));
 }
 
+// Records from a file are checked before they are kept. Record layout (tick_codec.hpp): byte 0
+// flags (0x40 = events follow, no value changed), byte 1 the event count, then the codes, which
+// are 1..4 (reset_car, shift_up, shift_down, toggle_auto_gearbox).
+TEST(History, AppendEncodedRejectsBadRecordsNamingByteFieldAndRange) {
+  History h;
+  h.reset(0, InputValues{}, hash_for(0, 3));
+  const uint8_t bad_code[] = {0x40, 1, 9};
+  const Result<void> code = h.append_encoded(bad_code, sizeof bad_code, hash_for(1, 3));
+  ASSERT_FALSE(code.ok());
+  EXPECT_EQ(code.error().message, "tick record byte 2: event code 9 outside [1, 4]");
+  EXPECT_EQ(code.error().field, "tick.record.event");
+  EXPECT_EQ(code.error().value, "9");
+  EXPECT_EQ(code.error().range, "[1, 4]");
+  // Three events announced, one byte left after the count at byte 2.
+  const uint8_t short_events[] = {0x40, 3, 1};
+  const Result<void> cut = h.append_encoded(short_events, sizeof short_events, hash_for(1, 3));
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.error().message, "tick record byte 2: events needs 3 bytes, 1 left");
+  EXPECT_EQ(cut.error().field, "tick.record.events");
+  const uint8_t good[] = {0x40, 1, 2};
+  const Result<void> wrong_hash = h.append_encoded(good, sizeof good, hash_for(1, 2));
+  ASSERT_FALSE(wrong_hash.ok());
+  EXPECT_EQ(wrong_hash.error().message, "tick hash has the wrong component count");
+  EXPECT_EQ(wrong_hash.error().value, "2");
+  EXPECT_EQ(wrong_hash.error().range, "3");
+  EXPECT_EQ(h.last_tick(), 0u) << "a rejected record is not kept";
+  ASSERT_TRUE(h.append_encoded(good, sizeof good, hash_for(1, 3)).ok());
+  TickInputs back;
+  History::Cursor c = h.cursor_at(1);
+  h.read(c, back);
+  EXPECT_EQ(back.events, std::vector<InputEvent>{InputEvent::ShiftUp});
+}
+
 TEST(Keyframes, BudgetThinsOldKeyframesAndKeepsFirstAndNewest) {
   const auto& reg = Env::get().registry;
   World w = make_world(Env::get().track, Env::get().params);

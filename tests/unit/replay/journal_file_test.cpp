@@ -62,26 +62,30 @@ TEST_F(JournalFileTest, FirstOpenRefusesAnExistingFileOrLinkAndLaterOpensStartOv
   std::ofstream(j) << "evidence";
   JournalFile f;
   f.set_sync(JournalSync::Never, 100);
-  EXPECT_NE(f.open(j).find("already exists"), std::string::npos);
+  const Result<void> existing = f.open(j);
+  ASSERT_FALSE(existing.ok());
+  EXPECT_NE(existing.error().message.find("already exists"), std::string::npos);
+  EXPECT_EQ(existing.error().field, "journal");
+  EXPECT_EQ(existing.error().value, j);
   EXPECT_EQ(slurp(j), "evidence");
   const std::string link = dir_ + "/link.tsj";
   ASSERT_EQ(::symlink((dir_ + "/elsewhere").c_str(), link.c_str()), 0);
-  EXPECT_NE(f.open(link), "");
+  EXPECT_FALSE(f.open(link).ok());
   EXPECT_NE(::access((dir_ + "/elsewhere").c_str(), F_OK), 0) << "the link target was created";
   const std::string fresh = dir_ + "/fresh.tsj";
-  ASSERT_EQ(f.open(fresh), "");
-  ASSERT_EQ(f.write({'a', 'b', 'c'}), "");
+  ASSERT_TRUE(f.open(fresh).ok());
+  ASSERT_TRUE(f.write({'a', 'b', 'c'}).ok());
   EXPECT_EQ(slurp(fresh), "abc") << "write() hands the bytes to the kernel at once";
-  ASSERT_EQ(f.open(fresh), "");  // this process's own journal: starts over
-  ASSERT_EQ(f.write({'d'}), "");
+  ASSERT_TRUE(f.open(fresh).ok());  // this process's own journal: starts over
+  ASSERT_TRUE(f.write({'d'}).ok());
   EXPECT_EQ(slurp(fresh), "d");
 }
 
 TEST_F(JournalFileTest, IntervalPolicySyncsInTheBackgroundAndEverySyncsEachWrite) {
   JournalFile interval;
   interval.set_sync(JournalSync::Interval, 5);
-  ASSERT_EQ(interval.open(dir_ + "/i.tsj"), "");
-  ASSERT_EQ(interval.write({1, 2, 3}), "");
+  ASSERT_TRUE(interval.open(dir_ + "/i.tsj").ok());
+  ASSERT_TRUE(interval.write({1, 2, 3}).ok());
   for (int i = 0; i < 400 && interval.syncs() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_GE(interval.syncs(), 1u);
   const uint64_t after = interval.syncs();
@@ -89,9 +93,9 @@ TEST_F(JournalFileTest, IntervalPolicySyncsInTheBackgroundAndEverySyncsEachWrite
   EXPECT_EQ(interval.syncs(), after) << "nothing new written, nothing synced";
   JournalFile every;
   every.set_sync(JournalSync::Every, 100);
-  ASSERT_EQ(every.open(dir_ + "/e.tsj"), "");
-  ASSERT_EQ(every.write({1}), "");
-  ASSERT_EQ(every.write({2}), "");
+  ASSERT_TRUE(every.open(dir_ + "/e.tsj").ok());
+  ASSERT_TRUE(every.write({1}).ok());
+  ASSERT_TRUE(every.write({2}).ok());
   EXPECT_EQ(every.syncs(), 2u);
 }
 

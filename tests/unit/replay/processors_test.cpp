@@ -4,6 +4,7 @@
 
 #include "replay_test_support.hpp"
 #include "sim_server/replay/desync.hpp"
+#include "sim_server/replay/layout_processor.hpp"
 
 namespace tunesim::test {
 namespace {
@@ -30,8 +31,18 @@ TEST(Processors, RegistryHasEveryWorldComponent) {
     EXPECT_GE(r.find(name), 0) << name;
   SnapshotRegistry again;
   register_world_processors(again);
-  std::unique_ptr<SnapshotProcessor> dup;
-  EXPECT_NE(again.add(nullptr), "");
+  const Result<void> null = again.add(nullptr);
+  ASSERT_FALSE(null.ok());
+  EXPECT_EQ(null.error().message, "snapshot registry: null processor");
+  auto dup = std::make_unique<LayoutProcessor<uint64_t>>(
+      "tick", "a second tick", FieldLayout::build<uint64_t>([](uint64_t& t, auto&& visit) { visit("tick", t); }),
+      [](World& w) -> uint64_t& { return w.tick; });
+  const Result<void> twice = again.add(std::move(dup));
+  ASSERT_FALSE(twice.ok());
+  EXPECT_EQ(twice.error().message, "snapshot registry: component 'tick' is already registered");
+  EXPECT_EQ(twice.error().field, "name");
+  EXPECT_EQ(twice.error().value, "tick");
+  EXPECT_EQ(again.size(), r.size());
   for (size_t i = 0; i < r.size(); ++i) EXPECT_NE(r.at(i).describe().find(r.at(i).name()), std::string::npos);
 }
 
@@ -44,7 +55,8 @@ TEST(Processors, SaveLoadSaveIsIdenticalForEveryProcessor) {
     p.save(a, first);
     ASSERT_EQ(first.size(), p.byte_size()) << p.name();
     World b = make_world(Env::get().track, Env::get().params);  // a different state
-    ASSERT_EQ(p.load(first, b), "") << p.name();
+    const Result<void> loaded = p.load(first, b);
+    ASSERT_TRUE(loaded.ok()) << p.name() << ": " << loaded.message();
     p.save(b, second);
     EXPECT_EQ(first, second) << p.name();
     EXPECT_TRUE(p.diff(first, second).empty()) << p.name();
@@ -58,7 +70,8 @@ TEST(Processors, WholeSnapshotRoundTripAndSteppingAfterLoadMatches) {
   Snapshot s1, s2;
   take_snapshot(reg, original, s1);
   World loaded = make_world(env.track, env.params);
-  ASSERT_EQ(restore_snapshot(reg, s1, loaded), "");
+  const Result<void> restored = restore_snapshot(reg, s1, loaded);
+  ASSERT_TRUE(restored.ok()) << restored.message();
   take_snapshot(reg, loaded, s2);
   EXPECT_EQ(s1.bytes, s2.bytes);
   EXPECT_EQ(s1.crc, s2.crc);
@@ -109,12 +122,22 @@ TEST(Processors, BadImagesAreRejectedNamingTheField) {
   wheels.save(w, img);
   std::vector<uint8_t> short_img(img.begin(), img.end() - 1);
   const World before = w;
-  EXPECT_NE(wheels.load(short_img, w).find("expected " + std::to_string(img.size())), std::string::npos);
+  const Result<void> short_load = wheels.load(short_img, w);
+  ASSERT_FALSE(short_load.ok());
+  EXPECT_NE(short_load.error().message.find("expected " + std::to_string(img.size())), std::string::npos);
+  EXPECT_EQ(short_load.error().field, "wheels.image_bytes");
+  EXPECT_EQ(short_load.error().value, std::to_string(img.size() - 1));
+  EXPECT_EQ(short_load.error().range, std::to_string(img.size()));
   // The last byte of the wheels image is rr.sliding, a bool.
   img.back() = 7;
-  const std::string err = wheels.load(img, w);
+  const Result<void> bad_bool = wheels.load(img, w);
+  ASSERT_FALSE(bad_bool.ok());
+  const std::string err = bad_bool.error().message;
   EXPECT_NE(err.find("rr.sliding"), std::string::npos) << err;
   EXPECT_NE(err.find("allowed 0 or 1"), std::string::npos) << err;
+  EXPECT_EQ(bad_bool.error().field, "wheels.rr.sliding");
+  EXPECT_EQ(bad_bool.error().value, "7");
+  EXPECT_EQ(bad_bool.error().range, "0 or 1");
   Snapshot a, b;
   take_snapshot(reg, before, a);
   take_snapshot(reg, w, b);

@@ -36,6 +36,10 @@ std::string load_error(const std::vector<uint8_t>& bytes) {
   auto r = parse_recording(bytes, "test.tsr", Env::get().registry);
   return !r.ok() ? r.error().message : std::string();
 }
+Error load_failure(const std::vector<uint8_t>& bytes) {
+  auto r = parse_recording(bytes, "test.tsr", Env::get().registry);
+  return !r.ok() ? r.error() : Error{};
+}
 
 TEST(ReplayFile, SaveLoadSaveGivesIdenticalBytes) {
   const auto original = read_bytes(short_file());
@@ -97,6 +101,28 @@ TEST(ReplayFile, LoadsIntoAnotherServerSessionAndReplays) {
   EXPECT_EQ(other.replay.history_info().snapshots_compared, 60u);
 }
 
+// short_file() holds ticks [0, 6000] (6000 ticks driven from tick 0).
+TEST(ReplayFile, SeekAndVerifyOutsideTheHistoryNameTickAndRange) {
+  auto lr = read_recording(short_file(), Env::get().registry);
+  ASSERT_TRUE(lr.ok()) << lr.error().message;
+  World w{};
+  const Result<void> sought = seek(Env::get().registry, Env::get().track, lr->recording, 6001, w);
+  ASSERT_FALSE(sought.ok());
+  EXPECT_EQ(sought.error().message, "tick: 6001 outside history [0, 6000]");
+  EXPECT_EQ(sought.error().field, "tick");
+  EXPECT_EQ(sought.error().value, "6001");
+  EXPECT_EQ(sought.error().range, "[0, 6000]");
+  VerifyOptions opt;
+  opt.from_tick = 7000;
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, lr->recording, opt);
+  ASSERT_FALSE(verified.ok());
+  EXPECT_EQ(verified.error().message, "from_tick: 7000 outside history [0, 6000]");
+  EXPECT_EQ(verified.error().field, "from_tick");
+  EXPECT_EQ(verified.error().range, "[0, 6000]");
+  ASSERT_TRUE(seek(Env::get().registry, Env::get().track, lr->recording, 6000, w).ok());
+  EXPECT_EQ(w.tick, 6000u);
+}
+
 TEST(ReplayFile, CorruptFilesAreRejectedNamingTheOffset) {
   const auto good = read_bytes(short_file());
   ASSERT_GT(good.size(), 1000u);
@@ -131,6 +157,11 @@ TEST(ReplayFile, CorruptFilesAreRejectedNamingTheOffset) {
   append_chunk(chunk_type("HEAD"), payload, unknown);
   const std::string e4 = load_error(unknown);
   EXPECT_NE(e4.find("offset 21: head.tick_dt_s"), std::string::npos) << e4;  // payload at 12 + 8, after head.journal
+  // 4 payload bytes: head.journal takes 1, the 8-byte head.tick_dt_s finds 3.
+  const Error f4 = load_failure(unknown);
+  EXPECT_EQ(f4.field, "head.tick_dt_s");
+  EXPECT_EQ(f4.value, "3 bytes left");
+  EXPECT_EQ(f4.range, "at least 8 bytes");
   std::vector<uint8_t> unknown2(good.begin(), good.begin() + 12);
   append_chunk(chunk_type("ZZZZ"), payload, unknown2);
   EXPECT_NE(load_error(unknown2).find("offset 12: first chunk is ZZZZ, expected HEAD"), std::string::npos);
@@ -184,8 +215,10 @@ TEST(Journal, SurvivesKillMinus9OfTheRecordingProcess) {
   EXPECT_TRUE(loaded.recording.header.journal);
   EXPECT_GT(loaded.recording.history.last_tick(), 1000u);
   EXPECT_FALSE(loaded.warnings.empty());  // no END chunk
-  const auto r = verify_recording(Env::get().registry, Env::get().track, loaded.recording, {});
-  EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, loaded.recording, {});
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  const VerifyResult& r = *verified;
+  EXPECT_TRUE(r.matched()) << r.desync->summary();
   EXPECT_EQ(r.ticks_simulated, loaded.recording.history.last_tick());
   // The other process's journal also verifies with the tool.
   auto [code, out] = run_command({std::string(TUNESIM_BIN_DIR) + "/tunesim-replay", "verify", journal, "--json"});
@@ -209,7 +242,9 @@ TEST(Journal, TakeoverAndClearAreReflectedInTheJournal) {
   ASSERT_TRUE(lr.ok()) << lr.error().message;
   const auto& rec = lr->recording;
   EXPECT_EQ(rec.history.last_tick(), 2200u);
-  EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, rec, {}).ok());
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, rec, {});
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  EXPECT_TRUE(verified->matched()) << verified->desync->summary();
   // A partial chunk at the end of a journal (a torn write) is ignored with a warning.
   auto bytes = read_bytes(journal);
   bytes.insert(bytes.end(), {'T', 'I', 'C', 'K', 200, 0, 0, 0, 1, 2});
@@ -283,7 +318,9 @@ TEST(ReplayFile, DifferentBuildWarnsAndStillVerifies) {
   const auto& warnings = again->warnings;
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("different build: 'Clang 99.0; Debug -O0; rev 000000000000'"), std::string::npos) << warnings[0];
-  EXPECT_TRUE(verify_recording(Env::get().registry, Env::get().track, again->recording, {}).ok());
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, again->recording, {});
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  EXPECT_TRUE(verified->matched()) << verified->desync->summary();
   // The server loads it with the warning in its outcome.
   Session s;
   const auto r = s.replay.load(other);

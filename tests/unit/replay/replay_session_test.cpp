@@ -77,8 +77,10 @@ TEST_F(RecordedSession, ReplayFromAMiddleSnapshotMatchesEveryCrc) {
 TEST_F(RecordedSession, OfflineVerifyMatchesEveryCrc) {
   auto lr = read_recording(file, Env::get().registry);
   ASSERT_TRUE(lr.ok());
-  const auto r = verify_recording(Env::get().registry, Env::get().track, lr->recording, {});
-  EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, lr->recording, {});
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  const VerifyResult& r = *verified;
+  EXPECT_TRUE(r.matched()) << r.desync->summary();
   EXPECT_EQ(r.ticks_simulated, kTicks);
   EXPECT_EQ(r.snapshots_compared, kTicks / 100 + 1);
 }
@@ -125,12 +127,14 @@ TEST_P(InjectedDesync, OfflineVerifyReportsExactTickComponentAndField) {
   ASSERT_TRUE(lr.ok());
   VerifyOptions opt;
   opt.fault = FaultInjection{c.tick, c.component, c.field};
-  const auto r = verify_recording(Env::get().registry, Env::get().track, lr->recording, opt);
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, lr->recording, opt);
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  const VerifyResult& r = *verified;
   ASSERT_TRUE(r.desync.has_value());
   EXPECT_EQ(r.desync->first_diverging_tick, c.tick);
   ASSERT_EQ(r.desync->fields.size(), 1u) << r.desync->summary();
   EXPECT_EQ(r.desync->fields[0].field, c.field);
-  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.matched());
 }
 
 INSTANTIATE_TEST_SUITE_P(OnAndBetweenSnapshotTicks, InjectedDesync,
@@ -220,8 +224,10 @@ TEST_F(RecordedSession, TakeoverCutsTheFutureAndContinuesRecording) {
   ASSERT_TRUE(s->replay.save(f2).ok());
   auto lr = read_recording(f2, Env::get().registry);
   ASSERT_TRUE(lr.ok());
-  const auto r = verify_recording(Env::get().registry, Env::get().track, lr->recording, {});
-  EXPECT_TRUE(r.ok()) << (r.desync ? r.desync->summary() : r.error);
+  const auto verified = verify_recording(Env::get().registry, Env::get().track, lr->recording, {});
+  ASSERT_TRUE(verified.ok()) << verified.error().message;
+  const VerifyResult& r = *verified;
+  EXPECT_TRUE(r.matched()) << r.desync->summary();
   EXPECT_EQ(r.ticks_simulated, 28050u);
   // takeover only while replaying
   EXPECT_NE(s->replay.takeover().error().message.find("allowed only while replaying"), std::string::npos);

@@ -169,7 +169,7 @@ Snapshot SimCore::snapshot() const {
 
 void SimCore::restore(const Snapshot& snap) {
   World scratch = world_;  // restore_snapshot may leave a partly loaded world on error
-  if (const std::string e = restore_snapshot(registry_, snap, scratch); !e.empty()) throw std::invalid_argument(e);
+  if (auto e = restore_snapshot(registry_, snap, scratch); !e) throw std::invalid_argument(e.error().message);
   world_ = scratch;
   pending_ = TickInputs{};
   pending_.values = world_.input;
