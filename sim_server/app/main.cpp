@@ -21,8 +21,7 @@ void on_signal(int) { g_stop = true; }
 int main(int argc, char** argv) {
   using namespace tunesim::app;
   ServerOptions options;
-  std::string error;
-  const int rc = parse_server_options(argc, argv, options, error);
+  const int rc = parse_server_options(argc, argv, options);
   if (rc >= 0) return rc;
   if (auto errors = validate_server_options(options); !errors.empty()) {
     for (auto& e : errors) std::fprintf(stderr, "tunesim-server: %s\n", e.message.c_str());

@@ -128,8 +128,8 @@ Result<void> Server::start() {
   sim_thread_ = std::thread([this] {
     pthread_setname_np(pthread_self(), "tunesim-sim");  // for top -H and benchmarks
     if (options_.rt_priority == 0 && options_.sim_slice_us > 0)
-      if (auto e = set_this_thread_slice_ns(int64_t{options_.sim_slice_us} * 1000); !e.empty())
-        log_warn("sim-slice-us = " + std::to_string(options_.sim_slice_us) + " not applied: " + e);
+      if (auto sliced = set_this_thread_slice_ns(int64_t{options_.sim_slice_us} * 1000); !sliced)
+        log_warn("sim-slice-us = " + std::to_string(options_.sim_slice_us) + " not applied: " + sliced.error().message);
     loop_->run(sim_stop_);
   });
   if (options_.rt_priority > 0) {

@@ -21,7 +21,7 @@ namespace {
 std::string num(double v) { return format_number(v); }  // exact: integers never as 2.14748e+09
 }  // namespace
 
-int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& error) {
+int parse_server_options(int argc, char** argv, ServerOptions& o) {
   CLI::App app{"tunesim-server: the tunesim simulation daemon. Runs the car at a fixed tick rate and\n"
                "serves STATE / STATUS / EVENTS / TUNING and INPUT / REQUEST / FRAME_REQUEST over\n"
                "LCM or Cyclone DDS (channels TUNESIM/<instance>/..., see msgs/README.md).",
@@ -124,9 +124,7 @@ int parse_server_options(int argc, char** argv, ServerOptions& o, std::string& e
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    if (rc != 0) error = e.what();
-    return rc == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? 0 : 2;
   }
   o.tuning_path_given = tuning->count() > 0 || !o.tuning_path.empty();
   if (!o.insecure && o.key_file.empty()) o.key_file = transport::default_key_path();

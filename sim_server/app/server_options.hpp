@@ -46,8 +46,9 @@ struct ServerOptions {
   int sim_slice_us = 0;                   // 0 or [100, 100000]: the sim thread's scheduler slice (app/thread_slice.hpp); 0 = kernel default
 };
 
-// Parses argv (and --config). Returns -1 to continue, else the exit status (0 after --help).
-int parse_server_options(int argc, char** argv, ServerOptions& out, std::string& error);
+// Parses argv (and --config). Returns -1 to continue, else the exit status: 0 after --help, 2
+// after an option CLI11 cannot parse (CLI11 has then printed which option and why).
+int parse_server_options(int argc, char** argv, ServerOptions& out);
 // All problems, each an Error naming option, value and range; empty when valid. A list rather
 // than one Result<void>: the daemon prints each problem on its own line, so a user fixes every
 // option in one go, and each keeps its own field / value / range.

@@ -22,16 +22,18 @@ struct SchedAttr {
 };
 }  // namespace
 
-std::string set_this_thread_slice_ns(int64_t slice_ns) {
+Result<void> set_this_thread_slice_ns(int64_t slice_ns) {
   SchedAttr a{};
   if (syscall(SYS_sched_getattr, 0, &a, sizeof a, 0) != 0)
-    return std::string("sched_getattr: ") + std::strerror(errno);
-  if (a.sched_policy != SCHED_OTHER) return "the thread is not under normal scheduling";
+    return error(std::string("sched_getattr: ") + std::strerror(errno));
+  if (a.sched_policy != SCHED_OTHER) return error("the thread is not under normal scheduling");
   a.size = sizeof a;
   a.sched_flags = 0;
   a.sched_runtime = static_cast<uint64_t>(slice_ns);
-  if (syscall(SYS_sched_setattr, 0, &a, 0) != 0) return std::string("sched_setattr: ") + std::strerror(errno);
-  return "";
+  if (syscall(SYS_sched_setattr, 0, &a, 0) != 0)
+    return Error{std::string("sched_setattr: ") + std::strerror(errno), "slice_ns", std::to_string(slice_ns),
+                 "[100000, 100000000]"};
+  return {};
 }
 
 }  // namespace tunesim::app

@@ -9,11 +9,12 @@
 // share: the weight, i.e. the nice value, is unchanged) and sched_setattr accepts
 // [0.1 ms, 100 ms]; older kernels accept the call and ignore the value.
 #include <cstdint>
-#include <string>
+
+#include "sim_server/util/result.hpp"
 
 namespace tunesim::app {
 
-// Empty on success, else why not (the thread keeps the kernel's default slice).
-std::string set_this_thread_slice_ns(int64_t slice_ns);
+// Ok, or an Error saying why not (the thread keeps the kernel's default slice).
+Result<void> set_this_thread_slice_ns(int64_t slice_ns);
 
 }  // namespace tunesim::app

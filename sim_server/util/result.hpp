@@ -6,13 +6,15 @@
 // dependency-free, so every module may include it (sim_server/util is a leaf).
 //
 // Used by: message validation; the TOML readers, load_sim_setup / load_manoeuvre_setup and
-// save_tuning_file (config); the replay file readers and writers, parse_fault_injection and
-// every ReplaySystem call (Result<ReplayDone>); DataDir; TuningService and the daemon's
+// save_tuning_file (config); the replay file readers and writers with their per-chunk readers,
+// snapshot / processor loads, the tick codec, seek, verify_recording, the journal file,
+// parse_fault_injection and every ReplaySystem call (Result<ReplayDone>); the sim thread's
+// slice (app); DataDir; TuningService and the daemon's
 // init / start; server options (a std::vector<Error>, every problem reported); input values
 // (physics/input.hpp) and set_parameter (tuning); frame parameters (render); the key file,
 // make_bus / make_publisher_bus, Bus::publish / start, decode_message (transport); the CLI's
 // parsers, make_bus, client_key, Client::connect. Left (README "Errors at the boundaries"):
-// Client's request / send_input / fetch_frame, RunResult::error, GL set-up, replay helpers.
+// Client's request / send_input / fetch_frame, RunResult::error, GL set-up.
 #include <cassert>
 #include <optional>
 #include <string>

@@ -187,14 +187,10 @@ const char* verdict(const SolveResult& r, const BodyClearance& c) {
   return stable ? "BODY IN THE ROAD (refused; --force to accept)" : "UNSTABLE (refused; --force to accept)";
 }
 
-// Drives the standard lap with the solved physics; nullopt (and a message) when the track is unreadable.
-std::optional<LapLimitUse> drive_standard_lap(const std::string& track_path, const PhysicsParams& physics,
-                                              std::string& error) {
+// Drives the standard lap with the solved physics; the track reader's Error when the track is unreadable.
+Result<LapLimitUse> drive_standard_lap(const std::string& track_path, const PhysicsParams& physics) {
   auto track_or = load_track_file(track_path);
-  if (auto* e = track_or.if_error()) {
-    error = e->message;
-    return std::nullopt;
-  }
+  if (auto* e = track_or.if_error()) return *e;
   const LapSummary s = drive_lap(*track_or, physics, kLapMaxTimeS);
   LapLimitUse lap;
   lap.completed = s.completed;
@@ -351,7 +347,10 @@ int main(int argc, char** argv) {
   std::optional<LapLimitUse> lap;
   std::string lap_note;
   if (result.ok && !lap_off && (lap_on || (any_binds && std::ifstream(track_path).good()))) {
-    lap = drive_standard_lap(track_path, result.physics, lap_note);
+    if (auto driven = drive_standard_lap(track_path, result.physics); driven)
+      lap = std::move(*driven);
+    else
+      lap_note = driven.error().message;
     if (!lap && lap_on) {
       std::cerr << "--lap: " << lap_note << "\n";
       return kExitInvalid;
