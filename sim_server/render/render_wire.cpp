@@ -311,7 +311,7 @@ Result<void> WorldImage::load(std::span<const uint8_t> image, World& world) cons
   size_t at = 0;
   for (size_t i = 0; i < registry_.size(); ++i) {
     const size_t n = registry_.at(i).byte_size();
-    if (auto e = registry_.at(i).load(image.subspan(at, n), world); !e.empty()) return Error{e, registry_.at(i).name(), "", ""};
+    if (auto loaded = registry_.at(i).load(image.subspan(at, n), world); !loaded) return loaded.error();
     at += n;
   }
   return {};

@@ -5,17 +5,11 @@
 // clang 14 cannot compile from libstdc++ 12), reduced to what the project uses. Header-only and
 // dependency-free, so every module may include it (sim_server/util is a leaf).
 //
-// Used by: message validation; the TOML readers, load_sim_setup / load_manoeuvre_setup and
-// save_tuning_file (config); the replay file readers and writers, parse_fault_injection and
-// every ReplaySystem call (Result<ReplayDone>); DataDir; TuningService and the daemon's
-// init / start; server options (a std::vector<Error>, every problem reported); input values
-// (physics/input.hpp) and set_parameter (tuning); frame parameters, the renderer process's wire
-// decoders, FrameSource::start, GL set-up, PNG codec (render); run_manoeuvre / place_car
-// (study); gnuplot and the plot tools; the MCAP exporter's options and lcm_message_json; the
-// Python binding's tuning and evaluations; the key file,
-// make_bus / make_publisher_bus, Bus::publish / start, decode_message (transport); the CLI's
-// parsers, make_bus, client_key, Client::connect. Left (README "Errors at the boundaries"):
-// Client's request / send_input / fetch_frame, replay helpers.
+// Used at every boundary: messages (schema check and decode, decode_message, the DDS sample
+// codec, validation, Bus::publish / start, the transports' open()), requests and clients
+// (TuningService, the daemon's init / start, the CLI Client and parsers), files (TOML readers,
+// DataDir, the replay file and journal, snapshots, MCAP, PNG), processes and libraries (the
+// renderer process, GL set-up, gnuplot, run_manoeuvre). README "Errors at the boundaries".
 #include <cassert>
 #include <optional>
 #include <string>
