@@ -85,7 +85,7 @@ namespace {
 // tuning and every recorded retune, validated like a tuning request (finite, in range, this
 // daemon's step time). Worker thread. Ok when the file may run.
 Result<void> check_loaded_physics(const Recording& rec, const SnapshotRegistry& registry, double dt_s) {
-  auto first_error = [](const std::vector<ValidationError>& errors) {
+  auto first_error = [](const std::vector<Error>& errors) {
     std::string s = errors.front().message;
     if (errors.size() > 1) s += " (and " + std::to_string(errors.size() - 1) + " more)";
     return s;

@@ -23,14 +23,14 @@ std::string join(const std::vector<std::string>& lines) {
 
 // The solver's errors as one Error: every message joined; field, value and range when there
 // is exactly one problem to name.
-Error solver_error(const std::vector<ValidationError>& errors, const std::string& prefix) {
+Error solver_error(const std::vector<Error>& errors, const std::string& prefix) {
   std::vector<std::string> msgs;
   for (const auto& e : errors) msgs.push_back(e.message);
   Error e = error(prefix + join(msgs));
   if (errors.size() == 1) {
-    e.field = errors.front().parameter;
+    e.field = errors.front().field;
     e.value = errors.front().value;
-    e.range = errors.front().allowed;
+    e.range = errors.front().range;
   }
   return e;
 }

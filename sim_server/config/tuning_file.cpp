@@ -151,7 +151,7 @@ Result<DesignerParams> parse_tuning_toml(const std::string& text, const std::str
   }
   if (problems.empty()) {
     for (const auto& e : validate(params)) {
-      const std::string key = e.parameter.substr(0, e.parameter.find('['));
+      const std::string key = e.field.substr(0, e.field.find('['));
       const toml::node_view<const toml::node> node = std::as_const(root).at_path(key);
       problems.push_back((node ? where(origin, *node.node()) : origin) + ": " + e.message);
     }

@@ -107,7 +107,7 @@ json solve_result_to_json(const DesignerParams& designer, const SolveResult& res
   out["designer"] = designer_to_json(designer);
   json errors = json::array();
   for (const auto& e : result.errors) {
-    errors.push_back({{"parameter", e.parameter}, {"value", e.value}, {"allowed", e.allowed}, {"message", e.message}});
+    errors.push_back({{"parameter", e.field}, {"value", e.value}, {"allowed", e.range}, {"message", e.message}});
   }
   out["errors"] = errors;
   if (result.clamps.empty()) return out;  // invalid input: nothing was derived

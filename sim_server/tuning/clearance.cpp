@@ -52,13 +52,13 @@ std::string clearance_remedies(const DesignerParams& d, double needed_m, const c
   return text;
 }
 
-std::vector<ValidationError> validate_clearance(const DesignerParams& d, double g) {
+std::vector<Error> validate_clearance(const DesignerParams& d, double g) {
   const BodyClearance c = body_clearance(d, g);
   if (!c.touches_at_rest) return {};
-  ValidationError e;
-  e.parameter = "body.ground_clearance_at_rest_m";
+  Error e;
+  e.field = "body.ground_clearance_at_rest_m";
   e.value = format_short(c.underside_idle_m);
-  e.allowed = "> 0 m";
+  e.range = "> 0 m";
   e.message = "the body would sit in the road at rest: its underside is " + format_short(-c.underside_idle_m) +
               " m below the ground (" + breakdown(d, c, c.com_height_idle_m, d.suspension.grounded_length_m, "suspension.grounded_length_m") +
               "); " + clearance_remedies(d, -c.underside_idle_m, "suspension.grounded_length_m");

@@ -35,7 +35,7 @@ BodyClearance body_clearance(const DesignerParams& designer, double gravity_m_pe
 
 // One error when the body would touch the ground at rest (empty otherwise), naming the four
 // parameters that set the clearance and the direction to change each.
-std::vector<ValidationError> validate_clearance(const DesignerParams& designer, double gravity_m_per_s2);
+std::vector<Error> validate_clearance(const DesignerParams& designer, double gravity_m_per_s2);
 
 // The four ways to gain needed_m of clearance (length_key: the suspension length that sets it,
 // "suspension.grounded_length_m" at rest or "suspension.min_length_m" at full compression).

@@ -9,7 +9,7 @@ namespace tunesim {
 namespace {
 
 struct Checker {
-  std::vector<ValidationError>& errors;
+  std::vector<Error>& errors;
   // lo < v <= hi when open_low, else lo <= v <= hi.
   void range(const std::string& name, double v, double lo, double hi, bool open_low, const char* unit) {
     if (!std::isfinite(v)) return;  // reported by the finiteness pass
@@ -23,8 +23,8 @@ struct Checker {
 
 }  // namespace
 
-std::vector<ValidationError> validate_physics(const PhysicsParams& params, double dt_s) {
-  std::vector<ValidationError> errors;
+std::vector<Error> validate_physics(const PhysicsParams& params, double dt_s) {
+  std::vector<Error> errors;
   PhysicsParams p = params;
   for_each_field(p, [&](const std::string& name, auto& value) {
     if constexpr (std::is_floating_point_v<std::decay_t<decltype(value)>>)

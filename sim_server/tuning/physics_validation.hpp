@@ -15,6 +15,6 @@ namespace tunesim {
 
 // All problems (empty when valid); parameter names are the for_each_field names
 // ("body.car_mass_kg", "tick_dt_s").
-std::vector<ValidationError> validate_physics(const PhysicsParams& params, double daemon_tick_dt_s);
+std::vector<Error> validate_physics(const PhysicsParams& params, double daemon_tick_dt_s);
 
 }  // namespace tunesim

@@ -102,22 +102,22 @@ ParameterSetStability analyse_set(const DesignerParams& d, const DerivedQuantiti
 
 // The error for one mode outside the RK4 region: message "NAME mode unstable under RK4: lambda*dt
 // = z, |R(z)| = a > 1" (the binding-limit line; callers append what to change).
-ValidationError unstable_mode(const std::string& parameter, const std::string& name, const ModeReport& m, double dt_s) {
+Error unstable_mode(const std::string& parameter, const std::string& name, const ModeReport& m, double dt_s) {
   const std::string z = format_short(m.z_re) + (m.z_im >= 0 ? "+" : "") + format_short(m.z_im) + "i";
-  ValidationError e;
-  e.parameter = parameter;
+  Error e;
+  e.field = parameter;
   e.value = "lambda*dt = " + z;
-  e.allowed = "|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at tick_dt_s " + format_short(dt_s);
+  e.range = "|1 + z + z^2/2 + z^3/6 + z^4/24| <= 1 at tick_dt_s " + format_short(dt_s);
   e.message = name + " mode unstable under RK4: lambda*dt = " + z + ", |R(z)| = " + format_short(m.rk4_amplification) +
               " > 1";
   return e;
 }
 
 void note_instability(const std::string& set, const RegimeReport& r, double dt_s, std::vector<std::string>& limits,
-                      std::vector<ValidationError>* errors) {
+                      std::vector<Error>* errors) {
   for (const auto& m : r.modes) {
     if (m.stable) continue;
-    ValidationError e =
+    Error e =
         unstable_mode("stability." + set + "." + r.regime + "." + m.label, set + " " + r.regime + " " + m.label, m, dt_s);
     limits.push_back(e.message);
     if (errors) {
@@ -139,13 +139,13 @@ void note_instability(const std::string& set, const RegimeReport& r, double dt_s
 
 // Returns whether every tread mode is stable; each unstable one becomes a binding limit and an error.
 bool note_tread_instability(const std::vector<TreadModeReport>& modes, double dt_s, std::vector<std::string>& limits,
-                            std::vector<ValidationError>& errors) {
+                            std::vector<Error>& errors) {
   bool stable = true;
   for (const auto& t : modes) {
     for (const auto& m : t.modes) {
       if (m.stable) continue;
       stable = false;
-      ValidationError e = unstable_mode("stability." + t.name, t.name, m, dt_s);
+      Error e = unstable_mode("stability." + t.name, t.name, m, dt_s);
       limits.push_back(e.message);
       const bool lateral = t.name.rfind("tread_lateral", 0) == 0;
       e.message += std::string(lateral ? "; lower tyre.cornering_stiffness_n_per_rad or raise body.car_mass_kg"
@@ -223,14 +223,14 @@ SolveResult solve(const DesignerParams& designer, double dt_s, bool force) {
   ride_mode(st.effective.normal.quarter_car, st.ride_frequency_hz, st.ride_damping_ratio);
   st.tread = analyse_tread_modes(p, dt_s);
 
-  std::vector<ValidationError> stability_errors;
+  std::vector<Error> stability_errors;
   note_instability("requested", st.requested.normal, dt_s, result.binding_limits, nullptr);
   note_instability("requested", st.requested.compressed, dt_s, result.binding_limits, nullptr);
   note_instability("effective", st.effective.normal, dt_s, result.binding_limits, &stability_errors);
   note_instability("effective", st.effective.compressed, dt_s, result.binding_limits, &stability_errors);
   st.tread_stable = note_tread_instability(st.tread, dt_s, result.binding_limits, stability_errors);
   // A body box inside the road at rest is refused like an unstable tuning (clearance.hpp).
-  const std::vector<ValidationError> clearance_errors = validate_clearance(designer, kGravityMPerS2);
+  const std::vector<Error> clearance_errors = validate_clearance(designer, kGravityMPerS2);
   for (const auto& e : clearance_errors) result.binding_limits.push_back(e.message);
   stability_errors.insert(stability_errors.end(), clearance_errors.begin(), clearance_errors.end());
   if (stability_errors.empty()) {

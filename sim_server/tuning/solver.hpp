@@ -53,7 +53,7 @@ struct SolveResult {
   std::vector<DamperClamp> clamps;
   StabilityReport stability;
   std::vector<std::string> binding_limits;  // one line per clamp that binds / bound that fails
-  std::vector<ValidationError> errors;   // validation errors, or the unstable modes when refused
+  std::vector<Error> errors;   // validation errors, or the unstable modes when refused
 };
 
 // Solves at tick dt (s). Invalid input: ok = false, errors filled, nothing else meaningful.

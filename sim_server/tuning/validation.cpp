@@ -6,12 +6,12 @@
 
 namespace tunesim {
 
-ValidationError make_error(const std::string& parameter, double value, const std::string& allowed,
-                           const std::string& why) {
-  ValidationError e;
-  e.parameter = parameter;
+Error make_error(const std::string& parameter, double value, const std::string& allowed,
+                 const std::string& why) {
+  Error e;
+  e.field = parameter;
   e.value = format_number(value);
-  e.allowed = allowed;
+  e.range = allowed;
   e.message = parameter + " = " + e.value + " is not allowed: must be " + allowed;
   if (!why.empty()) e.message += " (" + why + ")";
   return e;
@@ -23,7 +23,7 @@ double rest_length_m(const DesignerParams& p) {
 
 namespace {
 
-void check_ranges(const DesignerParams& p, std::vector<ValidationError>& errors) {
+void check_ranges(const DesignerParams& p, std::vector<Error>& errors) {
   for (const auto& info : parameter_table()) {
     const std::string unit = info.unit_suffix();
     if (info.kind == ParameterKind::kScalar) {
@@ -34,11 +34,11 @@ void check_ranges(const DesignerParams& p, std::vector<ValidationError>& errors)
     const auto& values = info.get_array(p);
     const int count = static_cast<int>(values.size());
     if (count < info.min_count || count > info.max_count) {
-      ValidationError e;
-      e.parameter = info.key();
+      Error e;
+      e.field = info.key();
       e.value = std::to_string(count) + " elements";
-      e.allowed = std::to_string(info.min_count) + " to " + std::to_string(info.max_count) + " elements";
-      e.message = info.key() + " has " + e.value + ": must have " + e.allowed;
+      e.range = std::to_string(info.min_count) + " to " + std::to_string(info.max_count) + " elements";
+      e.message = info.key() + " has " + e.value + ": must have " + e.range;
       errors.push_back(e);
     }
     for (int i = 0; i < count; ++i) {
@@ -55,7 +55,7 @@ constexpr const char* kSpringRateNote =
     "the spring rate follows: rest length = max_length_m / (1 - min_compression_ratio), "
     "elasticity = car_mass_kg g / (4 (rest length - grounded_length_m))";
 
-void check_suspension(const DesignerParams& p, std::vector<ValidationError>& errors) {
+void check_suspension(const DesignerParams& p, std::vector<Error>& errors) {
   const auto& s = p.suspension;
   if (!(s.min_length_m < s.max_length_m)) {
     errors.push_back(make_error("suspension.min_length_m", s.min_length_m,
@@ -91,7 +91,7 @@ void check_suspension(const DesignerParams& p, std::vector<ValidationError>& err
 }
 
 void check_strictly_monotonic(const std::string& key, const std::vector<double>& v, bool increasing,
-                              std::vector<ValidationError>& errors) {
+                              std::vector<Error>& errors) {
   for (size_t i = 1; i < v.size(); ++i) {
     const bool ok = increasing ? v[i] > v[i - 1] : v[i] < v[i - 1];
     if (!ok) {
@@ -104,14 +104,14 @@ void check_strictly_monotonic(const std::string& key, const std::vector<double>&
   }
 }
 
-void check_drivetrain(const DesignerParams& p, std::vector<ValidationError>& errors) {
+void check_drivetrain(const DesignerParams& p, std::vector<Error>& errors) {
   const auto& d = p.drivetrain;
   if (d.torque_curve_nm.size() != d.torque_curve_rpm.size()) {
-    ValidationError e;
-    e.parameter = "drivetrain.torque_curve_nm";
+    Error e;
+    e.field = "drivetrain.torque_curve_nm";
     e.value = std::to_string(d.torque_curve_nm.size()) + " elements";
-    e.allowed = std::to_string(d.torque_curve_rpm.size()) + " elements (one per torque_curve_rpm point)";
-    e.message = e.parameter + " has " + e.value + ": must have " + e.allowed;
+    e.range = std::to_string(d.torque_curve_rpm.size()) + " elements (one per torque_curve_rpm point)";
+    e.message = e.field + " has " + e.value + ": must have " + e.range;
     errors.push_back(e);
   }
   check_strictly_monotonic("drivetrain.torque_curve_rpm", d.torque_curve_rpm, true, errors);
@@ -151,16 +151,16 @@ void check_drivetrain(const DesignerParams& p, std::vector<ValidationError>& err
 
 }  // namespace
 
-std::vector<ValidationError> validate(const DesignerParams& params) {
-  std::vector<ValidationError> errors;
+std::vector<Error> validate(const DesignerParams& params) {
+  std::vector<Error> errors;
   check_ranges(params, errors);
   check_suspension(params, errors);
   check_drivetrain(params, errors);
   return errors;
 }
 
-std::vector<ValidationError> validate_tick_dt(double dt_s) {
-  std::vector<ValidationError> errors;
+std::vector<Error> validate_tick_dt(double dt_s) {
+  std::vector<Error> errors;
   if (!(dt_s > 0 && dt_s <= kMaxTickDtS)) {
     errors.push_back(make_error("tick_dt_s", dt_s, "in (0, " + format_number(kMaxTickDtS) + "] s"));
   }

@@ -55,7 +55,7 @@ TEST(Clearance, ErrorNamesTheParametersThatSetItAndTheDirection) {
   const auto errors = validate_clearance(low_car(), 9.81);
   ASSERT_EQ(errors.size(), 1u);
   const std::string& m = errors[0].message;
-  EXPECT_EQ(errors[0].parameter, "body.ground_clearance_at_rest_m");
+  EXPECT_EQ(errors[0].field, "body.ground_clearance_at_rest_m");
   EXPECT_TRUE(mentions(m, "0.04496")) << m;
   EXPECT_TRUE(mentions(m, "raise suspension.grounded_length_m")) << m;
   EXPECT_TRUE(mentions(m, "lower body.mount_height_above_com_m")) << m;
@@ -68,7 +68,7 @@ TEST(Clearance, SolveRefusesABodyInTheRoadUnlessForced) {
   EXPECT_FALSE(refused.ok);
   EXPECT_TRUE(refused.stability.effective.stable) << "refused for the clearance alone";
   ASSERT_EQ(refused.errors.size(), 1u);
-  EXPECT_EQ(refused.errors[0].parameter, "body.ground_clearance_at_rest_m");
+  EXPECT_EQ(refused.errors[0].field, "body.ground_clearance_at_rest_m");
   const SolveResult forced = solve(low_car(), kDefaultTickDtS, true);
   EXPECT_TRUE(forced.ok);
   EXPECT_TRUE(forced.forced);

@@ -15,7 +15,7 @@
 namespace tunesim {
 namespace {
 
-std::string joined(const std::vector<ValidationError>& errors) {
+std::string joined(const std::vector<Error>& errors) {
   std::string s;
   for (const auto& e : errors) s += e.message + "\n";
   return s;

@@ -164,7 +164,7 @@ TEST(StabilityClassification, StiffCompressedSpringIsUnstableAndRefused) {
   EXPECT_FALSE(r.stability.effective.compressed.stable);
   EXPECT_FALSE(r.stability.effective.compressed.naive_bound_passes);
   ASSERT_FALSE(r.errors.empty());
-  EXPECT_EQ(r.errors[0].parameter, "stability.effective.compressed.wheel");
+  EXPECT_EQ(r.errors[0].field, "stability.effective.compressed.wheel");
   EXPECT_NE(r.errors[0].message.find("max_penetration_m"), std::string::npos);
 
   const SolveResult forced = solve(p, kDefaultTickDtS, true);
@@ -197,7 +197,7 @@ TEST(StabilityClassification, UndampedWheelModeFlipsAtTheImaginaryAxisBound) {
   EXPECT_FALSE(outside.ok);
   EXPECT_FALSE(outside.stability.effective.normal.stable);
   EXPECT_FALSE(outside.stability.effective.normal.naive_bound_passes);
-  EXPECT_EQ(outside.errors.at(0).parameter, "stability.effective.normal.wheel");
+  EXPECT_EQ(outside.errors.at(0).field, "stability.effective.normal.wheel");
 }
 
 TEST(DamperClamp, BindsWithFullDampingAndTwoKilogramWheel) {

@@ -64,7 +64,7 @@ TEST(TreadStability, StiffTreadOnALightWheelIsUnstableAndRefused) {
   EXPECT_TRUE(r.stability.effective.stable) << "only the tread is unstable";
   bool named = false;
   for (const auto& e : r.errors)
-    named = named || (e.parameter == "stability.tread_longitudinal" &&
+    named = named || (e.field == "stability.tread_longitudinal" &&
                       e.message.find("tyre.longitudinal_stiffness_n") != std::string::npos);
   EXPECT_TRUE(named) << "the refusal names the mode and the parameter to change";
   EXPECT_TRUE(solve(d, kDefaultTickDtS, true).ok) << "--force accepts it";

@@ -14,14 +14,14 @@ namespace tunesim {
 namespace {
 
 // A copy, so that find_error(validate(p), ...) never points into a destroyed temporary.
-std::optional<ValidationError> find_error(const std::vector<ValidationError>& errors, const std::string& parameter) {
+std::optional<Error> find_error(const std::vector<Error>& errors, const std::string& parameter) {
   for (const auto& e : errors) {
-    if (e.parameter == parameter) return e;
+    if (e.field == parameter) return e;
   }
   return std::nullopt;
 }
 
-std::string all(const std::vector<ValidationError>& errors) {
+std::string all(const std::vector<Error>& errors) {
   std::string s;
   for (const auto& e : errors) s += e.message + "\n";
   return s;
@@ -44,7 +44,7 @@ TEST(TuningValidation, EveryScalarOutsideItsRangeIsNamed) {
       const auto e = find_error(errors, info.key());
       ASSERT_TRUE(e.has_value()) << info.key() << " = " << bad << " not rejected; got:\n" << all(errors);
       EXPECT_EQ(e->value, format_number(bad));
-      EXPECT_NE(e->allowed.find(info.range_text()), std::string::npos) << e->allowed;
+      EXPECT_NE(e->range.find(info.range_text()), std::string::npos) << e->range;
       EXPECT_NE(e->message.find(info.key()), std::string::npos) << e->message;
       EXPECT_NE(e->message.find(format_number(bad)), std::string::npos) << e->message;
       EXPECT_NE(e->message.find(info.range_text()), std::string::npos) << e->message;
@@ -63,7 +63,7 @@ TEST(TuningValidation, RangeEndsAreInclusiveExceptMinCompressionRatioMax) {
   p.suspension.min_compression_ratio = 1.0;
   const auto e = find_error(validate(p), "suspension.min_compression_ratio");
   ASSERT_TRUE(e.has_value());
-  EXPECT_EQ(e->allowed, "in [0, 1)");
+  EXPECT_EQ(e->range, "in [0, 1)");
 }
 
 TEST(TuningValidation, ArrayElementsOutsideTheirRangeAreNamedWithIndex) {
@@ -74,7 +74,7 @@ TEST(TuningValidation, ArrayElementsOutsideTheirRangeAreNamedWithIndex) {
   const auto nm = find_error(errors, "drivetrain.torque_curve_nm[2]");
   ASSERT_TRUE(nm.has_value()) << all(errors);
   EXPECT_EQ(nm->value, "-5");
-  EXPECT_EQ(nm->allowed, "in [0, 5000] N m");
+  EXPECT_EQ(nm->range, "in [0, 5000] N m");
   ASSERT_TRUE(find_error(errors, "drivetrain.gear_ratios[4]").has_value()) << all(errors);
 }
 
@@ -92,10 +92,10 @@ TEST(TuningValidation, ArrayCountsAreLimited) {
   const auto rpm = find_error(errors, "drivetrain.torque_curve_rpm");
   ASSERT_TRUE(rpm.has_value()) << all(errors);
   EXPECT_EQ(rpm->value, "13 elements");
-  EXPECT_EQ(rpm->allowed, "2 to 12 elements");
+  EXPECT_EQ(rpm->range, "2 to 12 elements");
   const auto gears = find_error(errors, "drivetrain.gear_ratios");
   ASSERT_TRUE(gears.has_value()) << all(errors);
-  EXPECT_EQ(gears->allowed, "1 to 8 elements");
+  EXPECT_EQ(gears->range, "1 to 8 elements");
 
   DesignerParams empty = default_designer_params();
   empty.drivetrain.gear_ratios.clear();
@@ -108,7 +108,7 @@ TEST(TuningValidation, TorqueCurveMustHaveOneTorquePerRpm) {
   const auto e = find_error(validate(p), "drivetrain.torque_curve_nm");
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->value, "6 elements");
-  EXPECT_NE(e->allowed.find("7 elements"), std::string::npos);
+  EXPECT_NE(e->range.find("7 elements"), std::string::npos);
 }
 
 TEST(TuningValidation, TorqueCurveRpmMustStrictlyIncrease) {
@@ -117,7 +117,7 @@ TEST(TuningValidation, TorqueCurveRpmMustStrictlyIncrease) {
   const auto e = find_error(validate(p), "drivetrain.torque_curve_rpm[3]");
   ASSERT_TRUE(e.has_value());
   EXPECT_EQ(e->value, "3000");
-  EXPECT_EQ(e->allowed, "> drivetrain.torque_curve_rpm[2] 3000");
+  EXPECT_EQ(e->range, "> drivetrain.torque_curve_rpm[2] 3000");
 }
 
 TEST(TuningValidation, GearRatiosMustStrictlyDecrease) {
@@ -131,7 +131,7 @@ TEST(TuningValidation, MinLengthMustBeBelowMaxLength) {
   p.suspension.min_length_m = 0.4;
   const auto e = find_error(validate(p), "suspension.min_length_m");
   ASSERT_TRUE(e.has_value());
-  EXPECT_EQ(e->allowed, "< suspension.max_length_m 0.4 m");
+  EXPECT_EQ(e->range, "< suspension.max_length_m 0.4 m");
 }
 
 TEST(TuningValidation, GroundedLengthMustLieInTheTravel) {
@@ -141,7 +141,7 @@ TEST(TuningValidation, GroundedLengthMustLieInTheTravel) {
     const auto e = find_error(validate(p), "suspension.grounded_length_m");
     ASSERT_TRUE(e.has_value()) << grounded;
     EXPECT_EQ(e->value, format_number(grounded));
-    EXPECT_EQ(e->allowed, "in [min_length_m 0.15, max_length_m 0.4] m");
+    EXPECT_EQ(e->range, "in [min_length_m 0.15, max_length_m 0.4] m");
   }
 }
 
@@ -178,7 +178,7 @@ TEST(TuningValidation, GroundedLengthMustBeBelowRestLength) {
   const auto errors = validate(p);
   const auto e = find_error(errors, "suspension.grounded_length_m");
   ASSERT_TRUE(e.has_value()) << all(errors);
-  EXPECT_EQ(e->allowed, "< rest length 0.4 m");
+  EXPECT_EQ(e->range, "< rest length 0.4 m");
   EXPECT_FALSE(solve(p).ok);
   p.suspension.grounded_length_m = 0.39;
   EXPECT_TRUE(validate(p).empty()) << all(validate(p));
@@ -200,14 +200,14 @@ TEST(TuningValidation, EngineSpeedsMustBeOrdered) {
     p.drivetrain.redline_rpm = 6000;  // below shift up 6300
     const auto e = find_error(validate(p), "drivetrain.redline_rpm");
     ASSERT_TRUE(e.has_value());
-    EXPECT_EQ(e->allowed, ">= shift_up_rpm 6300 rpm");
+    EXPECT_EQ(e->range, ">= shift_up_rpm 6300 rpm");
   }
   {
     DesignerParams p = default_designer_params();
     p.drivetrain.redline_rpm = 7500;  // beyond the torque curve's last point 7000
     const auto e = find_error(validate(p), "drivetrain.redline_rpm");
     ASSERT_TRUE(e.has_value());
-    EXPECT_EQ(e->allowed, "<= last torque_curve_rpm point 7000 rpm");
+    EXPECT_EQ(e->range, "<= last torque_curve_rpm point 7000 rpm");
   }
 }
 
@@ -216,7 +216,7 @@ TEST(TuningValidation, GearboxThatWouldHuntIsRejected) {
   p.drivetrain.shift_down_rpm = 4000;  // 6300 * 2.2 / 3.5 = 3960 < 4000
   const auto e = find_error(validate(p), "drivetrain.shift_down_rpm");
   ASSERT_TRUE(e.has_value());
-  EXPECT_NE(e->allowed.find("3960"), std::string::npos) << e->allowed;
+  EXPECT_NE(e->range.find("3960"), std::string::npos) << e->range;
 }
 
 TEST(TuningValidation, TickDtIsValidated) {
@@ -224,8 +224,8 @@ TEST(TuningValidation, TickDtIsValidated) {
     const SolveResult r = solve(default_designer_params(), dt, true);
     EXPECT_FALSE(r.ok) << dt;
     ASSERT_FALSE(r.errors.empty());
-    EXPECT_EQ(r.errors[0].parameter, "tick_dt_s");
-    EXPECT_EQ(r.errors[0].allowed, "in (0, 0.05] s");
+    EXPECT_EQ(r.errors[0].field, "tick_dt_s");
+    EXPECT_EQ(r.errors[0].range, "in (0, 0.05] s");
   }
   EXPECT_TRUE(solve(default_designer_params(), 0.0005).ok);
 }

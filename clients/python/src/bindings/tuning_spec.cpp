@@ -52,11 +52,11 @@ Result<ResolvedTuning> resolve_tuning(const TuningSpec& spec) {
   out.designer = std::move(*designer);
   Problems problems;
   if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
-    for (const auto& e : dt_errors) problems.add(e.message, e.parameter, e.value, e.allowed);
+    for (const auto& e : dt_errors) problems.add(e.message, e.field, e.value, e.range);
   } else {
     out.solved = solve(out.designer, spec.dt_s, spec.force);
     if (!out.solved.ok) {
-      for (const auto& e : out.solved.errors) problems.add(e.message, e.parameter, e.value, e.allowed);
+      for (const auto& e : out.solved.errors) problems.add(e.message, e.field, e.value, e.range);
       if (!problems.any()) problems.add("tuning rejected by the solver", "", "", "");
     }
   }
