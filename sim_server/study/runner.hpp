@@ -24,7 +24,7 @@ InputValues scheduled_inputs(const std::vector<InputKey>& keys, double t_s);
 // inputs (may be null) receives each tick's input values, in tick order (for benchmarks that
 // replay a run's ticks without its driver).
 Result<Trace> run_manoeuvre(const Manoeuvre& m, const Track& track, const PhysicsParams& params,
-                        const std::atomic<bool>* cancel = nullptr, std::vector<InputValues>* inputs = nullptr);
+                            const std::atomic<bool>* cancel = nullptr, std::vector<InputValues>* inputs = nullptr);
 
 // Puts w's car where manoeuvre m starts (pose, speed, yaw rate); returns the start speed (m/s),
 // or the Error run_manoeuvre reports.
