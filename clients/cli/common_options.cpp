@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "sim_server/transport/auth.hpp"
-#include "sim_server/transport/dds_config.hpp"
+#include "sim_server/transport/bus_factory.hpp"
 
 namespace tunesim::cli {
 
@@ -36,13 +36,8 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
 }
 
 Result<void> finish_common_options(CommonOptions& o) {
-  if (o.transport != "lcm" && o.transport != "dds")
-    return Error{"transport = '" + o.transport + "' is not one of lcm, dds", "transport", o.transport, "lcm, dds"};
-  if (o.dds_domain < 0 || o.dds_domain > 230)
-    return Error{"dds-domain = " + std::to_string(o.dds_domain) + " out of range [0, 230]", "dds-domain",
-                 std::to_string(o.dds_domain), "[0, 230]"};
-  if (o.transport == "dds" && !o.dds_interface.empty())
-    if (auto valid = transport::validate_dds_interface(o.dds_interface); !valid) return valid;
+  // The transport's own checks (transport, dds-domain, dds-interface, lcm-url), as the daemon's.
+  if (auto valid = transport::validate_transport_options(transport_options(o)); !valid) return valid;
   if (!std::isfinite(o.timeout_s) || o.timeout_s <= 0 || o.timeout_s > 3600) {
     std::ostringstream v;
     v << o.timeout_s;

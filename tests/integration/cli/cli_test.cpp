@@ -202,7 +202,7 @@ TEST_P(CliTest, BadValuesExitNonZeroNamingTheField) {
   }
   ProcessResult t = run_process({kCli, "--transport", "carrier-pigeon", "status"}, 10);
   EXPECT_EQ(t.exit_code, 2);
-  EXPECT_NE(t.err.find("transport = 'carrier-pigeon' is not one of lcm, dds"), std::string::npos) << t.err;
+  EXPECT_NE(t.err.find("transport = 'carrier-pigeon' is not one of: lcm, dds"), std::string::npos) << t.err;
   // Rejected inputs changed nothing.
   json st = state();
   EXPECT_DOUBLE_EQ(st["throttle"].get<double>(), 0.0);
