@@ -11,9 +11,9 @@ namespace {
 // The problems joined by "; " behind origin; field, value and range are the first problem's.
 class Problems {
  public:
-  void add(const std::string& message, const std::string& field, const std::string& value, const std::string& range) {
-    if (joined_.message.empty()) joined_ = Error{message, field, value, range};
-    else joined_.message += "; " + message;
+  void add(const Error& e) {
+    if (joined_.message.empty()) joined_ = e;
+    else joined_.message += "; " + e.message;
   }
   bool any() const { return !joined_.message.empty(); }
   Error with_origin(const std::string& origin) const {
@@ -40,7 +40,7 @@ Result<DesignerParams> resolve_designer(const TuningSpec& spec) {
   Problems problems;
   for (const auto& [key, value] : spec.assignments)
     if (auto set = set_parameter(designer, key, value); auto* e = set.if_error())
-      problems.add(e->message, e->field, e->value, e->range);
+      problems.add(*e);
   if (problems.any()) return problems.with_origin(origin_of(spec));
   return designer;
 }
@@ -52,12 +52,12 @@ Result<ResolvedTuning> resolve_tuning(const TuningSpec& spec) {
   out.designer = std::move(*designer);
   Problems problems;
   if (const auto dt_errors = validate_tick_dt(spec.dt_s); !dt_errors.empty()) {
-    for (const auto& e : dt_errors) problems.add(e.message, e.field, e.value, e.range);
+    for (const auto& e : dt_errors) problems.add(e);
   } else {
     out.solved = solve(out.designer, spec.dt_s, spec.force);
     if (!out.solved.ok) {
-      for (const auto& e : out.solved.errors) problems.add(e.message, e.field, e.value, e.range);
-      if (!problems.any()) problems.add("tuning rejected by the solver", "", "", "");
+      for (const auto& e : out.solved.errors) problems.add(e);
+      if (!problems.any()) problems.add(error("tuning rejected by the solver"));
     }
   }
   if (problems.any()) return problems.with_origin(origin_of(spec));
