@@ -341,7 +341,7 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   const std::string flood_prefix = "bench-flood-" + std::to_string(getpid()) + "-";
   const int max_good = 100000;
   std::mutex m;
-  std::vector<int64_t> sent_ns(max_good, 0), acked_ns(max_good, 0);
+  std::vector<int64_t> sent_ns(max_good, 0), acked_ns(max_good, 0), applied_tick(max_good, -1);
   int64_t flood_start_ns = 0, flood_end_ns = 0;
   int64_t flood_acks = 0, flood_acks_late = 0, last_flood_ack_ns = 0;
   std::vector<std::pair<int64_t, int64_t>> states;  // (receive ns, tick)
@@ -352,8 +352,10 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     if (!transport::decode_message(msg, a)) return;
     std::lock_guard<std::mutex> lock(m);
     if (a.client_id == id) {
-      if (a.ok && a.seq >= 0 && a.seq < max_good && acked_ns[static_cast<size_t>(a.seq)] == 0)
+      if (a.ok && a.seq >= 0 && a.seq < max_good && acked_ns[static_cast<size_t>(a.seq)] == 0) {
         acked_ns[static_cast<size_t>(a.seq)] = msg.receive_time_ns;
+        applied_tick[static_cast<size_t>(a.seq)] = a.applied_tick;
+      }
     } else if (a.ok && a.client_id.rfind(flood_prefix, 0) == 0) {
       ++flood_acks;
       last_flood_ack_ns = std::max(last_flood_ack_ns, msg.receive_time_ns);
@@ -483,6 +485,21 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     }
   }
   const Percentiles p = percentiles(lat_ms);
+  // Where the ack time goes: the server's tick clock (1 kHz real time) mapped to this host's
+  // clock by the earliest-arriving STATE before the flood, so an applied tick has a time. Then
+  // send -> applied (the server's ingress) and applied -> ack received (the way back).
+  int64_t tick_origin_ns = INT64_MAX;
+  for (auto& [t, k] : states)
+    if (t < flood_start_ns) tick_origin_ns = std::min(tick_origin_ns, t - k * 1'000'000);
+  std::vector<double> ingress_ms, return_ms;
+  for (int i = 0; i < good_sent && tick_origin_ns != INT64_MAX; ++i) {
+    const auto u = static_cast<size_t>(i);
+    if (sent_ns[u] < flood_start_ns || sent_ns[u] > flood_end_ns || acked_ns[u] == 0) continue;
+    const int64_t applied_ns = tick_origin_ns + applied_tick[u] * 1'000'000;
+    ingress_ms.push_back(static_cast<double>(applied_ns - sent_ns[u]) / 1e6);
+    return_ms.push_back(static_cast<double>(acked_ns[u] - applied_ns) / 1e6);
+  }
+  const Percentiles pin = percentiles(ingress_ms), pret = percentiles(return_ms);
   // Tick rate from STATE ticks over the flood; the share of those STATEs this client received
   // is its own socket's loss (the acks it misses go the same way).
   int64_t t_first = 0, t_last = 0, k_first = -1, k_last = -1, states_during = 0;
@@ -513,6 +530,8 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   out["good_ack_p50_ms"] = p.p50;
   out["good_ack_p99_ms"] = p.p99;
   out["good_ack_max_ms"] = p.max;
+  out["good_send_to_applied_p50_p99_ms"] = {pin.p50, pin.p99};
+  out["good_applied_to_ack_p50_p99_ms"] = {pret.p50, pret.p99};
   out["tick_rate_hz_during_flood"] = rate;
   const int64_t state_every = before.state_rate_hz > 0 ? std::lround(1000.0 / before.state_rate_hz) : 1;  // 1 kHz ticks
   out["client_state_share_received_during_flood"] =

@@ -6,10 +6,14 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
+#include <map>
 
 #include "sim_server/transport/dds_config.hpp"
 #include "sim_server/transport/dds_sample_codec.hpp"
 #include "sim_server/transport/dds_type_guard.h"
+#include "sim_server/transport/rtps_source_block.hpp"
+#include "sim_server/transport/udp_sockets.hpp"
 #include "tunesim_envelope.h"
 
 namespace tunesim::transport {
@@ -21,8 +25,6 @@ namespace {
 // into retransmit cycles (p50 ~35 ms). Measured with tunesim-server-bench flood --transport dds.
 // (The daemon's control channels no longer queue here: kDdsControlReaderMaxSamples.)
 constexpr int32_t kDdsReaderMaxSamples = 4096;
-// Control channels' readers: samples wait here only until the control thread takes them (it
-// takes everything available before serving its queues), so the history is a hand-over buffer.
 // Control channels' readers: samples wait here only until the control thread takes them; it
 // takes one batch per reader, serves its queues, and takes again, so the history is a hand-over
 // buffer. Measured (tunesim-server-bench flood --transport dds, load average 15-18): 1,024 and
@@ -94,6 +96,9 @@ Result<void> DdsBus::init(const std::string& interface_address) {
     return error("dds: the guard against foreign type objects (dds_type_guard.c) does not interpose libddsc's "
                  "ddsi_xt_validate; link with tunesim_transport's export options");
   }
+  // Cyclone's sockets are the UDP sockets that creating the domain and participant open.
+  std::vector<UdpSocket> sockets_before;
+  if (!control_.channels.empty()) sockets_before = this_process_udp_sockets();
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (uri == nullptr || *uri == '\0') {
     // Creating an existing domain (a second bus in this process) fails harmlessly.
@@ -108,6 +113,12 @@ Result<void> DdsBus::init(const std::string& interface_address) {
     participant_ = 0;
     return error(dds_error("create participant", rc));
   }
+  if (!control_.channels.empty())
+    for (const UdpSocket& u : this_process_udp_sockets()) {
+      bool old = false;
+      for (const UdpSocket& b : sockets_before) old = old || (b.fd == u.fd && b.port == u.port);
+      if (!old) cyclone_fds_.push_back(u.fd);
+    }
   for (int i = 0; i < kDdsQosClassCount; ++i) {
     const auto c = static_cast<DdsQosClass>(i);
     dds_qos_t* q = make_qos(c);
@@ -478,10 +489,40 @@ void DdsBus::run_control() {
   ddsi_serdata* serdata[kControlTakeBatch];
   dds_sample_info_t infos[kControlTakeBatch];
   bool more = false;  // a take came back full: samples wait (a take clears DATA_AVAILABLE)
+  std::map<GuidPrefix, int64_t> blocked;  // participant -> CLOCK_MONOTONIC end of its block
+  std::map<uint64_t, GuidPrefix> participant_of;  // publication handle -> its participant
+  auto refilter = [&] {
+    std::vector<GuidPrefix> list;
+    for (const auto& [p, until] : blocked) list.push_back(p);
+    (void)attach_rtps_block(cyclone_fds_, list);  // a failure leaves the bucket as the only limit
+  };
+  auto block_writer = [&](dds_entity_t reader, uint64_t handle, int64_t now) {
+    if (control_.block_s <= 0 || cyclone_fds_.empty() || blocked.size() >= kMaxBlockedParticipants) return;
+    auto it = participant_of.find(handle);
+    if (it == participant_of.end()) {
+      dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, handle);
+      if (ep == nullptr) return;
+      GuidPrefix p{};
+      std::memcpy(p.data(), ep->participant_key.v, p.size());
+      dds_builtintopic_free_endpoint(ep);
+      if (participant_of.size() >= 1024) participant_of.clear();
+      it = participant_of.emplace(handle, p).first;
+    }
+    if (!blocked.emplace(it->second, now + static_cast<int64_t>(control_.block_s * 1e9)).second) return;
+    participants_blocked_.fetch_add(1, std::memory_order_relaxed);
+    refilter();
+  };
   while (!stop_.load()) {
-    dds_waitset_wait(control_waitset_, nullptr, 0, queues.queued() > 0 || more ? 0 : DDS_MSECS(100));
+    const int64_t idle_ns = blocked.empty() ? DDS_MSECS(100) : DDS_MSECS(10);  // blocks end on time
+    dds_waitset_wait(control_waitset_, nullptr, 0, queues.queued() > 0 || more ? 0 : idle_ns);
     if (stop_.load()) break;
     more = false;
+    if (!blocked.empty()) {
+      const int64_t t = monotonic_ns();
+      const size_t before = blocked.size();
+      for (auto it = blocked.begin(); it != blocked.end();) it = it->second <= t ? blocked.erase(it) : std::next(it);
+      if (blocked.size() != before) refilter();
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       readers = control_readers_;
@@ -495,8 +536,10 @@ void DdsBus::run_control() {
       const bool behind = n == kControlTakeBatch;
       for (int k = 0; k < n; ++k) {
         if (!infos[k].valid_data) continue;
-        if (queues.admit(infos[k].publication_handle, now, behind) != DdsWriterQueues::Verdict::Admit) {
+        const auto verdict = queues.admit(infos[k].publication_handle, now, behind);
+        if (verdict != DdsWriterQueues::Verdict::Admit) {
           ++rate_limited[static_cast<size_t>(ch)];
+          if (verdict == DdsWriterQueues::Verdict::RateLimited) block_writer(r, infos[k].publication_handle, now);
           continue;
         }
         DdsWriterQueues::Item item;

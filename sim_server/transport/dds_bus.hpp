@@ -45,6 +45,9 @@ inline constexpr const char* kDdsWriterFullError = "dds: writer history full";
 struct DdsControlOptions {
   std::vector<std::string> channels;  // exact names; empty: none
   DdsWriterLimits limits;
+  // A writer found over its bucket has its participant blocked in the kernel for block_s
+  // (rtps_source_block.hpp), so its datagrams stop queuing in front of everyone else's; 0: none.
+  double block_s = 1.0;
   std::function<void(const std::string& reason, int64_t n)> on_drop;  // control thread; may be empty
 };
 
@@ -64,6 +67,8 @@ class DdsBus final : public Bus {
   std::string kind() const override { return "dds"; }
   // Printed after kind(), so logs read "dds domain 201".
   std::string endpoint() const override { return "domain " + std::to_string(domain_id_); }
+  // Participants blocked so far (DdsControlOptions::block_s), for tests and benches.
+  int64_t participants_blocked() const { return participants_blocked_.load(std::memory_order_relaxed); }
 
  private:
   struct TypedChannel {
@@ -116,12 +121,14 @@ class DdsBus final : public Bus {
   uint64_t generation_ = 0;  // bumped on (un)subscribe; invalidates match_cache_
   std::map<std::string, std::pair<uint64_t, std::vector<Subscription*>>> match_cache_;
   std::atomic<bool> stop_{false};
+  std::atomic<int64_t> participants_blocked_{0};
   std::thread thread_;
   DdsControlOptions control_;
   int32_t control_waitset_ = 0;
   int32_t control_guard_ = 0;
   int32_t control_envelope_reader_ = 0;  // tunesim_raw_reliable, read by the control thread; mutex_
-  std::vector<std::pair<int, int32_t>> control_readers_;  // (control channel index, reader); mutex_
+  std::vector<std::pair<int, int32_t>> control_readers_;
+  std::vector<int> cyclone_fds_;  // Cyclone's UDP sockets (opened by init), for participant blocks  // (control channel index, reader); mutex_
   std::thread control_thread_;
 };
 

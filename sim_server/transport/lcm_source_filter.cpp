@@ -1,7 +1,6 @@
 #include "sim_server/transport/lcm_source_filter.hpp"
 
 #include <arpa/inet.h>
-#include <dirent.h>
 #include <errno.h>
 #include <ifaddrs.h>
 #include <linux/filter.h>
@@ -10,6 +9,8 @@
 
 #include <cstdlib>
 #include <cstring>
+
+#include "sim_server/transport/udp_sockets.hpp"
 
 namespace tunesim::transport {
 
@@ -94,30 +95,15 @@ Result<void> restrict_lcm_to_local_sources(int port) {
   prog.push_back(stmt(BPF_RET | BPF_K, 0xffffffffu));  // accept whole datagram
   sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
 
-  DIR* dir = opendir("/proc/self/fd");
-  if (!dir) return tunesim::error(std::string("cannot list /proc/self/fd: ") + std::strerror(errno));
   int attached = 0;
   std::string error;
-  while (dirent* e = readdir(dir)) {
-    char* end = nullptr;
-    const long fd = std::strtol(e->d_name, &end, 10);
-    if (end == e->d_name || *end != '\0' || fd == dirfd(dir)) continue;
-    int type = 0, domain = 0;
-    socklen_t len = sizeof type;
-    if (getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
-    len = sizeof domain;
-    if (getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_DOMAIN, &domain, &len) != 0 || domain != AF_INET) continue;
-    sockaddr_in local{};
-    len = sizeof local;
-    if (getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&local), &len) != 0 ||
-        ntohs(local.sin_port) != port)
-      continue;
-    if (setsockopt(static_cast<int>(fd), SOL_SOCKET, SO_ATTACH_FILTER, &fprog, sizeof fprog) == 0)
+  for (const UdpSocket& u : this_process_udp_sockets()) {
+    if (u.port != port) continue;
+    if (setsockopt(u.fd, SOL_SOCKET, SO_ATTACH_FILTER, &fprog, sizeof fprog) == 0)
       ++attached;
     else
       error = std::string("SO_ATTACH_FILTER failed: ") + std::strerror(errno);
   }
-  closedir(dir);
   if (attached > 0) return {};
   return tunesim::error(error.empty() ? "no UDP socket bound to port " + std::to_string(port) + " found" : error);
 }

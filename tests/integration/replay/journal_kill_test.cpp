@@ -117,7 +117,9 @@ TEST_P(JournalKillTest, InputsAckedWhilePausedAreInTheJournal) {
       c().send_input(in);
       sent.push_back(in);
     }
-    if (phase == 2) ASSERT_TRUE(Step(1).ok);
+    if (phase == 2) {
+      ASSERT_TRUE(Step(1).ok);
+    }
     std::vector<Acked> acked;
     for (const auto& in : sent) {
       auto ack = c().wait_ack(in.seq, phase == 1 ? 500ms : 3000ms);
@@ -125,7 +127,9 @@ TEST_P(JournalKillTest, InputsAckedWhilePausedAreInTheJournal) {
       ASSERT_TRUE(ack->ok) << ack->error;
       acked.push_back({in.seq, in.throttle, ack->applied_tick});
     }
-    if (phase == 2) ASSERT_EQ(acked.size(), sent.size()) << "after STEP every input is acknowledged";
+    if (phase == 2) {
+      ASSERT_EQ(acked.size(), sent.size()) << "after STEP every input is acknowledged";
+    }
     ASSERT_EQ(server_->signal_and_wait(SIGKILL, 3000ms), 128 + SIGKILL);
 
     auto lr = read_recording(journal, reg);
@@ -135,7 +139,9 @@ TEST_P(JournalKillTest, InputsAckedWhilePausedAreInTheJournal) {
       ASSERT_LE(static_cast<uint64_t>(a.tick), h.last_tick()) << "seq " << a.seq << " acked for tick " << a.tick
                                                               << " but the journal ends at " << h.last_tick();
     }
-    if (!acked.empty()) EXPECT_EQ(h.values_at(static_cast<uint64_t>(acked.back().tick)).throttle, sent.back().throttle);
+    if (!acked.empty()) {
+      EXPECT_EQ(h.values_at(static_cast<uint64_t>(acked.back().tick)).throttle, sent.back().throttle);
+    }
     client_.reset();
     server_.reset();
   }

@@ -1,6 +1,7 @@
 // Through the real daemon, under load: a flood of INPUT from two publishers neither starves a
 // well-behaved client nor leaves stale control behind, drops are counted by reason, memory
-// stays bounded; and a car pinned against a blocker does not flood EVENTS.
+// stays bounded; an unpaced flooder is blocked and held back; and a car pinned against a
+// blocker does not flood EVENTS.
 // Bounds are properties a correct server meets on a loaded 2-core machine with wide margin;
 // the exact figures are measured by `tunesim-server-bench flood`.
 #include <cstdio>
@@ -192,6 +193,76 @@ TEST_P(OverloadTest, ACarPinnedAgainstABlockerReportsStartAndEndNotEveryTick) {
     for (const auto& e : all[i].events) ++starts[{e.name, e.wheel}];
   for (auto& [k, n] : starts) EXPECT_LT(n, 50) << k.first << " wheel " << k.second;
   std::remove(track.c_str());
+}
+
+// One publisher as fast as it can (unpaced) for 3 s: found over its bucket while the daemon is
+// behind, it is blocked in the kernel (LCM: its address and port; DDS: its participant), so the
+// well-behaved client's inputs do not queue behind its datagrams. Over DDS the blocked writer
+// gets no acknowledgements and its writes time out: it is held back, not merely dropped.
+TEST_P(OverloadTest, AnUnpacedFlooderIsBlockedWhileAWellBehavedClientIsServed) {
+  Start(31);  // a domain of its own: no writer here has a reader left over from another test
+  const std::string flooder_id = "unpaced-" + std::to_string(::getpid());
+  std::mutex m;
+  std::map<int64_t, int64_t> good_sent, good_acked;  // seq -> monotonic ns
+  int64_t flood_acks = 0;
+  c().bus().subscribe(c().channel(channels::kInputAck), [&](const transport::ReceivedMessage& msg) {
+    tunesim::input_ack_t a;
+    if (!transport::decode_message(msg, a) || !a.ok) return;
+    std::lock_guard<std::mutex> lock(m);
+    if (a.client_id == c().client_id()) good_acked.emplace(a.seq, msg.receive_time_ns);
+    if (a.client_id == flooder_id) ++flood_acks;
+  });
+  std::this_thread::sleep_for(300ms);
+  // The flooder is a process of its own, as a hostile client is (over DDS, participants of one
+  // process share datagrams: a block of one would also hold the others' acknowledgements back).
+  test::ProcessResult flood;
+  std::thread flooder([&] {
+    std::this_thread::sleep_for(250ms);
+    const std::string endpoint = GetParam() == "lcm" ? ep_.options().lcm_url : std::to_string(ep_.dds_domain());
+    flood = test::run_process({std::string(TUNESIM_BIN_DIR) + "/tunesim-test-flooder", GetParam(), endpoint,
+                               test_key_file(), c().channel(channels::kInput), flooder_id, "3"},
+                              30.0);
+  });
+  auto next = Clock::now();
+  for (int i = 0; i < 350; ++i) {  // 100 Hz for 3.5 s
+    std::this_thread::sleep_until(next);
+    next += 10ms;
+    auto in = c().make_input();
+    in.value_mask = tunesim::input_t::THROTTLE;
+    in.throttle = 0.1;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      good_sent[in.seq] = transport::monotonic_ns();
+    }
+    c().send_input(in);
+  }
+  flooder.join();
+  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(server_->running());
+  ASSERT_TRUE(flood.ok()) << flood.error << flood.err;
+  long long flood_sent = 0, flood_failed = 0;
+  ASSERT_EQ(std::sscanf(flood.out.c_str(), "sent %lld failed %lld", &flood_sent, &flood_failed), 2) << flood.out;
+
+  std::lock_guard<std::mutex> lock(m);
+  int64_t missing = 0, slow = 0;
+  std::string missing_at;  // the first ones, relative to the first input sent (ms)
+  for (auto& [seq, t0] : good_sent) {
+    auto it = good_acked.find(seq);
+    if (it == good_acked.end() && ++missing <= 10)
+      missing_at += " " + std::to_string((t0 - good_sent.begin()->second) / kMs);
+    else if (it != good_acked.end() && it->second - t0 > 1000 * kMs) ++slow;
+  }
+  std::printf("unpaced flood: %lld sent, %lld refused at the writer, %lld applied; good client %zu sent, %lld missing, "
+              "%lld slower than 1 s\n",
+              flood_sent, flood_failed, static_cast<long long>(flood_acks), good_sent.size(), static_cast<long long>(missing),
+              static_cast<long long>(slow));
+  EXPECT_LE(missing, 7) << "more than 2 % of the well-behaved client's inputs were not acknowledged, at ms"
+                        << missing_at;
+  EXPECT_EQ(slow, 0);
+  // Held to its bucket (2,000/s per client id after admission) and blocked: a small part applied.
+  EXPECT_LT(flood_acks, 2000 * 4 + 200);
+  EXPECT_LT(flood_acks * 4, flood_sent + flood_failed);
+  if (GetParam() == "dds") EXPECT_GT(flood_failed, 0) << "the blocked writer was never held back";
 }
 
 INSTANTIATE_TEST_SUITE_P(Lcm, OverloadTest, ::testing::Values(std::string("lcm")), TransportName);

@@ -9,3 +9,4 @@ if(TARGET tunesim-eval)  # server_manoeuvre_test compares RUN_MANOEUVRE with the
   add_dependencies(${test_target} tunesim-eval)
 endif()
 target_link_libraries(${test_target} PRIVATE tunesim_cli)  # server_harness.hpp: TestClient wraps the CLI's Client
+add_dependencies(${test_target} tunesim-test-flooder)  # server_overload_test: a flooder process

@@ -1,0 +1,34 @@
+#include "sim_server/transport/udp_sockets.hpp"
+
+#include <arpa/inet.h>
+#include <dirent.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cstdlib>
+
+namespace tunesim::transport {
+
+std::vector<UdpSocket> this_process_udp_sockets() {
+  std::vector<UdpSocket> out;
+  DIR* dir = opendir("/proc/self/fd");
+  if (!dir) return out;
+  while (dirent* e = readdir(dir)) {
+    char* end = nullptr;
+    const long fd = std::strtol(e->d_name, &end, 10);
+    if (end == e->d_name || *end != '\0' || fd == dirfd(dir)) continue;
+    int type = 0, domain = 0;
+    socklen_t len = sizeof type;
+    if (getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+    len = sizeof domain;
+    if (getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_DOMAIN, &domain, &len) != 0 || domain != AF_INET) continue;
+    sockaddr_in local{};
+    len = sizeof local;
+    if (getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&local), &len) != 0) continue;
+    out.push_back(UdpSocket{static_cast<int>(fd), ntohs(local.sin_port)});
+  }
+  closedir(dir);
+  return out;
+}
+
+}  // namespace tunesim::transport
