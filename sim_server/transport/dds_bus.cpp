@@ -491,10 +491,10 @@ void DdsBus::run_control() {
   bool more = false;  // a take came back full: samples wait (a take clears DATA_AVAILABLE)
   std::map<GuidPrefix, int64_t> blocked;  // participant -> CLOCK_MONOTONIC end of its block
   std::map<uint64_t, GuidPrefix> participant_of;  // publication handle -> its participant
-  auto refilter = [&] {
+  auto refilter = [&] {  // false: the filter could not be attached (the bucket is then the only limit)
     std::vector<GuidPrefix> list;
     for (const auto& [p, until] : blocked) list.push_back(p);
-    (void)attach_rtps_block(cyclone_fds_, list);  // a failure leaves the bucket as the only limit
+    return attach_rtps_block(cyclone_fds_, list).ok();
   };
   auto block_writer = [&](dds_entity_t reader, uint64_t handle, int64_t now) {
     if (control_.block_s <= 0 || cyclone_fds_.empty() || blocked.size() >= kMaxBlockedParticipants) return;
@@ -509,8 +509,7 @@ void DdsBus::run_control() {
       it = participant_of.emplace(handle, p).first;
     }
     if (!blocked.emplace(it->second, now + static_cast<int64_t>(control_.block_s * 1e9)).second) return;
-    participants_blocked_.fetch_add(1, std::memory_order_relaxed);
-    refilter();
+    if (refilter()) participants_blocked_.fetch_add(1, std::memory_order_relaxed);
   };
   while (!stop_.load()) {
     const int64_t idle_ns = blocked.empty() ? DDS_MSECS(100) : DDS_MSECS(10);  // blocks end on time
@@ -521,7 +520,7 @@ void DdsBus::run_control() {
       const int64_t t = monotonic_ns();
       const size_t before = blocked.size();
       for (auto it = blocked.begin(); it != blocked.end();) it = it->second <= t ? blocked.erase(it) : std::next(it);
-      if (blocked.size() != before) refilter();
+      if (blocked.size() != before) (void)refilter();
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
