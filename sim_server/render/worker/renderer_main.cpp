@@ -5,6 +5,7 @@
 // world image back into a World, rendered and encoded, the FrameResult sent as a RESULT. It ends
 // when the socket closes or the daemon dies (PR_SET_PDEATHSIG).
 #include <dirent.h>
+#include <malloc.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -107,6 +108,12 @@ int main(int argc, char** argv) {
   if (::getppid() != parent) return 0;
   ::close_range(static_cast<unsigned>(g_fd) + 1, ~0u, 0);  // nothing of the daemon's but the socket
   ::signal(SIGPIPE, SIG_IGN);
+  // Freed memory stays for the next frame. Otherwise llvmpipe's per-frame scene data and the
+  // frame buffers go back to the kernel at every free (arena trim, mmap'd chunks) and are faulted
+  // in and zeroed again: ~9,000 page faults a second at 640x360 and 30 fps, kernel work that the
+  // sim thread's wake-up cannot preempt on a kernel without preemption. Measured after: none.
+  ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);
 
   render_wire::Header h;
   std::vector<uint8_t> body;
