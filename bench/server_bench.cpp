@@ -421,33 +421,30 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
   });
   std::this_thread::sleep_for(1000ms);
 
-  // The flood: each publisher on its own bus, as fast as it can, for flood_seconds.
+  // The flood: each publisher a process of its own (tunesim-test-flooder, next to this program),
+  // as a hostile client is, as fast as it can for flood_seconds.
   std::vector<std::thread> flooders;
-  std::vector<int64_t> flood_sent(static_cast<size_t>(s.flooders), 0);
+  std::vector<int64_t> flood_sent(static_cast<size_t>(s.flooders), 0), flood_refused(flood_sent);
+  std::vector<std::string> flooder_errors(static_cast<size_t>(s.flooders));
   {
     std::lock_guard<std::mutex> lock(m);
     flood_start_ns = transport::monotonic_ns();
   }
   const auto threads_at_start = bench::sample_threads(server.pid());
-  const int64_t flood_deadline = flood_start_ns + static_cast<int64_t>(s.flood_seconds * 1e9);
   for (int k = 0; k < s.flooders; ++k) {
     flooders.emplace_back([&, k] {
-      auto made_f = transport::make_bus(transport_options(s, kind));  // never started: it only sends
-      if (!made_f) return;
-      std::unique_ptr<transport::Bus> fbus = std::move(*made_f);
-      tunesim::input_t in{};
-      in.client_id = flood_prefix + std::to_string(k);
-      in.value_mask = tunesim::input_t::THROTTLE | tunesim::input_t::STEER;
-      int64_t n = 0;
-      while ((n & 63) != 0 || transport::monotonic_ns() < flood_deadline) {
-        in.seq = n;
-        in.throttle = (n % 100) / 100.0;
-        in.steer = 0;
-        const auto bytes = transport::encode_message(in);
-        (void)fbus->publish(channels::name(channels::kDefaultInstance, channels::kInput), bytes.data(), bytes.size());
-        ++n;
-      }
-      flood_sent[static_cast<size_t>(k)] = n;
+      const auto u = static_cast<size_t>(k);
+      const test::ProcessResult r = test::run_process(
+          {self_dir() + "/tunesim-test-flooder", kind,
+           kind == "lcm" ? lcm_url(s, s.client_recv_buf_bytes) : std::to_string(s.dds_domain), bench::bench_key_file(),
+           channels::name(channels::kDefaultInstance, channels::kInput), flood_prefix + std::to_string(k),
+           std::to_string(s.flood_seconds)},
+          s.flood_seconds + 60);
+      long long sent = 0, refused = 0;
+      if (!r.ok() || std::sscanf(r.out.c_str(), "sent %lld failed %lld", &sent, &refused) != 2)
+        flooder_errors[u] = r.error + r.err + r.out;
+      flood_sent[u] = sent + refused;
+      flood_refused[u] = refused;
     });
   }
   for (auto& t : flooders) t.join();
@@ -514,13 +511,17 @@ nlohmann::ordered_json bench_flood(const Settings& s, const std::string& kind) {
     k_last = k;
   }
   const double rate = t_last > t_first ? static_cast<double>(k_last - k_first) / (static_cast<double>(t_last - t_first) / 1e9) : 0;
-  int64_t sent_total = 0;
+  int64_t sent_total = 0, refused_total = 0;
   for (int64_t n : flood_sent) sent_total += n;
+  for (int64_t n : flood_refused) refused_total += n;
+  for (const auto& e : flooder_errors)
+    if (!e.empty()) out["error"] = "a flooder failed: " + e;
   const double flood_s = static_cast<double>(flood_end_ns - flood_start_ns) / 1e9;
   out["flood_seconds"] = flood_s;
   out["flooders"] = s.flooders;
   out["flood_inputs_sent"] = sent_total;
   out["flood_send_rate_hz"] = flood_s > 0 ? static_cast<double>(sent_total) / flood_s : 0;
+  out["flood_publishes_refused"] = refused_total;  // DDS: the writer waited for acknowledgements in vain
   out["flood_inputs_acked"] = flood_acks;
   out["good_rate_hz"] = s.good_rate_hz;
   out["good_inputs_during_flood"] = during;
