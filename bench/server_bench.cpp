@@ -3,8 +3,9 @@
 //             rate to a real-time 1 kHz server.
 //   lateness: tick lateness p50 / p99 (from STATUS, per 1 s window) and achieved tick rate
 //             (ticks seen in STATE over the wall time) with STATE published every tick.
-//   flood:    4 publishers send INPUT as fast as they can for --flood-seconds while a fifth,
-//             well-behaved client sends at 100 Hz: its ack p50 / p99 and share acknowledged, the
+//   flood:    4 publishers (processes: tunesim-test-flooder) send INPUT as fast as they can for
+//             --flood-seconds while a fifth, well-behaved client (this program) sends at 100 Hz:
+//             its ack p50 / p99 (and where the time goes) and share acknowledged, the
 //             tick rate, flood inputs applied more than 100 ms after the flood ended, the
 //             server's RSS before / after, and STATUS's drops by reason (issue 8).
 // Starts build/bin/tunesim-server itself on its own LCM port / DDS domain. Prints figures
