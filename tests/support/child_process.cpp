@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,8 +32,14 @@ int status_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 1
 
 // In the child after fork: directory, environment, then exec; on failure writes errno to
 // report_fd (close-on-exec, so the parent reads EOF when exec succeeded) and exits 127.
+// The child dies with the thread that started it (PR_SET_PDEATHSIG): a test or bench that is
+// killed must not leave a daemon ticking at 1 kHz beside the next ones. A daemon's own children
+// (--daemon forks again) are not affected.
 [[noreturn]] void exec_child(const std::vector<std::string>& argv, const std::string& cwd,
-                             const std::vector<std::pair<std::string, std::string>>& env, int report_fd) {
+                             const std::vector<std::pair<std::string, std::string>>& env, int report_fd,
+                             pid_t parent) {
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() != parent) _exit(127);  // the parent is already gone
   if (!cwd.empty() && chdir(cwd.c_str()) != 0) {
     const int e = errno;
     (void)!write(report_fd, &e, sizeof e);
@@ -90,13 +97,14 @@ ProcessResult run_process(const std::vector<std::string>& argv, const RunOptions
     r.error = std::string("pipe: ") + std::strerror(errno);
     return r;
   }
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {
     const int in_fd = feed ? in_pipe[0] : open("/dev/null", O_RDONLY);
     if (in_fd >= 0) dup2(in_fd, STDIN_FILENO);
     dup2(out_pipe[1], STDOUT_FILENO);
     dup2(o.merge_stderr ? out_pipe[1] : err_pipe[1], STDERR_FILENO);
-    exec_child(argv, o.cwd, o.env, report[1]);
+    exec_child(argv, o.cwd, o.env, report[1], parent);
   }
   close(out_pipe[1]);
   if (err_pipe[1] >= 0) close(err_pipe[1]);
@@ -226,6 +234,7 @@ bool ChildProcess::start(const std::vector<std::string>& argv, const SpawnOption
   }
   int report[2];
   if (pipe2(report, O_CLOEXEC) != 0) return fail(std::string("pipe: ") + std::strerror(errno));
+  const pid_t parent = getpid();
   pid_ = fork();
   if (pid_ == 0) {
     if (o.new_session) setsid();
@@ -233,7 +242,7 @@ bool ChildProcess::start(const std::vector<std::string>& argv, const SpawnOption
     if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
     if (out_fd >= 0) dup2(out_fd, STDOUT_FILENO);
     if (err_fd >= 0) dup2(err_fd, STDERR_FILENO);
-    exec_child(argv, o.cwd, o.env, report[1]);
+    exec_child(argv, o.cwd, o.env, report[1], parent);
   }
   close(report[1]);
   if (out_fd >= 0) close(out_fd);
