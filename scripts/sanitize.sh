@@ -19,7 +19,10 @@ case $kind in
     dir=build-asan
     opts=(-DTUNESIM_SANITIZE=ON -DTUNESIM_BENCH=OFF)
     targets=(all)
-    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}
+    # A 16 MiB quarantine (freed memory ASan holds back to catch use after free; 256 MiB by
+    # default) keeps the daemon's resident-size bounds in the overload tests meaningful.
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1:quarantine_size_mb=16}
+    export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
     ctest_args=("$@")
     ;;
@@ -36,6 +39,10 @@ case $kind in
     ;;
 esac
 ./scripts/deps.sh
+if [ "$kind" = asan ]; then  # the MCAP tests read files back with the venv's mcap package
+  TUNESIM_VENV="$PWD/$dir/venv" ./scripts/python_env.sh >/dev/null
+  ./scripts/web_deps.sh >/dev/null
+fi
 if [ ! -f "$dir/build.ninja" ]; then
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${opts[@]}" "${launcher[@]}"
 fi
