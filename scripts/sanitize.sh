@@ -19,9 +19,7 @@ case $kind in
     dir=build-asan
     opts=(-DTUNESIM_SANITIZE=ON -DTUNESIM_BENCH=OFF)
     targets=(all)
-    # A 16 MiB quarantine (freed memory ASan holds back to catch use after free; 256 MiB by
-    # default) keeps the daemon's resident-size bounds in the overload tests meaningful.
-    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1:quarantine_size_mb=16}
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}
     export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
     ctest_args=("$@")

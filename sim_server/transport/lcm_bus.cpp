@@ -69,7 +69,7 @@ int64_t receive_monotonic_ns(int64_t recv_utime) {
 
 void on_lcm_message(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
   auto* sub = static_cast<LcmBus::Subscription*>(user);
-  if (!sub->active.load()) return;
+  if (!sub->active.load(std::memory_order_acquire)) return;
   ReceivedMessage m;
   m.channel = channel;
   m.data = static_cast<const uint8_t*>(rbuf->data);
@@ -247,6 +247,10 @@ SubscriptionId LcmBus::add_lcm_subscription(const std::string& pattern, Handler 
       ++exact_channels_[exact_channel];
     refresh_channel_filter();
   }
+  // Released to LCM's dispatch thread (which loads `active` first): LCM's own handler lock is a
+  // glib futex that ThreadSanitizer cannot see, so this store is what orders the construction
+  // before the first call for TSan as it does for the hardware.
+  sub->active.store(true, std::memory_order_release);
   // Not under mutex_: LCM holds its own handler lock while dispatching, and a handler may subscribe.
   sub->lcm_sub = lcm_subscribe(lcm_, pattern.c_str(), &on_lcm_message, sub.get());
   if (!sub->lcm_sub) {

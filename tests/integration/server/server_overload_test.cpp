@@ -5,6 +5,7 @@
 // Bounds are properties a correct server meets on a loaded 2-core machine with wide margin;
 // the exact figures are measured by `tunesim-server-bench flood`.
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,13 @@ double rss_mib(pid_t pid) {
 class OverloadTest : public ServerTest {};
 
 TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under ASan (scripts/sanitize.sh) freed memory waits in a quarantine before reuse, 256 MiB by
+  // default, and the daemon's resident size would show it: a small one keeps the bound below
+  // about the daemon. Only its children read the changed options.
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  ::setenv("ASAN_OPTIONS", (std::string(asan ? asan : "") + ":quarantine_size_mb=16").c_str(), 1);
+#endif
   Start(22);
   const std::string flood_prefix = "flood-" + std::to_string(::getpid()) + "-";
   std::mutex m;
@@ -262,7 +270,9 @@ TEST_P(OverloadTest, AnUnpacedFlooderIsBlockedWhileAWellBehavedClientIsServed) {
   // Held to its bucket (2,000/s per client id after admission) and blocked: a small part applied.
   EXPECT_LT(flood_acks, 2000 * 4 + 200);
   EXPECT_LT(flood_acks * 4, flood_sent + flood_failed);
-  if (GetParam() == "dds") EXPECT_GT(flood_failed, 0) << "the blocked writer was never held back";
+  if (GetParam() == "dds") {
+    EXPECT_GT(flood_failed, 0) << "the blocked writer was never held back";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Lcm, OverloadTest, ::testing::Values(std::string("lcm")), TransportName);

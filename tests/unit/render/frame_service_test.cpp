@@ -118,7 +118,9 @@ TEST(FrameService, ReusedBuffersGiveTheSameBytesAndNoFreshPagesPerFrame) {
     const DecodedImage& img = *decoded;
     EXPECT_EQ(img.width, order[i].width);
     EXPECT_EQ(img.height, order[i].height);
-    if (order[i].width == normal.width) EXPECT_EQ(c.results[i].bytes, expected.bytes) << "frame " << i;
+    if (order[i].width == normal.width) {
+      EXPECT_EQ(c.results[i].bytes, expected.bytes) << "frame " << i;
+    }
   }
 
   // Warm: 20 more 640x360 frames, two in flight as a streaming client asks for them, each
@@ -149,7 +151,13 @@ TEST(FrameService, ReusedBuffersGiveTheSameBytesAndNoFreshPagesPerFrame) {
   const double faults_per_frame = static_cast<double>(after.ru_minflt - before.ru_minflt) / frames;
   std::printf("minor page faults per warm 640x360 frame: %.1f\n", faults_per_frame);
   EXPECT_EQ(same, frames);
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's allocator holds freed memory in a quarantine and hands out fresh pages instead
+  // (1,382 faults per frame measured), so the page count says nothing about this code there.
+  std::printf("fresh pages per frame not checked under AddressSanitizer\n");
+#else
   EXPECT_LT(faults_per_frame, 40);
+#endif
 }
 
 TEST(FrameService, AFullQueueRefusesWithoutBlockingAndEveryRequestGetsOneReply) {

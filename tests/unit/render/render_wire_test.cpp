@@ -154,8 +154,12 @@ TEST(RenderWire, CheckResultHoldsAFrameToWhatWasAsked) {
     ASSERT_FALSE(checked) << "should be refused: " << what;
     const std::string why = checked.error().message;
     EXPECT_NE(why.find(what), std::string::npos) << "'" << why << "' should name " << what;
-    if (field) EXPECT_EQ(checked.error().field, field) << why;
-    if (value) EXPECT_EQ(checked.error().value, value) << why;
+    if (field) {
+      EXPECT_EQ(checked.error().field, field) << why;
+    }
+    if (value) {
+      EXPECT_EQ(checked.error().value, value) << why;
+    }
   };
   FrameResult r = good;
   r.tick = 11;

@@ -36,7 +36,9 @@ class RecordedSession : public ::testing::Test {
     auto s = std::make_unique<Session>(std::move(cfg));
     const auto r = s->replay.load(file);
     EXPECT_TRUE(r.ok()) << r.error().message;
-    if (r.ok()) EXPECT_EQ(r->warning, "");  // same build
+    if (r.ok()) {
+      EXPECT_EQ(r->warning, "");  // same build
+    }
     return s;
   }
 };
@@ -56,8 +58,9 @@ TEST_F(RecordedSession, ReplayFromTickZeroMatchesEveryCrc) {
   std::map<uint64_t, std::vector<uint8_t>> seen;
   for (uint64_t i = 0; i < kTicks; ++i) {
     ASSERT_EQ(s->run_ticks(1), 1u) << "stopped at " << s->loop.world().tick;
-    if (auto it = recorded_states.find(s->loop.world().tick); it != recorded_states.end())
+    if (auto it = recorded_states.find(s->loop.world().tick); it != recorded_states.end()) {
       ASSERT_EQ(s->snapshot().bytes, it->second) << "tick " << it->first;
+    }
   }
   EXPECT_FALSE(s->replay.last_desync().has_value());
   EXPECT_EQ(s->replay.history_info().snapshots_compared, kTicks / 100);
@@ -150,7 +153,9 @@ TEST_F(RecordedSession, RevertAndReplayReproduceRecordedStateBitExactly) {
     const uint64_t target = t == 0 ? 997 : t;
     ASSERT_TRUE(s->replay.revert(target).ok());
     ASSERT_EQ(s->loop.world().tick, target);
-    if (recorded_states.count(target)) EXPECT_EQ(s->snapshot().bytes, recorded_states[target]);
+    if (recorded_states.count(target)) {
+      EXPECT_EQ(s->snapshot().bytes, recorded_states[target]);
+    }
   }
   // Revert to a tick between keyframes, replay 5000 ticks, every recorded state matches.
   ASSERT_TRUE(s->replay.replay(10123, 15123).ok());

@@ -72,7 +72,9 @@ TEST(TuningFileNumbers, AnIntegerADoubleCannotHoldIsAnErrorNamingKeyAndValue) {
       << msg;
   // 2^53 itself is exact: read as that number (and then refused by the range check, not as 0).
   auto exact = parse_tuning_toml("[suspension]\ndamping_factor = 9007199254740992\n", "exact.toml");
-  if (auto* e = exact.if_error()) EXPECT_NE(e->message.find("9007199254740992"), std::string::npos) << e->message;
+  if (auto* e = exact.if_error()) {
+    EXPECT_NE(e->message.find("9007199254740992"), std::string::npos) << e->message;
+  }
   auto one = parse_tuning_toml("[suspension]\ndamping_factor = 1\n", "one.toml");
   ASSERT_TRUE(one.ok()) << one.error().message;
   EXPECT_EQ(one->suspension.damping_factor, 1.0);
