@@ -116,7 +116,7 @@ Result<void> DdsBus::init(const std::string& interface_address) {
   if (!control_.channels.empty())
     for (const UdpSocket& u : this_process_udp_sockets()) {
       bool old = false;
-      for (const UdpSocket& b : sockets_before) old = old || (b.fd == u.fd && b.port == u.port);
+      for (const UdpSocket& b : sockets_before) old = old || b.inode == u.inode;
       if (!old) cyclone_fds_.push_back(u.fd);
     }
   for (int i = 0; i < kDdsQosClassCount; ++i) {

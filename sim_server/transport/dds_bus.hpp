@@ -127,8 +127,8 @@ class DdsBus final : public Bus {
   int32_t control_waitset_ = 0;
   int32_t control_guard_ = 0;
   int32_t control_envelope_reader_ = 0;  // tunesim_raw_reliable, read by the control thread; mutex_
-  std::vector<std::pair<int, int32_t>> control_readers_;
-  std::vector<int> cyclone_fds_;  // Cyclone's UDP sockets (opened by init), for participant blocks  // (control channel index, reader); mutex_
+  std::vector<std::pair<int, int32_t>> control_readers_;  // (control channel index, reader); mutex_
+  std::vector<int> cyclone_fds_;  // Cyclone's UDP sockets (opened by init), for participant blocks
   std::thread control_thread_;
 };
 

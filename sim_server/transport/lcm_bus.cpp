@@ -3,6 +3,7 @@
 #include "sim_server/transport/lcm_channel_filter.hpp"
 #include "sim_server/transport/lcm_control_reader.hpp"
 #include "sim_server/transport/lcm_source_filter.hpp"
+#include "sim_server/transport/udp_sockets.hpp"
 
 #include <lcm/lcm.h>
 #include <sched.h>
@@ -127,17 +128,18 @@ Result<void> LcmBus::init() {
   lcm_ = lcm_create(url_.c_str());
   if (lcm_ == nullptr) return Error{"lcm: cannot create LCM instance for URL '" + url_ + "'", "lcm-url", url_, "an LCM URL"};
   const int port = udpm_url_port(url_);
-  const auto before = port >= 0 ? udp_sockets_bound_to(port) : std::vector<std::pair<int, ino_t>>{};
+  const std::vector<UdpSocket> before = port >= 0 ? this_process_udp_sockets() : std::vector<UdpSocket>{};
   // The udpm provider opens its receive socket on first use: make it exist now (its thread a
   // batch thread), then filter it.
   const bool opened = open_receive_socket_as_batch(lcm_) >= 0;
   if (port < 0) return {};
   int found = 0;
-  for (const auto& [fd, inode] : udp_sockets_bound_to(port)) {
+  for (const UdpSocket& u : this_process_udp_sockets()) {
+    if (u.port != port) continue;
     bool old = false;
-    for (const auto& b : before) old = old || b.second == inode;
+    for (const UdpSocket& b : before) old = old || b.inode == u.inode;
     if (!old) {
-      recv_fd_ = fd;
+      recv_fd_ = u.fd;
       ++found;
     }
   }

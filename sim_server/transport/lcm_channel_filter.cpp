@@ -125,29 +125,4 @@ Result<void> attach_lcm_filter(int fd, const LcmFilterSpec& spec) {
   return {};
 }
 
-std::vector<std::pair<int, ino_t>> udp_sockets_bound_to(int port) {
-  std::vector<std::pair<int, ino_t>> out;
-  DIR* dir = opendir("/proc/self/fd");
-  if (!dir) return out;
-  while (dirent* e = readdir(dir)) {
-    char* end = nullptr;
-    const long fd_long = std::strtol(e->d_name, &end, 10);
-    if (end == e->d_name || *end != '\0' || fd_long == dirfd(dir)) continue;
-    const int fd = static_cast<int>(fd_long);
-    int type = 0, domain = 0;
-    socklen_t len = sizeof type;
-    if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
-    len = sizeof domain;
-    if (getsockopt(fd, SOL_SOCKET, SO_DOMAIN, &domain, &len) != 0 || domain != AF_INET) continue;
-    sockaddr_in local{};
-    len = sizeof local;
-    if (getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) != 0 || ntohs(local.sin_port) != port) continue;
-    struct stat st {};
-    if (fstat(fd, &st) != 0) continue;
-    out.emplace_back(fd, st.st_ino);
-  }
-  closedir(dir);
-  return out;
-}
-
 }  // namespace tunesim::transport

@@ -43,9 +43,4 @@ std::vector<sock_filter> build_lcm_filter(const LcmFilterSpec& spec);
 // Replaces fd's socket filter, or says why not.
 Result<void> attach_lcm_filter(int fd, const LcmFilterSpec& spec);
 
-// AF_INET UDP sockets of this process bound to port: (fd, inode) pairs. The inode names a
-// socket for its whole life, so two listings taken around the creation of one socket tell
-// which socket is new even if an fd number was reused in between.
-std::vector<std::pair<int, ino_t>> udp_sockets_bound_to(int port);
-
 }  // namespace tunesim::transport

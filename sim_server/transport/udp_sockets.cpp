@@ -4,6 +4,7 @@
 #include <dirent.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 
@@ -25,7 +26,9 @@ std::vector<UdpSocket> this_process_udp_sockets() {
     sockaddr_in local{};
     len = sizeof local;
     if (getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&local), &len) != 0) continue;
-    out.push_back(UdpSocket{static_cast<int>(fd), ntohs(local.sin_port)});
+    struct stat st {};
+    if (fstat(static_cast<int>(fd), &st) != 0) continue;
+    out.push_back(UdpSocket{static_cast<int>(fd), ntohs(local.sin_port), st.st_ino});
   }
   closedir(dir);
   return out;

@@ -1,6 +1,8 @@
 #pragma once
 // The UDP sockets this process holds, found through /proc/self/fd: how the transports reach
 // sockets that a library (LCM, Cyclone DDS) opened, to attach a socket filter to them.
+#include <sys/types.h>
+
 #include <cstdint>
 #include <vector>
 
@@ -8,7 +10,9 @@ namespace tunesim::transport {
 
 struct UdpSocket {
   int fd = -1;
-  int port = 0;  // local port (getsockname)
+  int port = 0;     // local port (getsockname)
+  ino_t inode = 0;  // names the socket for its whole life: two listings taken around the
+                    // creation of sockets tell which are new even if an fd number was reused
 };
 
 // AF_INET SOCK_DGRAM sockets of this process, in fd order.

@@ -27,6 +27,7 @@
 #include "sim_server/transport/lcm_control_reader.hpp"
 #include "sim_server/transport/lcm_datagram.hpp"
 #include "sim_server/transport/lcm_source_filter.hpp"
+#include "sim_server/transport/udp_sockets.hpp"
 
 namespace tunesim::transport {
 namespace {
@@ -210,17 +211,23 @@ struct Inbox {
 
 TEST(LcmBusChannelFilter, AClientSocketDropsInTheKernelWhatItDoesNotSubscribe) {
   const int port = 7931;
-  const auto before = udp_sockets_bound_to(port);
+  auto on_port = [&] {
+    std::vector<UdpSocket> out;
+    for (const UdpSocket& u : this_process_udp_sockets())
+      if (u.port == port) out.push_back(u);
+    return out;
+  };
+  const auto before = on_port();
   auto opened = LcmBus::open(lcm_url_for_port(port));
   ASSERT_TRUE(opened) << opened.error().message;
   LcmBus& bus = **opened;
-  const auto after = udp_sockets_bound_to(port);
+  const auto after = on_port();
   ASSERT_EQ(after.size(), before.size() + 1);
   ino_t inode = 0;  // the bus's socket: the one that is new
-  for (const auto& [fd, ino] : after) {
+  for (const UdpSocket& a : after) {
     bool old = false;
-    for (const auto& b : before) old = old || b.second == ino;
-    if (!old) inode = ino;
+    for (const UdpSocket& b : before) old = old || b.inode == a.inode;
+    if (!old) inode = a.inode;
   }
   Inbox box;
   ASSERT_GT(bus.subscribe("T/A", box.handler()), 0);

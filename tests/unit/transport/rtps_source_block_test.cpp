@@ -9,6 +9,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <iterator>
 #include <vector>
 
 #include "sim_server/transport/rtps_source_block.hpp"
@@ -46,9 +48,12 @@ struct Loopback {
 
 // An RTPS message header ("RTPS", version 2.1, vendor 1.16, prefix) and a few bytes of body.
 std::vector<uint8_t> rtps_from(const GuidPrefix& p) {
-  std::vector<uint8_t> d = {'R', 'T', 'P', 'S', 2, 1, 1, 16};
-  d.insert(d.end(), p.begin(), p.end());
-  d.insert(d.end(), {0x15, 0x05, 0x04, 0x00, 1, 2, 3, 4});
+  const uint8_t header[8] = {'R', 'T', 'P', 'S', 2, 1, 1, 16};
+  const uint8_t body[8] = {0x15, 0x05, 0x04, 0x00, 1, 2, 3, 4};
+  std::vector<uint8_t> d(sizeof header + p.size() + sizeof body);
+  std::copy(std::begin(header), std::end(header), d.begin());
+  std::copy(p.begin(), p.end(), d.begin() + sizeof header);
+  std::copy(std::begin(body), std::end(body), d.begin() + sizeof header + p.size());
   return d;
 }
 
