@@ -3,11 +3,9 @@
 #include "sim_server/transport/lcm_datagram.hpp"
 
 #include <arpa/inet.h>
-#include <dirent.h>
 #include <errno.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
 
 #include <cstdlib>
 #include <cstring>

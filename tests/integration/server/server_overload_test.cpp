@@ -27,6 +27,23 @@ double rss_mib(pid_t pid) {
 
 class OverloadTest : public ServerTest {};
 
+// The well-behaved client: n inputs at 100 Hz (throttle 0.1), each one's send time kept in sent.
+void send_at_100_hz(TestClient& client, int n, std::mutex& m, std::map<int64_t, int64_t>& sent) {
+  auto next = Clock::now();
+  for (int i = 0; i < n; ++i) {
+    std::this_thread::sleep_until(next);
+    next += 10ms;
+    auto in = client.make_input();
+    in.value_mask = tunesim::input_t::THROTTLE;
+    in.throttle = 0.1;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      sent[in.seq] = transport::monotonic_ns();
+    }
+    client.send_input(in);
+  }
+}
+
 TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl) {
 #if defined(__SANITIZE_ADDRESS__)
   // Under ASan (scripts/sanitize.sh) freed memory waits in a quarantine before reuse, 256 MiB by
@@ -57,21 +74,7 @@ TEST_P(OverloadTest, AFloodNeitherStarvesAWellBehavedClientNorLeavesStaleControl
 
   // The well-behaved client: 100 Hz for 0.5 s before, 5 s during and 1 s after the flood.
   std::atomic<bool> flooding{true};
-  std::thread good([&] {
-    auto next = Clock::now();
-    for (int i = 0; i < 650; ++i) {
-      std::this_thread::sleep_until(next);
-      next += 10ms;
-      auto in = c().make_input();
-      in.value_mask = tunesim::input_t::THROTTLE;
-      in.throttle = 0.1;
-      {
-        std::lock_guard<std::mutex> lock(m);
-        good_sent[in.seq] = transport::monotonic_ns();
-      }
-      c().send_input(in);
-    }
-  });
+  std::thread good([&] { send_at_100_hz(c(), 650, m, good_sent); });
   std::this_thread::sleep_for(500ms);
   // Two flooders, each on its own bus, at 10,000 inputs/s for 5 s: five times what one client
   // may send. (Unpaced, LCM senders on this host outrun the daemon's socket reads and the kernel
@@ -231,19 +234,7 @@ TEST_P(OverloadTest, AnUnpacedFlooderIsBlockedWhileAWellBehavedClientIsServed) {
                                test_key_file(), c().channel(channels::kInput), flooder_id, "3"},
                               30.0);
   });
-  auto next = Clock::now();
-  for (int i = 0; i < 350; ++i) {  // 100 Hz for 3.5 s
-    std::this_thread::sleep_until(next);
-    next += 10ms;
-    auto in = c().make_input();
-    in.value_mask = tunesim::input_t::THROTTLE;
-    in.throttle = 0.1;
-    {
-      std::lock_guard<std::mutex> lock(m);
-      good_sent[in.seq] = transport::monotonic_ns();
-    }
-    c().send_input(in);
-  }
+  send_at_100_hz(c(), 350, m, good_sent);  // 3.5 s
   flooder.join();
   std::this_thread::sleep_for(500ms);
   ASSERT_TRUE(server_->running());
