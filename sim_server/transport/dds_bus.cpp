@@ -114,11 +114,7 @@ Result<void> DdsBus::init(const std::string& interface_address) {
     return error(dds_error("create participant", rc));
   }
   if (!control_.channels.empty())
-    for (const UdpSocket& u : this_process_udp_sockets()) {
-      bool old = false;
-      for (const UdpSocket& b : sockets_before) old = old || b.inode == u.inode;
-      if (!old) cyclone_fds_.push_back(u.fd);
-    }
+    for (const UdpSocket& u : udp_sockets_opened_since(sockets_before)) cyclone_fds_.push_back(u.fd);
   for (int i = 0; i < kDdsQosClassCount; ++i) {
     const auto c = static_cast<DdsQosClass>(i);
     dds_qos_t* q = make_qos(c);

@@ -134,14 +134,10 @@ Result<void> LcmBus::init() {
   const bool opened = open_receive_socket_as_batch(lcm_) >= 0;
   if (port < 0) return {};
   int found = 0;
-  for (const UdpSocket& u : this_process_udp_sockets()) {
+  for (const UdpSocket& u : udp_sockets_opened_since(before)) {
     if (u.port != port) continue;
-    bool old = false;
-    for (const UdpSocket& b : before) old = old || b.inode == u.inode;
-    if (!old) {
-      recv_fd_ = u.fd;
-      ++found;
-    }
+    recv_fd_ = u.fd;
+    ++found;
   }
   if (found != 1) recv_fd_ = -1;
   if (!options_.allow_remote) local_addresses_ = local_ipv4_addresses();

@@ -34,4 +34,14 @@ std::vector<UdpSocket> this_process_udp_sockets() {
   return out;
 }
 
+std::vector<UdpSocket> udp_sockets_opened_since(const std::vector<UdpSocket>& before) {
+  std::vector<UdpSocket> out;
+  for (const UdpSocket& u : this_process_udp_sockets()) {
+    bool old = false;
+    for (const UdpSocket& b : before) old = old || b.inode == u.inode;
+    if (!old) out.push_back(u);
+  }
+  return out;
+}
+
 }  // namespace tunesim::transport

@@ -17,5 +17,7 @@ struct UdpSocket {
 
 // AF_INET SOCK_DGRAM sockets of this process, in fd order.
 std::vector<UdpSocket> this_process_udp_sockets();
+// Those of this process's UDP sockets that are not in before (compared by inode).
+std::vector<UdpSocket> udp_sockets_opened_since(const std::vector<UdpSocket>& before);
 
 }  // namespace tunesim::transport

@@ -221,14 +221,10 @@ TEST(LcmBusChannelFilter, AClientSocketDropsInTheKernelWhatItDoesNotSubscribe) {
   auto opened = LcmBus::open(lcm_url_for_port(port));
   ASSERT_TRUE(opened) << opened.error().message;
   LcmBus& bus = **opened;
-  const auto after = on_port();
-  ASSERT_EQ(after.size(), before.size() + 1);
+  ASSERT_EQ(on_port().size(), before.size() + 1);
   ino_t inode = 0;  // the bus's socket: the one that is new
-  for (const UdpSocket& a : after) {
-    bool old = false;
-    for (const UdpSocket& b : before) old = old || b.inode == a.inode;
-    if (!old) inode = a.inode;
-  }
+  for (const UdpSocket& u : udp_sockets_opened_since(before))
+    if (u.port == port) inode = u.inode;
   Inbox box;
   ASSERT_GT(bus.subscribe("T/A", box.handler()), 0);
   ASSERT_EQ(bus.start().message(), "");
