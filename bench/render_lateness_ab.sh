@@ -6,7 +6,7 @@
 # bench's no-frames phase just before: what the machine's load alone costs) and the medians of the
 # run-wide share of ticks later than 0.5 ms.
 # A_ARGS / B_ARGS (environment): extra server arguments for each side, e.g. the same binary with
-# and without the sim thread's short slice: B_ARGS="--sim-slice-us 100" bench/render_lateness_ab.sh build/bin build/bin
+# and without the sim thread's short slice: B_ARGS="--sim-slice-us 0" bench/render_lateness_ab.sh build/bin build/bin
 # Run it inside a private network namespace when other LCM traffic is around.
 # Usage: bench/render_lateness_ab.sh BASE_BIN_DIR [NEW_BIN_DIR (build/bin)] [ROUNDS (3)] [SECONDS (15)] [FPS (30)]
 set -euo pipefail

@@ -116,9 +116,9 @@ int parse_server_options(int argc, char** argv, ServerOptions& o) {
       ->capture_default_str();
   app.add_option("--sim-slice-us", o.sim_slice_us,
                  "scheduler slice of the sim thread under normal scheduling, 0 or [100, 100000] us; 0 = the kernel's "
-                 "default. A short slice (100) lets the waking sim thread preempt other processes' busy threads at "
-                 "once (same CPU share, no privilege needed); measured on a loaded machine it halved late ticks "
-                 "without frames but not while frames stream (see the README)")
+                 "default. The short default lets the waking sim thread preempt other processes' busy threads at "
+                 "once (EEVDF, Linux 6.12+; same CPU share, no privilege needed): fewer late ticks with and without "
+                 "frames streaming (see the README)")
       ->capture_default_str();
   app.add_flag("--json", o.print_json, "print the effective settings as one JSON line at start");
   try {

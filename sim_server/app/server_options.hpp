@@ -43,7 +43,7 @@ struct ServerOptions {
   std::string journal_fsync = "interval"; // never | interval | every
   int64_t journal_fsync_interval_ms = 100;  // [1, 60000], journal_fsync = interval
   int rt_priority = 0;                    // [0, 99]: SCHED_FIFO priority of the sim thread; 0 = normal scheduling
-  int sim_slice_us = 0;                   // 0 or [100, 100000]: the sim thread's scheduler slice (app/thread_slice.hpp); 0 = kernel default
+  int sim_slice_us = 100;                 // 0 or [100, 100000]: the sim thread's scheduler slice (app/thread_slice.hpp); 0 = kernel default
 };
 
 // Parses argv (and --config). Returns -1 to continue, else the exit status: 0 after --help, 2

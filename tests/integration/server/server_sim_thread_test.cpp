@@ -1,7 +1,7 @@
-// The daemon's sim thread: named tunesim-sim; with --sim-slice-us 100 it asks the kernel for a
-// 0.1 ms slice under normal scheduling (app/thread_slice.hpp) so that it preempts other
-// processes' busy threads when it wakes; by default (0) it keeps the kernel's slice; out of
-// range exits with status 2.
+// The daemon's sim thread: named tunesim-sim; by default (--sim-slice-us 100) it asks the kernel
+// for a 0.1 ms slice under normal scheduling (app/thread_slice.hpp) so that it preempts other
+// processes' busy threads when it wakes; --sim-slice-us 0 keeps the kernel's slice; out of range
+// exits with status 2.
 #include <dirent.h>
 #include <sys/syscall.h>
 
@@ -58,16 +58,26 @@ bool kernel_keeps_slices() {
   return got == 200000;
 }
 
-TEST_P(SimThreadTest, AsksForTheSliceItIsGiven) {
-  Start(18, {"--sim-slice-us", "100"});
+TEST_P(SimThreadTest, ByDefaultItAsksForATenthOfAMillisecondSlice) {
+  Start(18);
   const pid_t sim = thread_named(server_->pid(), "tunesim-sim");
   ASSERT_GT(sim, 0) << "no thread named tunesim-sim";
   if (!kernel_keeps_slices()) GTEST_SKIP() << "this kernel has no per-task slices (before Linux 6.12)";
   EXPECT_EQ(slice_ns(server_->pid(), sim), 100000);
+  // Only the sim thread asks: the main thread keeps the kernel's slice.
+  EXPECT_NE(slice_ns(server_->pid(), server_->pid()), 100000);
 }
 
-TEST_P(SimThreadTest, ByDefaultItKeepsTheKernelsSlice) {
-  Start(19);
+TEST_P(SimThreadTest, AsksForTheSliceItIsGiven) {
+  Start(19, {"--sim-slice-us", "250"});
+  const pid_t sim = thread_named(server_->pid(), "tunesim-sim");
+  ASSERT_GT(sim, 0);
+  if (!kernel_keeps_slices()) GTEST_SKIP() << "this kernel has no per-task slices (before Linux 6.12)";
+  EXPECT_EQ(slice_ns(server_->pid(), sim), 250000);
+}
+
+TEST_P(SimThreadTest, SliceZeroKeepsTheKernelsSlice) {
+  Start(17, {"--sim-slice-us", "0"});
   const pid_t sim = thread_named(server_->pid(), "tunesim-sim");
   ASSERT_GT(sim, 0);
   const int64_t s = slice_ns(server_->pid(), sim);
