@@ -8,11 +8,14 @@
 # FUZZ_BENCH_SECONDS=N also bounds each harness by time, whichever limit comes first (a busy
 # machine); the table's executions then say how far each harness got.
 # FUZZ_BENCH_JOBS=N runs N harnesses at once (default 1; one per core is the most useful).
+# FUZZ_BENCH_TIMEOUT=S: seconds of wall time one input may take before it counts as a hang
+# (default 120: a nice-19 harness on a busy shared machine can wait many seconds for the CPU).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
 runs=${FUZZ_BENCH_RUNS:-10000000}
 jobs=${FUZZ_BENCH_JOBS:-1}
+timeout=${FUZZ_BENCH_TIMEOUT:-120}
 FUZZ_SECONDS=1 ./scripts/fuzz.sh "$@" >/dev/null  # build, seeds, kept inputs replay
 seeds="$build_dir/fuzz-seeds"
 harnesses=("$@")
@@ -45,7 +48,7 @@ bench_one() {
   start=$(date +%s.%N)
   # /usr/bin/time: the harness's own CPU seconds, which a shared machine does not inflate.
   if ! nice -n 19 /usr/bin/time -f "cpu_s %U %S" -o "$log.time" "$build_dir/fuzz/fuzz_$h" "${limit[@]}" \
-      -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 -artifact_prefix="$art/" "$work" "${dirs[@]}" \
+      -rss_limit_mb=2048 -timeout="$timeout" -print_final_stats=1 -artifact_prefix="$art/" "$work" "${dirs[@]}" \
       >"$log" 2>&1; then
     echo "| $h | FAILED: see $log | | | | | | |" > "$row"
     return 1
