@@ -3,6 +3,7 @@
 // where `tunesim spy` sees it, and the types jar for lcm-spy holds every message class.
 // (lcm-logger 1.3.1 lists a short -l option but does not accept it: use --lcm-url=URL.)
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdint>
@@ -215,9 +216,14 @@ TEST(LcmTools, LcmSpyCommandStartsTheStockSpyWithEveryTypeAndJchart2d) {
   EXPECT_NE(missing.err.find("jar '/nonexistent/types.jar' not found: --types-jar"), std::string::npos) << missing.err;
 
   ASSERT_TRUE(std::filesystem::exists("/usr/bin/xvfb-run")) << "scripts/deps.sh installs xvfb";
-  ProcessResult spy = run_process({"/usr/bin/xvfb-run", "-a", "/usr/bin/timeout", "6", kBin + "/tunesim", "--lcm-url",
-                               url(7852), "lcm-spy"},
-                              60);
+  // The X authority file is the test's own (-f): xvfb-run then makes no temporary directory of
+  // its own, whose removal once failed on a busy machine (exit 5, not the spy's status).
+  const std::string xauth = (std::filesystem::temp_directory_path() /
+                             ("tunesim-spy-test-" + std::to_string(getpid()) + ".xauth")).string();
+  ProcessResult spy = run_process({"/usr/bin/xvfb-run", "-a", "-f", xauth, "/usr/bin/timeout", "6", kBin + "/tunesim",
+                                   "--lcm-url", url(7852), "lcm-spy"},
+                                  60);
+  std::filesystem::remove(xauth);
   const std::string all = spy.out + spy.err;
   EXPECT_EQ(spy.exit_code, 124) << "still running when timeout stopped it: " << all;
   EXPECT_NE(all.find("Found " + std::to_string(msgs::tunesim_schema().structs().size()) + " LCM types"),
