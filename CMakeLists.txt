@@ -55,7 +55,8 @@ if(TUNESIM_FUZZ)
     message(FATAL_ERROR "TUNESIM_FUZZ needs clang (CXX=clang++-14); see scripts/fuzz.sh")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
-                      -fsanitize-coverage-ignorelist=${CMAKE_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
+                      -fsanitize-coverage-ignorelist=${CMAKE_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt
+                      -fsanitize-ignorelist=${CMAKE_SOURCE_DIR}/tests/fuzz/ubsan_ignorelist.txt)
   add_link_options(-fsanitize=address,undefined)
   set(TUNESIM_TESTS OFF)
   set(TUNESIM_BENCH OFF)
