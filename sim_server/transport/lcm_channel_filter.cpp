@@ -15,7 +15,6 @@ namespace tunesim::transport {
 namespace {
 constexpr uint32_t kUdpHeaderBytes = 8;
 constexpr uint32_t kAccept = 0xffffffffu;  // keep the whole datagram
-constexpr uint16_t kNext = 0xffff;         // placeholder: jump to the next block
 
 sock_filter stmt(uint16_t code, uint32_t k) { return sock_filter{code, 0, 0, k}; }
 sock_filter jump(uint16_t code, uint32_t k, uint8_t jt, uint8_t jf) { return sock_filter{code, jt, jf, k}; }

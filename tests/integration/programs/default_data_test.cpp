@@ -51,7 +51,7 @@ TEST(DefaultData, EvalFindsItsManoeuvresFromAnotherDirectory) {
   TempDir tmp;
   ProcessResult r = run_in(tmp.path, {kBin + "/tunesim-eval", "settle", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NO_THROW((void)nlohmann::json::parse(r.out)) << r.out.substr(0, 400);
+  EXPECT_TRUE(nlohmann::json::accept(r.out)) << r.out.substr(0, 400);
 }
 
 #ifdef TUNESIM_TEST_HAVE_BENCH

@@ -65,7 +65,7 @@ TEST_F(Install, EvalRunsSettleFromRootWithTheInstalledManoeuvres) {
   const ProcessResult r = run_from_root({bin("tunesim-eval"), "settle", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("cannot open"), std::string::npos) << r.err;
-  EXPECT_NO_THROW((void)nlohmann::json::parse(r.out)) << r.out.substr(0, 400);
+  EXPECT_TRUE(nlohmann::json::accept(r.out)) << r.out.substr(0, 400);
 }
 
 TEST_F(Install, DemoDrivesALapFromRootWithTheInstalledTrack) {

@@ -33,7 +33,9 @@ TEST_P(ServerTest, InputsChangeTheCarState) {
   EXPECT_GT(std::hypot(dx, dy), 1.0);
   // The state applied at the acked tick carries the new throttle, the one before it does not.
   auto at = StateAt(ack->applied_tick, 100ms);
-  if (at) EXPECT_DOUBLE_EQ(at->throttle, 1.0);
+  if (at) {
+    EXPECT_DOUBLE_EQ(at->throttle, 1.0);
+  }
 }
 
 TEST_P(ServerTest, PauseStopsTicksButInputEventsArePreprocessed) {

@@ -130,7 +130,7 @@ TEST_P(ReplayRequestTest, HostileLoadPathsAndClientIdsAreRefusedAndTheServerKeep
   std::this_thread::sleep_for(300ms);
   auto status = Simple(R::GET_STATUS);
   ASSERT_TRUE(status.ok) << status.error;
-  EXPECT_NO_THROW((void)nlohmann::json::parse(status.payload_json));
+  EXPECT_TRUE(nlohmann::json::accept(status.payload_json)) << status.payload_json;
   auto tuning = Simple(R::GET_TUNING);
   ASSERT_TRUE(tuning.ok) << tuning.error;
   EXPECT_TRUE(Step(5).ok);
