@@ -16,8 +16,9 @@ venv=$(./scripts/python_env.sh)
   -C build-dir="$PWD/${TUNESIM_BUILD_DIR:-build}/pyext" ./clients/python
 TUNESIM_BUILD_DIR="${TUNESIM_BUILD_DIR:-build}" "$venv/bin/python" -m pytest -q -p no:cacheprovider clients/python/tests
 # The fuzz harnesses (clang, ASan + UBSan, build-fuzz/): every kept corpus input, then each
-# harness for FUZZ_SECONDS (all of them together under 2 minutes).
-FUZZ_SECONDS=${FUZZ_SECONDS:-10} ./scripts/fuzz.sh
+# harness for FUZZ_SECONDS: 12 harnesses at 8 s and about 1.5 s each of start-up and replay keep
+# the whole step under 2 minutes.
+FUZZ_SECONDS=${FUZZ_SECONDS:-8} ./scripts/fuzz.sh
 # Determinism across CPUs and architectures: the probe built for -march=native and for aarch64
 # (run under qemu) in build-cross/, checked against the golden pin and native recordings.
 ./tests/determinism/cross_check.sh
