@@ -39,7 +39,7 @@ def _ensure_importable() -> None:
 
 _ensure_importable()
 
-from tunesim.client import Client, RequestTimeout  # noqa: E402
+from tunesim.client import Client, RequestError, RequestTimeout  # noqa: E402
 
 
 def write_key(path: pathlib.Path) -> pathlib.Path:
@@ -99,6 +99,12 @@ class Daemon:
             except RequestTimeout:
                 if time.monotonic() > deadline:
                     raise
+            except RequestError as e:
+                # A request sent while the daemon was still starting waited in the socket longer
+                # than the daemon's 100 ms bound, and it sheds it as busy: ask again.
+                if "server busy" not in e.error or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.05)
 
     def stop(self) -> None:
         stop_process(self.process)
