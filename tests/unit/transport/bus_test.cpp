@@ -98,10 +98,27 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
   const std::vector<uint8_t> bytes(3000, 0x5a);  // more than one small datagram's worth
   publish_until(*pub, box, "TUNESIM/p1/EVENTS", bytes, 1);
   ASSERT_GE(box.size(), 1u);
-  for (const char* ch : {"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST", "TUNESIM/other/STATE",
-                         "XTUNESIM/p1/STATE"})
-    (void)pub->publish(ch, bytes.data(), bytes.size());
-  // Delivery marker: a matching channel published after the others (see the exact test).
+  // Every channel is published each round until the three matching ones have arrived: on DDS each
+  // channel is a topic of its own whose reader the pattern creates when the topic is discovered, so
+  // a sample written before that is not delivered, and one topic's delivery says nothing of
+  // another's. The two non-matching channels are published as often and must never arrive.
+  const std::vector<std::string> matching{"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST"};
+  auto all_seen = [&] {
+    std::lock_guard<std::mutex> lock(box.m);
+    std::set<std::string> got;
+    for (auto& [ch, b] : box.got) got.insert(ch);
+    for (const std::string& ch : matching)
+      if (!got.count(ch)) return false;
+    return true;
+  };
+  for (int i = 0; i < 50 && !all_seen(); ++i) {
+    for (const char* ch : {"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST", "TUNESIM/other/STATE",
+                           "XTUNESIM/p1/STATE"})
+      ASSERT_EQ(pub->publish(ch, bytes.data(), bytes.size()).message(), "");
+    box.wait_count(box.size() + 3, 100ms);
+  }
+  // Delivery marker, a matching channel published last: on LCM (one socket, in order) anything
+  // published before it has been handled once it arrives.
   const std::vector<uint8_t> marker(3000, 0x6b);
   auto marker_seen = [&] {
     std::lock_guard<std::mutex> lock(box.m);
