@@ -103,6 +103,7 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
   // a sample written before that is not delivered, and one topic's delivery says nothing of
   // another's. The two non-matching channels are published as often and must never arrive.
   const std::vector<std::string> matching{"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST"};
+  const std::vector<std::string> non_matching{"TUNESIM/other/STATE", "XTUNESIM/p1/STATE"};
   auto all_seen = [&] {
     std::lock_guard<std::mutex> lock(box.m);
     std::set<std::string> got;
@@ -112,9 +113,8 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
     return true;
   };
   for (int i = 0; i < 50 && !all_seen(); ++i) {
-    for (const char* ch : {"TUNESIM/p1/STATE", "TUNESIM/p1/STATUS", "TUNESIM/p1/REQUEST", "TUNESIM/other/STATE",
-                           "XTUNESIM/p1/STATE"})
-      ASSERT_EQ(pub->publish(ch, bytes.data(), bytes.size()).message(), "");
+    for (const auto* list : {&matching, &non_matching})
+      for (const std::string& ch : *list) ASSERT_EQ(pub->publish(ch, bytes.data(), bytes.size()).message(), "");
     box.wait_count(box.size() + 3, 100ms);
   }
   // Delivery marker, a matching channel published last: on LCM (one socket, in order) anything
@@ -139,11 +139,8 @@ TEST_P(BusTest, PatternSubscriptionMatchesWholeChannelNames) {
       EXPECT_EQ(b.size(), bytes.size());
     }
   }
-  EXPECT_TRUE(seen.count("TUNESIM/p1/STATE"));
-  EXPECT_TRUE(seen.count("TUNESIM/p1/STATUS"));
-  EXPECT_TRUE(seen.count("TUNESIM/p1/REQUEST"));
-  EXPECT_FALSE(seen.count("TUNESIM/other/STATE"));
-  EXPECT_FALSE(seen.count("XTUNESIM/p1/STATE"));
+  for (const std::string& ch : matching) EXPECT_TRUE(seen.count(ch)) << ch;
+  for (const std::string& ch : non_matching) EXPECT_FALSE(seen.count(ch)) << ch;
   EXPECT_EQ(sub->subscribe_pattern("([unbalanced", box.handler()), -1);
 }
 
